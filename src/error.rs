@@ -1,0 +1,75 @@
+//! The crate's one error type. Library code returns [`Result`]; only the binary turns
+//! errors into messages and exit codes.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in graspbench, with the data needed to say exactly what.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A data file (CSV of exemplars, results) is malformed.
+    #[error("{}{}: {reason}", path.display(), location(*row, column.as_deref()))]
+    Data {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number in the file (the header is line 1), if known.
+        row: Option<usize>,
+        /// The column name, if known.
+        column: Option<String>,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A parameter is out of its valid range.
+    #[error("invalid {name} = {value}: expected {expected}")]
+    InvalidParam {
+        /// Parameter name, as the user spells it.
+        name: String,
+        /// The offending value.
+        value: String,
+        /// What would be accepted.
+        expected: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// A figure could not be drawn.
+    #[error("figure {}: {reason}", path.display())]
+    Figure {
+        /// The figure file.
+        path: PathBuf,
+        /// The drawing backend's message.
+        reason: String,
+    },
+    /// A results folder is unusable (e.g. `--resume` on a folder from another configuration).
+    #[error("{}: {reason}", path.display())]
+    Results {
+        /// The run folder.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+impl Error {
+    /// Wraps an I/O error with the path it concerns.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+}
+
+/// `": line 3, column 'a'"`, `": line 3"`, `": column 'a'"` or nothing.
+fn location(row: Option<usize>, column: Option<&str>) -> String {
+    match (row, column) {
+        (Some(r), Some(c)) => format!(": line {r}, column '{c}'"),
+        (Some(r), None) => format!(": line {r}"),
+        (None, Some(c)) => format!(": column '{c}'"),
+        (None, None) => String::new(),
+    }
+}
+
+/// The crate's result alias.
+pub type Result<T> = std::result::Result<T, Error>;

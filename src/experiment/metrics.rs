@@ -1,0 +1,209 @@
+//! Turning epochs into the numbers the paper reports: hit-rate curves, cumulative successes,
+//! classification counts and the Student-t interval of their difference.
+
+use super::{EpochResult, SimStudy};
+use crate::learn::{LearnerKind, Role};
+use serde::{Deserialize, Serialize};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+use std::collections::BTreeMap;
+
+/// One learner's curves and totals, averaged over epochs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearnerSummary {
+    /// Mean of `hit_rate` over all interactions.
+    pub mean_hit_rate: f64,
+    /// Per interaction, the fraction of epochs whose attempt succeeded (open loop: the mean
+    /// of its exploration and test attempts).
+    pub hit_rate: Vec<f64>,
+    /// Per interaction, the mean over epochs of the successes so far (open loop counts
+    /// half a success per successful attempt, matching its averaged hit rate).
+    pub cumulative_successes: Vec<f64>,
+    /// Per role in the learner's schedule (`learn`, `explore`, `test`), its own hit rate.
+    pub streams: BTreeMap<String, Vec<f64>>,
+    /// Per interaction, the fraction of epochs whose classification case was right.
+    pub classification_rate: Vec<f64>,
+    /// Per interaction, the same for the independent uniform cases.
+    pub classification_rate_independent: Vec<f64>,
+    /// Per epoch, correct classification cases among the first `classification_window`.
+    pub classification_correct: Vec<u32>,
+    /// Per epoch, correct independent cases among the first `classification_window`.
+    pub classification_correct_independent: Vec<u32>,
+}
+
+/// IE-ID3 against open loop on classification counts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClassificationComparison {
+    /// Mean correct cases per epoch for IE-ID3.
+    pub mean_ie_id3: f64,
+    /// Mean correct cases per epoch for open loop.
+    pub mean_open_loop: f64,
+    /// 99% Student-t interval of `mean_ie_id3 − mean_open_loop` (pooled variance).
+    pub ci99: [f64; 2],
+    /// Interactions counted per epoch.
+    pub window: usize,
+}
+
+/// `summary.json` of a simulation run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimSummary {
+    /// Per learner key (`ie_id3`, `open_loop`, `random`).
+    #[serde(flatten)]
+    pub learners: BTreeMap<String, LearnerSummary>,
+    /// Classification on the performance cases (absent unless both IE-ID3 and open loop ran).
+    pub classification: Option<ClassificationComparison>,
+    /// Classification on the independent uniform cases.
+    pub classification_independent: Option<ClassificationComparison>,
+    /// The oracle reading used.
+    pub oracle_reading: String,
+    /// Success rate of uniformly random (object, action) pairs under each reading.
+    pub random_action_success_rate: BTreeMap<String, f64>,
+    /// Epochs per learner.
+    pub epochs: usize,
+    /// Interactions per epoch.
+    pub interactions: usize,
+    /// Master seed.
+    pub seed: u64,
+    /// Wall time of the simulation itself, seconds.
+    pub wall_s: f64,
+    /// Attempts simulated per second of wall time (all roles, probes and independent cases).
+    pub attempts_per_s: f64,
+}
+
+/// Mean over epochs of a per-interaction quantity.
+fn mean_curve<'a>(curves: impl Iterator<Item = &'a [f64]> + Clone, len: usize) -> Vec<f64> {
+    let n = curves.clone().count().max(1) as f64;
+    let mut sum = vec![0.0; len];
+    for c in curves {
+        for (s, v) in sum.iter_mut().zip(c) {
+            *s += v;
+        }
+    }
+    sum.iter().map(|s| s / n).collect()
+}
+
+fn as_f64(b: &[bool]) -> Vec<f64> {
+    b.iter().map(|&x| f64::from(u8::from(x))).collect()
+}
+
+fn count_true(b: &[bool], window: usize) -> u32 {
+    b.iter().take(window).filter(|&&x| x).count() as u32
+}
+
+/// Averages one learner's epochs.
+fn summarize_learner(epochs: &[&EpochResult], study: &SimStudy) -> LearnerSummary {
+    let len = study.interactions;
+    let hit_rate = mean_curve(epochs.iter().map(|e| e.hit.as_slice()), len);
+    let cumulative: Vec<Vec<f64>> = epochs
+        .iter()
+        .map(|e| {
+            e.hit
+                .iter()
+                .scan(0.0, |acc, h| {
+                    *acc += h;
+                    Some(*acc)
+                })
+                .collect()
+        })
+        .collect();
+    let cumulative_successes = mean_curve(cumulative.iter().map(Vec::as_slice), len);
+    let mut streams = BTreeMap::new();
+    if let Some(first) = epochs.first() {
+        for (slot, (role, _)) in first.role_hits.iter().enumerate() {
+            let per_epoch: Vec<Vec<f64>> = epochs.iter().map(|e| as_f64(&e.role_hits[slot].1)).collect();
+            streams.insert(role_key(*role).to_string(), mean_curve(per_epoch.iter().map(Vec::as_slice), len));
+        }
+    }
+    let class: Vec<Vec<f64>> = epochs.iter().map(|e| as_f64(&e.classified)).collect();
+    let indep: Vec<Vec<f64>> = epochs.iter().map(|e| as_f64(&e.classified_independent)).collect();
+    LearnerSummary {
+        mean_hit_rate: hit_rate.iter().sum::<f64>() / len.max(1) as f64,
+        hit_rate,
+        cumulative_successes,
+        streams,
+        classification_rate: mean_curve(class.iter().map(Vec::as_slice), len),
+        classification_rate_independent: mean_curve(indep.iter().map(Vec::as_slice), len),
+        classification_correct: epochs.iter().map(|e| count_true(&e.classified, study.classification_window)).collect(),
+        classification_correct_independent: epochs
+            .iter()
+            .map(|e| count_true(&e.classified_independent, study.classification_window))
+            .collect(),
+    }
+}
+
+fn role_key(role: Role) -> &'static str {
+    match role {
+        Role::Learn => "learn",
+        Role::Explore => "explore",
+        Role::Test => "test",
+    }
+}
+
+/// Mean and sample variance.
+fn mean_var(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = if x.len() > 1 { x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    (mean, var)
+}
+
+/// The two-sample Student-t confidence interval (pooled variance, `n₁ + n₂ − 2` degrees of
+/// freedom) for `mean(a) − mean(b)` at confidence `1 − alpha`.
+///
+/// ```
+/// use graspbench::experiment::student_t_interval;
+/// let (lo, hi) = student_t_interval(&[3.0, 4.0, 5.0], &[1.0, 2.0, 3.0], 0.05);
+/// // diff = 2, pooled s² = 1, se = sqrt(2/3) = 0.8165, t(0.975, 4) = 2.7764 → 2 ± 2.2669.
+/// assert!((lo + 0.266_9).abs() < 1e-3 && (hi - 4.266_9).abs() < 1e-3);
+/// ```
+pub fn student_t_interval(a: &[f64], b: &[f64], alpha: f64) -> (f64, f64) {
+    let (ma, va) = mean_var(a);
+    let (mb, vb) = mean_var(b);
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    let df = na + nb - 2.0;
+    if df < 1.0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let pooled = ((na - 1.0) * va + (nb - 1.0) * vb) / df;
+    let se = (pooled * (1.0 / na + 1.0 / nb)).sqrt();
+    let t = StudentsT::new(0.0, 1.0, df).expect("invariant: df >= 1").inverse_cdf(1.0 - alpha / 2.0);
+    let diff = ma - mb;
+    (diff - t * se, diff + t * se)
+}
+
+fn compare(ie: &[u32], ol: &[u32], window: usize) -> ClassificationComparison {
+    let a: Vec<f64> = ie.iter().map(|&v| f64::from(v)).collect();
+    let b: Vec<f64> = ol.iter().map(|&v| f64::from(v)).collect();
+    let (lo, hi) = student_t_interval(&a, &b, 0.01);
+    ClassificationComparison { mean_ie_id3: mean_var(&a).0, mean_open_loop: mean_var(&b).0, ci99: [lo, hi], window }
+}
+
+/// The run's summary. `wall_s` and `attempts_per_s` are filled in by the caller, which timed
+/// the run; `random_action_success_rate` likewise.
+pub fn summarize(study: &SimStudy, results: &[EpochResult]) -> SimSummary {
+    let mut learners = BTreeMap::new();
+    for &kind in &study.learners {
+        let mine: Vec<&EpochResult> = results.iter().filter(|r| r.learner == kind).collect();
+        learners.insert(kind.key().to_string(), summarize_learner(&mine, study));
+    }
+    let ie = learners.get(LearnerKind::IeId3.key());
+    let ol = learners.get(LearnerKind::OpenLoop.key());
+    let (classification, classification_independent) = match (ie, ol) {
+        (Some(ie), Some(ol)) => (
+            Some(compare(&ie.classification_correct, &ol.classification_correct, study.classification_window)),
+            Some(compare(&ie.classification_correct_independent, &ol.classification_correct_independent, study.classification_window)),
+        ),
+        _ => (None, None),
+    };
+    SimSummary {
+        learners,
+        classification,
+        classification_independent,
+        oracle_reading: study.oracle.reading.key().to_string(),
+        random_action_success_rate: BTreeMap::new(),
+        epochs: study.epochs,
+        interactions: study.interactions,
+        seed: study.seed,
+        wall_s: 0.0,
+        attempts_per_s: 0.0,
+    }
+}

@@ -1,0 +1,79 @@
+//! Experiment protocols. The section 3.4 simulation study is [`SimStudy`]: independent
+//! epochs, each a fresh learner facing a stream of random objects, run in parallel with
+//! rayon and collected in index order so results never depend on the thread count.
+
+pub use epoch::{run_epoch, EpochResult, RecordKind, TrialRecord};
+pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
+
+mod epoch;
+mod metrics;
+
+use crate::learn::{LearnerKind, LearnerParams};
+use crate::oracle::{GraspOracle, KinematicOracle, ObjectSource, RandomBoxes};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The section 3.4 simulation study as data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimStudy {
+    /// Master seed of every random stream.
+    pub seed: u64,
+    /// Independent epochs per learner (200 in the paper).
+    pub epochs: usize,
+    /// Interactions per epoch (300 in the paper). For open loop one interaction is one
+    /// cycle of an exploration and a test action.
+    pub interactions: usize,
+    /// An object is replaced after this many interactions (10 in the paper)...
+    pub max_attempts_per_object: usize,
+    /// ...or after this many consecutive successes of the counted attempts (5).
+    pub successes_to_retire: usize,
+    /// Interactions counted in the classification test (250 in the paper).
+    pub classification_window: usize,
+    /// Learners compared.
+    pub learners: Vec<LearnerKind>,
+    /// Their shared settings.
+    pub learner_params: LearnerParams,
+    /// The gripper model.
+    pub oracle: KinematicOracle,
+    /// The object distribution.
+    pub objects: RandomBoxes,
+}
+
+impl Default for SimStudy {
+    fn default() -> Self {
+        SimStudy {
+            seed: 1,
+            epochs: 200,
+            interactions: 300,
+            max_attempts_per_object: 10,
+            successes_to_retire: 5,
+            classification_window: 250,
+            learners: LearnerKind::ALL.to_vec(),
+            learner_params: LearnerParams::default(),
+            oracle: KinematicOracle::default(),
+            objects: RandomBoxes::default(),
+        }
+    }
+}
+
+impl SimStudy {
+    /// Runs every (learner, epoch) pair in parallel on the current rayon pool, calling
+    /// `progress` once per finished epoch. Results are ordered by learner, then epoch.
+    pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Vec<EpochResult> {
+        let oracle: &dyn GraspOracle = &self.oracle;
+        let objects: &dyn ObjectSource = &self.objects;
+        let jobs: Vec<(LearnerKind, u32)> = self.learners.iter().flat_map(|&k| (0..self.epochs as u32).map(move |e| (k, e))).collect();
+        jobs.par_iter()
+            .map(|&(kind, epoch)| {
+                let r = run_epoch(self, kind, epoch, oracle, objects);
+                progress();
+                r
+            })
+            .collect()
+    }
+
+    /// Total number of epochs over all learners (the progress bar's length).
+    pub fn total_epochs(&self) -> u64 {
+        (self.learners.len() * self.epochs) as u64
+    }
+}

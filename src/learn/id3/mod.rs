@@ -1,0 +1,50 @@
+//! ID3 with real-valued binary splits (Quinlan 1986; the C4.5 treatment of continuous
+//! attributes, Quinlan 1992), plus C4.5 pessimistic pruning.
+//!
+//! * Every attribute, perceptual and action alike, is a candidate at every node.
+//! * Candidate thresholds are the midpoints between consecutive distinct sorted values;
+//!   rows with `value <= threshold` go left, the others right.
+//! * The split with the highest information gain (entropy, in bits) is taken; growth stops
+//!   when a node is pure or no split has a gain above [`Id3Params::min_gain`].
+//! * **Tie-breaking rule:** a candidate replaces the best so far only if its gain is larger
+//!   by more than `1e-12` bits, so among (numerically) equal gains the lowest attribute index
+//!   wins, then the lowest threshold. The tree is therefore a pure function of the rows.
+//! * Each leaf keeps its success/failure counts; its hyper-rectangle is the intersection of
+//!   the half-spaces on its path, each interval open below and closed above, `(lo, hi]`.
+
+mod build;
+mod node;
+pub mod prune;
+
+pub use node::{FeasibleLeaf, Split, Tree, TreeNode};
+
+use crate::learn::Dataset;
+
+/// Parameters of the tree builder.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Id3Params {
+    /// A split is taken only when its information gain exceeds this many bits.
+    pub min_gain: f64,
+    /// C4.5 pruning confidence factor (the paper's α = 0.025); `None` keeps the full tree.
+    pub prune_confidence: Option<f64>,
+}
+
+impl Default for Id3Params {
+    fn default() -> Self {
+        Id3Params { min_gain: 1e-12, prune_confidence: Some(0.025) }
+    }
+}
+
+impl Id3Params {
+    /// Grows the tree on `data`, then prunes it if a confidence factor is set.
+    pub fn fit(&self, data: &Dataset) -> Tree {
+        let mut tree = build::grow(data, self.min_gain);
+        if let Some(cf) = self.prune_confidence {
+            prune::prune(&mut tree, cf);
+        }
+        tree
+    }
+}
+
+#[cfg(test)]
+mod tests;

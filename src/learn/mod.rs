@@ -1,0 +1,196 @@
+//! Learners of grasp success over the joint perception–action space.
+//!
+//! A learner sees a percept `P` (named real attributes, e.g. the object's h, w, l), chooses
+//! an action `A` inside an [`ActionSpace`] (e.g. approach angles θ, φ), and is told the
+//! binary [`Outcome`]. Every learner implements [`Learner`]; protocols only call its
+//! methods and never ask which kind it is. Adding a learner means one new type and one
+//! line in [`LearnerKind::build`].
+
+pub use dataset::Dataset;
+pub use id3::{prune, Id3Params, Tree, TreeNode};
+pub use interval::{wilson_interval, wilson_upper, z_two_sided};
+pub use registry::{LearnerKind, LearnerParams};
+
+pub mod baselines;
+pub mod csv_data;
+mod dataset;
+pub mod id3;
+pub mod ie_id3;
+pub mod interval;
+mod registry;
+
+use crate::seed::ExpRng;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// What the robot perceives of the object: one real value per perceptual attribute.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Percept(pub Vec<f64>);
+
+/// The action parameters chosen by the learner, in the order of the [`ActionSpace`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Action(pub Vec<f64>);
+
+/// The result of one grasp attempt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Outcome {
+    /// The grasp failed.
+    Failure,
+    /// The grasp succeeded.
+    Success,
+}
+
+impl Outcome {
+    /// `true` for [`Outcome::Success`].
+    pub fn is_success(self) -> bool {
+        self == Outcome::Success
+    }
+    /// From a boolean success flag.
+    pub fn from_success(success: bool) -> Self {
+        if success {
+            Outcome::Success
+        } else {
+            Outcome::Failure
+        }
+    }
+}
+
+/// One observation (P, A, O).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Exemplar {
+    /// What was perceived.
+    pub percept: Percept,
+    /// What was done.
+    pub action: Action,
+    /// What happened.
+    pub outcome: Outcome,
+}
+
+/// The names of the perceptual attributes, in percept order (e.g. `["h_mm", "w_mm", "l_mm"]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PerceptSchema {
+    /// Attribute names with their unit as a suffix.
+    pub names: Vec<String>,
+}
+
+/// The box of allowed actions: one closed interval per action attribute.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActionSpace {
+    /// Attribute names with their unit as a suffix (e.g. `theta_deg`).
+    pub names: Vec<String>,
+    /// Lower bound of each attribute.
+    pub low: Vec<f64>,
+    /// Upper bound of each attribute.
+    pub high: Vec<f64>,
+}
+
+impl ActionSpace {
+    /// A space from `(name, low, high)` triples.
+    pub fn new(dims: &[(&str, f64, f64)]) -> Self {
+        ActionSpace {
+            names: dims.iter().map(|d| d.0.to_string()).collect(),
+            low: dims.iter().map(|d| d.1).collect(),
+            high: dims.iter().map(|d| d.2).collect(),
+        }
+    }
+
+    /// Number of action attributes.
+    pub fn dim(&self) -> usize {
+        self.names.len()
+    }
+
+    /// A uniform draw from the whole space.
+    pub fn sample(&self, rng: &mut ExpRng) -> Action {
+        self.sample_in(&self.low, &self.high, rng)
+    }
+
+    /// A uniform draw from the box `[low, high]` clipped to the space. Where the clipped
+    /// interval is empty or a point, that attribute takes the clipped lower bound.
+    pub fn sample_in(&self, low: &[f64], high: &[f64], rng: &mut ExpRng) -> Action {
+        let values = (0..self.dim())
+            .map(|i| {
+                let lo = low[i].max(self.low[i]);
+                let hi = high[i].min(self.high[i]);
+                if hi > lo {
+                    rng.random_range(lo..hi)
+                } else {
+                    lo.min(self.high[i])
+                }
+            })
+            .collect();
+        Action(values)
+    }
+
+    /// `true` when `action` lies inside the space.
+    pub fn contains(&self, action: &Action) -> bool {
+        action.0.len() == self.dim() && action.0.iter().enumerate().all(|(i, &a)| a >= self.low[i] && a <= self.high[i])
+    }
+}
+
+/// How an attempt within one interaction is used, as declared by a learner's
+/// [`Learner::schedule`]. The protocol treats roles, never learner kinds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// Chosen by [`Learner::select`], learned from, and counted for performance and for the
+    /// run of successes that retires an object (IE-ID3, random).
+    Learn,
+    /// Chosen by [`Learner::select`] and learned from, but not counted in the run of
+    /// successes (open loop's random exploration action).
+    Explore,
+    /// Chosen by [`Learner::exploit`] and not learned from; counted for performance and the
+    /// run of successes, and it is the interaction's classification case (open loop's test).
+    Test,
+}
+
+impl Role {
+    /// Whether the outcome of an attempt in this role is fed back to the learner.
+    pub fn learns(self) -> bool {
+        matches!(self, Role::Learn | Role::Explore)
+    }
+    /// Whether the attempt counts toward the run of successes that retires an object.
+    pub fn counts_for_run(self) -> bool {
+        matches!(self, Role::Learn | Role::Test)
+    }
+}
+
+/// An active learner of grasp success.
+///
+/// The protocol calls, per interaction: for each role in [`schedule`](Learner::schedule),
+/// [`select`](Learner::select) (or [`exploit`](Learner::exploit) for [`Role::Test`]), runs
+/// the attempt, and calls [`observe`](Learner::observe) for the roles that learn.
+/// All randomness comes in through `rng`, so a learner is deterministic given its stream.
+pub trait Learner: Send {
+    /// The learner's key in results files (e.g. `ie_id3`).
+    fn name(&self) -> &'static str;
+
+    /// The attempts of one interaction, in order. Most learners make one [`Role::Learn`]
+    /// attempt; open loop makes an exploration and a test attempt.
+    fn schedule(&self) -> &'static [Role] {
+        &[Role::Learn]
+    }
+
+    /// The action to try next on an object perceived as `percept`.
+    fn select(&mut self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Action;
+
+    /// Records the outcome of an attempt (for the roles that learn).
+    fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome);
+
+    /// The learner's estimate of the probability that `action` succeeds on `percept`.
+    fn predict(&self, percept: &Percept, action: &Action) -> f64;
+
+    /// The learner's best guess without exploration: for tree learners, an action drawn
+    /// in the feasible leaf with the highest raw success rate. Used for test actions and
+    /// the classification probe.
+    fn exploit(&self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Action;
+
+    /// Number of exemplars learned so far.
+    fn n_observed(&self) -> usize;
+}
+
+/// The decision rule for classification: a learner predicts success when its estimated
+/// probability is strictly above one half (a tied leaf predicts failure, the commoner class
+/// of random grasps).
+pub fn predicts_success(probability: f64) -> bool {
+    probability > 0.5
+}

@@ -1,0 +1,42 @@
+//! # graspbench
+//!
+//! A benchmark for learning to grasp, reproducing and extending Salganicoff, Ungar and
+//! Bajcsy, *Active Learning for Vision-Based Robot Grasping* (IE-ID3).
+//!
+//! ## The pipeline
+//!
+//! ```text
+//! ObjectSource ──► object ──► GraspOracle::perceive ──► percept P
+//!                                   │
+//!        Learner::select(P, space, rng) ──► action A ──► GraspOracle::attempt ──► outcome O
+//!                                   │
+//!        Learner::observe(P, A, O); TrialRecord ──► results/<run>/ ──► figures, REPORT.md
+//! ```
+//!
+//! ## Module map
+//!
+//! | module | role |
+//! |---|---|
+//! | [`learn`] | the learner interface, ID3 with real-valued splits, C4.5 pruning, Wilson bounds, IE-ID3 and the baselines |
+//! | [`oracle`] | grasp outcome models: the section 3.4 kinematic clearance oracle and its object distribution |
+//! | [`experiment`] | the one protocol loop, parallel epochs, and the paper's statistics |
+//! | [`report`] | results files (atomic run folders, CSV, JSON, manifest), figures and `REPORT.md` |
+//! | [`seed`] | the (seed, epoch, purpose) random streams |
+//! | [`error`] | the crate's error type |
+//!
+//! ## Determinism
+//!
+//! Every random draw comes from [`seed::SeedStream::stream`] for a named purpose; epochs are
+//! collected in index order. The same seed gives bit-identical results on any number of
+//! threads.
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod experiment;
+pub mod learn;
+pub mod oracle;
+pub mod report;
+pub mod seed;
+
+pub use error::{Error, Result};

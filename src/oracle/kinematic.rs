@@ -1,0 +1,200 @@
+//! The paper's section 3.4 simulation: a box is graspable from approach (θ, φ) when its
+//! extent along the gripper's finger-closing axis is below the finger span.
+//!
+//! The paper says the gripper is moved by "rotation(θ, z) followed by rotation(φ, x)" without
+//! saying where the fingers start or whether the rotations compose intrinsically. The
+//! readings offered (object frame: x along w, y along l, z along h, up):
+//!
+//! * [`OracleReading::RzRxW`] (default): the gripper starts approaching straight down with
+//!   its fingers closing along w, and `R = Rz(θ)·Rx(φ)`, so the closing axis is
+//!   `(cos θ, sin θ, 0)` and the extent is `w·cos θ + l·sin θ`. φ and h never matter: they
+//!   are irrelevant attributes the tree must learn to ignore (consistent with figure 15,
+//!   which plots θ against l).
+//! * [`OracleReading::RzRxL`]: the same rotations with the fingers initially closing along l:
+//!   axis `(−sin θ cos φ, cos θ cos φ, sin φ)`.
+//! * [`OracleReading::RxRzW`]: fingers along w, extrinsic order `R = Rx(φ)·Rz(θ)`:
+//!   axis `(cos θ, sin θ cos φ, sin θ sin φ)`.
+//!
+//! The extent of a box along a unit axis `c` is `w|c_x| + l|c_y| + h|c_z|`; the grasp
+//! succeeds when it is strictly below the span.
+
+use super::{Attempt, GraspOracle, ObjectDims, ObjectSource};
+use crate::learn::{Action, ActionSpace, Outcome, Percept};
+use crate::seed::ExpRng;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// How the paper's rotation sentence is read; see the module docs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
+pub enum OracleReading {
+    /// `Rz(θ)·Rx(φ)`, fingers initially closing along w (default).
+    #[default]
+    RzRxW,
+    /// `Rz(θ)·Rx(φ)`, fingers initially closing along l.
+    RzRxL,
+    /// `Rx(φ)·Rz(θ)` (extrinsic order), fingers initially closing along w.
+    RxRzW,
+}
+
+impl OracleReading {
+    /// Every reading, default first.
+    pub const ALL: [OracleReading; 3] = [OracleReading::RzRxW, OracleReading::RzRxL, OracleReading::RxRzW];
+
+    /// The name used on the command line and in results.
+    pub fn key(self) -> &'static str {
+        match self {
+            OracleReading::RzRxW => "rz-rx-w",
+            OracleReading::RzRxL => "rz-rx-l",
+            OracleReading::RxRzW => "rx-rz-w",
+        }
+    }
+
+    /// The finger-closing axis in the object frame (x = w, y = l, z = h) for approach angles
+    /// in degrees.
+    pub fn closing_axis(self, theta_deg: f64, phi_deg: f64) -> [f64; 3] {
+        let (st, ct) = theta_deg.to_radians().sin_cos();
+        let (sp, cp) = phi_deg.to_radians().sin_cos();
+        match self {
+            OracleReading::RzRxW => [ct, st, 0.0],
+            OracleReading::RzRxL => [-st * cp, ct * cp, sp],
+            OracleReading::RxRzW => [ct, st * cp, st * sp],
+        }
+    }
+}
+
+/// The section 3.4 gripper model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KinematicOracle {
+    /// Which reading of the paper's rotations.
+    pub reading: OracleReading,
+    /// Maximum finger span, mm (70 in the paper).
+    pub span_mm: f64,
+    /// Upper bound of θ, degrees (θ ∈ [0, 90]).
+    pub theta_max_deg: f64,
+    /// Upper bound of φ, degrees (φ ∈ [0, 90]).
+    pub phi_max_deg: f64,
+}
+
+impl Default for KinematicOracle {
+    fn default() -> Self {
+        KinematicOracle { reading: OracleReading::default(), span_mm: 70.0, theta_max_deg: 90.0, phi_max_deg: 90.0 }
+    }
+}
+
+impl KinematicOracle {
+    /// The object's extent along the closing axis, mm.
+    pub fn closing_extent_mm(&self, object: &ObjectDims, theta_deg: f64, phi_deg: f64) -> f64 {
+        let c = self.reading.closing_axis(theta_deg, phi_deg);
+        object.w_mm * c[0].abs() + object.l_mm * c[1].abs() + object.h_mm * c[2].abs()
+    }
+
+    /// The fraction of uniformly random (object, action) pairs that succeed, estimated from
+    /// `samples` draws.
+    pub fn random_success_rate(&self, objects: &dyn ObjectSource, samples: usize, rng: &mut ExpRng) -> f64 {
+        let space = self.action_space();
+        let hits = (0..samples)
+            .filter(|_| {
+                let o = objects.next_object(rng);
+                let a = space.sample(rng);
+                self.attempt(&o, &a, rng).outcome.is_success()
+            })
+            .count();
+        hits as f64 / samples.max(1) as f64
+    }
+}
+
+impl GraspOracle for KinematicOracle {
+    fn percept_names(&self) -> Vec<String> {
+        vec!["h_mm".into(), "w_mm".into(), "l_mm".into()]
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        ActionSpace::new(&[("theta_deg", 0.0, self.theta_max_deg), ("phi_deg", 0.0, self.phi_max_deg)])
+    }
+
+    /// The kinematic study perceives the true extents.
+    fn perceive(&self, object: &ObjectDims, _rng: &mut ExpRng) -> Percept {
+        Percept(vec![object.h_mm, object.w_mm, object.l_mm])
+    }
+
+    fn attempt(&self, object: &ObjectDims, action: &Action, _rng: &mut ExpRng) -> Attempt {
+        let extent = self.closing_extent_mm(object, action.0[0], action.0[1]);
+        Attempt { outcome: Outcome::from_success(extent < self.span_mm), closing_extent_mm: extent }
+    }
+}
+
+/// Section 3.4's objects: h uniform in 35–90 mm; exactly one of w, l (each with probability
+/// ½) clears the 70 mm gripper with at least 5 mm to spare, uniform in 35–65 mm, while the
+/// other is uniform in 70–90 mm.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RandomBoxes {
+    /// Range of h, mm.
+    pub h_mm: (f64, f64),
+    /// Range of the side that clears the gripper, mm.
+    pub clearing_mm: (f64, f64),
+    /// Range of the side that does not, mm.
+    pub blocking_mm: (f64, f64),
+}
+
+impl Default for RandomBoxes {
+    fn default() -> Self {
+        RandomBoxes { h_mm: (35.0, 90.0), clearing_mm: (35.0, 65.0), blocking_mm: (70.0, 90.0) }
+    }
+}
+
+impl ObjectSource for RandomBoxes {
+    fn next_object(&self, rng: &mut ExpRng) -> ObjectDims {
+        let h = rng.random_range(self.h_mm.0..self.h_mm.1);
+        let w_clears: bool = rng.random_bool(0.5);
+        let clearing = rng.random_range(self.clearing_mm.0..self.clearing_mm.1);
+        let blocking = rng.random_range(self.blocking_mm.0..self.blocking_mm.1);
+        let (w, l) = if w_clears { (clearing, blocking) } else { (blocking, clearing) };
+        ObjectDims { h_mm: h, w_mm: w, l_mm: l }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::seed::{Purpose, SeedStream};
+
+    const BOX: ObjectDims = ObjectDims { h_mm: 80.0, w_mm: 50.0, l_mm: 85.0 };
+
+    #[test]
+    fn default_reading_ignores_phi_and_h() {
+        let o = KinematicOracle::default();
+        // θ = 0: extent is w = 50 < 70 whatever φ.
+        for phi in [0.0, 30.0, 90.0] {
+            assert!((o.closing_extent_mm(&BOX, 0.0, phi) - 50.0).abs() < 1e-9);
+        }
+        // θ = 90: extent is l = 85.
+        assert!((o.closing_extent_mm(&BOX, 90.0, 45.0) - 85.0).abs() < 1e-9);
+        // θ = 30: 50·cos 30° + 85·sin 30° = 43.30 + 42.5 = 85.80.
+        assert!((o.closing_extent_mm(&BOX, 30.0, 0.0) - 85.801_27).abs() < 1e-4);
+    }
+
+    #[test]
+    fn other_readings_use_phi_and_h() {
+        let l = KinematicOracle { reading: OracleReading::RzRxL, ..KinematicOracle::default() };
+        // Fingers along l at θ = φ = 0; along h at φ = 90.
+        assert!((l.closing_extent_mm(&BOX, 0.0, 0.0) - 85.0).abs() < 1e-9);
+        assert!((l.closing_extent_mm(&BOX, 0.0, 90.0) - 80.0).abs() < 1e-9);
+        let x = KinematicOracle { reading: OracleReading::RxRzW, ..KinematicOracle::default() };
+        // θ = 90, φ = 90: axis (0, 0, 1) → h.
+        assert!((x.closing_extent_mm(&BOX, 90.0, 90.0) - 80.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn random_boxes_follow_the_papers_distribution() {
+        let mut rng = SeedStream::new(5).stream(0, Purpose::Objects);
+        let src = RandomBoxes::default();
+        for _ in 0..2000 {
+            let o = src.next_object(&mut rng);
+            assert!((35.0..90.0).contains(&o.h_mm));
+            let (narrow, wide) = if o.w_mm < o.l_mm { (o.w_mm, o.l_mm) } else { (o.l_mm, o.w_mm) };
+            assert!((35.0..65.0).contains(&narrow) && (70.0..90.0).contains(&wide));
+        }
+    }
+}

@@ -1,0 +1,11 @@
+//! Results: run folders written atomically, the per-trial CSV, the summary and manifest,
+//! the paper's figures and `REPORT.md`.
+
+pub use records::{read_trials_scatter, scatter_from_results, write_trials_csv, Manifest, RunDir};
+
+pub mod figures;
+pub mod markdown;
+mod records;
+mod run;
+
+pub use run::{run_sim, SimRunOptions, SimRunOutput};

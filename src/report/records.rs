@@ -1,0 +1,266 @@
+//! Writing results: a run folder that is complete or absent, the per-trial CSV, and the
+//! manifest that says how the run was made.
+
+use crate::error::{Error, Result};
+use crate::experiment::{EpochResult, RecordKind};
+use crate::learn::LearnerKind;
+use crate::report::figures::ScatterPoint;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A run folder under construction. Files are written into a hidden sibling
+/// `.<name>.partial-<pid>`; [`commit`](RunDir::commit) renames it into place, replacing any
+/// previous run of that name. Dropped uncommitted (an error, a panic), the partial folder
+/// is removed; killed outright, it stays hidden and is cleared by the next run of that
+/// name. Readers therefore never see a half-written run.
+#[derive(Debug)]
+pub struct RunDir {
+    target: PathBuf,
+    partial: PathBuf,
+    committed: bool,
+}
+
+impl RunDir {
+    /// Starts a run that will end up at `target`.
+    pub fn create(target: &Path) -> Result<Self> {
+        let name = target
+            .file_name()
+            .and_then(|n| n.to_str())
+            .ok_or_else(|| Error::Results { path: target.to_path_buf(), reason: "the output path must end in a folder name".into() })?;
+        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+        clear_stale_partials(parent, name);
+        let partial = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        if partial.exists() {
+            fs::remove_dir_all(&partial).map_err(|e| Error::io(&partial, e))?;
+        }
+        fs::create_dir_all(&partial).map_err(|e| Error::io(&partial, e))?;
+        Ok(RunDir { target: target.to_path_buf(), partial, committed: false })
+    }
+
+    /// Where to write files now.
+    pub fn path(&self) -> &Path {
+        &self.partial
+    }
+
+    /// Where the run will be once committed.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Writes `value` as pretty JSON to `name` inside the run.
+    pub fn write_json<T: Serialize>(&self, name: &str, value: &T) -> Result<()> {
+        let path = self.partial.join(name);
+        let text = serde_json::to_string_pretty(value).map_err(|e| Error::Results { path: path.clone(), reason: e.to_string() })?;
+        self.write_text(name, &(text + "\n"))
+    }
+
+    /// Writes `text` to `name` inside the run.
+    pub fn write_text(&self, name: &str, text: &str) -> Result<()> {
+        let path = self.partial.join(name);
+        fs::write(&path, text).map_err(|e| Error::io(&path, e))
+    }
+
+    /// Moves the finished run into place and returns its final path.
+    pub fn commit(mut self) -> Result<PathBuf> {
+        let old = self.partial.with_file_name(format!(
+            ".{}.old-{}",
+            self.target.file_name().and_then(|n| n.to_str()).unwrap_or("run"),
+            std::process::id()
+        ));
+        if self.target.exists() {
+            fs::rename(&self.target, &old).map_err(|e| Error::io(&self.target, e))?;
+        }
+        fs::rename(&self.partial, &self.target).map_err(|e| Error::io(&self.target, e))?;
+        if old.exists() {
+            fs::remove_dir_all(&old).map_err(|e| Error::io(&old, e))?;
+        }
+        self.committed = true;
+        Ok(self.target.clone())
+    }
+}
+
+impl Drop for RunDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_dir_all(&self.partial);
+        }
+    }
+}
+
+/// Removes `.<name>.partial-*` and `.<name>.old-*` folders left by killed runs.
+fn clear_stale_partials(parent: &Path, name: &str) {
+    let Ok(entries) = fs::read_dir(parent) else { return };
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let file = file.to_string_lossy();
+        if file.starts_with(&format!(".{name}.partial-")) || file.starts_with(&format!(".{name}.old-")) {
+            let _ = fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
+/// How a run was made: enough to rerun it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Manifest<C: Serialize> {
+    /// The graspbench version that wrote the run.
+    pub crate_version: &'static str,
+    /// The git commit graspbench was built from, when known.
+    pub commit: Option<&'static str>,
+    /// The command line.
+    pub command: Vec<String>,
+    /// Which study.
+    pub study: &'static str,
+    /// The full configuration.
+    pub config: C,
+    /// Master seed.
+    pub seed: u64,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Wall time of the whole command, seconds.
+    pub wall_s: f64,
+    /// Seconds since the Unix epoch when the run finished.
+    pub finished_unix_s: u64,
+    /// Files in the run folder.
+    pub files: Vec<String>,
+}
+
+impl<C: Serialize> Manifest<C> {
+    /// A manifest for the running process.
+    pub fn new(study: &'static str, config: C, seed: u64, threads: usize, wall_s: f64, files: Vec<String>) -> Self {
+        Manifest {
+            crate_version: env!("CARGO_PKG_VERSION"),
+            commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()),
+            command: std::env::args().collect(),
+            study,
+            config,
+            seed,
+            threads,
+            wall_s,
+            finished_unix_s: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()),
+            files,
+        }
+    }
+}
+
+/// Writes every attempt of every epoch to `path` as CSV. Columns: `learner, epoch,
+/// interaction, object, role`, the true extents (`true_h_mm, true_w_mm, true_l_mm`), the
+/// percept (`percept_names`), the action (`action_names`), `predicted_p, success,
+/// closing_extent_mm`. Reals are written with six decimals at most.
+pub fn write_trials_csv(path: &Path, results: &[EpochResult], percept_names: &[String], action_names: &[String]) -> Result<()> {
+    let file = fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::with_capacity(1 << 20, file));
+    let csv_err = |e: csv::Error| Error::Results { path: path.to_path_buf(), reason: e.to_string() };
+    let mut header: Vec<&str> = vec!["learner", "epoch", "interaction", "object", "role", "true_h_mm", "true_w_mm", "true_l_mm"];
+    header.extend(percept_names.iter().map(String::as_str));
+    header.extend(action_names.iter().map(String::as_str));
+    header.extend(["predicted_p", "success", "closing_extent_mm"]);
+    w.write_record(&header).map_err(csv_err)?;
+    let mut fields: Vec<String> = Vec::with_capacity(header.len());
+    for r in results.iter().flat_map(|e| &e.records) {
+        fields.clear();
+        fields.extend([
+            r.learner.key().to_string(),
+            r.epoch.to_string(),
+            r.interaction.to_string(),
+            r.object.to_string(),
+            r.kind.key().to_string(),
+        ]);
+        fields.extend([r.dims.h_mm, r.dims.w_mm, r.dims.l_mm].iter().chain(&r.percept.0).chain(&r.action.0).map(|&v| decimal(v, 6)));
+        fields.extend([decimal(r.predicted, 6), u8::from(r.success).to_string(), decimal(r.closing_extent_mm, 6)]);
+        w.write_record(&fields).map_err(csv_err)?;
+    }
+    let mut inner = w.into_inner().map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
+    inner.flush().map_err(|e| Error::io(path, e))
+}
+
+/// `v` with at most `places` decimals and no trailing zeros: the log stays readable and about
+/// half the size of shortest-round-trip floats, at a resolution (1e-6 mm, 1e-6 degree) far
+/// below anything the study can distinguish.
+fn decimal(v: f64, places: usize) -> String {
+    let mut s = format!("{v:.places$}");
+    if s.contains('.') {
+        let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
+        s.truncate(trimmed);
+    }
+    if s == "-0" {
+        s = "0".into();
+    }
+    s
+}
+
+/// The actions each tree learner learned from (IE-ID3's attempts, open loop's exploration),
+/// as (θ, l) points for figure 15, from the first `epochs` epochs.
+pub fn scatter_from_results(results: &[EpochResult], epochs: u32) -> BTreeMap<String, Vec<ScatterPoint>> {
+    let mut out: BTreeMap<String, Vec<ScatterPoint>> = BTreeMap::new();
+    for r in results.iter().filter(|e| e.epoch < epochs && e.learner != LearnerKind::Random).flat_map(|e| &e.records) {
+        if let RecordKind::Attempt(role) = r.kind {
+            if role.learns() {
+                out.entry(r.learner.key().to_string()).or_default().push(ScatterPoint {
+                    theta_deg: r.action.0[0],
+                    l_mm: r.percept.0[2],
+                    success: r.success,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Reads the figure-15 points back from a run's `trials.csv` (first `epochs` epochs).
+pub fn read_trials_scatter(path: &Path, epochs: u32) -> Result<BTreeMap<String, Vec<ScatterPoint>>> {
+    let mut reader =
+        csv::Reader::from_path(path).map_err(|e| Error::Data { path: path.into(), row: None, column: None, reason: e.to_string() })?;
+    let headers =
+        reader.headers().map_err(|e| Error::Data { path: path.into(), row: Some(1), column: None, reason: e.to_string() })?.clone();
+    let col = |name: &str| {
+        headers.iter().position(|h| h == name).ok_or_else(|| Error::Data {
+            path: path.into(),
+            row: Some(1),
+            column: Some(name.into()),
+            reason: "missing column in trials.csv".into(),
+        })
+    };
+    let (c_learner, c_epoch, c_role, c_theta, c_l, c_success) =
+        (col("learner")?, col("epoch")?, col("role")?, col("theta_deg")?, col("l_mm")?, col("success")?);
+    let mut out: BTreeMap<String, Vec<ScatterPoint>> = BTreeMap::new();
+    for (i, rec) in reader.records().enumerate() {
+        let line = i + 2;
+        let rec = rec.map_err(|e| Error::Data { path: path.into(), row: Some(line), column: None, reason: e.to_string() })?;
+        let num = |c: usize| -> Result<f64> {
+            rec[c].parse::<f64>().map_err(|_| Error::Data {
+                path: path.into(),
+                row: Some(line),
+                column: Some(headers[c].to_string()),
+                reason: format!("'{}' is not a number", &rec[c]),
+            })
+        };
+        let learns = matches!(RecordKind::from_key(&rec[c_role]), Some(RecordKind::Attempt(role)) if role.learns());
+        if !learns || &rec[c_learner] == "random" || num(c_epoch)? >= f64::from(epochs) {
+            continue;
+        }
+        out.entry(rec[c_learner].to_string()).or_default().push(ScatterPoint {
+            theta_deg: num(c_theta)?,
+            l_mm: num(c_l)?,
+            success: num(c_success)? > 0.5,
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::decimal;
+
+    #[test]
+    fn decimals_are_trimmed() {
+        assert_eq!(decimal(52.5, 6), "52.5");
+        assert_eq!(decimal(1.0, 6), "1");
+        assert_eq!(decimal(0.1234567, 6), "0.123457");
+        assert_eq!(decimal(-0.0000001, 6), "0");
+        assert_eq!(decimal(90.0, 6), "90");
+    }
+}

@@ -1,0 +1,114 @@
+//! One simulation-study run from configuration to a committed run folder.
+
+use super::figures::write_sim_figures;
+use super::markdown::sim_report;
+use super::records::{scatter_from_results, write_trials_csv, Manifest, RunDir};
+use crate::error::{Error, Result};
+use crate::experiment::{summarize, SimStudy, SimSummary};
+use crate::oracle::{GraspOracle, KinematicOracle, OracleReading};
+use crate::seed::{Purpose, SeedStream};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Where and how to run.
+#[derive(Debug, Clone)]
+pub struct SimRunOptions {
+    /// The run folder to create (replaced if it exists).
+    pub out: PathBuf,
+    /// Worker threads; 0 uses rayon's default (one per core).
+    pub threads: usize,
+    /// Epochs whose learned actions are drawn in figure 15.
+    pub scatter_epochs: u32,
+}
+
+/// What a finished run produced.
+#[derive(Debug, Clone)]
+pub struct SimRunOutput {
+    /// The committed run folder.
+    pub path: PathBuf,
+    /// Its summary.
+    pub summary: SimSummary,
+    /// Files in the folder.
+    pub files: Vec<String>,
+}
+
+/// Samples per reading when measuring the random-action success rate.
+const RANDOM_RATE_SAMPLES: usize = 200_000;
+
+/// Runs `study` and writes `trials.csv`, `summary.json`, `manifest.json`, the figures and
+/// `REPORT.md` into `options.out`, atomically.
+pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() + Sync)) -> Result<SimRunOutput> {
+    validate(study)?;
+    let started = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(options.threads).build().map_err(|e| Error::InvalidParam {
+        name: "threads".into(),
+        value: options.threads.to_string(),
+        expected: e.to_string(),
+    })?;
+    let threads = pool.current_num_threads();
+    let (results, sim_s) = pool.install(|| {
+        let t = Instant::now();
+        let r = study.run(progress);
+        (r, t.elapsed().as_secs_f64())
+    });
+    let mut summary = summarize(study, &results);
+    summary.wall_s = sim_s;
+    let attempts: usize = results.iter().map(|e| e.records.len()).sum();
+    summary.attempts_per_s = attempts as f64 / sim_s.max(1e-9);
+    summary.random_action_success_rate = random_rates(study);
+
+    let run = RunDir::create(&options.out)?;
+    let oracle = &study.oracle;
+    write_trials_csv(&run.path().join("trials.csv"), &results, &oracle.percept_names(), &oracle.action_space().names)?;
+    run.write_json("summary.json", &summary)?;
+    let scatter = scatter_from_results(&results, options.scatter_epochs);
+    let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];
+    files.extend(write_sim_figures(run.path(), &summary, &scatter)?);
+    run.write_text("REPORT.md", &sim_report(&summary, &files))?;
+    files.extend(["REPORT.md".to_string(), "manifest.json".to_string()]);
+    let manifest = Manifest::new("sim", study, study.seed, threads, started.elapsed().as_secs_f64(), files.clone());
+    run.write_json("manifest.json", &manifest)?;
+    let path = run.commit()?;
+    Ok(SimRunOutput { path, summary, files })
+}
+
+/// The success rate of uniformly random actions under every reading, from a stream of its
+/// own so it never shifts the study's draws.
+fn random_rates(study: &SimStudy) -> BTreeMap<String, f64> {
+    OracleReading::ALL
+        .iter()
+        .map(|&reading| {
+            let oracle = KinematicOracle { reading, ..study.oracle };
+            let mut rng = SeedStream::new(study.seed).stream(u64::MAX, Purpose::IndependentTest);
+            (reading.key().to_string(), oracle.random_success_rate(&study.objects, RANDOM_RATE_SAMPLES, &mut rng))
+        })
+        .collect()
+}
+
+/// Rejects configurations that cannot run.
+fn validate(study: &SimStudy) -> Result<()> {
+    let bad = |name: &str, value: String, expected: &str| Err(Error::InvalidParam { name: name.into(), value, expected: expected.into() });
+    if study.epochs == 0 {
+        return bad("epochs", "0".into(), "at least 1");
+    }
+    if study.interactions == 0 {
+        return bad("interactions", "0".into(), "at least 1");
+    }
+    if study.learners.is_empty() {
+        return bad("learners", "none".into(), "at least one learner");
+    }
+    let a = study.learner_params.ie_alpha;
+    if !(a > 0.0 && a < 1.0) {
+        return bad("ie-alpha", a.to_string(), "a confidence level strictly between 0 and 1");
+    }
+    if let Some(cf) = study.learner_params.tree.prune_confidence {
+        if !(cf > 0.0 && cf < 1.0) {
+            return bad("prune-alpha", cf.to_string(), "a confidence factor strictly between 0 and 1");
+        }
+    }
+    if study.classification_window > study.interactions {
+        return bad("classification-window", study.classification_window.to_string(), "at most the number of interactions");
+    }
+    Ok(())
+}

@@ -1,0 +1,8 @@
+//! graspbench's integration tests: one test binary, one module per concern.
+
+mod cli;
+mod determinism;
+mod paper_sim;
+mod properties;
+mod results;
+mod util;
