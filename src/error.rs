@@ -28,6 +28,18 @@ pub enum Error {
         /// What would be accepted.
         expected: String,
     },
+    /// A configuration file (a scene) is malformed or holds an unusable value.
+    #[error("{}{}{}: {reason}", path.display(), line.map(|l| format!(": line {l}")).unwrap_or_default(), field.as_ref().map(|f| format!(": field `{f}`")).unwrap_or_default())]
+    Config {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line, if known.
+        line: Option<usize>,
+        /// The dotted field name (`integration.dt_s`), if known.
+        field: Option<String>,
+        /// What is wrong.
+        reason: String,
+    },
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
     Io {

@@ -21,6 +21,7 @@
 //! | [`oracle`] | grasp outcome models: the section 3.4 kinematic clearance oracle and its object distribution |
 //! | [`experiment`] | the one protocol loop, parallel epochs, and the paper's statistics |
 //! | [`report`] | results files (atomic run folders, CSV, JSON, manifest), figures and `REPORT.md` |
+//! | [`robot`] | the PUMA 560 arm (Corke's `mdl_puma560`): forward and closed-form inverse kinematics, joint and Cartesian moves |
 //! | [`seed`] | the (seed, epoch, purpose) random streams |
 //! | [`error`] | the crate's error type |
 //!
@@ -35,8 +36,12 @@
 pub mod error;
 pub mod experiment;
 pub mod learn;
+pub mod math;
 pub mod oracle;
 pub mod report;
+pub mod robot;
+pub mod scene;
 pub mod seed;
+pub mod trial;
 
 pub use error::{Error, Result};

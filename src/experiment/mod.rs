@@ -2,9 +2,11 @@
 //! epochs, each a fresh learner facing a stream of random objects, run in parallel with
 //! rayon and collected in index order so results never depend on the thread count.
 
+pub use crosscheck::{cross_check, summarize_cross_check, Agreement, BandSummary, CrossCheckRow};
 pub use epoch::{run_epoch, EpochResult, RecordKind, TrialRecord};
 pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
 
+mod crosscheck;
 mod epoch;
 mod metrics;
 

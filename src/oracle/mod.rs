@@ -1,9 +1,13 @@
 //! Oracles decide whether a grasp succeeds. Every protocol runs on any [`GraspOracle`]: the
 //! kinematic clearance model of the paper's section 3.4 now, the rapier trial later.
 
+pub use clearance::band_extent;
 pub use kinematic::{KinematicOracle, OracleReading, RandomBoxes};
+pub use physics::PhysicsOracle;
 
+mod clearance;
 mod kinematic;
+mod physics;
 
 use crate::learn::{Action, ActionSpace, Outcome, Percept};
 use crate::seed::ExpRng;

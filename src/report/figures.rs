@@ -358,7 +358,7 @@ fn fig16_classification(summary: &SimSummary) -> Figure {
 // ---------------------------------------------------------------------------------------
 
 /// Registers DejaVu Sans as plotters' `sans-serif` font, once per process.
-fn ensure_font() -> std::result::Result<(), String> {
+pub(crate) fn ensure_font() -> std::result::Result<(), String> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         let normal = register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok();

@@ -6,6 +6,7 @@ pub use records::{read_trials_scatter, scatter_from_results, write_trials_csv, M
 pub mod figures;
 pub mod markdown;
 mod records;
+pub mod replay_svg;
 mod run;
 
 pub use run::{run_sim, SimRunOptions, SimRunOutput};

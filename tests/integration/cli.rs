@@ -144,3 +144,42 @@ fn bad_sim_parameters_are_refused() {
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o).1.contains("ie-alpha"));
 }
+
+#[test]
+fn trial_prints_the_interface_fields() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml");
+    let o = graspbench(&["trial", "--scene", scene, "--object", "box:40x60x100", "--theta", "0", "--phi", "0", "--json", "--repeat", "2"]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["outcome"], "Success");
+    assert_eq!(v["finger_forces_n"].as_array().unwrap().len(), 2);
+    for key in ["lift_m", "slip_m", "sim_s", "wall_ms", "median_wall_ms", "trials_per_s"] {
+        assert!(v[key].is_f64(), "{key}: {v}");
+    }
+    let o = graspbench(&["trial", "--scene", scene, "--object", "box:40x60x100", "--theta", "90"]);
+    assert!(o.status.success());
+    assert!(text(&o).0.contains("ApproachCollision"), "{}", text(&o).0);
+}
+
+#[test]
+fn trial_bad_input_is_one_clear_line() {
+    let dir = temp_dir("trial-bad");
+    let bad = dir.join("typo.toml");
+    let text_ok = fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml")).unwrap();
+    fs::write(&bad, text_ok.replace("lift_height_m", "lift_hieght_m")).unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["trial", "--scene", bad.to_str().unwrap()], "typo.toml: line"),
+        (vec!["trial", "--scene", "no/such/scene.toml"], "no/such/scene.toml"),
+        (vec!["trial", "--scene", scene, "--object", "stapler"], "--object"),
+        (vec!["trial", "--scene", scene, "--object", "box:40x60"], "has 2 sizes"),
+    ];
+    for (args, expected) in cases {
+        let o = graspbench(&args);
+        let (_, err) = text(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+}

@@ -5,4 +5,6 @@ mod determinism;
 mod paper_sim;
 mod properties;
 mod results;
+mod robot;
+mod trial;
 mod util;

@@ -1,35 +1,13 @@
-//! Command-line interface: argument definitions and the commands they run.
+//! `graspbench paper` and `graspbench figures`: the paper's studies and redrawing their figures.
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use graspbench::experiment::{SimStudy, SimSummary};
-use graspbench::learn::csv_data::{read_exemplars, CsvSpec};
 use graspbench::learn::{Id3Params, LearnerKind, LearnerParams};
 use graspbench::oracle::{KinematicOracle, OracleReading};
 use graspbench::report::{self, SimRunOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
-
-/// graspbench: learning to grasp with IE-ID3 (interval estimation over an ID3 tree of the
-/// joint perception–action space), its baselines, and the paper's studies.
-#[derive(Debug, Parser)]
-#[command(name = "graspbench", version, about, long_about = None, propagate_version = true)]
-pub struct Cli {
-    /// What to do.
-    #[command(subcommand)]
-    pub command: Command,
-}
-
-/// The top-level commands.
-#[derive(Debug, Subcommand)]
-pub enum Command {
-    /// Reproduce the paper's studies (every study with defaults, or one of them).
-    Paper(PaperArgs),
-    /// Fit an ID3 tree to a CSV of exemplars, optionally score a test CSV, and print it.
-    Tree(TreeArgs),
-    /// Redraw the figures and REPORT.md of a finished simulation run from its files.
-    Figures(FiguresArgs),
-}
 
 /// `graspbench paper`.
 #[derive(Debug, Args)]
@@ -133,42 +111,6 @@ impl SimArgs {
     }
 }
 
-/// `graspbench tree`.
-#[derive(Debug, Args)]
-#[command(
-    after_help = "Example, on a simulation run's own trial log:\n  graspbench tree --train results/paper/sim/trials.csv --label success \\\n    --filter learner=ie_id3 --filter role=learn --filter epoch=0 --features h_mm,w_mm,l_mm,theta_deg,phi_deg"
-)]
-pub struct TreeArgs {
-    /// Training exemplars: a CSV with a header row, real-valued feature columns and a 0/1 label.
-    #[arg(long)]
-    pub train: PathBuf,
-    /// The 0/1 label column.
-    #[arg(long)]
-    pub label: String,
-    /// Test exemplars with the same columns, scored by the fitted tree.
-    #[arg(long)]
-    pub test: Option<PathBuf>,
-    /// C4.5 pruning confidence factor.
-    #[arg(long, default_value_t = 0.025, conflicts_with = "no_prune")]
-    pub prune: f64,
-    /// Do not prune.
-    #[arg(long)]
-    pub no_prune: bool,
-    /// Feature columns (comma-separated); default: every column except the label.
-    #[arg(long, value_delimiter = ',')]
-    pub features: Option<Vec<String>>,
-    /// Keep only rows where COLUMN equals VALUE (repeatable; all must hold).
-    #[arg(long, value_name = "COLUMN=VALUE", value_parser = parse_filter)]
-    pub filter: Vec<(String, String)>,
-    /// Print JSON instead of text.
-    #[arg(long)]
-    pub json: bool,
-}
-
-fn parse_filter(s: &str) -> std::result::Result<(String, String), String> {
-    s.split_once('=').map(|(c, v)| (c.trim().to_string(), v.trim().to_string())).ok_or_else(|| format!("'{s}' is not COLUMN=VALUE"))
-}
-
 /// `graspbench figures`.
 #[derive(Debug, Args)]
 pub struct FiguresArgs {
@@ -179,26 +121,14 @@ pub struct FiguresArgs {
     pub scatter_epochs: u32,
 }
 
-/// Runs the parsed command.
-pub fn run(cli: Cli) -> Result<()> {
-    match cli.command {
-        Command::Paper(args) => match args.study {
-            Some(PaperStudy::Sim(sim)) => paper_sim(&sim),
-            None => paper_all(&args),
-        },
-        Command::Tree(args) => tree(&args),
-        Command::Figures(args) => figures(&args),
-    }
-}
-
-fn paper_all(args: &PaperArgs) -> Result<()> {
+pub(super) fn paper_all(args: &PaperArgs) -> Result<()> {
     let sim = SimArgs::defaults_with(args.seed, args.threads, args.out.join("sim"));
     paper_sim(&sim)?;
     eprintln!("\nAll paper studies are in {} (the laboratory experiment arrives with the physics trial).", args.out.display());
     Ok(())
 }
 
-fn progress_bar(len: u64, what: &str) -> ProgressBar {
+pub(super) fn progress_bar(len: u64, what: &str) -> ProgressBar {
     let bar = ProgressBar::new(len);
     bar.set_style(
         ProgressStyle::with_template(&format!("{{spinner}} {what} [{{bar:40}}] {{pos}}/{{len}} epochs ({{elapsed}}, eta {{eta}})"))
@@ -208,7 +138,7 @@ fn progress_bar(len: u64, what: &str) -> ProgressBar {
     bar
 }
 
-fn paper_sim(args: &SimArgs) -> Result<()> {
+pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     let study = args.study();
     let bar = progress_bar(study.total_epochs(), "simulation study");
     let options = SimRunOptions { out: args.out.clone(), threads: args.threads, scatter_epochs: args.scatter_epochs };
@@ -245,50 +175,7 @@ fn print_sim_summary(s: &SimSummary, path: &Path) {
     println!("simulated in {:.2} s wall ({:.0} attempts/s); results in {}", s.wall_s, s.attempts_per_s, path.display());
 }
 
-fn tree(args: &TreeArgs) -> Result<()> {
-    let valid_prune = args.prune > 0.0 && args.prune < 1.0;
-    if !args.no_prune && !valid_prune {
-        bail!("invalid --prune {}: expected a confidence factor strictly between 0 and 1", args.prune);
-    }
-    let spec = CsvSpec { label: args.label.clone(), features: args.features.clone(), filters: args.filter.clone() };
-    let train = read_exemplars(&args.train, &spec)?;
-    let params = Id3Params { prune_confidence: (!args.no_prune).then_some(args.prune), ..Id3Params::default() };
-    let tree = params.fit(&train.to_dataset(&args.train)?);
-    let train_accuracy = tree.accuracy(train.pairs());
-    let test = match &args.test {
-        Some(path) => {
-            let spec = CsvSpec { features: Some(train.features.clone()), ..spec };
-            let t = read_exemplars(path, &spec)?;
-            Some((t.rows.len(), tree.accuracy(t.pairs())))
-        }
-        None => None,
-    };
-    if args.json {
-        let value = serde_json::json!({
-            "features": train.features, "label": args.label, "prune": params.prune_confidence,
-            "n_train": train.rows.len(), "n_test": test.map(|t| t.0),
-            "n_leaves": tree.n_leaves(), "depth": tree.depth(),
-            "train_accuracy": train_accuracy, "test_accuracy": test.map(|t| t.1),
-            "tree": tree.to_json(),
-        });
-        println!("{}", serde_json::to_string_pretty(&value).context("serialising the tree")?);
-    } else {
-        print!("{}", tree.render());
-        println!(
-            "{} leaves, depth {}, {} training rows, training accuracy {:.4}",
-            tree.n_leaves(),
-            tree.depth(),
-            train.rows.len(),
-            train_accuracy
-        );
-        if let Some((n, acc)) = test {
-            println!("test accuracy {acc:.4} on {n} rows");
-        }
-    }
-    Ok(())
-}
-
-fn figures(args: &FiguresArgs) -> Result<()> {
+pub(super) fn figures(args: &FiguresArgs) -> Result<()> {
     let summary_path = args.run.join("summary.json");
     let text = std::fs::read_to_string(&summary_path).with_context(|| format!("{}: cannot read", summary_path.display()))?;
     let summary: SimSummary =

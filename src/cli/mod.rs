@@ -1,0 +1,58 @@
+//! Command-line interface: the argument definitions of every command and what they run.
+//! One file per command; this one holds the top level.
+
+mod arm;
+mod paper;
+mod tree;
+mod trial;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// graspbench: learning to grasp with IE-ID3 (interval estimation over an ID3 tree of the
+/// joint perception–action space), its baselines, and the paper's studies.
+#[derive(Debug, Parser)]
+#[command(name = "graspbench", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The top-level commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Reproduce the paper's studies (every study with defaults, or one of them).
+    Paper(paper::PaperArgs),
+    /// Fit an ID3 tree to a CSV of exemplars, optionally score a test CSV, and print it.
+    Tree(tree::TreeArgs),
+    /// Run one rapier grasp trial (PUMA arm, parallel-jaw gripper, guarded close, lift and
+    /// force check) and print its outcome, forces and failure mode.
+    Trial(trial::TrialArgs),
+    /// Redraw the figures and REPORT.md of a finished simulation run from its files.
+    Figures(paper::FiguresArgs),
+    /// Kinematics of the simulated PUMA 560 arm: joint angles to flange pose (fk) and back (ik).
+    ///
+    /// The arm is Peter Corke's Robotics Toolbox model mdl_puma560: standard Denavit-Hartenberg
+    /// parameters a = [0, 0.4318, 0.0203, 0, 0, 0] m, d = [0, 0, 0.15005, 0.4318, 0, 0] m,
+    /// alpha = [90, 0, -90, 90, -90, 0] deg, with its joint limits. Poses are those of the bare
+    /// flange (its origin is the wrist centre) in the arm's base frame: origin where the
+    /// vertical joint-1 axis meets the shoulder (joint-2) axis, z up, x forward at q1 = 0. No base
+    /// or tool transform is applied. Lengths are metres; angles are degrees on the command line
+    /// and in the tables, radians in JSON.
+    Arm(arm::ArmArgs),
+}
+
+/// Runs the parsed command.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Paper(args) => match args.study {
+            Some(paper::PaperStudy::Sim(sim)) => paper::paper_sim(&sim),
+            None => paper::paper_all(&args),
+        },
+        Command::Tree(args) => tree::tree(&args),
+        Command::Figures(args) => paper::figures(&args),
+        Command::Arm(args) => arm::arm(&args),
+        Command::Trial(args) => trial::trial(&args),
+    }
+}

@@ -1,0 +1,140 @@
+//! `graspbench trial`: one rapier grasp trial, or the same trial repeated for profiling.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use graspbench::scene::{Placement, Primitive, SceneSpec};
+use graspbench::trial::{run_trial, Mount, ReplayFrame, TrialReport};
+use std::path::PathBuf;
+
+/// `graspbench trial`.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  graspbench trial --object box:40x60x100 --theta 0 --phi 0      # fingers close across w: Success\n  graspbench trial --object box:40x60x100 --theta 90 --phi 0 --json\n  graspbench trial --object sphere:50 --repeat 50                  # median wall time and trials/s on one core\n\nAt θ = 0, φ = 0 the gripper comes from above and its fingers close across w; θ turns the\napproach about the vertical, φ tilts it from the vertical."
+)]
+pub struct TrialArgs {
+    /// The scene file.
+    #[arg(long, default_value = "scenes/lab.toml")]
+    pub scene: PathBuf,
+    /// The object: box:HxWxL, cylinder:DxL (lying, axis along l) or sphere:D, in mm (h is
+    /// vertical). Default: the scene's object.
+    #[arg(long)]
+    pub object: Option<String>,
+    /// Azimuth of the approach from the object's w axis, degrees.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub theta: f64,
+    /// Tilt of the approach from the vertical, degrees.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub phi: f64,
+    /// The object's yaw on the pad, degrees (default: the scene's).
+    #[arg(long, allow_negative_numbers = true)]
+    pub yaw: Option<f64>,
+    /// What carries the gripper: the scene's PUMA 560, or a free-flying gripper.
+    #[arg(long, value_enum, default_value_t = Mount::Arm)]
+    pub mount: Mount,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Run the trial N times on this thread and report the median wall time and trials/s.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: usize,
+    /// Write every body's pose every few steps to this JSON file (and an SVG strip of key
+    /// frames beside it).
+    #[arg(long)]
+    pub replay: Option<PathBuf>,
+}
+
+pub(super) fn trial(args: &TrialArgs) -> Result<()> {
+    let spec = SceneSpec::load(&args.scene)?;
+    let shape = args.object.clone().unwrap_or_else(|| spec.object.shape.clone());
+    let object = Primitive::parse(&shape)
+        .map_err(|e| anyhow::anyhow!("--object {e} (mesh objects are not supported yet; use a primitive such as box:40x60x100)"))?;
+    for (name, v) in [("--theta", args.theta), ("--phi", args.phi), ("--yaw", args.yaw.unwrap_or(0.0))] {
+        anyhow::ensure!(v.is_finite(), "{name} {v} is not a finite angle");
+    }
+    anyhow::ensure!(args.repeat >= 1, "--repeat must be at least 1");
+    let placement = Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.unwrap_or(spec.object.yaw_deg).to_radians() };
+    let mut frames: Vec<ReplayFrame> = Vec::new();
+    let mut walls = Vec::with_capacity(args.repeat);
+    let mut report: Option<TrialReport> = None;
+    for i in 0..args.repeat {
+        let replay = (i == 0 && args.replay.is_some()).then_some(&mut frames);
+        let r = run_trial(&spec, &object, &placement, args.theta, args.phi, args.mount, replay);
+        walls.push(r.wall_ms);
+        if let Some(first) = &report {
+            anyhow::ensure!(
+                first.outcome == r.outcome && first.finger_forces_n == r.finger_forces_n,
+                "repeat {i} differs from the first run: the trial is not deterministic"
+            );
+        }
+        report.get_or_insert(r);
+    }
+    let report = report.expect("invariant: at least one run");
+    walls.sort_by(f64::total_cmp);
+    let median = walls[walls.len() / 2];
+    if let Some(path) = &args.replay {
+        write_replay(path, &spec, &object, &frames)?;
+    }
+    if args.json {
+        let mut v = serde_json::to_value(&report).context("serialising the report")?;
+        let obj = v.as_object_mut().expect("invariant: a report is an object");
+        obj.insert("object".into(), serde_json::json!(object.name()));
+        obj.insert("theta_deg".into(), serde_json::json!(args.theta));
+        obj.insert("phi_deg".into(), serde_json::json!(args.phi));
+        obj.insert("dt_s".into(), serde_json::json!(spec.integration.dt_s));
+        obj.insert("substeps".into(), serde_json::json!(spec.integration.substeps));
+        if args.repeat > 1 {
+            obj.insert("median_wall_ms".into(), serde_json::json!(median));
+            obj.insert("trials_per_s".into(), serde_json::json!(1000.0 / median));
+        }
+        println!("{v}");
+    } else {
+        print_report(&report, &object, args);
+        if args.repeat > 1 {
+            println!(
+                "{} runs: median wall {median:.2} ms per trial, {:.1} trials/s on one core (dt {} s, {} substeps, {} steps)",
+                args.repeat,
+                1000.0 / median,
+                spec.integration.dt_s,
+                spec.integration.substeps,
+                report.steps
+            );
+        }
+    }
+    Ok(())
+}
+
+fn print_report(r: &TrialReport, object: &Primitive, args: &TrialArgs) {
+    let reason = match &r.outcome {
+        graspbench::trial::TrialOutcome::Unreachable { reason }
+        | graspbench::trial::TrialOutcome::ArmCollision { reason }
+        | graspbench::trial::TrialOutcome::PhysicsInvalid { reason } => format!(" ({reason})"),
+        _ => String::new(),
+    };
+    println!("{} at θ = {}°, φ = {}° ({:?} mount): {}{reason}", object.name(), args.theta, args.phi, args.mount, r.outcome.name());
+    println!("  finger forces at the check: {:.2} N, {:.2} N", r.finger_forces_n[0], r.finger_forces_n[1]);
+    println!("  final gap {:.1} mm, object lift {:.1} mm, slip in the grasp {:.2} mm", r.final_gap_m * 1e3, r.lift_m * 1e3, r.slip_m * 1e3);
+    println!("  approach stopped early: {}, fingers touched the object: {:?}", r.approach_stopped_early, r.touched);
+    println!("  simulated {:.3} s in {} steps, wall {:.2} ms", r.sim_s, r.steps, r.wall_ms);
+}
+
+fn write_replay(path: &std::path::Path, spec: &SceneSpec, object: &Primitive, frames: &[ReplayFrame]) -> Result<()> {
+    let g = &spec.gripper;
+    let value = serde_json::json!({
+        "dt_s": spec.integration.dt_s,
+        "pose_format": "[x, y, z, qw, qx, qy, qz] in metres, world frame (z up, table top z = 0)",
+        "shapes": {
+            "object": object.name(),
+            "foam_size_m": spec.foam.size_m,
+            "palm_size_m": g.palm_size_mm.map(|v| v * 1e-3),
+            "finger_size_m": [g.finger_thickness_mm * 1e-3, g.finger_width_mm * 1e-3, g.finger_length_mm * 1e-3],
+        },
+        "frames": frames,
+    });
+    let text = serde_json::to_string(&value).context("serialising the replay")?;
+    std::fs::write(path, text).with_context(|| format!("{}: cannot write the replay", path.display()))?;
+    let svg = path.with_extension("svg");
+    graspbench::report::replay_svg::write_strip(&svg, spec, object, frames)
+        .with_context(|| format!("{}: cannot draw the replay", svg.display()))?;
+    eprintln!("replay: {} ({} frames) and {}", path.display(), frames.len(), svg.display());
+    Ok(())
+}

@@ -1,0 +1,151 @@
+//! Physics against the kinematic model: random boxes of the section 3.4 distribution,
+//! random approaches in bands of φ, each tried in rapier and judged by the kinematic
+//! oracle's default reading and by the width-aware clearance rule.
+
+use crate::learn::Action;
+use crate::oracle::{band_extent, GraspOracle, KinematicOracle, ObjectSource, PhysicsOracle, RandomBoxes};
+use crate::scene::SceneSpec;
+use crate::seed::{Purpose, SeedStream};
+use crate::trial::{approach_rotation, Mount};
+use nalgebra::Vector3;
+use rand::Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// One compared trial.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CrossCheckRow {
+    /// Index of the trial (its random stream).
+    pub index: usize,
+    /// The φ band, degrees.
+    pub band_deg: [f64; 2],
+    /// Box extents h, w, l, mm.
+    pub hwl_mm: [f64; 3],
+    /// θ, degrees.
+    pub theta_deg: f64,
+    /// φ, degrees.
+    pub phi_deg: f64,
+    /// The physics outcome (`Success` or the failure mode).
+    pub physics: String,
+    /// The kinematic oracle's verdict (default reading).
+    pub kinematic: bool,
+    /// The width-aware clearance rule's verdict.
+    pub band_rule: bool,
+    /// Projected extent along the closing axis, mm.
+    pub extent_mm: f64,
+    /// Extent within the band the fingers sweep, mm.
+    pub band_extent_mm: f64,
+    /// Wall time of the physics trial, ms.
+    pub wall_ms: f64,
+}
+
+/// Agreement of a rule with physics in one band.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Agreement {
+    /// Trials.
+    pub n: usize,
+    /// Fraction where the rule and physics agree.
+    pub agreement: f64,
+    /// `[[rule ✓ physics ✓, rule ✓ physics ✗], [rule ✗ physics ✓, rule ✗ physics ✗]]`.
+    pub confusion: [[usize; 2]; 2],
+    /// Disagreements by (rule verdict, physics outcome).
+    pub disagreements: BTreeMap<String, usize>,
+}
+
+/// Per band: the kinematic rule's and the band rule's agreement with physics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BandSummary {
+    /// The φ band, degrees.
+    pub band_deg: [f64; 2],
+    /// The kinematic oracle's default reading.
+    pub kinematic: Agreement,
+    /// The width-aware clearance.
+    pub band_rule: Agreement,
+    /// Physics outcomes by name.
+    pub outcomes: BTreeMap<String, usize>,
+}
+
+/// Runs `per_band` trials in each φ band, in parallel on the current rayon pool.
+pub fn cross_check(
+    spec: &SceneSpec,
+    mount: Mount,
+    per_band: usize,
+    bands: &[[f64; 2]],
+    seed: u64,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<CrossCheckRow> {
+    let physics = PhysicsOracle { spec: spec.clone(), mount };
+    let kinematic = KinematicOracle { span_mm: spec.gripper.max_opening_mm, ..KinematicOracle::default() };
+    let boxes = RandomBoxes::default();
+    let seeds = SeedStream::new(seed);
+    let half_band_mm = spec.gripper.finger_width_mm / 2.0;
+    let jobs: Vec<(usize, [f64; 2])> =
+        bands.iter().flat_map(|&b| (0..per_band).map(move |i| (i, b))).enumerate().map(|(k, (_, b))| (k, b)).collect();
+    jobs.par_iter()
+        .map(|&(index, band)| {
+            let mut rng = seeds.stream(index as u64, Purpose::Oracle);
+            let dims = boxes.next_object(&mut rng);
+            let theta = rng.random_range(0.0..90.0);
+            let phi = rng.random_range(band[0]..band[1]);
+            let action = Action(vec![theta, phi]);
+            let report = physics.trial(&dims, &action, &mut rng);
+            let k = kinematic.attempt(&dims, &action, &mut rng);
+            // The gripper frame in the object frame (yaw 0): x closes, y is the band axis.
+            let r = approach_rotation(0.0, theta, phi);
+            let closing: Vector3<f64> = r * Vector3::x();
+            let band_axis: Vector3<f64> = r * Vector3::y();
+            let band_extent_mm = band_extent([dims.w_mm, dims.l_mm, dims.h_mm], &closing, &band_axis, half_band_mm);
+            progress();
+            CrossCheckRow {
+                index,
+                band_deg: band,
+                hwl_mm: [dims.h_mm, dims.w_mm, dims.l_mm],
+                theta_deg: theta,
+                phi_deg: phi,
+                physics: report.outcome.name().to_string(),
+                kinematic: k.outcome.is_success(),
+                band_rule: band_extent_mm < spec.gripper.max_opening_mm,
+                extent_mm: k.closing_extent_mm,
+                band_extent_mm,
+                wall_ms: report.wall_ms,
+            }
+        })
+        .collect()
+}
+
+fn agreement(rows: &[&CrossCheckRow], rule: impl Fn(&CrossCheckRow) -> bool) -> Agreement {
+    let mut confusion = [[0usize; 2]; 2];
+    let mut disagreements = BTreeMap::new();
+    for r in rows {
+        let (says, real) = (rule(r), r.physics == "Success");
+        confusion[usize::from(!says)][usize::from(!real)] += 1;
+        if says != real {
+            let key = format!("rule says {}, physics: {}", if says { "success" } else { "failure" }, r.physics);
+            *disagreements.entry(key).or_insert(0) += 1;
+        }
+    }
+    let n = rows.len();
+    let agree = confusion[0][0] + confusion[1][1];
+    Agreement { n, agreement: agree as f64 / n.max(1) as f64, confusion, disagreements }
+}
+
+/// Summaries per band.
+pub fn summarize_cross_check(rows: &[CrossCheckRow], bands: &[[f64; 2]]) -> Vec<BandSummary> {
+    bands
+        .iter()
+        .map(|&band| {
+            let mine: Vec<&CrossCheckRow> = rows.iter().filter(|r| r.band_deg == band).collect();
+            let mut outcomes = BTreeMap::new();
+            for r in &mine {
+                *outcomes.entry(r.physics.clone()).or_insert(0) += 1;
+            }
+            BandSummary {
+                band_deg: band,
+                kinematic: agreement(&mine, |r| r.kinematic),
+                band_rule: agreement(&mine, |r| r.band_rule),
+                outcomes,
+            }
+        })
+        .collect()
+}

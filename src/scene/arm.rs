@@ -1,0 +1,127 @@
+//! The grasping arm in the world: a PUMA 560 whose links are kinematic capsules placed from
+//! the joint angles every step, so an arm that sweeps into the object pushes it, and one
+//! that meets the table is seen. It carries the gripper (it is the trial's [`Carrier`]).
+
+use super::spec::{ArmSpec, GripperSpec};
+use crate::math::{to_pose, Iso};
+use crate::robot::{JointMove, Puma560};
+use crate::trial::{Carrier, CarrierStop};
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+/// Largest joint change between two steps of a Cartesian path before it counts as a jump
+/// to another IK branch, rad.
+const MAX_JOINT_STEP_RAD: f64 = 0.25;
+
+/// A PUMA 560 in the scene.
+pub struct ArmRig {
+    /// The kinematics (base in the world, tool = the gripper frame on the flange).
+    pub puma: Puma560,
+    /// The current joint positions, rad.
+    pub q: [f64; 6],
+    /// One kinematic body per moving link 1..6, posed at DH frame i.
+    links: Vec<RigidBodyHandle>,
+    link_colliders: Vec<ColliderHandle>,
+    table: ColliderHandle,
+}
+
+/// The gripper frame (tool centre point) in the flange frame: along the flange z axis, past
+/// the flange offset, the palm and the fingers.
+pub fn tool_transform(gripper: &GripperSpec) -> Iso {
+    let reach = (gripper.flange_offset_mm + gripper.palm_size_mm[2] + gripper.finger_length_mm) * 1e-3;
+    Iso::from_parts(Translation3::new(0.0, 0.0, reach), UnitQuaternion::identity())
+}
+
+impl ArmRig {
+    /// Builds the arm at its home configuration. `table` is watched for arm collisions.
+    pub fn build(world: &mut PhysicsWorld, spec: &ArmSpec, gripper: &GripperSpec, table: ColliderHandle) -> Self {
+        let base = Iso::from_parts(
+            Translation3::new(spec.base_xyz_m[0], spec.base_xyz_m[1], spec.base_xyz_m[2]),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), spec.base_yaw_deg.to_radians()),
+        );
+        let puma = Puma560::new().base(base).tool(tool_transform(gripper));
+        let q = spec.home_deg.map(f64::to_radians);
+        let frames = puma.link_frames(&q);
+        let r = spec.link_radius_m as f32;
+        // The pedestal: from the floor up to the shoulder.
+        let floor_z = -0.75f32;
+        let b = spec.base_xyz_m.map(|v| v as f32);
+        world.insert_collider(
+            ColliderBuilder::capsule_z((b[2] - floor_z) / 2.0, r).translation(Vector::new(b[0], b[1], (b[2] + floor_z) / 2.0)),
+            None,
+        );
+        let mut links = Vec::new();
+        let mut link_colliders = Vec::new();
+        for (i, row) in puma.dh().iter().enumerate() {
+            let body = world.insert_body(RigidBodyBuilder::kinematic_position_based().pose(to_pose(&frames[i + 1])));
+            // The previous frame's origin is fixed in this link's frame: (−a, −d·sin α, −d·cos α).
+            let back = Vector::new(-row.a as f32, (-row.d * row.alpha.sin()) as f32, (-row.d * row.alpha.cos()) as f32);
+            let shape = if back.length() > 1e-6 {
+                ColliderBuilder::capsule_from_endpoints(Vector::ZERO, back, r)
+            } else {
+                ColliderBuilder::ball(r * 0.9)
+            };
+            let collider = world.insert_collider(
+                shape.active_collision_types(ActiveCollisionTypes::default() | ActiveCollisionTypes::KINEMATIC_FIXED),
+                Some(body),
+            );
+            links.push(body);
+            link_colliders.push(collider);
+        }
+        ArmRig { puma, q, links, link_colliders, table }
+    }
+
+    /// The gripper pose at the current joints (world).
+    pub fn gripper_pose(&self) -> Iso {
+        self.puma.world_pose(&self.q)
+    }
+
+    fn place_links(&self, world: &mut PhysicsWorld) {
+        let frames = self.puma.link_frames(&self.q);
+        for (i, &h) in self.links.iter().enumerate() {
+            world.bodies[h].set_next_kinematic_position(to_pose(&frames[i + 1]));
+        }
+    }
+
+    /// Whether a link touches the table.
+    fn hits_table(&self, world: &PhysicsWorld) -> Option<usize> {
+        self.link_colliders.iter().position(|&c| world.narrow_phase.contact_pair(c, self.table).is_some_and(|p| p.has_any_active_contact()))
+    }
+}
+
+impl Carrier for ArmRig {
+    fn start_pose(&self, _pregrasp: &Iso) -> Iso {
+        self.gripper_pose()
+    }
+
+    fn plan_move(&mut self, pregrasp: &Iso, steps: usize) -> Result<Vec<Iso>, CarrierStop> {
+        let goal = self
+            .puma
+            .nearest_solution(&self.puma.to_base(pregrasp), &self.q)
+            .ok_or_else(|| CarrierStop::Unreachable("the stand-off pose is outside the arm's workspace or joint limits".into()))?;
+        let joint_move = JointMove::new(self.q, goal, 1.0).map_err(|e| CarrierStop::Unreachable(e.to_string()))?;
+        Ok((1..=steps).map(|k| self.puma.world_pose(&joint_move.sample(k as f64 / steps as f64))).collect())
+    }
+
+    fn follow(&mut self, world: &mut PhysicsWorld, pose: &Iso) -> Result<(), CarrierStop> {
+        if let Some(link) = self.hits_table(world) {
+            return Err(CarrierStop::Collision(format!("link {} of the arm hit the table", link + 1)));
+        }
+        let q = self.puma.nearest_solution(&self.puma.to_base(pose), &self.q).ok_or_else(|| {
+            CarrierStop::Unreachable(format!(
+                "no joint solution within the limits for the gripper at ({:.3}, {:.3}, {:.3}) m",
+                pose.translation.x, pose.translation.y, pose.translation.z
+            ))
+        })?;
+        let jump = q.iter().zip(&self.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        if jump > MAX_JOINT_STEP_RAD {
+            return Err(CarrierStop::Unreachable(format!(
+                "the path needs a {jump:.2} rad joint jump (another IK branch) at ({:.3}, {:.3}, {:.3}) m",
+                pose.translation.x, pose.translation.y, pose.translation.z
+            )));
+        }
+        self.q = q;
+        self.place_links(world);
+        Ok(())
+    }
+}

@@ -1,0 +1,117 @@
+//! The rapier scene of the grasp trial: table, foam pad, object, gripper (and the arm).
+//! World frame: z up, the table top is the plane z = 0, the foam pad is centred on the
+//! origin.
+
+pub use arm::{tool_transform, ArmRig};
+pub use gripper::Gripper;
+pub use object::Primitive;
+pub use spec::SceneSpec;
+
+mod arm;
+mod gripper;
+mod object;
+pub mod spec;
+
+use crate::math::{to_pose, Iso};
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+/// The pose of an object on the pad: its yaw and offset from the pad's centre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// Offset of the object's centre from the pad centre in x and y, m.
+    pub xy_m: [f64; 2],
+    /// Rotation about the vertical, rad (the object's w axis from the world x axis).
+    pub yaw_rad: f64,
+}
+
+/// A built world and the handles the trial needs.
+pub struct Scene {
+    /// The rapier world.
+    pub world: PhysicsWorld,
+    /// The table collider.
+    pub table: ColliderHandle,
+    /// The foam pad body and collider.
+    pub foam: (RigidBodyHandle, ColliderHandle),
+    /// The object body and collider.
+    pub object: (RigidBodyHandle, ColliderHandle),
+    /// The object's extents (h, w, l), m.
+    pub object_extents: [f64; 3],
+    /// Height of the pad's top face at rest, m.
+    pub foam_top_z: f64,
+}
+
+impl Scene {
+    /// Builds table, pad and object (resting on the pad at `placement`), in a fixed order
+    /// so that the world is the same whatever thread builds it.
+    pub fn build(spec: &SceneSpec, object: &Primitive, placement: &Placement) -> Scene {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -9.81);
+        configure(&mut world.integration_parameters, spec);
+
+        let t = &spec.table;
+        let table = world.insert_collider(
+            ColliderBuilder::cuboid((t.size_m[0] / 2.0) as f32, (t.size_m[1] / 2.0) as f32, (t.size_m[2] / 2.0) as f32)
+                .translation(Vector::new(0.0, 0.0, -(t.size_m[2] / 2.0) as f32))
+                .friction(t.friction as f32),
+            None,
+        );
+        let anchor = world.insert_body(RigidBodyBuilder::fixed());
+        let f = &spec.foam;
+        let foam_centre_z = f.size_m[2] / 2.0;
+        let foam_body = world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .translation(Vector::new(0.0, 0.0, foam_centre_z as f32))
+                .can_sleep(false)
+                .additional_solver_iterations(f.extra_substeps),
+        );
+        let foam_collider = world.insert_collider(
+            ColliderBuilder::cuboid((f.size_m[0] / 2.0) as f32, (f.size_m[1] / 2.0) as f32, (f.size_m[2] / 2.0) as f32)
+                .mass(f.mass_kg as f32)
+                .friction(f.friction as f32),
+            Some(foam_body),
+        );
+        // The pad's compliance: a vertical spring-damper to the table (a force-based
+        // position motor is exactly k·x + c·v), limited to its compressible depth.
+        let spring = PrismaticJointBuilder::new(Vector::Z)
+            .local_anchor1(Vector::new(0.0, 0.0, foam_centre_z as f32))
+            .local_anchor2(Vector::ZERO)
+            .limits([-(f.max_compression_m as f32), 0.002])
+            .motor_model(MotorModel::ForceBased)
+            .motor_position(0.0, f.stiffness_n_per_m as f32, f.damping_n_s_per_m as f32)
+            .contacts_enabled(false);
+        world.impulse_joints.insert(anchor, foam_body, spring, true);
+
+        let extents = object.extents();
+        let foam_top_z = f.size_m[2];
+        let centre = Vector3::new(placement.xy_m[0], placement.xy_m[1], foam_top_z + extents[0] / 2.0 + 0.0005);
+        let pose = Iso::from_parts(Translation3::from(centre), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), placement.yaw_rad));
+        let object_body = world.insert_body(RigidBodyBuilder::dynamic().pose(to_pose(&pose)).can_sleep(false));
+        let object_collider = world
+            .insert_collider(object.collider().mass(spec.object.mass_kg as f32).friction(spec.object.friction as f32), Some(object_body));
+        Scene {
+            world,
+            table,
+            foam: (foam_body, foam_collider),
+            object: (object_body, object_collider),
+            object_extents: extents,
+            foam_top_z,
+        }
+    }
+
+    /// The object's current pose (world).
+    pub fn object_pose(&self) -> Iso {
+        crate::math::from_pose(self.world.bodies[self.object.0].position())
+    }
+}
+
+/// rapier's integration parameters from the scene file.
+fn configure(p: &mut IntegrationParameters, spec: &SceneSpec) {
+    let i = &spec.integration;
+    p.dt = i.dt_s as f32;
+    p.num_solver_iterations = i.substeps;
+    p.contact_softness = SpringCoefficients::new(i.contact_frequency_hz as f32, i.contact_damping_ratio as f32);
+    p.length_unit = i.length_unit_m as f32;
+    // Stale recycled contacts pushed fingers sliding past a box (RAPIER.md §11).
+    p.contact_recycling = false;
+}

@@ -1,0 +1,104 @@
+//! Objects on the table. Until mesh objects arrive, the trial grasps primitives given as
+//! `box:HxWxL`, `cylinder:DxL` or `sphere:D` (millimetres; h is vertical; at θ = 0, φ = 0
+//! the gripper comes from above and its fingers close across w).
+
+use rapier3d::prelude::*;
+
+/// A primitive object, sizes in metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Primitive {
+    /// A box of height h (z), width w (x) and length l (y).
+    Box {
+        /// Height, m.
+        h: f64,
+        /// Width, m.
+        w: f64,
+        /// Length, m.
+        l: f64,
+    },
+    /// A cylinder lying on its side, its axis along l (y): diameter d = h = w.
+    Cylinder {
+        /// Diameter, m.
+        d: f64,
+        /// Length, m.
+        l: f64,
+    },
+    /// A sphere of diameter d.
+    Sphere {
+        /// Diameter, m.
+        d: f64,
+    },
+}
+
+impl Primitive {
+    /// Parses `box:40x60x100`, `cylinder:30x120`, `sphere:50` (mm).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let (kind, sizes) = text
+            .split_once(':')
+            .ok_or_else(|| format!("'{text}' is not a primitive: expected box:HxWxL, cylinder:DxL or sphere:D (mm)"))?;
+        let values: Vec<f64> = sizes
+            .split(['x', 'X'])
+            .map(|v| v.trim().parse::<f64>().map_err(|_| format!("'{v}' in '{text}' is not a number")))
+            .collect::<Result<_, _>>()?;
+        if let Some(bad) = values.iter().find(|v| !(v.is_finite() && **v > 0.0 && **v <= 1000.0)) {
+            return Err(format!("size {bad} mm in '{text}' must be positive and at most 1000 mm"));
+        }
+        let mm = |i: usize| values[i] / 1000.0;
+        match (kind.trim(), values.len()) {
+            ("box", 3) => Ok(Primitive::Box { h: mm(0), w: mm(1), l: mm(2) }),
+            ("cylinder", 2) => Ok(Primitive::Cylinder { d: mm(0), l: mm(1) }),
+            ("sphere", 1) => Ok(Primitive::Sphere { d: mm(0) }),
+            ("box" | "cylinder" | "sphere", n) => Err(format!("'{text}' has {n} sizes: expected box:HxWxL, cylinder:DxL or sphere:D")),
+            (other, _) => Err(format!("unknown primitive '{other}': expected box, cylinder or sphere")),
+        }
+    }
+
+    /// The extents (h, w, l), m.
+    pub fn extents(&self) -> [f64; 3] {
+        match *self {
+            Primitive::Box { h, w, l } => [h, w, l],
+            Primitive::Cylinder { d, l } => [d, d, l],
+            Primitive::Sphere { d } => [d, d, d],
+        }
+    }
+
+    /// A collider centred on the object frame (x = w, y = l, z = h).
+    pub fn collider(&self) -> ColliderBuilder {
+        match *self {
+            Primitive::Box { h, w, l } => ColliderBuilder::cuboid((w / 2.0) as f32, (l / 2.0) as f32, (h / 2.0) as f32),
+            // rapier's cylinder axis is y: exactly our l axis.
+            Primitive::Cylinder { d, l } => ColliderBuilder::cylinder((l / 2.0) as f32, (d / 2.0) as f32),
+            Primitive::Sphere { d } => ColliderBuilder::ball((d / 2.0) as f32),
+        }
+    }
+
+    /// The `box:HxWxL`-style name.
+    pub fn name(&self) -> String {
+        let mm = |v: f64| (v * 1000.0 * 1000.0).round() / 1000.0;
+        match *self {
+            Primitive::Box { h, w, l } => format!("box:{}x{}x{}", mm(h), mm(w), mm(l)),
+            Primitive::Cylinder { d, l } => format!("cylinder:{}x{}", mm(d), mm(l)),
+            Primitive::Sphere { d } => format!("sphere:{}", mm(d)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_the_three_primitives() {
+        assert_eq!(Primitive::parse("box:40x60x100").unwrap().extents(), [0.04, 0.06, 0.1]);
+        assert_eq!(Primitive::parse("cylinder:30x120").unwrap().extents(), [0.03, 0.03, 0.12]);
+        assert_eq!(Primitive::parse("sphere:50").unwrap().extents(), [0.05; 3]);
+        assert_eq!(Primitive::parse("box:40x60x100").unwrap().name(), "box:40x60x100");
+    }
+
+    #[test]
+    fn refuses_bad_primitives() {
+        for bad in ["box:40x60", "cube:40", "box:40xax100", "sphere:-5", "sphere:NaN", "box40x60x100", "sphere:0"] {
+            assert!(Primitive::parse(bad).is_err(), "{bad}");
+        }
+    }
+}

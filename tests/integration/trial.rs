@@ -1,0 +1,116 @@
+//! The rapier grasp trial: the must-show cases, force readouts, determinism and bad
+//! scene files.
+
+use graspbench::scene::{Placement, Primitive, Scene, SceneSpec};
+use graspbench::trial::{run_trial, Mount, TrialReport};
+use std::path::Path;
+
+fn lab() -> SceneSpec {
+    SceneSpec::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml"))).expect("the default scene loads")
+}
+
+fn trial(shape: &str, theta: f64, phi: f64, mount: Mount) -> TrialReport {
+    let object = Primitive::parse(shape).unwrap();
+    run_trial(&lab(), &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 }, theta, phi, mount, None)
+}
+
+#[test]
+fn box_across_w_from_above_succeeds() {
+    for mount in [Mount::Arm, Mount::Free] {
+        let r = trial("box:40x60x100", 0.0, 0.0, mount);
+        assert_eq!(r.outcome.name(), "Success", "{mount:?}: {r:?}");
+        assert!(r.lift_m > 0.09, "{r:?}");
+        assert!(r.slip_m < 0.002, "{r:?}");
+        // The pads close on the 60 mm width.
+        assert!((r.final_gap_m - 0.060).abs() < 0.002, "{r:?}");
+    }
+}
+
+#[test]
+fn box_across_l_fails_honestly() {
+    let r = trial("box:40x60x100", 90.0, 0.0, Mount::Arm);
+    assert!(!r.outcome.is_success(), "{r:?}");
+    assert_eq!(r.outcome.name(), "ApproachCollision", "the 70 mm fingers land on the 100 mm length: {r:?}");
+    assert!(r.lift_m.abs() < 0.005);
+}
+
+#[test]
+fn sphere_succeeds_and_large_cube_fails() {
+    let sphere = trial("sphere:50", 0.0, 0.0, Mount::Arm);
+    assert_eq!(sphere.outcome.name(), "Success", "{sphere:?}");
+    let cube = trial("box:100x100x100", 0.0, 0.0, Mount::Arm);
+    assert!(!cube.outcome.is_success(), "{cube:?}");
+}
+
+#[test]
+fn grip_force_reads_the_commanded_force_within_5_percent() {
+    let spec = lab();
+    let r = trial("box:40x60x100", 0.0, 0.0, Mount::Free);
+    for f in r.finger_forces_n {
+        assert!((f - spec.gripper.grip_force_n).abs() < 0.05 * spec.gripper.grip_force_n, "{f} N vs {} N", spec.gripper.grip_force_n);
+    }
+}
+
+#[test]
+fn a_resting_box_reads_its_weight_within_2_percent() {
+    let spec = lab();
+    let object = Primitive::parse("box:40x60x100").unwrap();
+    let mut scene = Scene::build(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 });
+    for _ in 0..500 {
+        scene.world.step();
+    }
+    let dt = f64::from(scene.world.integration_parameters.dt);
+    let force =
+        scene.world.narrow_phase.contact_pair(scene.object.1, scene.foam.1).map_or(0.0, |p| f64::from(p.total_impulse_magnitude()) / dt);
+    let weight = spec.object.mass_kg * 9.81;
+    assert!((force - weight).abs() < 0.02 * weight, "{force} N vs m·g = {weight} N");
+}
+
+#[test]
+fn an_unreachable_approach_is_reported_as_such() {
+    // The object turned half a turn: θ = 0, φ = 75° now comes from the far side of the table,
+    // where the wrist of an arm standing on the near side cannot get.
+    let object = Primitive::parse("sphere:50").unwrap();
+    let placement = Placement { xy_m: [0.0, 0.0], yaw_rad: std::f64::consts::PI };
+    let r = run_trial(&lab(), &object, &placement, 0.0, 75.0, Mount::Arm, None);
+    assert_eq!(r.outcome.name(), "Unreachable", "{r:?}");
+    // The same approach with a free gripper is physically fine.
+    let free = run_trial(&lab(), &object, &placement, 0.0, 75.0, Mount::Free, None);
+    assert_ne!(free.outcome.name(), "Unreachable");
+}
+
+#[test]
+fn the_same_trial_is_bit_identical_twice_and_on_other_threads() {
+    let key = |r: &TrialReport| (r.outcome.name(), r.finger_forces_n.map(f64::to_bits), r.lift_m.to_bits(), r.slip_m.to_bits(), r.steps);
+    let a = trial("box:40x60x100", 10.0, 20.0, Mount::Arm);
+    let b = trial("box:40x60x100", 10.0, 20.0, Mount::Arm);
+    assert_eq!(key(&a), key(&b));
+    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let on = |n: usize| {
+        pool(n).install(|| {
+            use rayon::prelude::*;
+            (0..4).into_par_iter().map(|i| key(&trial("box:40x60x100", 10.0 * f64::from(i), 20.0, Mount::Arm))).collect::<Vec<_>>()
+        })
+    };
+    assert_eq!(on(1), on(2));
+}
+
+#[test]
+fn bad_scene_files_name_the_file_and_field() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml")).unwrap();
+    let cases = [
+        (text.replace("mass_kg = 0.2", "mass_kg = 0.2\ncolour = 3"), "unknown field `colour`"),
+        (text.replace("mass_kg = 0.2", "mass_kg = -0.2"), "object.mass_kg"),
+        (text.replace("min_opening_mm = 5.0", "min_opening_mm = 80.0"), "gripper.min_opening_mm"),
+        (text.replace("check_n = 1.0", "check_n = nan"), "guards.check_n"),
+        (text.replace("shape = \"box:40x60x100\"", "shape = \"cube:40\""), "object.shape"),
+        (text.replace("dt_s = 0.002", "dt_s = \"fast\""), "dt_s"),
+    ];
+    for (body, expected) in cases {
+        let e = SceneSpec::parse(&body, Path::new("scenes/bad.toml")).unwrap_err().to_string();
+        assert!(e.starts_with("scenes/bad.toml"), "{e}");
+        assert!(e.contains(expected), "{expected}: {e}");
+    }
+    let e = SceneSpec::load(Path::new("scenes/missing.toml")).unwrap_err().to_string();
+    assert!(e.contains("scenes/missing.toml"), "{e}");
+}
