@@ -77,6 +77,14 @@ pub struct TrialReport {
     pub slip_m: f64,
     /// Whether the guarded approach stopped early.
     pub approach_stopped_early: bool,
+    /// How far the object's centre moved before the fingers closed (pushed by the arm or the
+    /// approaching gripper), m.
+    pub pushed_m: f64,
+    /// How far the object turned about the vertical before the fingers closed, degrees.
+    pub pushed_yaw_deg: f64,
+    /// How far the object turned about the vertical while the fingers closed (a squeeze
+    /// aligning it with the jaws), degrees.
+    pub turned_in_close_deg: f64,
     /// Whether each finger touched the object while closing.
     pub touched: [bool; 2],
     /// Simulated time, s.
@@ -361,13 +369,20 @@ pub fn run_trial(
 
     let result = (|| -> Result<TrialReport, Stop> {
         run.wait(t.settle_s)?;
-        let rest_z = run.scene.object_pose().translation.z;
+        let settled = run.scene.object_pose();
+        let rest_z = settled.translation.z;
         let path = run.carrier.plan_move(&pregrasp, run.steps_for(t.move_s)).map_err(Stop::Carrier)?;
         for pose in path {
             run.step_to(pose)?;
         }
         let stopped = run.line_to(grasp, t.approach_speed_m_s, &|r: &Run| r.approach_blocked())?;
+        let before_close = run.scene.object_pose();
+        let push = Push {
+            distance_m: (before_close.translation.vector - settled.translation.vector).norm(),
+            yaw_deg: yaw_of(&before_close).to_degrees() - yaw_of(&settled).to_degrees(),
+        };
         let touched = run.close()?;
+        let turned = yaw_of(&run.scene.object_pose()).to_degrees() - yaw_of(&before_close).to_degrees();
         let held_at = run.object_in_gripper();
         let lift = Iso::from_parts(Translation3::from(run.pose.translation.vector + Vector3::z() * t.lift_height_m), run.pose.rotation);
         run.line_to(lift, t.lift_speed_m_s, &|_| false)?;
@@ -387,7 +402,7 @@ pub fn run_trial(
         } else {
             TrialOutcome::Slipped
         };
-        Ok(report(&run, outcome, forces, lift_m, slip_m, stopped, touched))
+        Ok(report(&run, outcome, Measured { forces, lift_m, slip_m, stopped, touched, push, turned }))
     })();
     let mut report = match result {
         Ok(r) => r,
@@ -397,22 +412,55 @@ pub fn run_trial(
                 Stop::Carrier(CarrierStop::Collision(reason)) => TrialOutcome::ArmCollision { reason },
                 Stop::Invalid(reason) => TrialOutcome::PhysicsInvalid { reason },
             };
-            report(&run, outcome, [0.0; 2], 0.0, 0.0, false, [false; 2])
+            report(&run, outcome, Measured::default())
         }
     };
     report.wall_ms = started.elapsed().as_secs_f64() * 1e3;
     report
 }
 
-fn report(run: &Run, outcome: TrialOutcome, forces: [f64; 2], lift_m: f64, slip_m: f64, stopped: bool, touched: [bool; 2]) -> TrialReport {
+/// How far the object moved before the close.
+#[derive(Debug, Clone, Copy, Default)]
+struct Push {
+    distance_m: f64,
+    yaw_deg: f64,
+}
+
+/// What the phases measured (all zero when a phase stopped the trial).
+#[derive(Debug, Clone, Copy, Default)]
+struct Measured {
+    forces: [f64; 2],
+    lift_m: f64,
+    slip_m: f64,
+    stopped: bool,
+    touched: [bool; 2],
+    push: Push,
+    turned: f64,
+}
+
+/// An angle in degrees wrapped into [−180, 180).
+fn wrap_deg(a: f64) -> f64 {
+    (a + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// Rotation about the vertical of a pose's x axis, rad.
+fn yaw_of(pose: &Iso) -> f64 {
+    let x = pose.rotation * Vector3::x();
+    x.y.atan2(x.x)
+}
+
+fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialReport {
     TrialReport {
         outcome,
-        finger_forces_n: forces,
+        finger_forces_n: m.forces,
         final_gap_m: run.gripper.opening(&run.scene.world),
-        lift_m,
-        slip_m,
-        approach_stopped_early: stopped,
-        touched,
+        lift_m: m.lift_m,
+        slip_m: m.slip_m,
+        approach_stopped_early: m.stopped,
+        pushed_m: m.push.distance_m,
+        pushed_yaw_deg: wrap_deg(m.push.yaw_deg),
+        turned_in_close_deg: wrap_deg(m.turned),
+        touched: m.touched,
         sim_s: run.steps as f64 * run.spec.integration.dt_s,
         steps: run.steps,
         wall_ms: 0.0,

@@ -2,6 +2,7 @@
 //! One file per command; this one holds the top level.
 
 mod arm;
+mod crosscheck;
 mod paper;
 mod tree;
 mod trial;
@@ -29,6 +30,9 @@ pub enum Command {
     /// Run one rapier grasp trial (PUMA arm, parallel-jaw gripper, guarded close, lift and
     /// force check) and print its outcome, forces and failure mode.
     Trial(trial::TrialArgs),
+    /// Compare physics with the kinematic model on random boxes (confusion tables and the
+    /// disagreements by cause, per band of φ).
+    Crosscheck(crosscheck::CrossCheckArgs),
     /// Redraw the figures and REPORT.md of a finished simulation run from its files.
     Figures(paper::FiguresArgs),
     /// Kinematics of the simulated PUMA 560 arm: joint angles to flange pose (fk) and back (ik).
@@ -54,5 +58,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Figures(args) => paper::figures(&args),
         Command::Arm(args) => arm::arm(&args),
         Command::Trial(args) => trial::trial(&args),
+        Command::Crosscheck(args) => crosscheck::crosscheck(&args),
     }
 }

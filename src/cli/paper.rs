@@ -128,10 +128,10 @@ pub(super) fn paper_all(args: &PaperArgs) -> Result<()> {
     Ok(())
 }
 
-pub(super) fn progress_bar(len: u64, what: &str) -> ProgressBar {
+pub(super) fn progress_bar(len: u64, what: &str, unit: &str) -> ProgressBar {
     let bar = ProgressBar::new(len);
     bar.set_style(
-        ProgressStyle::with_template(&format!("{{spinner}} {what} [{{bar:40}}] {{pos}}/{{len}} epochs ({{elapsed}}, eta {{eta}})"))
+        ProgressStyle::with_template(&format!("{{spinner}} {what} [{{bar:40}}] {{pos}}/{{len}} {unit} ({{elapsed}}, eta {{eta}})"))
             .expect("invariant: the template is valid")
             .progress_chars("=> "),
     );
@@ -140,7 +140,7 @@ pub(super) fn progress_bar(len: u64, what: &str) -> ProgressBar {
 
 pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     let study = args.study();
-    let bar = progress_bar(study.total_epochs(), "simulation study");
+    let bar = progress_bar(study.total_epochs(), "simulation study", "epochs");
     let options = SimRunOptions { out: args.out.clone(), threads: args.threads, scatter_epochs: args.scatter_epochs };
     let output = report::run_sim(&study, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();

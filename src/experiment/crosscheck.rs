@@ -34,10 +34,27 @@ pub struct CrossCheckRow {
     pub band_rule: bool,
     /// Projected extent along the closing axis, mm.
     pub extent_mm: f64,
-    /// Extent within the band the fingers sweep, mm.
+    /// Extent within the band the fingers sweep (their width), mm.
     pub band_extent_mm: f64,
+    /// How far the object was pushed before the close, mm.
+    pub pushed_mm: f64,
+    /// How far it turned before the close, degrees.
+    pub pushed_yaw_deg: f64,
+    /// Distance between the finger pads at the check, mm.
+    pub final_gap_mm: f64,
+    /// How far it turned while the fingers closed, degrees.
+    pub turned_in_close_deg: f64,
+    /// Whether the guarded approach stopped early.
+    pub approach_stopped_early: bool,
     /// Wall time of the physics trial, ms.
     pub wall_ms: f64,
+}
+
+impl CrossCheckRow {
+    /// Whether the object moved noticeably (5 mm or 5°) before the fingers closed.
+    pub fn was_pushed(&self) -> bool {
+        self.pushed_mm >= 5.0 || self.pushed_yaw_deg.abs() >= 5.0
+    }
 }
 
 /// Agreement of a rule with physics in one band.
@@ -108,6 +125,11 @@ pub fn cross_check(
                 band_rule: band_extent_mm < spec.gripper.max_opening_mm,
                 extent_mm: k.closing_extent_mm,
                 band_extent_mm,
+                pushed_mm: report.pushed_m * 1e3,
+                pushed_yaw_deg: report.pushed_yaw_deg,
+                turned_in_close_deg: report.turned_in_close_deg,
+                final_gap_mm: report.final_gap_m * 1e3,
+                approach_stopped_early: report.approach_stopped_early,
                 wall_ms: report.wall_ms,
             }
         })
@@ -121,7 +143,21 @@ fn agreement(rows: &[&CrossCheckRow], rule: impl Fn(&CrossCheckRow) -> bool) -> 
         let (says, real) = (rule(r), r.physics == "Success");
         confusion[usize::from(!says)][usize::from(!real)] += 1;
         if says != real {
-            let key = format!("rule says {}, physics: {}", if says { "success" } else { "failure" }, r.physics);
+            let squeezed = r.turned_in_close_deg.abs() >= 5.0;
+            let pinched = r.final_gap_mm < r.hwl_mm[1].min(r.hwl_mm[2]) - 5.0;
+            let cause = match (r.physics.as_str(), r.was_pushed(), r.approach_stopped_early) {
+                ("Success", true, _) => "the object was pushed or turned into the grasp (≥ 5 mm or ≥ 5°) before the close",
+                ("Success", false, _) if pinched => {
+                    "the fingers pinched an edge or corner (pads closer than the box's narrow side less 5 mm)"
+                }
+                ("Success", false, _) if squeezed => "the closing fingers turned the object into line with the jaws (≥ 5°), then held it",
+                ("Success", false, _) => "gripped where the rule sees too wide an extent",
+                ("ApproachCollision", _, true) => "the guarded approach stopped on the object or the pad",
+                ("Unreachable", _, _) => "the arm cannot reach the approach",
+                ("ArmCollision", _, _) => "an arm link hit the table",
+                _ => "other",
+            };
+            let key = format!("rule says {}, physics {}: {cause}", if says { "success" } else { "failure" }, r.physics);
             *disagreements.entry(key).or_insert(0) += 1;
         }
     }

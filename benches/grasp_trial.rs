@@ -1,0 +1,43 @@
+//! One whole grasp trial (world construction, settle, arm move, guarded approach and close,
+//! lift, hold, check) against a bare step loop of the same world, on one thread.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use graspbench::scene::{Gripper, Placement, Primitive, Scene, SceneSpec};
+use graspbench::trial::{run_trial, Mount};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use std::path::Path;
+
+fn spec() -> SceneSpec {
+    SceneSpec::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml"))).expect("scene")
+}
+
+fn grasp_trial(c: &mut Criterion) {
+    graspbench::math::flush_denormals();
+    let spec = spec();
+    let object = Primitive::parse("box:40x60x100").unwrap();
+    let at = Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 };
+    let steps = run_trial(&spec, &object, &at, 0.0, 0.0, Mount::Arm, None).steps;
+    let mut group = c.benchmark_group("grasp_trial");
+    group.sample_size(30);
+    group.bench_function("arm_box_top_down_success", |b| b.iter(|| run_trial(&spec, &object, &at, 0.0, 0.0, Mount::Arm, None)));
+    group.bench_function("free_gripper_box_top_down_success", |b| b.iter(|| run_trial(&spec, &object, &at, 0.0, 0.0, Mount::Free, None)));
+    group.bench_function("arm_box_across_l_failure", |b| b.iter(|| run_trial(&spec, &object, &at, 90.0, 0.0, Mount::Arm, None)));
+    // The same world (table, pad, object, gripper) stepped as often as the trial steps, with
+    // no trial logic: the ratio of the two is the trial logic's overhead.
+    group.bench_function(format!("bare_step_loop_{steps}_steps"), |b| {
+        b.iter(|| {
+            let mut scene = Scene::build(&spec, &object, &at);
+            let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+            let pose = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.2), down);
+            let _gripper = Gripper::build(&mut scene.world, &spec.gripper, &pose);
+            for _ in 0..steps {
+                scene.world.step();
+            }
+            scene
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, grasp_trial);
+criterion_main!(benches);
