@@ -56,6 +56,14 @@ pub enum Error {
         /// The drawing backend's message.
         reason: String,
     },
+    /// A mesh file (an object's OBJ, STL or PLY) is unreadable or unusable.
+    #[error("{}: {reason}", path.display())]
+    Mesh {
+        /// The mesh file (or its sidecar).
+        path: PathBuf,
+        /// What is wrong, in one line.
+        reason: String,
+    },
     /// A results folder is unusable (e.g. `--resume` on a folder from another configuration).
     #[error("{}: {reason}", path.display())]
     Results {

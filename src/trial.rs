@@ -5,7 +5,7 @@
 
 use crate::math::{from_pose, from_vector, Iso};
 use crate::scene::spec::SceneSpec;
-use crate::scene::{ArmRig, Gripper, Placement, Primitive, Scene};
+use crate::scene::{ArmRig, Gripper, ObjectGeometry, Placement, Scene};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::time::Instant;
@@ -341,7 +341,7 @@ impl Run<'_> {
 /// gripper carried as `mount` says. `replay`, when given, receives body poses every few steps.
 pub fn run_trial(
     spec: &SceneSpec,
-    object: &Primitive,
+    object: &dyn ObjectGeometry,
     placement: &Placement,
     theta_deg: f64,
     phi_deg: f64,

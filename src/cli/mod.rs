@@ -3,7 +3,10 @@
 
 mod arm;
 mod crosscheck;
+mod fit;
+mod objects;
 mod paper;
+mod scan;
 mod tree;
 mod trial;
 
@@ -30,6 +33,9 @@ pub enum Command {
     /// Run one rapier grasp trial (PUMA arm, parallel-jaw gripper, guarded close, lift and
     /// force check) and print its outcome, forces and failure mode.
     Trial(trial::TrialArgs),
+    /// Sweep the laser-stripe scanner over an object, process the range image and fit a
+    /// superquadric (range image PNG/CSV, points, fit JSON, a figure like the paper's fig. 5).
+    Scan(scan::ScanArgs),
     /// Compare physics with the kinematic model on random boxes (confusion tables and the
     /// disagreements by cause, per band of φ).
     Crosscheck(crosscheck::CrossCheckArgs),
@@ -45,6 +51,12 @@ pub enum Command {
     /// or tool transform is applied. Lengths are metres; angles are degrees on the command line
     /// and in the tables, radians in JSON.
     Arm(arm::ArmArgs),
+    /// Fit a superquadric (Solina and Bajcsy 1990) to a point cloud and print its semi-axes,
+    /// shape, pose and the canonical (h, w, l) of section 3.1 (h along gravity, w <= l).
+    Fit(fit::FitArgs),
+    /// Object meshes: list them, check them (one line per mesh), add one (validated, its
+    /// sidecar written and its convex decomposition cached), or generate the paper's six.
+    Objects(objects::ObjectsArgs),
 }
 
 /// Runs the parsed command.
@@ -58,6 +70,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Figures(args) => paper::figures(&args),
         Command::Arm(args) => arm::arm(&args),
         Command::Trial(args) => trial::trial(&args),
+        Command::Fit(args) => fit::fit(&args),
+        Command::Objects(args) => objects::objects(&args),
         Command::Crosscheck(args) => crosscheck::crosscheck(&args),
+        Command::Scan(args) => scan::scan_cmd(&args),
     }
 }

@@ -3,7 +3,7 @@
 //! oracle's default reading and by the width-aware clearance rule.
 
 use crate::learn::Action;
-use crate::oracle::{band_extent, GraspOracle, KinematicOracle, ObjectSource, PhysicsOracle, RandomBoxes};
+use crate::oracle::{band_extent, GraspOracle, KinematicOracle, ObjectSource, Perception, PhysicsOracle, RandomBoxes};
 use crate::scene::SceneSpec;
 use crate::seed::{Purpose, SeedStream};
 use crate::trial::{approach_rotation, Mount};
@@ -92,7 +92,7 @@ pub fn cross_check(
     seed: u64,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<CrossCheckRow> {
-    let physics = PhysicsOracle { spec: spec.clone(), mount };
+    let physics = PhysicsOracle { spec: spec.clone(), mount, perception: Perception::Truth };
     let kinematic = KinematicOracle { span_mm: spec.gripper.max_opening_mm, ..KinematicOracle::default() };
     let boxes = RandomBoxes::default();
     let seeds = SeedStream::new(seed);

@@ -3,7 +3,7 @@
 
 pub use clearance::band_extent;
 pub use kinematic::{KinematicOracle, OracleReading, RandomBoxes};
-pub use physics::PhysicsOracle;
+pub use physics::{Perception, PhysicsOracle};
 
 mod clearance;
 mod kinematic;

@@ -2,7 +2,7 @@
 //! trial can be looked at without a 3D viewer.
 
 use crate::error::{Error, Result};
-use crate::scene::{Primitive, SceneSpec};
+use crate::scene::{ObjectGeometry, SceneSpec};
 use crate::trial::ReplayFrame;
 use nalgebra::{Point3, Quaternion, UnitQuaternion, Vector3};
 use plotters::prelude::*;
@@ -12,7 +12,7 @@ use std::path::Path;
 const PANELS: usize = 6;
 
 /// Writes `frames` as an SVG strip of [`PANELS`] side views to `path`.
-pub fn write_strip(path: &Path, spec: &SceneSpec, object: &Primitive, frames: &[ReplayFrame]) -> Result<()> {
+pub fn write_strip(path: &Path, spec: &SceneSpec, object: &dyn ObjectGeometry, frames: &[ReplayFrame]) -> Result<()> {
     let fig_err = |e: String| Error::Figure { path: path.to_path_buf(), reason: e };
     super::figures::ensure_font().map_err(fig_err)?;
     let root = SVGBackend::new(path, (PANELS as u32 * 260, 300)).into_drawing_area();

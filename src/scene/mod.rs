@@ -4,7 +4,7 @@
 
 pub use arm::{tool_transform, ArmRig};
 pub use gripper::Gripper;
-pub use object::Primitive;
+pub use object::{ObjectGeometry, Primitive};
 pub use spec::SceneSpec;
 
 mod arm;
@@ -44,7 +44,7 @@ pub struct Scene {
 impl Scene {
     /// Builds table, pad and object (resting on the pad at `placement`), in a fixed order
     /// so that the world is the same whatever thread builds it.
-    pub fn build(spec: &SceneSpec, object: &Primitive, placement: &Placement) -> Scene {
+    pub fn build(spec: &SceneSpec, object: &dyn ObjectGeometry, placement: &Placement) -> Scene {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -9.81);
         configure(&mut world.integration_parameters, spec);

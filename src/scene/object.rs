@@ -4,6 +4,31 @@
 
 use rapier3d::prelude::*;
 
+/// What the scene needs of an object: its collision shape and its size. Primitives
+/// implement it here; mesh objects (convex decompositions) implement it in their module.
+pub trait ObjectGeometry: Send + Sync {
+    /// A collider centred on the object frame (x = w, y = l, z = h; the origin at the visual
+    /// centroid, the object resting on its lowest face at z = −h/2). Mass and friction are set
+    /// by the scene.
+    fn collider(&self) -> ColliderBuilder;
+    /// Full extents (h, w, l), m.
+    fn extents(&self) -> [f64; 3];
+    /// A name for reports (`box:40x60x100`, `stapler`).
+    fn name(&self) -> String;
+}
+
+impl ObjectGeometry for Primitive {
+    fn collider(&self) -> ColliderBuilder {
+        Primitive::collider(self)
+    }
+    fn extents(&self) -> [f64; 3] {
+        Primitive::extents(self)
+    }
+    fn name(&self) -> String {
+        Primitive::name(self)
+    }
+}
+
 /// A primitive object, sizes in metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Primitive {

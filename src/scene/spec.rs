@@ -30,6 +30,8 @@ pub struct SceneSpec {
     pub integration: IntegrationSpec,
     /// Bounds of the action (θ, φ).
     pub action_space: ActionSpaceSpec,
+    /// The laser-stripe scanner on the perceptual arm.
+    pub scanner: crate::scan::ScannerSpec,
 }
 
 /// The table: a fixed slab whose top face is the plane z = 0.
@@ -298,6 +300,27 @@ impl SceneSpec {
             }
         }
         crate::scene::Primitive::parse(&self.object.shape).map_err(|e| ("object.shape".to_string(), e))?;
+        let sc = &self.scanner;
+        for (name, v, rule) in [
+            ("scanner.height_m", sc.height_m, Rule::Positive),
+            ("scanner.baseline_m", sc.baseline_m, Rule::Finite),
+            ("scanner.resolution_m", sc.resolution_m, Rule::Positive),
+            ("scanner.range_noise_m", sc.range_noise_m, Rule::NonNegative),
+            ("scanner.outlier_max_height_m", sc.outlier_max_height_m, Rule::Positive),
+            ("scanner.background_tolerance_m", sc.background_tolerance_m, Rule::NonNegative),
+            ("scanner.half_window_m", sc.half_window_m[0].min(sc.half_window_m[1]), Rule::Positive),
+        ] {
+            rule.check(v).map_err(|why| (name.to_string(), format!("{v} {why}")))?;
+        }
+        for (name, p) in [("scanner.dropout", sc.dropout), ("scanner.outliers", sc.outliers)] {
+            if !(0.0..=1.0).contains(&p) {
+                return Err((name.into(), format!("{p} must be a probability in [0, 1]")));
+            }
+        }
+        let cells = (2.0 * sc.half_window_m[0] / sc.resolution_m) * (2.0 * sc.half_window_m[1] / sc.resolution_m);
+        if cells > 4e6 {
+            return Err(("scanner.resolution_m".into(), format!("{} m gives {cells:.0} samples: at most 4 million", sc.resolution_m)));
+        }
         Ok(())
     }
 }

@@ -2,9 +2,12 @@
 
 mod cli;
 mod determinism;
+mod objects;
 mod paper_sim;
 mod properties;
 mod results;
 mod robot;
+mod scan;
+mod shape;
 mod trial;
 mod util;

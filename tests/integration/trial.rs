@@ -114,3 +114,32 @@ fn bad_scene_files_name_the_file_and_field() {
     let e = SceneSpec::load(Path::new("scenes/missing.toml")).unwrap_err().to_string();
     assert!(e.contains("scenes/missing.toml"), "{e}");
 }
+
+#[test]
+fn the_protocol_loop_runs_on_the_physics_oracle() {
+    use graspbench::experiment::{run_epoch, SimStudy};
+    use graspbench::learn::LearnerKind;
+    use graspbench::oracle::{GraspOracle, KinematicOracle, Perception, PhysicsOracle, RandomBoxes};
+    let study = SimStudy { interactions: 6, classification_window: 6, ..SimStudy::default() };
+    let physics = PhysicsOracle { spec: lab(), mount: Mount::Free, perception: Perception::Truth };
+    let boxes = RandomBoxes::default();
+    let on_physics = run_epoch(&study, LearnerKind::IeId3, 0, &physics, &boxes);
+    let on_kinematic = run_epoch(&study, LearnerKind::IeId3, 0, &KinematicOracle::default(), &boxes);
+    assert_eq!(on_physics.hit.len(), 6);
+    assert_eq!(on_physics.records.len(), on_kinematic.records.len());
+    // The same first object and first (uninformed) action on either oracle.
+    assert_eq!(on_physics.records[0].dims, on_kinematic.records[0].dims);
+    assert_eq!(on_physics.records[0].action, on_kinematic.records[0].action);
+    assert_eq!(physics.percept_names(), KinematicOracle::default().percept_names());
+    // With scanned perception the record keeps the true extents beside the fitted ones.
+    let scanned = PhysicsOracle { perception: Perception::Scan, ..physics };
+    let epoch = run_epoch(&study, LearnerKind::IeId3, 0, &scanned, &boxes);
+    let first = &epoch.records[0];
+    let truth = [first.dims.h_mm, first.dims.w_mm, first.dims.l_mm];
+    // The canonical form orders the horizontal extents w ≤ l. A tall box casts long
+    // triangulation shadows, so allow a few millimetres of fitting error.
+    let canonical = [truth[0], truth[1].min(truth[2]), truth[1].max(truth[2])];
+    for (p, t) in first.percept.0.iter().zip(canonical) {
+        assert!((p - t).abs() < 6.0, "fitted {:?} vs true (h, w ≤ l) {canonical:?}", first.percept.0);
+    }
+}

@@ -1,0 +1,311 @@
+//! `graspbench objects`: list, check, add and generate object meshes.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use graspbench::objects::generate::{write_paper_objects, GENERATED_SOURCE};
+use graspbench::objects::{
+    check_path, mesh_files, CheckLine, LoadOptions, Mesh, MeshObject, ReadLimits, Sidecar, Units, Verdict, VhacdParams,
+};
+use graspbench::scene::{ObjectGeometry, SceneSpec};
+use std::path::{Path, PathBuf};
+
+/// `graspbench objects`.
+#[derive(Debug, Args)]
+#[command(after_help = "Layout: objects/<name>.obj (or .stl, .ply) beside objects/<name>.toml, its sidecar; \
+                        decompositions are cached in objects/.cache/.\n\nExamples:\n  graspbench objects check objects/\n  \
+                        graspbench objects add scan.stl --name mug --units mm --mass 0.3")]
+pub struct ObjectsArgs {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: ObjectsCommand,
+}
+
+/// The `objects` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum ObjectsCommand {
+    /// List the objects in a folder: name, mesh, units, size, mass, friction, source, licence.
+    List(ListArgs),
+    /// Check meshes (a file, a sidecar or a folder): one line per mesh, `ok`, `warning: ...` or
+    /// `error: ...`; exits 1 if any mesh is unusable.
+    Check(CheckArgs),
+    /// Add a mesh as an object: validate it, copy it into the folder, record its centring
+    /// offset in a new sidecar and prepare (cache) its convex decomposition.
+    Add(AddArgs),
+    /// Write the paper's six objects (section 3.3, figure 7) as OBJ meshes with sidecars.
+    Generate(GenerateArgs),
+}
+
+/// Options shared by the commands that load meshes.
+#[derive(Debug, Args)]
+pub struct LoadArgs {
+    /// Cache decompositions here instead of in a `.cache` folder beside each mesh.
+    #[arg(long, value_name = "DIR")]
+    pub cache_dir: Option<PathBuf>,
+    /// Neither read nor write the decomposition cache.
+    #[arg(long)]
+    pub no_cache: bool,
+    /// Refuse meshes with more triangles than this.
+    #[arg(long, default_value_t = ReadLimits::default().max_triangles)]
+    pub max_triangles: usize,
+}
+
+impl LoadArgs {
+    fn options(&self) -> LoadOptions {
+        LoadOptions {
+            limits: ReadLimits { max_triangles: self.max_triangles, ..ReadLimits::default() },
+            cache_dir: self.cache_dir.clone(),
+            no_cache: self.no_cache,
+        }
+    }
+}
+
+/// `graspbench objects list`.
+#[derive(Debug, Args)]
+pub struct ListArgs {
+    /// The objects folder.
+    #[arg(long, default_value = "objects")]
+    pub dir: PathBuf,
+    /// Refuse meshes with more triangles than this.
+    #[arg(long, default_value_t = ReadLimits::default().max_triangles)]
+    pub max_triangles: usize,
+}
+
+/// `graspbench objects check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// A mesh, a sidecar or a folder of meshes.
+    pub path: PathBuf,
+    /// Also drop each object on this scene's foam pad and check that it comes to rest.
+    #[arg(long, value_name = "SCENE")]
+    pub settle: Option<PathBuf>,
+    /// Loading options.
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+/// `graspbench objects add`.
+#[derive(Debug, Args)]
+pub struct AddArgs {
+    /// The mesh file (.obj, .stl or .ply).
+    pub mesh: PathBuf,
+    /// The object's name: lowercase letters, digits, `_` and `-`.
+    #[arg(long)]
+    pub name: String,
+    /// Units of the mesh's coordinates.
+    #[arg(long, value_parser = parse_units)]
+    pub units: Units,
+    /// Mass, kg.
+    #[arg(long, value_name = "KG", conflicts_with = "density")]
+    pub mass: Option<f64>,
+    /// Density, kg/m³ (the mass is this times the mesh's volume); 1000 if neither is given.
+    #[arg(long, value_name = "KG_PER_M3")]
+    pub density: Option<f64>,
+    /// Coulomb friction coefficient of its surface.
+    #[arg(long, default_value_t = 0.5)]
+    pub friction: f64,
+    /// Free text for the sidecar.
+    #[arg(long, default_value = "")]
+    pub notes: String,
+    /// Where the mesh came from (default: the path it was added from).
+    #[arg(long)]
+    pub source: Option<String>,
+    /// The mesh's licence (an SPDX name such as CC0-1.0, CC-BY-4.0).
+    #[arg(long, default_value = "unknown")]
+    pub license: String,
+    /// The objects folder.
+    #[arg(long, default_value = "objects")]
+    pub dir: PathBuf,
+    /// Replace an object of the same name.
+    #[arg(long)]
+    pub force: bool,
+    /// Loading options.
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+/// `graspbench objects generate`.
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    /// The folder to write into.
+    #[arg(long, default_value = "objects")]
+    pub out: PathBuf,
+    /// Loading options (the six are checked and their decompositions cached after writing).
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+fn parse_units(s: &str) -> std::result::Result<Units, String> {
+    s.parse()
+}
+
+pub(super) fn objects(args: &ObjectsArgs) -> Result<()> {
+    match &args.command {
+        ObjectsCommand::List(a) => list(a),
+        ObjectsCommand::Check(a) => check(a),
+        ObjectsCommand::Add(a) => add(a),
+        ObjectsCommand::Generate(a) => generate(a),
+    }
+}
+
+fn list(args: &ListArgs) -> Result<()> {
+    let files = mesh_files(&args.dir)?;
+    if files.is_empty() {
+        bail!("{}: no meshes (.obj, .stl or .ply)", args.dir.display());
+    }
+    let limits = ReadLimits { max_triangles: args.max_triangles, ..ReadLimits::default() };
+    println!(
+        "{:<16} {:<20} {:<5} {:>22} {:>8} {:>8} {:>9}  source; licence",
+        "name", "mesh", "units", "h x w x l mm", "mass kg", "friction", "triangles"
+    );
+    for f in files {
+        let file = f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let sidecar_path = Sidecar::path_for(&f);
+        let sidecar = if sidecar_path.is_file() { Some(Sidecar::load(&sidecar_path)) } else { None };
+        let (sidecar, note) = match sidecar {
+            Some(Ok(s)) => (s, ""),
+            Some(Err(e)) => {
+                println!("{file}: error: {e}");
+                continue;
+            }
+            None => (Sidecar::assumed(&f, Units::Mm), " (no sidecar)"),
+        };
+        match Mesh::load(&f, sidecar.units, &limits) {
+            Ok(mesh) => {
+                let e = mesh.stats.extents_m().map(|v| v * 1000.0);
+                let mass = sidecar.mass_kg.unwrap_or_else(|| sidecar.density_kg_per_m3.unwrap_or(0.0) * mesh.stats.volume_m3);
+                println!(
+                    "{:<16} {:<20} {:<5} {:>22} {:>8.3} {:>8} {:>9}  {}; {}{note}",
+                    sidecar.name,
+                    file,
+                    sidecar.units.as_str(),
+                    format!("{:.1} x {:.1} x {:.1}", e[2], e[0], e[1]),
+                    mass,
+                    sidecar.friction,
+                    mesh.stats.triangles,
+                    sidecar.source,
+                    sidecar.license
+                );
+            }
+            Err(e) => println!("{file}: error: {e}"),
+        }
+    }
+    Ok(())
+}
+
+fn check(args: &CheckArgs) -> Result<()> {
+    let scene = match &args.settle {
+        Some(p) => Some(SceneSpec::load(p)?),
+        None => None,
+    };
+    // A panic inside a dependency is reported on the mesh's line; keep its message off stderr.
+    std::panic::set_hook(Box::new(|_| {}));
+    let lines = check_path(&args.path, &args.load.options(), scene.as_ref())?;
+    let _ = std::panic::take_hook();
+    report(&lines)
+}
+
+/// Prints the lines; an error if any mesh is unusable.
+fn report(lines: &[CheckLine]) -> Result<()> {
+    for l in lines {
+        println!("{l}");
+    }
+    let bad = lines.iter().filter(|l| l.verdict == Verdict::Error).count();
+    if bad > 0 {
+        bail!("{bad} of {} meshes are unusable", lines.len());
+    }
+    Ok(())
+}
+
+fn add(args: &AddArgs) -> Result<()> {
+    graspbench::objects::check_name(&args.name).map_err(anyhow::Error::msg)?;
+    let ext = args.mesh.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    let dest = args.dir.join(format!("{}.{ext}", args.name));
+    let sidecar_path = Sidecar::path_for(&dest);
+    if sidecar_path.exists() && !args.force {
+        bail!("{} exists: choose another --name, or --force to replace it", sidecar_path.display());
+    }
+    let options = args.load.options();
+    let mesh = Mesh::load(&args.mesh, args.units, &options.limits)?;
+    let sidecar = Sidecar {
+        name: args.name.clone(),
+        mesh: format!("{}.{ext}", args.name),
+        units: args.units,
+        mass_kg: args.mass,
+        density_kg_per_m3: if args.mass.is_none() {
+            Some(args.density.unwrap_or(graspbench::objects::DEFAULT_DENSITY_KG_PER_M3))
+        } else {
+            None
+        },
+        friction: args.friction,
+        notes: args.notes.clone(),
+        source: args.source.clone().unwrap_or_else(|| format!("added from {}", args.mesh.display())),
+        license: args.license.clone(),
+        centroid_offset: Some(mesh.centroid_offset.map(|c| (c * 1e4).round() / 1e4)),
+        vhacd: VhacdParams::default(),
+    };
+    sidecar.validate().map_err(|(field, reason)| anyhow::anyhow!("--{}: {reason}", field.replace("_kg_per_m3", "").replace("_kg", "")))?;
+    std::fs::create_dir_all(&args.dir).with_context(|| format!("creating {}", args.dir.display()))?;
+    // What --force replaces, restored if the new object turns out unusable.
+    let previous = (fs_read(&sidecar_path), fs_read(&dest));
+    let copied = !same_file(&args.mesh, &dest);
+    if copied {
+        std::fs::copy(&args.mesh, &dest).with_context(|| format!("copying {} to {}", args.mesh.display(), dest.display()))?;
+    }
+    sidecar.write(&sidecar_path)?;
+    let object = match MeshObject::load(&dest, &options) {
+        Ok(o) => o,
+        Err(e) => {
+            // Leave the folder as it was: the object either works or is not added.
+            let _ = std::fs::remove_file(&sidecar_path);
+            if copied {
+                let _ = std::fs::remove_file(&dest);
+            }
+            if let (Some(sidecar), Some(mesh)) = previous {
+                let _ = std::fs::write(&sidecar_path, sidecar);
+                let _ = std::fs::write(&dest, mesh);
+            }
+            return Err(e.into());
+        }
+    };
+    let c = object.mesh.centroid_offset;
+    let [h, w, l] = object.extents().map(|e| e * 1000.0);
+    let r = &object.decomposition.report;
+    println!("added {} as {} with {}", args.mesh.display(), dest.display(), sidecar_path.display());
+    println!("  size {h:.1} x {w:.1} x {l:.1} mm (h x w x l), mass {:.3} kg, {} triangles", object.mass_kg, object.mesh.stats.triangles);
+    println!(
+        "  centroid at ({:.4}, {:.4}, {:.4}) {} in the file's coordinates: recorded as centroid_offset",
+        c[0],
+        c[1],
+        c[2],
+        args.units.as_str()
+    );
+    println!(
+        "  decomposition: {} hull{}, hull/mesh volume {:.2} (convex hull {:.2}), {:.2} s{}",
+        r.hulls,
+        if r.hulls == 1 { "" } else { "s" },
+        r.volume_ratio,
+        r.convex_hull_ratio,
+        r.seconds,
+        options.cache_for(&dest).map(|d| format!(", cached in {}", d.display())).unwrap_or_default()
+    );
+    for w in &object.warnings {
+        println!("  warning: {w}");
+    }
+    Ok(())
+}
+
+fn fs_read(path: &Path) -> Option<Vec<u8>> {
+    std::fs::read(path).ok()
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+}
+
+fn generate(args: &GenerateArgs) -> Result<()> {
+    let written = write_paper_objects(&args.out)?;
+    println!("wrote {} objects to {} ({GENERATED_SOURCE}, CC0-1.0):", written.len(), args.out.display());
+    let options = args.load.options();
+    let lines: Vec<CheckLine> = written.iter().map(|p| graspbench::objects::check_file(p, &options, None)).collect();
+    report(&lines)
+}

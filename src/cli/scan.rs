@@ -1,0 +1,116 @@
+//! `graspbench scan`: sweep the laser-stripe scanner over an object, process the range
+//! image and fit a superquadric.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use graspbench::report::RunDir;
+use graspbench::scan::{figure::write_figure5, process, scan};
+use graspbench::scene::{Placement, Primitive, Scene, SceneSpec};
+use graspbench::seed::{Purpose, SeedStream};
+use graspbench::shape::{fit_superquadric, FitOptions};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// `graspbench scan`.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Example:\n  graspbench scan --object box:40x60x100 --yaw 30 --out results/scan-box\n\nWrites range.png and range.csv (the range image, heights in mm), points_raw.xyz and\npoints_used.xyz (x y z in metres), fit.json and figure5.svg."
+)]
+pub struct ScanArgs {
+    /// The scene file (its [scanner] table sets the sweep, noise and processing).
+    #[arg(long, default_value = "scenes/lab.toml")]
+    pub scene: PathBuf,
+    /// The object: box:HxWxL, cylinder:DxL (lying) or sphere:D, in mm. Default: the scene's.
+    #[arg(long)]
+    pub object: Option<String>,
+    /// The object's yaw on the pad, degrees.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub yaw: f64,
+    /// Seed of the scanner's noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Folder for the outputs (replaced if it exists).
+    #[arg(long, default_value = "results/scan")]
+    pub out: PathBuf,
+}
+
+pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
+    let spec = SceneSpec::load(&args.scene)?;
+    let shape = args.object.clone().unwrap_or_else(|| spec.object.shape.clone());
+    let object = Primitive::parse(&shape).map_err(|e| anyhow::anyhow!("--object {e}"))?;
+    anyhow::ensure!(args.yaw.is_finite(), "--yaw {} is not a finite angle", args.yaw);
+    let mut scene = Scene::build(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });
+    for _ in 0..50 {
+        scene.world.step();
+    }
+    let started = std::time::Instant::now();
+    let mut rng = SeedStream::new(args.seed).stream(0, Purpose::Oracle);
+    let result = scan(&scene.world, &spec.scan_arm, &spec.scanner, &[], &mut rng)?;
+    let sc = &spec.scanner;
+    let processed = process(&result.image, scene.foam_top_z, sc.background_tolerance_m, sc.erosion_radius, sc.target_points);
+    let scan_ms = started.elapsed().as_secs_f64() * 1e3;
+    let fit =
+        fit_superquadric(&processed.subsampled, &FitOptions::on_table(scene.foam_top_z)).context("fitting the superquadric to the scan")?;
+    let total_ms = started.elapsed().as_secs_f64() * 1e3;
+    let truth = object.extents();
+
+    let run = RunDir::create(&args.out)?;
+    result.image.write_png(&run.path().join("range.png"))?;
+    run.write_text("range.csv", &result.image.to_csv())?;
+    run.write_text("points_raw.xyz", &xyz(&processed.raw))?;
+    run.write_text("points_used.xyz", &xyz(&processed.subsampled))?;
+    let value = serde_json::json!({
+        "a": fit.a, "eps": fit.eps, "translation": fit.translation, "rotation_wxyz": fit.rotation_wxyz, "hwl": fit.hwl,
+        "true_hwl": truth, "object": object.name(), "yaw_deg": args.yaw,
+        "points": { "measured": processed.raw.len(), "shadowed": result.shadowed, "eroded": processed.eroded.len(), "used": processed.subsampled.len() },
+        "rays": result.rays, "scan_ms": scan_ms, "total_ms": total_ms,
+    });
+    run.write_json("fit.json", &value)?;
+    let fitted = fit.superquadric();
+    let surface = fitted.top_view(&graspbench::shape::TopViewGrid::covering(&fitted, 0.003)).points();
+    let title = format!(
+        "{} at yaw {}°: fitted h, w, l = {:.1}, {:.1}, {:.1} mm",
+        object.name(),
+        args.yaw,
+        fit.hwl[0] * 1e3,
+        fit.hwl[1] * 1e3,
+        fit.hwl[2] * 1e3
+    );
+    write_figure5(&run.path().join("figure5.svg"), &processed.raw, &processed.subsampled, &surface, &title)?;
+    let path = run.commit()?;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "scanned {} at yaw {}°: {} rays, {} points measured, {} in triangulation shadow, {} on the object after erosion, {} used",
+        object.name(),
+        args.yaw,
+        result.rays,
+        processed.raw.len(),
+        result.shadowed,
+        processed.eroded.len(),
+        processed.subsampled.len()
+    );
+    let _ = writeln!(
+        out,
+        "fit: h, w, l = {:.1}, {:.1}, {:.1} mm (true {:.1}, {:.1}, {:.1}); ε = {:.2}, {:.2}",
+        fit.hwl[0] * 1e3,
+        fit.hwl[1] * 1e3,
+        fit.hwl[2] * 1e3,
+        truth[0] * 1e3,
+        truth[1] * 1e3,
+        truth[2] * 1e3,
+        fit.eps[0],
+        fit.eps[1]
+    );
+    let _ = writeln!(out, "scan and processing {scan_ms:.1} ms, with the fit {total_ms:.1} ms; outputs in {}", path.display());
+    print!("{out}");
+    Ok(())
+}
+
+fn xyz(points: &[nalgebra::Point3<f64>]) -> String {
+    let mut s = String::with_capacity(points.len() * 30);
+    for p in points {
+        let _ = writeln!(s, "{:.6} {:.6} {:.6}", p.x, p.y, p.z);
+    }
+    s
+}

@@ -1,0 +1,15 @@
+//! The synthetic laser-stripe scanner (the paper's figure 4): a stripe projector and a
+//! camera with a baseline, carried by the perceptual arm over the object. Every stripe
+//! sample is a ray cast against the scene; a point is measured only where the laser reaches
+//! it and the camera sees it, so triangulation shadows are real dropouts. Range noise,
+//! dropouts and spurious returns are drawn from the trial's seeded stream.
+//!
+//! [`range`] turns the raw range image into the fit's constraints (section 3.1): erosion
+//! against spurious measurements, removal of the table and pad, subsampling.
+
+pub use range::{process, ProcessedScan, RangeImage};
+pub use scanner::{scan, ScanResult, ScannerSpec};
+
+pub mod figure;
+pub mod range;
+mod scanner;

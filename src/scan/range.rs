@@ -1,0 +1,204 @@
+//! Range images and the processing of section 3.1: remove the table and the pad, erode
+//! the object's mask against spurious measurements, subsample.
+
+use crate::error::{Error, Result};
+use nalgebra::Point3;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Measured points on the sweep grid: cell (ix, iy) holds the world point seen by sample ix
+/// of stripe iy, or nothing (shadow, dropout, nothing hit).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RangeImage {
+    /// Samples per stripe.
+    pub n_x: usize,
+    /// Stripes.
+    pub n_y: usize,
+    /// Grid spacing, m.
+    pub resolution_m: f64,
+    /// World (x, y) of cell (0, 0), m.
+    pub origin_m: [f64; 2],
+    cells: Vec<Option<Point3<f64>>>,
+}
+
+impl RangeImage {
+    /// An empty image.
+    pub fn new(n_x: usize, n_y: usize, resolution_m: f64, origin_m: [f64; 2]) -> Self {
+        RangeImage { n_x, n_y, resolution_m, origin_m, cells: vec![None; n_x * n_y] }
+    }
+
+    /// Sets cell (ix, iy).
+    pub fn set(&mut self, ix: usize, iy: usize, p: Point3<f64>) {
+        self.cells[iy * self.n_x + ix] = Some(p);
+    }
+
+    /// Cell (ix, iy).
+    pub fn get(&self, ix: usize, iy: usize) -> Option<Point3<f64>> {
+        self.cells[iy * self.n_x + ix]
+    }
+
+    /// Every measured point.
+    pub fn points(&self) -> Vec<Point3<f64>> {
+        self.cells.iter().flatten().copied().collect()
+    }
+
+    /// Measured cells.
+    pub fn measured(&self) -> usize {
+        self.cells.iter().flatten().count()
+    }
+
+    /// Heights as CSV: one row per stripe, one column per sample, empty where unmeasured (mm).
+    pub fn to_csv(&self) -> String {
+        let mut out = String::new();
+        for iy in 0..self.n_y {
+            let row: Vec<String> =
+                (0..self.n_x).map(|ix| self.get(ix, iy).map_or(String::new(), |p| format!("{:.3}", p.z * 1e3))).collect();
+            let _ = writeln!(out, "{}", row.join(","));
+        }
+        out
+    }
+
+    /// Writes the heights as a grey-level PNG (white = highest, black = unmeasured).
+    pub fn write_png(&self, path: &Path) -> Result<()> {
+        use plotters::prelude::*;
+        let err = |e: String| Error::Figure { path: path.to_path_buf(), reason: e };
+        let top = self.cells.iter().flatten().map(|p| p.z).fold(1e-9, f64::max);
+        let root = BitMapBackend::new(path, (self.n_x as u32, self.n_y as u32)).into_drawing_area();
+        root.fill(&BLACK).map_err(|e| err(e.to_string()))?;
+        for iy in 0..self.n_y {
+            for ix in 0..self.n_x {
+                if let Some(p) = self.get(ix, iy) {
+                    let g = (40.0 + 215.0 * (p.z / top).clamp(0.0, 1.0)) as u8;
+                    root.draw_pixel((ix as i32, (self.n_y - 1 - iy) as i32), &RGBColor(g, g, g)).map_err(|e| err(e.to_string()))?;
+                }
+            }
+        }
+        root.present().map_err(|e| err(e.to_string()))
+    }
+}
+
+/// What range processing produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProcessedScan {
+    /// Every measured point (figure 5a).
+    pub raw: Vec<Point3<f64>>,
+    /// Points on the object after removing the table and pad and eroding.
+    pub eroded: Vec<Point3<f64>>,
+    /// The eroded points subsampled: the fit's constraints (figure 5b).
+    pub subsampled: Vec<Point3<f64>>,
+}
+
+/// Cleans the image in three morphological steps and subsamples it:
+///
+/// 1. cells within `tolerance` of `background_z` (the pad's top) or below are background;
+/// 2. the object mask is **opened** with a square of radius `radius`: eroded (a cell survives
+///    only if every cell within the radius is an object cell, which removes isolated spurious
+///    returns) and dilated back inside the original mask (which restores the outline the
+///    erosion took, so the object does not shrink);
+/// 3. a cell whose height is more than 5 mm from the median of the object cells among its
+///    3 × 3 neighbours is a spurious return inside the object and is dropped;
+///
+/// then the surviving cells are subsampled on a regular stride to about `target` points.
+pub fn process(image: &RangeImage, background_z: f64, tolerance: f64, radius: usize, target: usize) -> ProcessedScan {
+    let is_object = |ix: usize, iy: usize| image.get(ix, iy).is_some_and(|p| p.z > background_z + tolerance);
+    let mask: Vec<bool> = (0..image.n_y).flat_map(|iy| (0..image.n_x).map(move |ix| (ix, iy))).map(|(ix, iy)| is_object(ix, iy)).collect();
+    let eroded = morph(&mask, image.n_x, image.n_y, radius, true);
+    let dilated = morph(&eroded, image.n_x, image.n_y, radius, false);
+    let mut kept = Vec::new();
+    for iy in 0..image.n_y {
+        for ix in 0..image.n_x {
+            let i = iy * image.n_x + ix;
+            if mask[i] && dilated[i] && !is_spike(image, &mask, ix, iy, SPIKE_M) {
+                kept.push((ix, iy));
+            }
+        }
+    }
+    let stride = ((kept.len() as f64 / target.max(1) as f64).sqrt().floor() as usize).max(1);
+    let eroded: Vec<Point3<f64>> = kept.iter().filter_map(|&(ix, iy)| image.get(ix, iy)).collect();
+    let subsampled =
+        kept.iter().filter(|(ix, iy)| ix % stride == 0 && iy % stride == 0).filter_map(|&(ix, iy)| image.get(ix, iy)).collect();
+    ProcessedScan { raw: image.points(), eroded, subsampled }
+}
+
+/// Height difference from the local median beyond which a cell is a spurious return, m.
+const SPIKE_M: f64 = 0.005;
+
+/// Binary erosion (`erode`) or dilation of a mask with a square of radius `r`; outside the
+/// image counts as background.
+fn morph(mask: &[bool], n_x: usize, n_y: usize, r: usize, erode: bool) -> Vec<bool> {
+    let r = r as isize;
+    let at = |x: isize, y: isize| x >= 0 && y >= 0 && (x as usize) < n_x && (y as usize) < n_y && mask[y as usize * n_x + x as usize];
+    (0..n_y as isize)
+        .flat_map(|y| (0..n_x as isize).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let mut window = (-r..=r).flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)));
+            if erode {
+                window.all(|(dx, dy)| at(x + dx, y + dy))
+            } else {
+                window.any(|(dx, dy)| at(x + dx, y + dy))
+            }
+        })
+        .collect()
+}
+
+/// Whether cell (ix, iy) sticks out by more than `limit` from the median of the object cells
+/// among its 3 × 3 neighbours (background cells are left out, so the object's own corners
+/// are not mistaken for spikes).
+fn is_spike(image: &RangeImage, mask: &[bool], ix: usize, iy: usize, limit: f64) -> bool {
+    let Some(p) = image.get(ix, iy) else { return false };
+    let mut zs: Vec<f64> = Vec::with_capacity(9);
+    for dy in -1isize..=1 {
+        for dx in -1isize..=1 {
+            let (x, y) = (ix as isize + dx, iy as isize + dy);
+            if (dx, dy) != (0, 0)
+                && x >= 0
+                && y >= 0
+                && (x as usize) < image.n_x
+                && (y as usize) < image.n_y
+                && mask[y as usize * image.n_x + x as usize]
+            {
+                if let Some(q) = image.get(x as usize, y as usize) {
+                    zs.push(q.z);
+                }
+            }
+        }
+    }
+    if zs.len() < 3 {
+        return false;
+    }
+    zs.sort_by(f64::total_cmp);
+    (p.z - zs[zs.len() / 2]).abs() > limit
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn erosion_removes_isolated_points_and_keeps_the_core() {
+        let mut img = RangeImage::new(20, 20, 0.001, [0.0, 0.0]);
+        for iy in 0..20 {
+            for ix in 0..20 {
+                img.set(ix, iy, Point3::new(ix as f64 * 1e-3, iy as f64 * 1e-3, 0.0));
+            }
+        }
+        // A 6 × 6 object and one spurious return far from it.
+        for iy in 5..11 {
+            for ix in 5..11 {
+                img.set(ix, iy, Point3::new(ix as f64 * 1e-3, iy as f64 * 1e-3, 0.03));
+            }
+        }
+        img.set(17, 17, Point3::new(0.017, 0.017, 0.05));
+        // A spurious return inside the object.
+        img.set(7, 7, Point3::new(0.007, 0.007, 0.09));
+        let p = process(&img, 0.0, 0.002, 1, 1000);
+        // Opening keeps the whole 6 × 6 object (less the inner spike); the far spike is gone.
+        assert_eq!(p.eroded.len(), 35);
+        assert!(p.eroded.iter().all(|q| (q.z - 0.03).abs() < 1e-12));
+        assert_eq!(p.raw.len(), 400);
+        // Subsampling to about 4: stride ⌊√(35 / 4)⌋ = 2 keeps every other row and column of
+        // the 6 × 6 object, 3 × 3 = 9 cells.
+        let sub = process(&img, 0.0, 0.002, 1, 4);
+        assert_eq!(sub.subsampled.len(), 9);
+    }
+}

@@ -1,0 +1,129 @@
+//! The scanner head, its sweep and the ray casts.
+
+use super::range::RangeImage;
+use crate::error::{Error, Result};
+use crate::math::{to_vector, Iso};
+use crate::robot::Puma560;
+use crate::scene::spec::ArmSpec;
+use crate::seed::ExpRng;
+use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
+use rand::Rng;
+use rand_distr::StandardNormal;
+use rapier3d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The scanner's geometry and its imperfections (the scene file's `[scanner]` table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScannerSpec {
+    /// Height of the scanner head above the table top during the sweep, m.
+    pub height_m: f64,
+    /// Distance from the laser to the camera along the sweep direction, m.
+    pub baseline_m: f64,
+    /// Half-width of the scanned window in x and half-length in y, centred on the pad, m.
+    pub half_window_m: [f64; 2],
+    /// Spacing of the samples along a stripe and of the stripes along the sweep, m.
+    pub resolution_m: f64,
+    /// Standard deviation of the range (height) noise, m.
+    pub range_noise_m: f64,
+    /// Probability that a visible point is not measured.
+    pub dropout: f64,
+    /// Probability that a sample is a spurious return at a random height.
+    pub outliers: f64,
+    /// Highest spurious return above the table, m.
+    pub outlier_max_height_m: f64,
+    /// Points closer than this to the pad's top are background, m.
+    pub background_tolerance_m: f64,
+    /// Radius of the square structuring element of the erosion, cells.
+    pub erosion_radius: usize,
+    /// Subsample the object's points to about this many.
+    pub target_points: usize,
+}
+
+/// A range image and where the scanner was.
+#[derive(Debug, Clone)]
+pub struct ScanResult {
+    /// The raw range image (heights on the sweep grid, world frame).
+    pub image: RangeImage,
+    /// The scanner head's pose at the first stripe (scanner → world), from the arm's FK.
+    pub head_to_world_first: Iso,
+    /// Rays cast (laser and camera).
+    pub rays: usize,
+    /// Samples the camera could not see (triangulation shadows).
+    pub shadowed: usize,
+}
+
+/// The scanner head pose over world point (x, y) at `height` above the table: looking down,
+/// stripe along world x, sweep along world y.
+fn head_pose(x: f64, y: f64, height: f64) -> Iso {
+    Iso::from_parts(Translation3::new(x, y, height), UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI))
+}
+
+/// Sweeps the scanner carried by the arm of `arm_spec` over the scene in `world` (which must
+/// have been stepped or had its collision detection refreshed since its last change), with
+/// the colliders in `hidden` ignored (the gripper). Noise comes from `rng`.
+pub fn scan(
+    world: &PhysicsWorld,
+    arm_spec: &ArmSpec,
+    spec: &ScannerSpec,
+    hidden: &[ColliderHandle],
+    rng: &mut ExpRng,
+) -> Result<ScanResult> {
+    let arm = Puma560::new().base(Iso::from_parts(
+        Translation3::new(arm_spec.base_xyz_m[0], arm_spec.base_xyz_m[1], arm_spec.base_xyz_m[2]),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), arm_spec.base_yaw_deg.to_radians()),
+    ));
+    let n_x = (2.0 * spec.half_window_m[0] / spec.resolution_m).round() as usize + 1;
+    let n_y = (2.0 * spec.half_window_m[1] / spec.resolution_m).round() as usize + 1;
+    let mut image = RangeImage::new(n_x, n_y, spec.resolution_m, [-spec.half_window_m[0], -spec.half_window_m[1]]);
+    let mut filter = QueryFilter::default();
+    for &h in hidden {
+        filter = filter.exclude_collider(h);
+    }
+    let query = world.query_pipeline_with_filter(filter);
+    let mut q = arm_spec.home_deg.map(f64::to_radians);
+    let (mut rays, mut shadowed) = (0usize, 0usize);
+    let mut first = None;
+    for iy in 0..n_y {
+        let y = -spec.half_window_m[1] + iy as f64 * spec.resolution_m;
+        let head = head_pose(0.0, y, spec.height_m);
+        // The perceptual arm carries the head: its pose comes from the arm's kinematics.
+        q = arm.nearest_solution(&arm.to_base(&head), &q).ok_or_else(|| Error::InvalidParam {
+            name: "scanner sweep".into(),
+            value: format!("head at y = {y:.3} m, {:.3} m above the table", spec.height_m),
+            expected: "a pose the perceptual arm can reach (move its base or lower the sweep)".into(),
+        })?;
+        let head = arm.world_pose(&q);
+        first.get_or_insert(head);
+        let laser = head.translation.vector;
+        let camera = head * Point3::new(0.0, spec.baseline_m, 0.0);
+        for ix in 0..n_x {
+            let x = -spec.half_window_m[0] + ix as f64 * spec.resolution_m;
+            let target = Vector3::new(x, y, 0.0);
+            let dir = (target - laser).normalize();
+            rays += 1;
+            let Some((_, toi)) = query.cast_ray(&Ray::new(to_vector(&laser), to_vector(&dir)), 10.0, true) else { continue };
+            let hit = laser + dir * f64::from(toi);
+            // The camera must see the lit point: nothing between it and the point.
+            let to_hit = hit - camera.coords;
+            let dist = to_hit.norm();
+            rays += 1;
+            let seen =
+                query.cast_ray(&Ray::new(to_vector(&camera.coords), to_vector(&(to_hit / dist))), (dist - 1e-4) as f32, true).is_none();
+            if !seen {
+                shadowed += 1;
+                continue;
+            }
+            if rng.random::<f64>() < spec.dropout {
+                continue;
+            }
+            let z = if rng.random::<f64>() < spec.outliers {
+                rng.random_range(0.0..spec.outlier_max_height_m)
+            } else {
+                hit.z + spec.range_noise_m * rng.sample::<f64, _>(StandardNormal)
+            };
+            image.set(ix, iy, Point3::new(hit.x, hit.y, z));
+        }
+    }
+    Ok(ScanResult { image, head_to_world_first: first.unwrap_or_else(Iso::identity), rays, shadowed })
+}

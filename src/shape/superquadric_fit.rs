@@ -1,0 +1,524 @@
+//! Recovering a superquadric from a point cloud (Solina and Bajcsy 1990): minimise
+//! `Σ (w_i sqrt(a1 a2 a3) (F(x_i)^ε1 − 1))²` by Levenberg–Marquardt with parameter bounds
+//! (MPFIT; bounds in [`A_BOUNDS`] and [`EPS_BOUNDS`]), where the volume factor makes the
+//! smallest superquadric through the points win and `w_i` are per-point weights.
+//!
+//! The steps, all deterministic:
+//!
+//! 1. **Checks** ([`check_cloud`]): enough points, finite, not on a line or plane.
+//! 2. **Isolated points** ([`non_isolated`], like the paper's erosion of the range image) are
+//!    set aside for steps 3–4; the refinement sees them again.
+//! 3. **Moment starts.** The centroid and principal axes give the centre and orientation, the
+//!    2–98% quantile spread the semi-axes, ε1 = ε2 = 1 (an ellipsoid) the shape. Which principal
+//!    axis is the local z (the ε1 axis) is ambiguous (a cylinder standing or lying), so three
+//!    starts try each. With a table plane z = Z the object rests on it under gravity: a local
+//!    axis k is vertical, the tilts are held at zero and the centre height is `Z + a_k`, so a
+//!    top view, which sees only the top, still has its height (from the top of the points
+//!    down to the table). The starts are then: local z vertical (standing), or local x
+//!    vertical with local z along either horizontal principal axis (lying).
+//! 4. **Start selection** on a regular subsample: each start is fitted; the lowest Cauchy loss
+//!    of the Euclidean distances (one common scale) wins. With a table, a top view also shows
+//!    where the object is *not* (the table shows through around it): the start runs carry
+//!    free-space residuals that keep the solid off the cells just outside the cloud's outline
+//!    (see the `outline` module), and a fit whose outline still reaches past the cloud's is
+//!    ruled out (a box and a standing cylinder fit the flat top of a disk about equally well,
+//!    the rim being a cell wide).
+//! 5. **Refinement**: iteratively reweighted runs, the last on every point. The weights are
+//!    renewed before each run from the current fit: a Cauchy weight `1/(1 + (d/c)²)` of each
+//!    point's distance d to the surface, scale `c = 2.5 · 1.4826 · median |d|`, so that spurious
+//!    returns stop pulling the fit; and (with [`FitOptions::geometric`]) the factor that turns
+//!    the algebraic residual `F^ε1 − 1` into the first-order Euclidean distance
+//!    `(g − 1)/|∇g|` (g the gauge), because the algebraic residual magnifies the range noise
+//!    on a face by 2/a across it. If the result overshoots the outline grossly (the flat top
+//!    of a real, sharp-edged box, which an ε ≥ 0.1 superquadric only covers by growing without
+//!    bound), the refinement is redone with stiff free-space residuals.
+//!
+//! **The volume factor's bias.** With noisy points the factor also pulls every fit inwards:
+//! the cost is the factor times the residual sum of squares, so shrinking by δa saves
+//! `(δa/2a) Σ r²` against a misfit that only the few rim points feel. On top views with
+//! σ = 0.5 mm range noise this costs 0.2–0.3 mm (median) of w and l, up to 1.3 mm on wide,
+//! flat objects; [`FitOptions::refine_volume_factor`] = false drops the factor after the
+//! start (errors then about 0.03–0.05 mm), at the price of nothing holding in a side the
+//! scanner did not see.
+
+use super::cloud::{check_cloud, horizontal_axes, non_isolated, CloudMoments, MIN_POINTS};
+use super::outline::Outline;
+use super::percept::CanonicalForm;
+use super::superquadric::Superquadric;
+use super::superquadric_cost::{distances, Frame, SolinaCost, A_BOUNDS, EPS_BOUNDS, N_PARAMS, P_E1, P_TX};
+use crate::error::{Error, Result};
+use crate::math::Iso;
+use nalgebra::{Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use rmpfit::MPFitter;
+
+/// How to fit. A plain settings struct; [`FitOptions::default`] lists the defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitOptions {
+    /// The table plane z = `table_z` (m) the object rests on, gravity along −z; `None` fits a
+    /// superquadric in free position (then a top view alone leaves the height to the volume
+    /// factor). The cloud should hold the object's points only. Default `None`.
+    pub table_z: Option<f64>,
+    /// Weight each residual so that it approximates the point's Euclidean distance to the
+    /// surface (module docs, step 5). Default `true`.
+    pub geometric: bool,
+    /// Set isolated points aside for the moments, starts and start selection (module docs,
+    /// step 2). Default `true`.
+    pub isolate_outliers: bool,
+    /// Keep the volume factor sqrt(a1 a2 a3) in the refinement runs (the starts always use
+    /// it). Default `true`: the Solina–Bajcsy cost; see the module docs for its bias.
+    pub refine_volume_factor: bool,
+    /// Points in the regular subsample on which the starts compete. Default 100.
+    pub start_points: usize,
+    /// Levenberg–Marquardt iterations per start. Default 15.
+    pub start_iterations: usize,
+    /// Reweighted refinement runs: all but the last on a regular subsample of
+    /// `refine_points`, the last on the whole cloud (or `max_points` of it). Default 3.
+    pub refine_rounds: usize,
+    /// Points in the subsample of the early refinement runs. Default 400.
+    pub refine_points: usize,
+    /// At most this many points (a regular subsample) in the last run; `None`: all. Default `None`.
+    pub max_points: Option<usize>,
+    /// Levenberg–Marquardt iterations per refinement run. Default 50.
+    pub max_iterations: usize,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            table_z: None,
+            geometric: true,
+            isolate_outliers: true,
+            refine_volume_factor: true,
+            start_points: 100,
+            start_iterations: 15,
+            refine_rounds: 3,
+            refine_points: 400,
+            max_points: None,
+            max_iterations: 50,
+        }
+    }
+}
+
+impl FitOptions {
+    /// The defaults, resting on the table z = `table_z` (m).
+    pub fn on_table(table_z: f64) -> Self {
+        FitOptions { table_z: Some(table_z), ..FitOptions::default() }
+    }
+}
+
+/// A fitted superquadric and its canonical extents.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SuperquadricFit {
+    /// Semi-axes a1, a2, a3 along the local x, y, z axes, m.
+    pub a: [f64; 3],
+    /// Shape exponents ε1, ε2.
+    pub eps: [f64; 2],
+    /// The centre, world frame, m.
+    pub translation: [f64; 3],
+    /// The rotation local → world as a unit quaternion (w, x, y, z), w ≥ 0.
+    pub rotation_wxyz: [f64; 4],
+    /// The canonical full extents (h, w, l), m: h along gravity, w ≤ l horizontal (see
+    /// [`CanonicalForm`]).
+    pub hwl: [f64; 3],
+    /// The last run's cost: the sum of squares of the weighted Solina–Bajcsy residuals.
+    pub cost: f64,
+    /// Levenberg–Marquardt iterations over all runs (starts and refinement).
+    pub iterations: usize,
+    /// Points in the cloud.
+    pub n_points: usize,
+    /// Isolated points (likely spurious returns) kept out of the starts; see
+    /// [`FitOptions::isolate_outliers`].
+    pub n_isolated: usize,
+}
+
+impl SuperquadricFit {
+    /// The fitted superquadric.
+    pub fn superquadric(&self) -> Superquadric {
+        let [w, x, y, z] = self.rotation_wxyz;
+        let rotation = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+        Superquadric { a: self.a, eps: self.eps, pose: Iso::from_parts(Translation3::from(Vector3::from(self.translation)), rotation) }
+    }
+
+    /// The canonical form of section 3.1: (h, w, l) and the object-centred action frame.
+    pub fn canonical(&self) -> CanonicalForm {
+        CanonicalForm::of(&self.superquadric())
+    }
+}
+
+/// A start: the base rotation the Euler corrections apply to, the initial parameters and,
+/// resting on a table, `(Z, index of the vertical local axis)`.
+struct Start {
+    base: Matrix3<f64>,
+    params: [f64; N_PARAMS],
+    table: Option<(f64, usize)>,
+}
+
+/// The `q`-quantile (0..1) of `v` (reordered in place), by linear interpolation between order
+/// statistics.
+fn quantile(v: &mut [f64], q: f64) -> f64 {
+    let x = q * (v.len() - 1) as f64;
+    let (i, f) = (x.floor() as usize, x.fract());
+    let (_, lo, rest) = v.select_nth_unstable_by(i, f64::total_cmp);
+    let lo = *lo;
+    match rest.iter().copied().min_by(f64::total_cmp) {
+        Some(hi) if f > 0.0 => lo + f * (hi - lo),
+        _ => lo,
+    }
+}
+
+/// Along unit `axis` through `origin`: the middle and half-width of the 2–98% quantile range,
+/// the half-width scaled to a uniform spread's full half-width (÷ 0.96).
+fn robust_range(points: &[Point3<f64>], origin: &Point3<f64>, axis: &Vector3<f64>) -> (f64, f64) {
+    let mut s: Vec<f64> = points.iter().map(|p| (p - origin).dot(axis)).collect();
+    let lo = quantile(&mut s, 0.02);
+    let hi = quantile(&mut s, 0.98);
+    (0.5 * (lo + hi), (0.5 * (hi - lo) / 0.96).clamp(A_BOUNDS[0], A_BOUNDS[1]))
+}
+
+fn initial(a: [f64; 3], t: Vector3<f64>) -> [f64; N_PARAMS] {
+    let mut p = [0.0; N_PARAMS];
+    p[..3].copy_from_slice(&a);
+    // Solina and Bajcsy start from an ellipsoid, halfway between the bounds' extremes.
+    p[P_E1] = 1.0;
+    p[P_E1 + 1] = 1.0;
+    p[P_TX..P_TX + 3].copy_from_slice(t.as_slice());
+    p
+}
+
+/// The moment starts (module docs, step 3).
+fn starts(points: &[Point3<f64>], m: &CloudMoments, table_z: Option<f64>) -> Vec<Start> {
+    let c = m.centroid;
+    match table_z {
+        None => {
+            let axes: [Vector3<f64>; 3] = std::array::from_fn(|k| m.axes.column(k).into_owned());
+            let ranges: Vec<(f64, f64)> = axes.iter().map(|ax| robust_range(points, &c, ax)).collect();
+            let centre = c.coords + axes.iter().zip(&ranges).map(|(ax, r)| ax * r.0).sum::<Vector3<f64>>();
+            (0..3)
+                .map(|k| {
+                    // Local z along principal axis k; x, y the next ones cyclically (right-handed).
+                    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                    let base = Matrix3::from_columns(&[axes[i], axes[j], axes[k]]);
+                    Start { base, params: initial([ranges[i].1, ranges[j].1, ranges[k].1], centre), table: None }
+                })
+                .collect()
+        }
+        Some(z) => {
+            let ([h0, h1], _) = horizontal_axes(points, &c);
+            let (m0, s0) = robust_range(points, &c, &h0);
+            let (m1, s1) = robust_range(points, &c, &h1);
+            let mut zs: Vec<f64> = points.iter().map(|p| p.z).collect();
+            let top = quantile(&mut zs, 0.98);
+            let av = (0.5 * (top - z)).clamp(A_BOUNDS[0], A_BOUNDS[1]);
+            let centre = Vector3::new(c.x, c.y, z + av) + h0 * m0 + h1 * m1;
+            let up = Vector3::z();
+            vec![
+                Start { base: Matrix3::from_columns(&[h0, up.cross(&h0), up]), params: initial([s0, s1, av], centre), table: Some((z, 2)) },
+                Start { base: Matrix3::from_columns(&[up, h0.cross(&up), h0]), params: initial([av, s1, s0], centre), table: Some((z, 0)) },
+                Start { base: Matrix3::from_columns(&[up, h1.cross(&up), h1]), params: initial([av, s0, s1], centre), table: Some((z, 0)) },
+            ]
+        }
+    }
+}
+
+/// The superquadric of parameters `p` on `start`'s base rotation.
+fn superquadric_of(p: &[f64; N_PARAMS], start: &Start) -> Superquadric {
+    let frame = Frame::new(p, &start.base, start.table);
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(frame.rotation()));
+    Superquadric { a: [p[0], p[1], p[2]], eps: [p[P_E1], p[P_E1 + 1]], pose: Iso::from_parts(Translation3::from(frame.t), rotation) }
+}
+
+/// The robust scale of residuals `d`: 1.4826 · median |d| (the standard deviation for
+/// Gaussian residuals), at least 10 µm.
+fn robust_sigma(d: &[(f64, f64)]) -> f64 {
+    let mut abs: Vec<f64> = d.iter().map(|x| x.0.abs()).collect();
+    (1.4826 * quantile(&mut abs, 0.5)).max(1e-5)
+}
+
+/// Residual multipliers for the next run: the square root of the Cauchy weight
+/// `1/(1 + (d/c)²)`, `c = 2.5 σ`, times (with `geometric`) the factor that turns the algebraic
+/// residual into the Euclidean distance.
+fn weights(d: &[(f64, f64)], geometric: bool) -> Vec<f64> {
+    let c = 2.5 * robust_sigma(d);
+    let mean_k = d.iter().map(|x| x.1).sum::<f64>() / d.len() as f64;
+    d.iter()
+        .map(|&(dist, k)| {
+            let robust = (1.0 / (1.0 + (dist / c).powi(2))).sqrt();
+            // Normalised by the mean factor so the weights stay near 1 (MPFIT's tolerances are relative).
+            if geometric && mean_k > 0.0 {
+                robust * k / mean_k
+            } else {
+                robust
+            }
+        })
+        .collect()
+}
+
+/// Free-space samples with the stiffness that makes them weigh like `factor` times a cloud
+/// of `n` points (none if there are no samples).
+fn held(free: &[Point3<f64>], n: usize, factor: f64) -> Option<(&[Point3<f64>], f64)> {
+    (!free.is_empty()).then(|| (free, (factor * n as f64 / free.len() as f64).sqrt()))
+}
+
+/// About `n` points of `points` (at least [`MIN_POINTS`]), every k-th: for a range image in
+/// raster order a regular subsampling, as the paper's.
+fn subsample(points: &[Point3<f64>], n: usize) -> Vec<Point3<f64>> {
+    points.iter().step_by(points.len().div_ceil(n.max(MIN_POINTS)).max(1)).copied().collect()
+}
+
+/// One reweighted Levenberg–Marquardt run from `p` (updated in place): the weights come from
+/// the distances at `p`. Returns (cost, iterations); a run that fails (non-finite residuals)
+/// leaves `p` unchanged and reports an infinite cost.
+fn run(
+    points: &[Point3<f64>],
+    start: &Start,
+    p: &mut [f64; N_PARAMS],
+    max_iter: usize,
+    geometric: bool,
+    volume: bool,
+    free: Option<(&[Point3<f64>], f64)>,
+) -> (f64, usize) {
+    let w = weights(&distances(points, p, &start.base, start.table), geometric);
+    let mut problem = SolinaCost::new(points, &w, start.base, start.table, max_iter);
+    problem.volume = volume;
+    problem.free = free;
+    let mut x = *p;
+    for e in &mut x[P_E1..P_E1 + 2] {
+        *e = e.clamp(EPS_BOUNDS[0], EPS_BOUNDS[1]);
+    }
+    match problem.mpfit(&mut x) {
+        Ok(status) if x.iter().all(|v| v.is_finite()) => {
+            *p = x;
+            (status.best_norm, status.n_iter)
+        }
+        _ => (f64::INFINITY, 0),
+    }
+}
+
+/// Fits a superquadric to `points` (world frame, m); see the module docs for the method.
+///
+/// ```
+/// use graspbench::shape::{fit_superquadric, Axis, FitOptions, Superquadric, TopViewGrid};
+/// // The top view (1 mm grid) of a 40 × 60 × 30 mm box resting on the table z = 0.
+/// let b = Superquadric::resting([0.02, 0.03, 0.015], [0.1, 0.1], Axis::Z, 0.3, 0.0, 0.1, 0.0).unwrap();
+/// let cloud = b.top_view(&TopViewGrid::covering(&b, 0.001)).points();
+/// let fit = fit_superquadric(&cloud, &FitOptions::on_table(0.0)).unwrap();
+/// let [h, w, l] = fit.hwl;
+/// assert!((h - 0.03).abs() < 2e-4 && (w - 0.04).abs() < 5e-4 && (l - 0.06).abs() < 5e-4, "{:?}", fit.hwl);
+/// ```
+pub fn fit_superquadric(points: &[Point3<f64>], options: &FitOptions) -> Result<SuperquadricFit> {
+    let scene = Scene::new(points, options)?;
+    let (start, p0, scale, start_iterations) = scene.select_start()?;
+    let (p, cost, refine_iterations) = scene.refine(start, p0, scale);
+    let sq = superquadric_of(&p, start);
+    let q = sq.pose.rotation.into_inner();
+    let sign = if q.w < 0.0 { -1.0 } else { 1.0 };
+    let t = sq.pose.translation.vector;
+    Ok(SuperquadricFit {
+        a: sq.a,
+        eps: sq.eps,
+        translation: [t.x, t.y, t.z],
+        rotation_wxyz: [sign * q.w, sign * q.i, sign * q.j, sign * q.k],
+        hwl: CanonicalForm::of(&sq).hwl_m,
+        cost,
+        iterations: start_iterations + refine_iterations,
+        n_points: points.len(),
+        n_isolated: points.len() - scene.core.len(),
+    })
+}
+
+/// Everything a fit works from: the cloud, its non-isolated core, the starts and, resting on
+/// a table, the outline and its free-space samples.
+struct Scene<'a> {
+    points: &'a [Point3<f64>],
+    options: &'a FitOptions,
+    core: Vec<Point3<f64>>,
+    starts: Vec<Start>,
+    outline: Option<Outline>,
+    /// About 32 free-space samples for the starts, and one a spacing for the refinement.
+    coarse: Vec<Point3<f64>>,
+    fine: Vec<Point3<f64>>,
+}
+
+impl<'a> Scene<'a> {
+    fn new(points: &'a [Point3<f64>], options: &'a FitOptions) -> Result<Self> {
+        let mut moments = check_cloud(points, options.table_z)?;
+        let core: Vec<Point3<f64>> = if options.isolate_outliers {
+            non_isolated(points, &moments).into_iter().map(|i| points[i]).collect()
+        } else {
+            points.to_vec()
+        };
+        if core.len() < points.len() {
+            moments = super::cloud::moments(&core);
+        }
+        let starts = starts(&core, &moments, options.table_z);
+        let outline = options.table_z.map(|_| Outline::of(&core));
+        // Where the table showed through: half a spacing outside the outermost points, where
+        // the true edge lies on average (between the last cell on the object and the first on
+        // the table).
+        let free = |coarse: bool| {
+            outline.as_ref().map_or_else(Vec::new, |o| {
+                o.free_space(
+                    std::env::var("SQ_OFF").ok().and_then(|v| v.parse().ok()).unwrap_or(0.5) * o.spacing,
+                    if coarse { o.perimeter / 32.0 } else { o.spacing },
+                )
+            })
+        };
+        let (coarse, fine) = (free(true), free(false));
+        Ok(Scene { points, options, core, starts, outline, coarse, fine })
+    }
+
+    /// Module docs, step 4: the chosen start, its parameters after the start run, the common
+    /// Cauchy scale and the iterations spent.
+    fn select_start(&self) -> Result<(&Start, [f64; N_PARAMS], f64, usize)> {
+        let o = self.options;
+        let sub = subsample(&self.core, o.start_points);
+        let mut iterations = 0;
+        let mut fitted = Vec::with_capacity(self.starts.len());
+        for start in &self.starts {
+            let mut p = start.params;
+            let (cost, it) = run(&sub, start, &mut p, o.start_iterations, o.geometric, true, held(&self.coarse, sub.len(), 1.0));
+            iterations += it;
+            if cost.is_finite() {
+                fitted.push((start, p, distances(&sub, &p, &start.base, start.table)));
+            }
+        }
+        let c = 2.5 * fitted.iter().map(|(_, _, d)| robust_sigma(d)).fold(f64::INFINITY, f64::min);
+        let loss = |d: &[(f64, f64)]| d.iter().map(|x| (1.0 + (x.0 / c).powi(2)).ln()).sum::<f64>();
+        // A fit reaching past the outline by more than 3 Cauchy scales and a point spacing is
+        // inconsistent with the top view (the free-space residuals only hold it in softly).
+        let score = |(start, p, d): &(&Start, [f64; N_PARAMS], Vec<(f64, f64)>)| {
+            let excess = self.outline.as_ref().map_or(0.0, |ol| ol.excess(&superquadric_of(p, start), 3.0 * c + ol.spacing));
+            (excess > 0.0, loss(d))
+        };
+        let best = fitted.iter().map(score).enumerate().min_by(|(_, x), (_, y)| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1))).map(|(i, _)| i);
+        let (start, p, _) = best.map(|i| fitted.swap_remove(i)).ok_or_else(|| Error::InvalidParam {
+            name: "point cloud".into(),
+            value: format!("{} points", self.points.len()),
+            expected: "points a superquadric can be fitted to (every start gave non-finite residuals)".into(),
+        })?;
+        Ok((start, p, c, iterations))
+    }
+
+    /// Module docs, step 5, from `p0`: the parameters, the last run's cost and the iterations.
+    fn refine(&self, start: &Start, p0: [f64; N_PARAMS], scale: f64) -> ([f64; N_PARAMS], f64, usize) {
+        let (p, cost, iterations) = self.refine_runs(start, p0, false);
+        // The refinement only feels the outline when the fit overshoots it on every side, as
+        // on the flat top of a real, sharp-edged box, which no ε ≥ 0.1 superquadric covers
+        // without growing (by about 5%, more with noise). Held in always, the outline would
+        // pull rounded rims in by the grid's quantisation, and read a side the camera did not
+        // see (no data) as free space; such a side overshoots alone.
+        let _ = scale;
+        match &self.outline {
+            Some(o) if o.axis_overshoot(&superquadric_of(&p, start)).iter().all(|x| *x > 1.5 * o.spacing) => {
+                let (p, cost, more) = self.refine_runs(start, p0, true);
+                (p, cost, iterations + more)
+            }
+            _ => (p, cost, iterations),
+        }
+    }
+
+    fn refine_runs(&self, start: &Start, mut p: [f64; N_PARAMS], hold: bool) -> ([f64; N_PARAMS], f64, usize) {
+        let o = self.options;
+        let rounds = o.refine_rounds.max(1);
+        let middle = subsample(self.points, o.refine_points);
+        let last = o.max_points.map(|n| subsample(self.points, n));
+        let (mut cost, mut iterations) = (f64::INFINITY, 0);
+        for round in 0..rounds {
+            let cloud = if round + 1 < rounds { &middle[..] } else { last.as_deref().unwrap_or(self.points) };
+            let free = if hold {
+                held(&self.fine, cloud.len(), std::env::var("SQ_STIFF").ok().and_then(|v| v.parse().ok()).unwrap_or(10.0))
+            } else {
+                None
+            };
+            let (c, it) = run(cloud, start, &mut p, o.max_iterations, o.geometric, o.refine_volume_factor, free);
+            iterations += it;
+            if c.is_finite() {
+                cost = c;
+            }
+        }
+        (p, cost, iterations)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shape::{Axis, TopViewGrid};
+
+    /// The faces of a true box (full extents `e`, centre `c`, yaw) sampled on a `step` grid.
+    fn box_faces(e: [f64; 3], c: Vector3<f64>, yaw: f64, step: f64, faces: &[usize]) -> Vec<Point3<f64>> {
+        let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+        let mut out = Vec::new();
+        for &face in faces {
+            let (axis, sign) = (face / 2, if face % 2 == 0 { 1.0 } else { -1.0 });
+            let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
+            let (ni, nj) = ((e[i] / step).round() as usize, (e[j] / step).round() as usize);
+            for s in 0..=ni {
+                for t in 0..=nj {
+                    let mut p = Vector3::zeros();
+                    p[axis] = sign * e[axis] / 2.0;
+                    p[i] = -e[i] / 2.0 + s as f64 * e[i] / ni as f64;
+                    p[j] = -e[j] / 2.0 + t as f64 * e[j] / nj as f64;
+                    out.push(Point3::from(c + rot * p));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn recovers_tilted_superquadrics_from_their_whole_surface() {
+        // No table: the full parametric surface pins every parameter.
+        for (k, eps) in [[0.3, 0.6], [1.0, 1.0], [0.6, 1.4]].iter().enumerate() {
+            let pose = Iso::new(Vector3::new(0.1, -0.05, 0.2), Vector3::new(0.3 * k as f64 + 0.2, -0.4, 0.9));
+            let truth = Superquadric::new([0.035, 0.02, 0.05], *eps, pose).unwrap();
+            let fit = fit_superquadric(&truth.sample_surface(25, 40), &FitOptions::default()).unwrap();
+            let want = CanonicalForm::of(&truth).hwl_m;
+            for (g, w) in fit.hwl.iter().zip(want) {
+                assert!((g - w).abs() < 2e-4, "{eps:?}: {:?} vs {want:?}", fit.hwl);
+            }
+            assert!((fit.eps[0] - eps[0]).abs() < 0.02 && (fit.eps[1] - eps[1]).abs() < 0.02, "{eps:?}: {:?}", fit.eps);
+        }
+    }
+
+    #[test]
+    fn a_true_box_from_all_six_faces_or_its_top_on_a_table() {
+        // 30 × 40 × 60 mm, faces sampled every 2 mm: the ε = 0.1 superquadric rounds the box's
+        // edges and corners a little, so the extents come out within 1 mm.
+        let e = [0.04, 0.06, 0.03];
+        let c = Vector3::new(0.2, 0.1, 0.015);
+        let all = box_faces(e, c, 0.5, 0.002, &[0, 1, 2, 3, 4, 5]);
+        let fit = fit_superquadric(&all, &FitOptions::default()).unwrap();
+        let want = [0.03, 0.04, 0.06];
+        for (g, w) in fit.hwl.iter().zip(want) {
+            assert!((g - w).abs() < 1e-3, "all faces: {:?}", fit.hwl);
+        }
+        // Only the top face, as a top view on a 1 mm grid sees it: the cells whose centres
+        // fall on the box (an exactly flat patch), the box resting on z = 0. Its outline is half
+        // a cell inside the edges, where the fit's free-space samples put them back.
+        let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.5);
+        let top: Vec<Point3<f64>> = (0..40 * 60)
+            .map(|k| Vector3::new(-0.0195 + f64::from(k % 40) * 1e-3, -0.0295 + f64::from(k / 40) * 1e-3, 0.015))
+            .map(|v| Point3::from(c + rot * v))
+            .collect();
+        let fit = fit_superquadric(&top, &FitOptions::on_table(0.0)).unwrap();
+        for (g, w) in fit.hwl.iter().zip(want) {
+            assert!((g - w).abs() < 1e-3, "top face: {:?}", fit.hwl);
+        }
+    }
+
+    #[test]
+    fn the_fit_is_deterministic_and_reports_its_work() {
+        let s = Superquadric::resting([0.03, 0.02, 0.02], [0.1, 1.0], Axis::X, 0.7, 0.0, 0.0, 0.0).unwrap();
+        let cloud = s.top_view(&TopViewGrid::covering(&s, 0.001)).points();
+        let a = fit_superquadric(&cloud, &FitOptions::on_table(0.0)).unwrap();
+        let b = fit_superquadric(&cloud, &FitOptions::on_table(0.0)).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.n_points, cloud.len());
+        assert!(a.iterations > 0 && a.cost.is_finite());
+        let q: f64 = a.rotation_wxyz.iter().map(|x| x * x).sum();
+        assert!((q - 1.0).abs() < 1e-12 && a.rotation_wxyz[0] >= 0.0);
+        // The lowest point touches the table.
+        assert!((a.superquadric().support(&-Vector3::z())).abs() < 1e-12);
+    }
+}
