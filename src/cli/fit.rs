@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// `graspbench fit`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "The cloud is plain text, one point a line: x y z in metres, separated by any whitespace;\nblank lines and # comments are ignored.\n\nExamples:\n  graspbench fit scan.xyz --table-z 0.0        # a top view of an object resting on the table z = 0\n  graspbench fit full_surface.xyz --json\n\nJSON: {\"a\": [a1, a2, a3], \"eps\": [e1, e2], \"translation\": [x, y, z], \"rotation_wxyz\": [w, x, y, z],\n\"hwl\": [h, w, l], ...} in metres; hwl are the full extents: h along gravity, w <= l horizontal."
+    after_help = "The cloud is plain text, one point a line: x y z in metres, separated by any whitespace;\nblank lines and # comments are ignored. It should hold the object's points only (the table\nremoved). With --table-z the points are taken as a top view: the object's outline is where\nthe table stopped showing through.\n\nExamples:\n  graspbench fit scan.xyz --table-z 0.0        # a top view of an object resting on the table z = 0\n  graspbench fit full_surface.xyz --json\n\nJSON: {\"a\": [a1, a2, a3], \"eps\": [e1, e2], \"translation\": [x, y, z], \"rotation_wxyz\": [w, x, y, z],\n\"hwl\": [h, w, l], ...} in metres; hwl are the full extents: h along gravity, w <= l horizontal."
 )]
 pub struct FitArgs {
     /// The point cloud (x y z in metres, one point a line).
@@ -34,6 +34,7 @@ pub(super) fn fit(args: &FitArgs) -> Result<()> {
             "a": fit.a, "eps": fit.eps, "translation": fit.translation, "rotation_wxyz": fit.rotation_wxyz,
             "hwl": fit.hwl, "hwl_mm": canonical.hwl_mm, "w_yaw_rad": canonical.w_yaw,
             "table_z": args.table_z, "cost": fit.cost, "iterations": fit.iterations, "n_points": fit.n_points,
+            "n_isolated": fit.n_isolated,
         });
         println!("{}", serde_json::to_string_pretty(&value).context("serialising the fit")?);
         return Ok(());

@@ -123,31 +123,33 @@ pub fn non_isolated(points: &[Point3<f64>], m: &CloudMoments) -> Vec<usize> {
     if !(h > 0.0 && h.is_finite()) {
         return all;
     }
-    // 21 bits per axis: ±10⁶ cubes, far more than any cloud a gripper meets.
-    let key = |c: [i64; 3]| c.iter().fold(0u64, |k, v| (k << 21) | (*v as u64 & 0x1F_FFFF));
+    let lo = points.iter().fold(points[0].coords, |lo, p| lo.inf(&p.coords));
+    // Cube indices from 1, so that every neighbour index is at least 0.
     let cells: Vec<[i64; 3]> =
-        points.iter().map(|p| [(p.x / h).floor() as i64, (p.y / h).floor() as i64, (p.z / h).floor() as i64]).collect();
-    let mut counts: HashMap<u64, u32, BuildHasherDefault<CellHasher>> = HashMap::default();
-    for c in &cells {
-        *counts.entry(key(*c)).or_default() += 1;
-    }
-    let mut block: HashMap<u64, u32, BuildHasherDefault<CellHasher>> = HashMap::default();
-    let keep: Vec<usize> = all
-        .iter()
-        .copied()
-        .filter(|&i| {
-            let c = cells[i];
-            let n = *block.entry(key(c)).or_insert_with(|| {
-                let mut n = 0;
-                for d in 0..27 {
-                    let (dx, dy, dz) = (d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1);
-                    n += counts.get(&key([c[0] + dx, c[1] + dy, c[2] + dz])).copied().unwrap_or(0);
-                }
-                n
-            });
-            n > 4
-        })
-        .collect();
+        points.iter().map(|p| ((p.coords - lo) / h).map(|v| v.floor() as i64 + 1)).map(|c| [c.x, c.y, c.z]).collect();
+    let dims = (0..3).map(|k| cells.iter().map(|c| c[k]).max().unwrap_or(0) + 2).collect::<Vec<i64>>();
+    let others = |count: &dyn Fn([i64; 3]) -> u32, c: [i64; 3]| -> u32 {
+        (0..27).map(|d| count([c[0] + d % 3 - 1, c[1] + d / 3 % 3 - 1, c[2] + d / 9 - 1])).sum::<u32>() - 1
+    };
+    let keep: Vec<usize> = if dims.iter().product::<i64>() <= 1 << 22 {
+        // A dense grid of counts (a top view is a few thousand cubes).
+        let index = |c: [i64; 3]| (c[0] + dims[0] * (c[1] + dims[1] * c[2])) as usize;
+        let mut grid = vec![0u32; dims.iter().product::<i64>() as usize];
+        for c in &cells {
+            grid[index(*c)] += 1;
+        }
+        let count = |c: [i64; 3]| grid[index(c)];
+        all.iter().copied().filter(|&i| others(&count, cells[i]) >= 4).collect()
+    } else {
+        // 21 bits per axis: 2 million cubes along each, more than the span check allows.
+        let key = |c: [i64; 3]| c.iter().fold(0u64, |k, v| (k << 21) | (*v as u64 & 0x1F_FFFF));
+        let mut counts: HashMap<u64, u32, BuildHasherDefault<CellHasher>> = HashMap::default();
+        for c in &cells {
+            *counts.entry(key(*c)).or_default() += 1;
+        }
+        let count = |c: [i64; 3]| counts.get(&key(c)).copied().unwrap_or(0);
+        all.iter().copied().filter(|&i| others(&count, cells[i]) >= 4).collect()
+    };
     if keep.len() * 10 < points.len() * 9 || keep.len() < MIN_POINTS {
         all
     } else {
@@ -188,9 +190,10 @@ pub const MIN_POINTS: usize = 11;
 const FLAT: f64 = 1e-6;
 
 /// Refuses clouds no superquadric can be fitted to, and returns their moments: fewer than
-/// [`MIN_POINTS`], non-finite coordinates, all points on one line, all on one plane (unless a
-/// table plane `table_z` gives the missing height and the plane is horizontal), nothing above
-/// the table, or a footprint with no width.
+/// [`MIN_POINTS`], non-finite coordinates, a span under 1 mm or over what the semi-axis bound
+/// (1 m) allows, all points on one line, all on one plane (unless a table plane `table_z` gives
+/// the missing height and the plane is horizontal), nothing above the table, or a footprint
+/// with no width.
 pub fn check_cloud(points: &[Point3<f64>], table_z: Option<f64>) -> Result<CloudMoments> {
     let refuse = |value: String, expected: &str| Error::InvalidParam { name: "point cloud".into(), value, expected: expected.into() };
     let n = points.len();
@@ -205,11 +208,27 @@ pub fn check_cloud(points: &[Point3<f64>], table_z: Option<f64>) -> Result<Cloud
             return Err(Error::InvalidParam { name: "table z".into(), value: z.to_string(), expected: "a finite height (m)".into() });
         }
     }
-    let m = moments(points);
-    let [s0, s1, s2] = m.spread;
-    if s0 == 0.0 {
+    let (lo, hi) = points.iter().fold((points[0].coords, points[0].coords), |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)));
+    // The widest side of the bounding box (a norm would underflow for tiny clouds).
+    let span = (hi - lo).amax();
+    if span == 0.0 {
         return Err(refuse(format!("{n} copies of one point"), "points spread in three dimensions"));
     }
+    let [a_min, a_max] = super::A_BOUNDS;
+    if span < a_min {
+        return Err(refuse(
+            format!("{n} points within {span:.3e} m"),
+            "an object at least 2 mm across (semi-axes of 1 mm or more; coordinates in metres)",
+        ));
+    }
+    if span > 2.0 * 3f64.sqrt() * a_max {
+        return Err(refuse(
+            format!("{n} points spanning {span:.3e} m"),
+            "an object within the 1 m semi-axis bound (coordinates in metres)",
+        ));
+    }
+    let m = moments(points);
+    let [s0, s1, s2] = m.spread;
     if s1 < FLAT * s0 {
         return Err(refuse(format!("{n} points on one line"), "points spread in three dimensions"));
     }
@@ -225,6 +244,12 @@ pub fn check_cloud(points: &[Point3<f64>], table_z: Option<f64>) -> Result<Cloud
                 return Err(refuse(
                     format!("highest point {:.6} m, {:.6} m above the table z = {z}", top, top - z),
                     "points at least 1 mm above the table",
+                ));
+            }
+            if top - z > 2.0 * a_max {
+                return Err(refuse(
+                    format!("highest point {:.3} m above the table z = {z}", top - z),
+                    "an object at most 2 m tall (the 1 m semi-axis bound)",
                 ));
             }
             let (_, hs) = horizontal_axes(points, &m.centroid);
@@ -281,6 +306,24 @@ mod tests {
     }
 
     #[test]
+    fn isolated_points_are_told_apart_from_the_surface() {
+        // A 40 × 40 patch on a 1 mm grid with a gentle bump, plus 5 spurious returns 10–30 mm
+        // above it: the spacing estimate is about 1 mm, the cubes 2 mm, and a surface point has
+        // some 10–20 others in its 27 cubes while a lone return has none.
+        let mut pts: Vec<Point3<f64>> = (0..1600)
+            .map(|k| (f64::from(k % 40) * 1e-3, f64::from(k / 40) * 1e-3))
+            .map(|(x, y)| p(x, y, 0.03 + 0.002 * (60.0 * x).sin()))
+            .collect();
+        let spurious = [p(0.005, 0.005, 0.05), p(0.02, 0.03, 0.06), p(0.035, 0.01, 0.045), p(0.01, 0.035, 0.07), p(0.03, 0.02, 0.055)];
+        pts.extend(spurious);
+        let keep = non_isolated(&pts, &moments(&pts));
+        assert_eq!(keep, (0..1600).collect::<Vec<_>>());
+        // More than 10% isolated: the cloud is not evenly dense, and nothing is removed.
+        let sparse: Vec<Point3<f64>> = (0..20).map(|k| p(f64::from(k) * 0.01, f64::from(k % 3) * 0.02, f64::from(k % 5) * 0.01)).collect();
+        assert_eq!(non_isolated(&sparse, &moments(&sparse)).len(), 20);
+    }
+
+    #[test]
     fn degenerate_clouds_are_refused_with_a_reason() {
         let grid = |f: &dyn Fn(f64, f64) -> Point3<f64>| -> Vec<Point3<f64>> {
             (0..5).flat_map(|i| (0..5).map(move |j| (i as f64 * 0.01, j as f64 * 0.01))).map(|(a, b)| f(a, b)).collect()
@@ -293,6 +336,7 @@ mod tests {
         // A horizontal plane above a table is the top of a box: accepted.
         assert!(check_cloud(&flat, Some(0.0)).is_ok());
         assert!(msg(&flat, Some(0.05)).contains("at least 1 mm above the table"));
+        assert!(msg(&flat, Some(-3.0)).contains("at most 2 m tall"));
         let tilted = grid(&|a, b| p(a, b, 0.05 + a));
         assert!(msg(&tilted, Some(0.0)).contains("tilted plane"));
         let wall = grid(&|a, b| p(a, a, 0.05 + b));
@@ -300,5 +344,9 @@ mod tests {
         let mut nan = grid(&|a, b| p(a, b, a * b));
         nan[3].z = f64::NAN;
         assert!(msg(&nan, None).contains("point 4"));
+        assert!(msg(&grid(&|a, b| p(a * 1e-3, b * 1e-3, a * b * 1e-3)), None).contains("at least 2 mm across"));
+        assert!(msg(&grid(&|a, b| p(a * 1e-300, b * 1e-300, a * b * 1e-300)), None).contains("at least 2 mm across"));
+        assert!(msg(&grid(&|a, b| p(a * 1e3, b * 1e3, a * b * 1e6)), None).contains("within the 1 m semi-axis bound"));
+        assert!(msg(&vec![p(1.0, 2.0, 3.0); 12], None).contains("12 copies of one point"));
     }
 }

@@ -3,9 +3,16 @@
 //! of the paper's section 3.1.
 //!
 //! ```text
-//! point cloud (x y z, m) ──► check_cloud ──► moment starts ──► MPFIT (Solina–Bajcsy cost,
-//!     bounds, Cauchy IRLS) ──► SuperquadricFit ──► CanonicalForm: (h, w, l) + action frame
+//! point cloud (x y z, m) ──► check_cloud ──► isolated points set aside ──► moment starts
+//!     ──► MPFIT on the Solina–Bajcsy cost (bounds; free space beside a top view)
+//!     ──► Cauchy-reweighted refinement ──► SuperquadricFit ──► CanonicalForm: (h, w, l) + action frame
 //! ```
+//!
+//! Facets: [`Superquadric`] (inside–outside function, surface, support function) in
+//! `superquadric.rs`, its top view in `top_view.rs`, point clouds in `cloud.rs`, the cost and
+//! its Jacobian in `superquadric_cost.rs`, the starts in `superquadric_start.rs`, the fit in
+//! `superquadric_fit.rs`, the top view's outline in `outline.rs` and the canonical form in
+//! `percept.rs`.
 
 pub use cloud::{check_cloud, moments, non_isolated, parse_xyz, read_xyz, CloudMoments, MIN_POINTS};
 pub use percept::CanonicalForm;
@@ -20,4 +27,5 @@ mod percept;
 mod superquadric;
 mod superquadric_cost;
 mod superquadric_fit;
+mod superquadric_start;
 mod top_view;

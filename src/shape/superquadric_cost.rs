@@ -35,10 +35,6 @@ pub const A_BOUNDS: [f64; 2] = [1e-3, 1.0];
 /// margin below 2 keeps the support-function exponent 2/(2 − ε) finite).
 pub const EPS_BOUNDS: [f64; 2] = [0.1, 1.9];
 
-/// Normalised coordinates beyond this are clamped: a point 10⁶ semi-axes from the centre has
-/// a residual large enough to be rejected, and its powers (≤ 20) stay finite.
-const U_MAX: f64 = 1e6;
-
 /// The rotation of the current parameters and its derivatives.
 pub(crate) struct Frame {
     /// World → local rotation, `Rᵀ`.
@@ -84,24 +80,50 @@ impl Frame {
     }
 }
 
+/// `ln(eˣ + eʸ)` as `(value, eˣ/(eˣ + eʸ), eʸ/(eˣ + eʸ))`, without overflow; `(−∞, 0, 0)`
+/// when both are −∞.
+#[inline]
+fn log_sum_exp(x: f64, y: f64) -> (f64, f64, f64) {
+    let (hi, lo) = if x >= y { (x, y) } else { (y, x) };
+    if hi == f64::NEG_INFINITY {
+        return (hi, 0.0, 0.0);
+    }
+    let r = (lo - hi).exp();
+    let (w_hi, w_lo) = (1.0 / (1.0 + r), r / (1.0 + r));
+    // ln(1 + r) for r in [0, 1]: absolutely accurate to 1e-16, which is all the sum needs, and
+    // a third of the cost of ln_1p.
+    let value = hi + (1.0 + r).ln();
+    if x >= y {
+        (value, w_hi, w_lo)
+    } else {
+        (value, w_lo, w_hi)
+    }
+}
+
 /// The intermediate values of `G = F^ε1` at one local point, shared by the value and its
-/// derivatives. Powers go through logarithms (`u^p = exp(p ln u)`), which the derivatives with
-/// respect to the exponents need anyway: five `ln` and five `exp` per point.
+/// derivatives, all through logarithms: with `u_i = |q_i|/a_i`, `p = 2/ε2`,
+///
+/// ```text
+/// ln A = ln(u^p + v^p),  ln B = (ε2/ε1) ln A,  ln F = ln(B + z^(2/ε1)),  G = exp(ε1 ln F)
+/// ```
+///
+/// each sum by log-sum-exp, so no power can overflow whatever ε (G itself is the squared
+/// gauge). Eight transcendental calls per point: `ln u_i` (3), two `exp` and two `ln` for
+/// the sums, and the final `exp`.
 struct Terms {
-    /// `|q_i| / a_i`, clamped to [`U_MAX`].
-    u: [f64; 3],
-    /// `ln u_i` (−∞ for 0: `exp(−∞) = 0` is the right power; `x ln x` terms are guarded).
+    /// `ln u_i` (−∞ for 0).
     lu: [f64; 3],
-    /// `u^(2/ε2)`, `v^(2/ε2)`, `z^(2/ε1)`.
-    up: f64,
-    vp: f64,
-    zq: f64,
-    /// `A = u^p + v^p`, `ln A`, `B = A^(ε2/ε1)`.
-    big_a: f64,
+    /// `u^p/A`, `v^p/A`.
+    wu: f64,
+    wv: f64,
+    /// `ln A`, `ln B`, `ln z^(2/ε1)`.
     ln_a: f64,
-    b: f64,
-    /// `F = B + z^q`, `ln F`, `G = F^ε1`.
-    f: f64,
+    ln_b: f64,
+    ln_zq: f64,
+    /// `B/F`, `z^q/F`.
+    wb: f64,
+    wz: f64,
+    /// `ln F`, `G`.
     ln_f: f64,
     g: f64,
 }
@@ -109,18 +131,14 @@ struct Terms {
 #[inline]
 fn terms(q: &Vector3<f64>, inv_a: &[f64; 3], e: &[f64; 2]) -> Terms {
     let [e1, e2] = *e;
-    let u = [(q.x * inv_a[0]).abs().min(U_MAX), (q.y * inv_a[1]).abs().min(U_MAX), (q.z * inv_a[2]).abs().min(U_MAX)];
-    let lu = u.map(f64::ln);
-    let up = (2.0 / e2 * lu[0]).exp();
-    let vp = (2.0 / e2 * lu[1]).exp();
-    let big_a = up + vp;
-    let ln_a = big_a.ln();
-    let b = (e2 / e1 * ln_a).exp();
-    let zq = (2.0 / e1 * lu[2]).exp();
-    let f = b + zq;
-    let ln_f = f.ln();
+    let lu = [(q.x * inv_a[0]).abs().ln(), (q.y * inv_a[1]).abs().ln(), (q.z * inv_a[2]).abs().ln()];
+    let p = 2.0 / e2;
+    let (ln_a, wu, wv) = log_sum_exp(p * lu[0], p * lu[1]);
+    let ln_b = e2 / e1 * ln_a;
+    let ln_zq = 2.0 / e1 * lu[2];
+    let (ln_f, wb, wz) = log_sum_exp(ln_b, ln_zq);
     let g = (e1 * ln_f).exp();
-    Terms { u, lu, up, vp, zq, big_a, ln_a, b, f, ln_f, g }
+    Terms { lu, wu, wv, ln_a, ln_b, ln_zq, wb, wz, ln_f, g }
 }
 
 /// `G = F^ε1` at local point `q`, for semi-axis reciprocals `inv_a` and shape `e`.
@@ -130,37 +148,31 @@ pub(crate) fn g_value(q: &Vector3<f64>, inv_a: &[f64; 3], e: &[f64; 2]) -> f64 {
 }
 
 /// `G = F^ε1` at local point `q` and its derivatives: `(G, ∂G/∂q, ∂G/∂a, ∂G/∂ε)`.
+///
+/// With the shares `c = (B/F · u^p/A, B/F · v^p/A, z^q/F)` (they sum to 1), `∂G/∂ln u_i = 2G c_i`,
+/// so `∂G/∂q_i = 2G c_i / q_i` and `∂G/∂a_i = −2G c_i / a_i`; and
+/// `∂G/∂ε1 = G (ln F − (B/F) ln B − (z^q/F) ln z^q)`,
+/// `∂G/∂ε2 = G (B/F) (ln A − p (u^p/A ln u + v^p/A ln v))`.
 pub(crate) fn g_and_derivatives(q: &Vector3<f64>, a: &[f64; 3], e: &[f64; 2]) -> (f64, [f64; 3], [f64; 3], [f64; 2]) {
-    let [e1, e2] = *e;
-    let qe = 2.0 / e1;
     let inv_a = a.map(|x| 1.0 / x);
-    let Terms { u, lu, up, vp, zq, big_a, ln_a, b, f, ln_f, g } = terms(q, &inv_a, e);
-    if f <= 0.0 {
+    let Terms { lu, wu, wv, ln_a, ln_b, ln_zq, wb, wz, ln_f, g } = terms(q, &inv_a, e);
+    if g <= 0.0 {
         return (0.0, [0.0; 3], [0.0; 3], [0.0; 2]);
     }
-    let dg_df = e1 * g / f;
-    // ∂F/∂u_i · u_i (the derivative with respect to ln u_i), for u, v, z.
-    let (fu, fv) = if big_a > 0.0 { (qe * b * up / big_a, qe * b * vp / big_a) } else { (0.0, 0.0) };
-    let u_ln = [fu, fv, qe * zq];
+    let c = [wb * wu, wb * wv, wz];
     let mut dq = [0.0; 3];
     let mut da = [0.0; 3];
     for i in 0..3 {
-        // ∂u/∂q = sign(q)/a, so ∂F/∂q = (∂F/∂u · u)/q; ∂u/∂a = −u/a, so ∂F/∂a = −(∂F/∂u · u)/a.
-        if u[i] < U_MAX {
-            if q[i] != 0.0 {
-                dq[i] = dg_df * u_ln[i] / q[i];
-            }
-            da[i] = -dg_df * u_ln[i] * inv_a[i];
+        if q[i] != 0.0 {
+            dq[i] = 2.0 * g * c[i] / q[i];
         }
+        da[i] = -2.0 * g * c[i] * inv_a[i];
     }
-    let xlnx = |i: usize, xp: f64| if u[i] > 0.0 { xp * lu[i] } else { 0.0 };
-    // ∂A/∂ε2 = (u^p ln u + v^p ln v) · (−2/ε2²); ∂B/∂ε2 = B (ln A/ε1 + (ε2/ε1)(∂A/∂ε2)/A).
-    let da_de2 = (xlnx(0, up) + xlnx(1, vp)) * (-2.0 / (e2 * e2));
-    let (db_de2, b_ln_a) = if big_a > 0.0 { (b * (ln_a / e1 + (e2 / e1) * da_de2 / big_a), b * ln_a) } else { (0.0, 0.0) };
-    // ∂F/∂ε1 = B ln A (−ε2/ε1²) + z^q ln z (−2/ε1²); ∂G/∂ε1 = G (ln F + ε1 (∂F/∂ε1)/F).
-    let df_de1 = b_ln_a * (-e2 / (e1 * e1)) + xlnx(2, zq) * (-2.0 / (e1 * e1));
-    let dg_de1 = g * (ln_f + e1 * df_de1 / f);
-    (g, dq, da, [dg_de1, dg_df * db_de2])
+    // A share times its logarithm vanishes with the share (0 · −∞ would be NaN).
+    let xlnx = |w: f64, l: f64| if w > 0.0 { w * l } else { 0.0 };
+    let dg_de1 = g * (ln_f - xlnx(wb, ln_b) - xlnx(wz, ln_zq));
+    let dg_de2 = g * xlnx(wb, ln_a - 2.0 / e[1] * (xlnx(wu, lu[0]) + xlnx(wv, lu[1])));
+    (g, dq, da, [dg_de1, dg_de2])
 }
 
 /// Per point at parameters `p`: the first-order Euclidean distance to the surface,
@@ -208,6 +220,15 @@ pub(crate) struct SolinaCost<'a> {
     pub config: MPConfig,
 }
 
+/// A residual's kind, with its weight.
+#[derive(Clone, Copy)]
+enum Row {
+    /// A point of the cloud.
+    Point(f64),
+    /// A free-space sample.
+    Free(f64),
+}
+
 /// What is common to every residual of one evaluation.
 struct Eval {
     frame: Frame,
@@ -251,17 +272,11 @@ impl<'a> SolinaCost<'a> {
     /// Residual `n`: `w s (G − 1)` at world offset `d` from the centre (a point), or, for a
     /// free-space sample, `−w s (G − 1)` where `G < 1` (d has no vertical part, so the centre
     /// height and the table drop out), with its derivatives.
-    #[allow(clippy::too_many_arguments)] // one residual row of MPFIT's callback: its buffers, the point, its weight and kind
-    fn row(
-        &self,
-        ev: &Eval,
-        d: &Vector3<f64>,
-        w: f64,
-        free: bool,
-        n: usize,
-        deviates: &mut [f64],
-        derivs: Option<&mut [Option<Vec<f64>>]>,
-    ) {
+    fn row(&self, ev: &Eval, d: &Vector3<f64>, kind: Row, n: usize, deviates: &mut [f64], derivs: Option<&mut [Option<Vec<f64>>]>) {
+        let (w, free) = match kind {
+            Row::Point(w) => (w, false),
+            Row::Free(w) => (w, true),
+        };
         let q = ev.frame.m * d;
         let Some(derivs) = derivs else {
             let g = g_value(&q, &ev.inv_a, &ev.e);
@@ -284,14 +299,11 @@ impl<'a> SolinaCost<'a> {
                 c[n] = v;
             }
         };
-        #[allow(clippy::needless_range_loop)] // i is also the axis index compared with the table axis
-        for i in 0..3 {
-            let mut dgi = da[i];
-            if self.table.is_some_and(|(_, k)| k == i) {
-                dgi += dt.z;
-            }
-            let dvol = if self.volume { ws * (g - 1.0) / (2.0 * ev.a[i]) } else { 0.0 };
-            col(i, dvol + ws * dgi);
+        for (i, (dg, a)) in da.iter().zip(ev.a).enumerate() {
+            // Resting on the table, the centre rises with the vertical semi-axis.
+            let lift = if self.table.is_some_and(|(_, k)| k == i) { dt.z } else { 0.0 };
+            let dvol = if self.volume { ws * (g - 1.0) / (2.0 * a) } else { 0.0 };
+            col(i, dvol + ws * (dg + lift));
         }
         col(P_E1, ws * de[0]);
         col(P_E1 + 1, ws * de[1]);
@@ -304,13 +316,13 @@ impl<'a> SolinaCost<'a> {
     fn residuals(&self, p: &[f64], deviates: &mut [f64], mut derivs: Option<&mut [Option<Vec<f64>>]>) {
         let ev = self.setup(p);
         for (n, (pt, w)) in self.points.iter().zip(self.weights).enumerate() {
-            self.row(&ev, &(pt.coords - ev.frame.t), *w, false, n, deviates, derivs.as_deref_mut());
+            self.row(&ev, &(pt.coords - ev.frame.t), Row::Point(*w), n, deviates, derivs.as_deref_mut());
         }
         if let Some((free, stiffness)) = self.free {
             let base = self.points.len();
             for (k, f) in free.iter().enumerate() {
                 let d = Vector3::new(f.x - ev.frame.t.x, f.y - ev.frame.t.y, 0.0);
-                self.row(&ev, &d, stiffness, true, base + k, deviates, derivs.as_deref_mut());
+                self.row(&ev, &d, Row::Free(stiffness), base + k, deviates, derivs.as_deref_mut());
             }
         }
     }
@@ -349,9 +361,11 @@ mod tests {
     use super::*;
 
     /// Central differences of the residuals against the analytic Jacobian, at a generic point
-    /// for both the free and the table parametrisation.
+    /// for the free and the table parametrisations, with and without the volume factor, and
+    /// with free-space samples (some inside the solid, so that their residuals are active).
     #[test]
     fn jacobian_matches_finite_differences() {
+        let free: Vec<Point3<f64>> = (0..12).map(f64::from).map(|t| Point3::new(0.004 * t - 0.02, 0.025 * (0.9 * t).cos(), 0.0)).collect();
         let points: Vec<Point3<f64>> = (0..40)
             .map(f64::from)
             .map(|t| Point3::new(0.03 * (0.7 * t).sin(), 0.02 * (1.3 * t).cos(), 0.05 + 0.015 * (0.4 * t).sin()))
@@ -359,23 +373,34 @@ mod tests {
         let weights: Vec<f64> = (0..40).map(|i| 0.5 + 0.01 * f64::from(i)).collect();
         let base = nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 0.9).into_inner();
         let params = [0.031, 0.022, 0.017, 0.45, 1.3, 0.002, -0.001, 0.049, 0.1, -0.05, 0.07];
-        for table in [None, Some((0.03, 2)), Some((0.03, 0))] {
+        let cases = [(None, true, false), (Some((0.03, 2)), true, true), (Some((0.03, 0)), false, true), (Some((0.03, 0)), true, false)];
+        for (table, volume, with_free) in cases {
             let mut cost = SolinaCost::new(&points, &weights, base, table, 10);
-            let mut dev = vec![0.0; points.len()];
-            let mut derivs: Vec<Option<Vec<f64>>> = (0..N_PARAMS).map(|i| (!cost.pars[i].fixed).then(|| vec![0.0; points.len()])).collect();
+            cost.volume = volume;
+            cost.free = with_free.then_some((&free[..], 1.7));
+            let m = cost.number_of_points();
+            let mut dev = vec![0.0; m];
+            let mut derivs: Vec<Option<Vec<f64>>> = (0..N_PARAMS).map(|i| (!cost.pars[i].fixed).then(|| vec![0.0; m])).collect();
             cost.jacobian(&params, &mut dev, &mut derivs).unwrap();
+            if with_free {
+                assert!(dev[points.len()..].iter().any(|r| *r != 0.0) && dev[points.len()..].contains(&0.0));
+            }
             for (i, col) in derivs.iter().enumerate() {
                 let Some(col) = col else { continue };
                 let h = 1e-7 * params[i].abs().max(1e-3);
                 let (mut plus, mut minus) = (params, params);
                 plus[i] += h;
                 minus[i] -= h;
-                let (mut dp, mut dmi) = (vec![0.0; points.len()], vec![0.0; points.len()]);
+                let (mut dp, mut dmi) = (vec![0.0; m], vec![0.0; m]);
                 cost.eval(&plus, &mut dp).unwrap();
                 cost.eval(&minus, &mut dmi).unwrap();
-                for n in 0..points.len() {
+                for n in 0..m {
                     let fd = (dp[n] - dmi[n]) / (2.0 * h);
-                    assert!((fd - col[n]).abs() <= 1e-5 * fd.abs().max(1e-3), "table {table:?} param {i} point {n}: {fd} vs {}", col[n]);
+                    assert!(
+                        (fd - col[n]).abs() <= 1e-5 * fd.abs().max(1e-3),
+                        "table {table:?} volume {volume} param {i} row {n}: {fd} vs {}",
+                        col[n]
+                    );
                 }
             }
         }

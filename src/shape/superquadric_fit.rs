@@ -29,26 +29,30 @@
 //!    returns stop pulling the fit; and (with [`FitOptions::geometric`]) the factor that turns
 //!    the algebraic residual `F^ε1 − 1` into the first-order Euclidean distance
 //!    `(g − 1)/|∇g|` (g the gauge), because the algebraic residual magnifies the range noise
-//!    on a face by 2/a across it. If the result overshoots the outline grossly (the flat top
-//!    of a real, sharp-edged box, which an ε ≥ 0.1 superquadric only covers by growing without
-//!    bound), the refinement is redone with stiff free-space residuals.
+//!    on a face by 2/a across it. If the result overshoots the outline on all four sides by
+//!    more than ¾ of a point spacing (the flat top of a real, sharp-edged box, which an
+//!    ε ≥ 0.1 superquadric covers only by growing: about 5% noise-free, more with noise, and
+//!    without bound on an exact plane), the refinement is redone from the chosen start with
+//!    stiff free-space residuals.
 //!
 //! **The volume factor's bias.** With noisy points the factor also pulls every fit inwards:
 //! the cost is the factor times the residual sum of squares, so shrinking by δa saves
 //! `(δa/2a) Σ r²` against a misfit that only the few rim points feel. On top views with
-//! σ = 0.5 mm range noise this costs 0.2–0.3 mm (median) of w and l, up to 1.3 mm on wide,
-//! flat objects; [`FitOptions::refine_volume_factor`] = false drops the factor after the
-//! start (errors then about 0.03–0.05 mm), at the price of nothing holding in a side the
-//! scanner did not see.
+//! σ = 0.5 mm range noise this costs about 0.2–0.3 mm (median) of w and l, up to 1.1 mm on
+//! wide, flat objects (the `shape` integration test prints the study).
+//! [`FitOptions::refine_volume_factor`] = false drops the factor after the start: errors then
+//! about 0.04 mm, but nothing holds in a side the scanner did not see (up to 14 mm off with
+//! camera shadows, against 3 mm with the factor).
 
-use super::cloud::{check_cloud, horizontal_axes, non_isolated, CloudMoments, MIN_POINTS};
+use super::cloud::{check_cloud, non_isolated, MIN_POINTS};
 use super::outline::Outline;
 use super::percept::CanonicalForm;
 use super::superquadric::Superquadric;
-use super::superquadric_cost::{distances, Frame, SolinaCost, A_BOUNDS, EPS_BOUNDS, N_PARAMS, P_E1, P_TX};
+use super::superquadric_cost::{distances, SolinaCost, EPS_BOUNDS, N_PARAMS, P_E1};
+use super::superquadric_start::{quantile, starts, superquadric_of, Start};
 use crate::error::{Error, Result};
 use crate::math::Iso;
-use nalgebra::{Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use rmpfit::MPFitter;
 
 /// How to fit. A plain settings struct; [`FitOptions::default`] lists the defaults.
@@ -145,88 +149,6 @@ impl SuperquadricFit {
     }
 }
 
-/// A start: the base rotation the Euler corrections apply to, the initial parameters and,
-/// resting on a table, `(Z, index of the vertical local axis)`.
-struct Start {
-    base: Matrix3<f64>,
-    params: [f64; N_PARAMS],
-    table: Option<(f64, usize)>,
-}
-
-/// The `q`-quantile (0..1) of `v` (reordered in place), by linear interpolation between order
-/// statistics.
-fn quantile(v: &mut [f64], q: f64) -> f64 {
-    let x = q * (v.len() - 1) as f64;
-    let (i, f) = (x.floor() as usize, x.fract());
-    let (_, lo, rest) = v.select_nth_unstable_by(i, f64::total_cmp);
-    let lo = *lo;
-    match rest.iter().copied().min_by(f64::total_cmp) {
-        Some(hi) if f > 0.0 => lo + f * (hi - lo),
-        _ => lo,
-    }
-}
-
-/// Along unit `axis` through `origin`: the middle and half-width of the 2–98% quantile range,
-/// the half-width scaled to a uniform spread's full half-width (÷ 0.96).
-fn robust_range(points: &[Point3<f64>], origin: &Point3<f64>, axis: &Vector3<f64>) -> (f64, f64) {
-    let mut s: Vec<f64> = points.iter().map(|p| (p - origin).dot(axis)).collect();
-    let lo = quantile(&mut s, 0.02);
-    let hi = quantile(&mut s, 0.98);
-    (0.5 * (lo + hi), (0.5 * (hi - lo) / 0.96).clamp(A_BOUNDS[0], A_BOUNDS[1]))
-}
-
-fn initial(a: [f64; 3], t: Vector3<f64>) -> [f64; N_PARAMS] {
-    let mut p = [0.0; N_PARAMS];
-    p[..3].copy_from_slice(&a);
-    // Solina and Bajcsy start from an ellipsoid, halfway between the bounds' extremes.
-    p[P_E1] = 1.0;
-    p[P_E1 + 1] = 1.0;
-    p[P_TX..P_TX + 3].copy_from_slice(t.as_slice());
-    p
-}
-
-/// The moment starts (module docs, step 3).
-fn starts(points: &[Point3<f64>], m: &CloudMoments, table_z: Option<f64>) -> Vec<Start> {
-    let c = m.centroid;
-    match table_z {
-        None => {
-            let axes: [Vector3<f64>; 3] = std::array::from_fn(|k| m.axes.column(k).into_owned());
-            let ranges: Vec<(f64, f64)> = axes.iter().map(|ax| robust_range(points, &c, ax)).collect();
-            let centre = c.coords + axes.iter().zip(&ranges).map(|(ax, r)| ax * r.0).sum::<Vector3<f64>>();
-            (0..3)
-                .map(|k| {
-                    // Local z along principal axis k; x, y the next ones cyclically (right-handed).
-                    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                    let base = Matrix3::from_columns(&[axes[i], axes[j], axes[k]]);
-                    Start { base, params: initial([ranges[i].1, ranges[j].1, ranges[k].1], centre), table: None }
-                })
-                .collect()
-        }
-        Some(z) => {
-            let ([h0, h1], _) = horizontal_axes(points, &c);
-            let (m0, s0) = robust_range(points, &c, &h0);
-            let (m1, s1) = robust_range(points, &c, &h1);
-            let mut zs: Vec<f64> = points.iter().map(|p| p.z).collect();
-            let top = quantile(&mut zs, 0.98);
-            let av = (0.5 * (top - z)).clamp(A_BOUNDS[0], A_BOUNDS[1]);
-            let centre = Vector3::new(c.x, c.y, z + av) + h0 * m0 + h1 * m1;
-            let up = Vector3::z();
-            vec![
-                Start { base: Matrix3::from_columns(&[h0, up.cross(&h0), up]), params: initial([s0, s1, av], centre), table: Some((z, 2)) },
-                Start { base: Matrix3::from_columns(&[up, h0.cross(&up), h0]), params: initial([av, s1, s0], centre), table: Some((z, 0)) },
-                Start { base: Matrix3::from_columns(&[up, h1.cross(&up), h1]), params: initial([av, s0, s1], centre), table: Some((z, 0)) },
-            ]
-        }
-    }
-}
-
-/// The superquadric of parameters `p` on `start`'s base rotation.
-fn superquadric_of(p: &[f64; N_PARAMS], start: &Start) -> Superquadric {
-    let frame = Frame::new(p, &start.base, start.table);
-    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(frame.rotation()));
-    Superquadric { a: [p[0], p[1], p[2]], eps: [p[P_E1], p[P_E1 + 1]], pose: Iso::from_parts(Translation3::from(frame.t), rotation) }
-}
-
 /// The robust scale of residuals `d`: 1.4826 · median |d| (the standard deviation for
 /// Gaussian residuals), at least 10 µm.
 fn robust_sigma(d: &[(f64, f64)]) -> f64 {
@@ -307,8 +229,8 @@ fn run(
 /// ```
 pub fn fit_superquadric(points: &[Point3<f64>], options: &FitOptions) -> Result<SuperquadricFit> {
     let scene = Scene::new(points, options)?;
-    let (start, p0, scale, start_iterations) = scene.select_start()?;
-    let (p, cost, refine_iterations) = scene.refine(start, p0, scale);
+    let (start, p0, start_iterations) = scene.select_start()?;
+    let (p, cost, refine_iterations) = scene.refine(start, p0);
     let sq = superquadric_of(&p, start);
     let q = sq.pose.rotation.into_inner();
     let sign = if q.w < 0.0 { -1.0 } else { 1.0 };
@@ -352,24 +274,20 @@ impl<'a> Scene<'a> {
         }
         let starts = starts(&core, &moments, options.table_z);
         let outline = options.table_z.map(|_| Outline::of(&core));
-        // Where the table showed through: half a spacing outside the outermost points, where
-        // the true edge lies on average (between the last cell on the object and the first on
-        // the table).
+        // Where the table showed through: a quarter spacing outside the outline. The true edge
+        // lies between the last cell on the object and the first on the table: half a cell out
+        // on average for an edge along the grid, less for a slanted one, whose outermost cells
+        // come close to it.
         let free = |coarse: bool| {
-            outline.as_ref().map_or_else(Vec::new, |o| {
-                o.free_space(
-                    std::env::var("SQ_OFF").ok().and_then(|v| v.parse().ok()).unwrap_or(0.5) * o.spacing,
-                    if coarse { o.perimeter / 32.0 } else { o.spacing },
-                )
-            })
+            outline.as_ref().map_or_else(Vec::new, |o| o.free_space(0.25 * o.spacing, if coarse { o.perimeter / 32.0 } else { o.spacing }))
         };
         let (coarse, fine) = (free(true), free(false));
         Ok(Scene { points, options, core, starts, outline, coarse, fine })
     }
 
-    /// Module docs, step 4: the chosen start, its parameters after the start run, the common
-    /// Cauchy scale and the iterations spent.
-    fn select_start(&self) -> Result<(&Start, [f64; N_PARAMS], f64, usize)> {
+    /// Module docs, step 4: the chosen start, its parameters after the start run and the
+    /// iterations spent.
+    fn select_start(&self) -> Result<(&Start, [f64; N_PARAMS], usize)> {
         let o = self.options;
         let sub = subsample(&self.core, o.start_points);
         let mut iterations = 0;
@@ -396,20 +314,19 @@ impl<'a> Scene<'a> {
             value: format!("{} points", self.points.len()),
             expected: "points a superquadric can be fitted to (every start gave non-finite residuals)".into(),
         })?;
-        Ok((start, p, c, iterations))
+        Ok((start, p, iterations))
     }
 
     /// Module docs, step 5, from `p0`: the parameters, the last run's cost and the iterations.
-    fn refine(&self, start: &Start, p0: [f64; N_PARAMS], scale: f64) -> ([f64; N_PARAMS], f64, usize) {
+    fn refine(&self, start: &Start, p0: [f64; N_PARAMS]) -> ([f64; N_PARAMS], f64, usize) {
         let (p, cost, iterations) = self.refine_runs(start, p0, false);
         // The refinement only feels the outline when the fit overshoots it on every side, as
         // on the flat top of a real, sharp-edged box, which no ε ≥ 0.1 superquadric covers
         // without growing (by about 5%, more with noise). Held in always, the outline would
         // pull rounded rims in by the grid's quantisation, and read a side the camera did not
         // see (no data) as free space; such a side overshoots alone.
-        let _ = scale;
         match &self.outline {
-            Some(o) if o.axis_overshoot(&superquadric_of(&p, start)).iter().all(|x| *x > 1.5 * o.spacing) => {
+            Some(o) if o.axis_overshoot(&superquadric_of(&p, start)).iter().all(|x| *x > 0.75 * o.spacing) => {
                 let (p, cost, more) = self.refine_runs(start, p0, true);
                 (p, cost, iterations + more)
             }
@@ -425,11 +342,7 @@ impl<'a> Scene<'a> {
         let (mut cost, mut iterations) = (f64::INFINITY, 0);
         for round in 0..rounds {
             let cloud = if round + 1 < rounds { &middle[..] } else { last.as_deref().unwrap_or(self.points) };
-            let free = if hold {
-                held(&self.fine, cloud.len(), std::env::var("SQ_STIFF").ok().and_then(|v| v.parse().ok()).unwrap_or(10.0))
-            } else {
-                None
-            };
+            let free = if hold { held(&self.fine, cloud.len(), 10.0) } else { None };
             let (c, it) = run(cloud, start, &mut p, o.max_iterations, o.geometric, o.refine_volume_factor, free);
             iterations += it;
             if c.is_finite() {
