@@ -14,7 +14,7 @@ fn epoch(c: &mut Criterion) {
             let mut e = 0u32;
             b.iter(|| {
                 e = e.wrapping_add(1);
-                run_epoch(&study, k, e % 200, &study.oracle, &study.objects)
+                run_epoch(&study.protocol(), k, e % 200, &study.oracle, &study.objects)
             })
         });
     }

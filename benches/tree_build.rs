@@ -18,8 +18,8 @@ fn task_data(n: usize) -> Dataset {
         let o = objects.next_object(&mut rng);
         let a = space.sample(&mut rng);
         let p = oracle.perceive(&o, &mut rng);
-        let success = oracle.attempt(&o, &a, &mut rng).outcome.is_success();
-        let row: Vec<f64> = p.0.iter().chain(&a.0).copied().collect();
+        let success = oracle.attempt(&o, &p, &a, &mut rng).outcome.is_success();
+        let row: Vec<f64> = p.percept.0.iter().chain(&a.0).copied().collect();
         data.push(&row, success).expect("finite rows");
     }
     data

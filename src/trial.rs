@@ -219,15 +219,7 @@ impl Run<'_> {
         for (name, h) in
             [("object", self.scene.object.0), ("left finger", self.gripper.fingers[0]), ("right finger", self.gripper.fingers[1])]
         {
-            let b = &w.bodies[h];
-            let v = from_vector(b.linvel());
-            let p = from_vector(b.translation());
-            if !(v.iter().all(|x| x.is_finite()) && p.iter().all(|x| x.is_finite())) {
-                return Err(Stop::Invalid(format!("NaN in the {name}'s state")));
-            }
-            if v.norm() > max_speed {
-                return Err(Stop::Invalid(format!("runaway {name}: {:.1} m/s", v.norm())));
-            }
+            body_health(w, name, h, max_speed).map_err(Stop::Invalid)?;
         }
         Ok(())
     }
@@ -337,60 +329,156 @@ impl Run<'_> {
     }
 }
 
-/// Runs one trial: `object` placed at `placement`, approached along (θ, φ) in degrees, the
-/// gripper carried as `mount` says. `replay`, when given, receives body poses every few steps.
-pub fn run_trial(
-    spec: &SceneSpec,
-    object: &dyn ObjectGeometry,
-    placement: &Placement,
-    theta_deg: f64,
-    phi_deg: f64,
-    mount: Mount,
-    replay: Option<&mut Vec<ReplayFrame>>,
-) -> TrialReport {
-    crate::math::flush_denormals();
-    let started = Instant::now();
-    let scene = Scene::build(spec, object, placement);
-    let t = &spec.trial;
-    // The grasp frame: finger tips `grasp_depth_m` past the visual centroid along the approach.
-    let centroid = scene.object_pose().translation.vector;
-    let rotation = approach_rotation(placement.yaw_rad, theta_deg, phi_deg);
-    let approach = rotation * Vector3::z();
-    let grasp = Iso::from_parts(Translation3::from(centroid + approach * t.grasp_depth_m), rotation);
-    let pregrasp = Iso::from_parts(Translation3::from(grasp.translation.vector - approach * t.standoff_m), rotation);
-    let mut scene = scene;
-    let mut carrier: Box<dyn Carrier> = match mount {
-        Mount::Arm => Box::new(ArmRig::build(&mut scene.world, &spec.grasp_arm, &spec.gripper, scene.table)),
-        Mount::Free => Box::new(FreeGripper),
-    };
-    let start = carrier.start_pose(&pregrasp);
-    let gripper = Gripper::build(&mut scene.world, &spec.gripper, &start);
-    let mut run = Run { spec, scene, gripper, carrier: carrier.as_mut(), pose: start, steps: 0, trace: Vec::new(), replay };
+/// The object-centred action frame of section 3.1: θ is measured from the object's w axis,
+/// φ from the vertical, and the approach aims at the visual centroid. The trial takes it
+/// from the caller, so that a protocol can aim with what the scanner saw rather than with
+/// the true pose.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct ActionFrame {
+    /// The point the approach aims at (the visual centroid), world frame, m.
+    pub centroid_m: [f64; 3],
+    /// Yaw of the w axis about the world z axis, rad (at θ = 0 the fingers close along it).
+    pub w_yaw_rad: f64,
+}
 
-    let result = (|| -> Result<TrialReport, Stop> {
-        run.wait(t.settle_s)?;
-        let settled = run.scene.object_pose();
-        let rest_z = settled.translation.z;
-        let path = run.carrier.plan_move(&pregrasp, run.steps_for(t.move_s)).map_err(Stop::Carrier)?;
-        for pose in path {
-            run.step_to(pose)?;
+impl ActionFrame {
+    /// The frame of an object at `pose`: its origin and the yaw of its x (w) axis.
+    pub fn of_pose(pose: &Iso) -> Self {
+        let t = pose.translation.vector;
+        let yaw = wrap_deg(yaw_of(pose).to_degrees());
+        // An axis, like a fitted one: (−90°, 90°].
+        let axis = if yaw > 90.0 {
+            yaw - 180.0
+        } else if yaw <= -90.0 {
+            yaw + 180.0
+        } else {
+            yaw
+        };
+        ActionFrame { centroid_m: [t.x, t.y, t.z], w_yaw_rad: axis.to_radians() }
+    }
+
+    /// How far this frame is from `truth`: the centroid distance (m) and the angle between
+    /// the two w axes (degrees, in [0, 90]; an axis has no direction).
+    pub fn error_to(&self, truth: &ActionFrame) -> (f64, f64) {
+        let d = Vector3::from(self.centroid_m) - Vector3::from(truth.centroid_m);
+        let yaw = wrap_deg((self.w_yaw_rad - truth.w_yaw_rad).to_degrees()).abs();
+        (d.norm(), if yaw > 90.0 { 180.0 - yaw } else { yaw })
+    }
+}
+
+/// A trial whose object has been placed and has settled on the pad, waiting for its action.
+/// Between [`PreparedTrial::new`] and [`PreparedTrial::grasp`] the scene can be scanned
+/// (the gripper and the arm are not in it yet), which is how the protocols perceive the
+/// object exactly as it will be grasped.
+pub struct PreparedTrial<'a> {
+    spec: &'a SceneSpec,
+    scene: Scene,
+    steps: usize,
+    settle_wall_s: f64,
+    invalid: Option<String>,
+}
+
+impl<'a> PreparedTrial<'a> {
+    /// Builds the scene with `object` at `placement` and lets it settle for the scene's
+    /// `settle_s`. A blow-up while settling is kept and reported by [`grasp`](Self::grasp).
+    pub fn new(spec: &'a SceneSpec, object: &dyn ObjectGeometry, placement: &Placement) -> Self {
+        crate::math::flush_denormals();
+        let started = Instant::now();
+        let mut scene = Scene::build(spec, object, placement);
+        let steps = (spec.trial.settle_s / spec.integration.dt_s).ceil().max(1.0) as usize;
+        let mut invalid = None;
+        for _ in 0..steps {
+            scene.world.step();
+            if let Err(reason) = body_health(&scene.world, "object", scene.object.0, spec.trial.max_body_speed_m_s) {
+                invalid = Some(reason);
+                break;
+            }
         }
-        let stopped = run.line_to(grasp, t.approach_speed_m_s, &|r: &Run| r.approach_blocked())?;
-        let before_close = run.scene.object_pose();
+        PreparedTrial { spec, scene, steps, settle_wall_s: started.elapsed().as_secs_f64(), invalid }
+    }
+
+    /// The settled scene (for the scanner).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The true action frame of the settled object.
+    pub fn true_frame(&self) -> ActionFrame {
+        ActionFrame::of_pose(&self.scene.object_pose())
+    }
+
+    /// Carries the gripper (on `mount`) to approach along (θ, φ) in degrees in `frame`,
+    /// closes, lifts and checks. `replay`, when given, receives body poses every few steps.
+    pub fn grasp(
+        self,
+        theta_deg: f64,
+        phi_deg: f64,
+        frame: &ActionFrame,
+        mount: Mount,
+        replay: Option<&mut Vec<ReplayFrame>>,
+    ) -> TrialReport {
+        let started = Instant::now();
+        let PreparedTrial { spec, mut scene, steps, settle_wall_s, invalid } = self;
+        let t = &spec.trial;
+        // The grasp frame: finger tips `grasp_depth_m` past the aimed centroid along the approach.
+        let rotation = approach_rotation(frame.w_yaw_rad, theta_deg, phi_deg);
+        let approach = rotation * Vector3::z();
+        let centroid = Vector3::from(frame.centroid_m);
+        let grasp = Iso::from_parts(Translation3::from(centroid + approach * t.grasp_depth_m), rotation);
+        let pregrasp = Iso::from_parts(Translation3::from(grasp.translation.vector - approach * t.standoff_m), rotation);
+        let mut carrier: Box<dyn Carrier> = match mount {
+            Mount::Arm => Box::new(ArmRig::build(&mut scene.world, &spec.grasp_arm, &spec.gripper, scene.table)),
+            Mount::Free => Box::new(FreeGripper),
+        };
+        let start = carrier.start_pose(&pregrasp);
+        let gripper = Gripper::build(&mut scene.world, &spec.gripper, &start);
+        let mut run = Run { spec, scene, gripper, carrier: carrier.as_mut(), pose: start, steps, trace: Vec::new(), replay };
+        let settled = run.scene.object_pose();
+        let result = match invalid {
+            Some(reason) => Err(Stop::Invalid(format!("while settling: {reason}"))),
+            None => run.grasp_phases(&settled, &pregrasp, &grasp),
+        };
+        let mut report = match result {
+            Ok(r) => r,
+            Err(stop) => {
+                let outcome = match stop {
+                    Stop::Carrier(CarrierStop::Unreachable(reason)) => TrialOutcome::Unreachable { reason },
+                    Stop::Carrier(CarrierStop::Collision(reason)) => TrialOutcome::ArmCollision { reason },
+                    Stop::Invalid(reason) => TrialOutcome::PhysicsInvalid { reason },
+                };
+                report(&run, outcome, Measured::default())
+            }
+        };
+        report.wall_ms = (settle_wall_s + started.elapsed().as_secs_f64()) * 1e3;
+        report
+    }
+}
+
+impl Run<'_> {
+    /// Move, guarded approach, guarded close, lift, hold and check, from the settled object.
+    fn grasp_phases(&mut self, settled: &Iso, pregrasp: &Iso, grasp: &Iso) -> Result<TrialReport, Stop> {
+        let t = &self.spec.trial;
+        let rest_z = settled.translation.z;
+        let path = self.carrier.plan_move(pregrasp, self.steps_for(t.move_s)).map_err(Stop::Carrier)?;
+        for pose in path {
+            self.step_to(pose)?;
+        }
+        let stopped = self.line_to(*grasp, t.approach_speed_m_s, &|r: &Run| r.approach_blocked())?;
+        let before_close = self.scene.object_pose();
         let push = Push {
             distance_m: (before_close.translation.vector - settled.translation.vector).norm(),
-            yaw_deg: yaw_of(&before_close).to_degrees() - yaw_of(&settled).to_degrees(),
+            yaw_deg: yaw_of(&before_close).to_degrees() - yaw_of(settled).to_degrees(),
         };
-        let touched = run.close()?;
-        let turned = yaw_of(&run.scene.object_pose()).to_degrees() - yaw_of(&before_close).to_degrees();
-        let held_at = run.object_in_gripper();
-        let lift = Iso::from_parts(Translation3::from(run.pose.translation.vector + Vector3::z() * t.lift_height_m), run.pose.rotation);
-        run.line_to(lift, t.lift_speed_m_s, &|_| false)?;
-        run.wait(t.hold_s)?;
-        let forces = run.object_forces();
-        let lift_m = run.scene.object_pose().translation.z - rest_z;
-        let slip_m = (run.object_in_gripper() - held_at).norm();
-        let success = forces.iter().all(|&f| f > spec.guards.check_n);
+        let touched = self.close()?;
+        let turned = yaw_of(&self.scene.object_pose()).to_degrees() - yaw_of(&before_close).to_degrees();
+        let held_at = self.object_in_gripper();
+        let lift = Iso::from_parts(Translation3::from(self.pose.translation.vector + Vector3::z() * t.lift_height_m), self.pose.rotation);
+        self.line_to(lift, t.lift_speed_m_s, &|_| false)?;
+        self.wait(t.hold_s)?;
+        let forces = self.object_forces();
+        let lift_m = self.scene.object_pose().translation.z - rest_z;
+        let slip_m = (self.object_in_gripper() - held_at).norm();
+        let success = forces.iter().all(|&f| f > self.spec.guards.check_n);
         let outcome = if success {
             TrialOutcome::Success
         } else if stopped {
@@ -402,21 +490,45 @@ pub fn run_trial(
         } else {
             TrialOutcome::Slipped
         };
-        Ok(report(&run, outcome, Measured { forces, lift_m, slip_m, stopped, touched, push, turned }))
-    })();
-    let mut report = match result {
-        Ok(r) => r,
-        Err(stop) => {
-            let outcome = match stop {
-                Stop::Carrier(CarrierStop::Unreachable(reason)) => TrialOutcome::Unreachable { reason },
-                Stop::Carrier(CarrierStop::Collision(reason)) => TrialOutcome::ArmCollision { reason },
-                Stop::Invalid(reason) => TrialOutcome::PhysicsInvalid { reason },
-            };
-            report(&run, outcome, Measured::default())
-        }
-    };
-    report.wall_ms = started.elapsed().as_secs_f64() * 1e3;
-    report
+        Ok(report(self, outcome, Measured { forces, lift_m, slip_m, stopped, touched, push, turned }))
+    }
+}
+
+/// Runs one trial: `object` placed at `placement`, settled, then approached along (θ, φ) in
+/// degrees in its true action frame, the gripper carried as `mount` says. `replay`, when
+/// given, receives body poses every few steps.
+pub fn run_trial(
+    spec: &SceneSpec,
+    object: &dyn ObjectGeometry,
+    placement: &Placement,
+    theta_deg: f64,
+    phi_deg: f64,
+    mount: Mount,
+    replay: Option<&mut Vec<ReplayFrame>>,
+) -> TrialReport {
+    let prepared = PreparedTrial::new(spec, object, placement);
+    let frame = prepared.true_frame();
+    prepared.grasp(theta_deg, phi_deg, &frame, mount, replay)
+}
+
+/// `Err` with the reason when the body `handle` (called `name`) has a non-finite state or
+/// moves faster than `max_speed` m/s.
+fn body_health(
+    world: &rapier3d::prelude::PhysicsWorld,
+    name: &str,
+    handle: rapier3d::prelude::RigidBodyHandle,
+    max_speed: f64,
+) -> Result<(), String> {
+    let b = &world.bodies[handle];
+    let v = from_vector(b.linvel());
+    let p = from_vector(b.translation());
+    if !(v.iter().all(|x| x.is_finite()) && p.iter().all(|x| x.is_finite())) {
+        return Err(format!("NaN in the {name}'s state"));
+    }
+    if v.norm() > max_speed {
+        return Err(format!("runaway {name}: {:.1} m/s", v.norm()));
+    }
+    Ok(())
 }
 
 /// How far the object moved before the close.

@@ -102,12 +102,14 @@ pub fn cross_check(
     jobs.par_iter()
         .map(|&(index, band)| {
             let mut rng = seeds.stream(index as u64, Purpose::Oracle);
-            let dims = boxes.next_object(&mut rng);
+            let object = boxes.next_object(&mut rng);
+            let dims = object.dims;
             let theta = rng.random_range(0.0..90.0);
             let phi = rng.random_range(band[0]..band[1]);
             let action = Action(vec![theta, phi]);
-            let report = physics.trial(&dims, &action, &mut rng);
-            let k = kinematic.attempt(&dims, &action, &mut rng);
+            let sight = physics.perceive(&object, &mut rng);
+            let report = physics.trial(&object, &sight, &action);
+            let k = kinematic.attempt(&object, &sight, &action, &mut rng);
             // The gripper frame in the object frame (yaw 0): x closes, y is the band axis.
             let r = approach_rotation(0.0, theta, phi);
             let closing: Vector3<f64> = r * Vector3::x();

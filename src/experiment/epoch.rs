@@ -1,11 +1,32 @@
 //! THE protocol loop, written once: a fresh learner meets a stream of objects, makes the
 //! attempts its schedule asks for, and every attempt is recorded.
 
-use super::SimStudy;
-use crate::learn::{predicts_success, Action, LearnerKind, Percept, Role};
-use crate::oracle::{Attempt, GraspOracle, ObjectDims, ObjectSource};
+use crate::learn::{predicts_success, Action, LearnerKind, LearnerParams, Percept, Role};
+use crate::oracle::{Attempt, GraspOracle, ObjectDims, ObjectSource, Sight, TableObject};
 use crate::seed::{ExpRng, Purpose, SeedStream};
 use serde::{Deserialize, Serialize};
+
+/// The rules of one epoch, shared by every study: its length, when an object is replaced,
+/// and which scoring attempts run beside the learner's own.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Protocol {
+    /// Master seed of every random stream.
+    pub seed: u64,
+    /// Interactions per epoch.
+    pub interactions: usize,
+    /// An object is replaced after this many interactions...
+    pub max_attempts_per_object: usize,
+    /// ...or after this many consecutive successes of the counted attempts.
+    pub successes_to_retire: usize,
+    /// Whether learners without a test attempt make the greedy classification probe each
+    /// interaction (section 3.4's classification test; one more grasp per interaction).
+    pub classification_probe: bool,
+    /// Whether each interaction also scores a case of the independent uniform stream (one
+    /// more grasp per interaction).
+    pub independent_test: bool,
+    /// The learners' settings.
+    pub learner_params: LearnerParams,
+}
 
 /// What a recorded attempt was for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -57,6 +78,8 @@ pub struct TrialRecord {
     pub object: u32,
     /// What the attempt was for.
     pub kind: RecordKind,
+    /// The object's name.
+    pub object_name: std::sync::Arc<str>,
     /// The true object.
     pub dims: ObjectDims,
     /// What the learner perceived.
@@ -67,8 +90,14 @@ pub struct TrialRecord {
     pub predicted: f64,
     /// Whether the grasp succeeded.
     pub success: bool,
+    /// How the attempt ended (`Success` or the oracle's failure mode).
+    pub mode: &'static str,
     /// The oracle's extent along the closing axis, mm.
     pub closing_extent_mm: f64,
+    /// Distance of the perceived centroid from the true one, mm (oracles with a scene).
+    pub centroid_error_mm: Option<f64>,
+    /// Angle between the perceived and the true w axis, degrees (oracles with a scene).
+    pub yaw_error_deg: Option<f64>,
 }
 
 /// Everything one epoch of one learner produced.
@@ -117,55 +146,84 @@ impl Streams {
 /// The object currently on the table and how it has gone so far.
 struct Presentation {
     index: u32,
-    dims: ObjectDims,
+    object: TableObject,
     attempts: usize,
     run: usize,
 }
 
-/// Runs one epoch of `kind` under `study`. Deterministic in (seed, epoch, kind): every
+/// Runs one epoch of `kind` under `protocol`. Deterministic in (seed, epoch, kind): every
 /// learner meets the same object sequence in a given epoch.
-pub fn run_epoch(study: &SimStudy, kind: LearnerKind, epoch: u32, oracle: &dyn GraspOracle, objects: &dyn ObjectSource) -> EpochResult {
+pub fn run_epoch(protocol: &Protocol, kind: LearnerKind, epoch: u32, oracle: &dyn GraspOracle, objects: &dyn ObjectSource) -> EpochResult {
+    run_epoch_with(protocol, kind, epoch, oracle, objects, &|| {})
+}
+
+/// [`run_epoch`], calling `tick` after every interaction (for progress bars).
+pub fn run_epoch_with(
+    protocol: &Protocol,
+    kind: LearnerKind,
+    epoch: u32,
+    oracle: &dyn GraspOracle,
+    objects: &dyn ObjectSource,
+    tick: &(dyn Fn() + Sync),
+) -> EpochResult {
     let space = oracle.action_space();
-    let mut learner = kind.build(&study.learner_params, &oracle.percept_names(), &space);
-    let mut rng = Streams::new(study.seed, epoch);
+    let mut learner = kind.build(&protocol.learner_params, &oracle.percept_names(), &space);
+    let mut rng = Streams::new(protocol.seed, epoch);
     let schedule = learner.schedule();
+    let n = protocol.interactions;
     let mut out = EpochResult {
         learner: kind,
         epoch,
-        hit: Vec::with_capacity(study.interactions),
-        role_hits: schedule.iter().map(|&r| (r, Vec::with_capacity(study.interactions))).collect(),
-        classified: Vec::with_capacity(study.interactions),
-        classified_independent: Vec::with_capacity(study.interactions),
+        hit: Vec::with_capacity(n),
+        role_hits: schedule.iter().map(|&r| (r, Vec::with_capacity(n))).collect(),
+        classified: Vec::with_capacity(n),
+        classified_independent: Vec::with_capacity(n),
         records: Vec::new(),
     };
-    let mut current = Presentation { index: 0, dims: objects.next_object(&mut rng.objects), attempts: 0, run: 0 };
-    for interaction in 0..study.interactions as u32 {
-        let percept = oracle.perceive(&current.dims, &mut rng.oracle);
-        let record = |object, what, dims, percept: &Percept, action, predicted, attempt: Attempt| TrialRecord {
-            learner: kind,
-            epoch,
-            interaction,
-            object,
-            kind: what,
-            dims,
-            percept: percept.clone(),
-            action,
-            predicted,
-            success: attempt.outcome.is_success(),
-            closing_extent_mm: attempt.closing_extent_mm,
+    let mut current = Presentation { index: 0, object: objects.next_object(&mut rng.objects), attempts: 0, run: 0 };
+    for interaction in 0..n as u32 {
+        let record = |object: u32, what, table: &TableObject, sight: &Sight, action, predicted, attempt: Attempt| {
+            let (centroid_error_mm, yaw_error_deg) = match (sight.frame, sight.true_frame) {
+                (Some(seen), Some(truth)) => {
+                    let (d, yaw) = seen.error_to(&truth);
+                    (Some(d * 1e3), Some(yaw))
+                }
+                _ => (None, None),
+            };
+            TrialRecord {
+                learner: kind,
+                epoch,
+                interaction,
+                object,
+                kind: what,
+                object_name: table.name.clone(),
+                dims: table.dims,
+                percept: sight.percept.clone(),
+                action,
+                predicted,
+                success: attempt.outcome.is_success(),
+                mode: attempt.mode,
+                closing_extent_mm: attempt.closing_extent_mm,
+                centroid_error_mm,
+                yaw_error_deg,
+            }
         };
         let mut successes = 0usize;
         let mut test_case = None;
         for (slot, &role) in schedule.iter().enumerate() {
+            // Each attempt finds the object put back on the table and scans it again (the
+            // paper's protocol, step 1).
+            let sight = oracle.perceive(&current.object, &mut rng.oracle);
+            let percept = &sight.percept;
             let action = match role {
-                Role::Test => learner.exploit(&percept, &space, &mut rng.learner),
-                Role::Learn | Role::Explore => learner.select(&percept, &space, &mut rng.learner),
+                Role::Test => learner.exploit(percept, &space, &mut rng.learner),
+                Role::Learn | Role::Explore => learner.select(percept, &space, &mut rng.learner),
             };
-            let predicted = learner.predict(&percept, &action);
-            let attempt = oracle.attempt(&current.dims, &action, &mut rng.oracle);
+            let predicted = learner.predict(percept, &action);
+            let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.oracle);
             let success = attempt.outcome.is_success();
             if role.learns() {
-                learner.observe(&percept, &action, attempt.outcome);
+                learner.observe(percept, &action, attempt.outcome);
             }
             if role.counts_for_run() {
                 current.run = if success { current.run + 1 } else { 0 };
@@ -175,35 +233,38 @@ pub fn run_epoch(study: &SimStudy, kind: LearnerKind, epoch: u32, oracle: &dyn G
             }
             successes += usize::from(success);
             out.role_hits[slot].1.push(success);
-            out.records.push(record(current.index, RecordKind::Attempt(role), current.dims, &percept, action, predicted, attempt));
+            out.records.push(record(current.index, RecordKind::Attempt(role), &current.object, &sight, action, predicted, attempt));
         }
         out.hit.push(successes as f64 / schedule.len() as f64);
 
-        let correct = match test_case {
-            Some(correct) => correct,
-            None => {
-                let action = learner.exploit(&percept, &space, &mut rng.probe);
-                let predicted = learner.predict(&percept, &action);
-                let attempt = oracle.attempt(&current.dims, &action, &mut rng.oracle);
-                let correct = predicts_success(predicted) == attempt.outcome.is_success();
-                out.records.push(record(current.index, RecordKind::Probe, current.dims, &percept, action, predicted, attempt));
-                correct
+        match test_case {
+            Some(correct) => out.classified.push(correct),
+            None if protocol.classification_probe => {
+                let sight = oracle.perceive(&current.object, &mut rng.oracle);
+                let action = learner.exploit(&sight.percept, &space, &mut rng.probe);
+                let predicted = learner.predict(&sight.percept, &action);
+                let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.oracle);
+                out.classified.push(predicts_success(predicted) == attempt.outcome.is_success());
+                out.records.push(record(current.index, RecordKind::Probe, &current.object, &sight, action, predicted, attempt));
             }
-        };
-        out.classified.push(correct);
+            None => {}
+        }
 
-        let dims = objects.next_object(&mut rng.independent);
-        let seen = oracle.perceive(&dims, &mut rng.independent);
-        let action = space.sample(&mut rng.independent);
-        let predicted = learner.predict(&seen, &action);
-        let attempt = oracle.attempt(&dims, &action, &mut rng.independent);
-        out.classified_independent.push(predicts_success(predicted) == attempt.outcome.is_success());
-        out.records.push(record(interaction, RecordKind::Independent, dims, &seen, action, predicted, attempt));
+        if protocol.independent_test {
+            let table = objects.next_object(&mut rng.independent);
+            let sight = oracle.perceive(&table, &mut rng.independent);
+            let action = space.sample(&mut rng.independent);
+            let predicted = learner.predict(&sight.percept, &action);
+            let attempt = oracle.attempt(&table, &sight, &action, &mut rng.independent);
+            out.classified_independent.push(predicts_success(predicted) == attempt.outcome.is_success());
+            out.records.push(record(interaction, RecordKind::Independent, &table, &sight, action, predicted, attempt));
+        }
 
         current.attempts += 1;
-        if current.attempts >= study.max_attempts_per_object || current.run >= study.successes_to_retire {
-            current = Presentation { index: current.index + 1, dims: objects.next_object(&mut rng.objects), attempts: 0, run: 0 };
+        if current.attempts >= protocol.max_attempts_per_object || current.run >= protocol.successes_to_retire {
+            current = Presentation { index: current.index + 1, object: objects.next_object(&mut rng.objects), attempts: 0, run: 0 };
         }
+        tick();
     }
     out
 }

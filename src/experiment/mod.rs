@@ -3,7 +3,7 @@
 //! rayon and collected in index order so results never depend on the thread count.
 
 pub use crosscheck::{cross_check, summarize_cross_check, Agreement, BandSummary, CrossCheckRow};
-pub use epoch::{run_epoch, EpochResult, RecordKind, TrialRecord};
+pub use epoch::{run_epoch, run_epoch_with, EpochResult, Protocol, RecordKind, TrialRecord};
 pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
 
 mod crosscheck;
@@ -59,15 +59,29 @@ impl Default for SimStudy {
 }
 
 impl SimStudy {
+    /// The rules each epoch follows.
+    pub fn protocol(&self) -> Protocol {
+        Protocol {
+            seed: self.seed,
+            interactions: self.interactions,
+            max_attempts_per_object: self.max_attempts_per_object,
+            successes_to_retire: self.successes_to_retire,
+            classification_probe: true,
+            independent_test: true,
+            learner_params: self.learner_params,
+        }
+    }
+
     /// Runs every (learner, epoch) pair in parallel on the current rayon pool, calling
     /// `progress` once per finished epoch. Results are ordered by learner, then epoch.
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Vec<EpochResult> {
         let oracle: &dyn GraspOracle = &self.oracle;
         let objects: &dyn ObjectSource = &self.objects;
         let jobs: Vec<(LearnerKind, u32)> = self.learners.iter().flat_map(|&k| (0..self.epochs as u32).map(move |e| (k, e))).collect();
+        let protocol = self.protocol();
         jobs.par_iter()
             .map(|&(kind, epoch)| {
-                let r = run_epoch(self, kind, epoch, oracle, objects);
+                let r = run_epoch(&protocol, kind, epoch, oracle, objects);
                 progress();
                 r
             })

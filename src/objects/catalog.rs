@@ -4,7 +4,7 @@
 use super::check::mesh_files;
 use super::{LoadOptions, MeshObject, Sidecar};
 use crate::error::{Error, Result};
-use crate::oracle::{ObjectDims, ObjectSource};
+use crate::oracle::{ObjectSource, TableObject};
 use crate::seed::ExpRng;
 use rand::Rng;
 use rayon::prelude::*;
@@ -88,7 +88,8 @@ impl ObjectCatalog {
 }
 
 impl ObjectSource for ObjectCatalog {
-    fn next_object(&self, rng: &mut ExpRng) -> ObjectDims {
-        self.draw(rng).dims()
+    fn next_object(&self, rng: &mut ExpRng) -> TableObject {
+        let object = self.draw(rng);
+        TableObject::shaped(&object.sidecar.name, object.clone())
     }
 }

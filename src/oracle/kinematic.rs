@@ -18,7 +18,7 @@
 //! The extent of a box along a unit axis `c` is `w|c_x| + l|c_y| + h|c_z|`; the grasp
 //! succeeds when it is strictly below the span.
 
-use super::{Attempt, GraspOracle, ObjectDims, ObjectSource};
+use super::{Attempt, GraspOracle, ObjectDims, ObjectSource, Sight, TableObject};
 use crate::learn::{Action, ActionSpace, Outcome, Percept};
 use crate::seed::ExpRng;
 use rand::Rng;
@@ -98,7 +98,7 @@ impl KinematicOracle {
             .filter(|_| {
                 let o = objects.next_object(rng);
                 let a = space.sample(rng);
-                self.attempt(&o, &a, rng).outcome.is_success()
+                self.closing_extent_mm(&o.dims, a.0[0], a.0[1]) < self.span_mm
             })
             .count();
         hits as f64 / samples.max(1) as f64
@@ -115,13 +115,20 @@ impl GraspOracle for KinematicOracle {
     }
 
     /// The kinematic study perceives the true extents.
-    fn perceive(&self, object: &ObjectDims, _rng: &mut ExpRng) -> Percept {
-        Percept(vec![object.h_mm, object.w_mm, object.l_mm])
+    fn perceive(&self, object: &TableObject, _rng: &mut ExpRng) -> Sight {
+        let d = &object.dims;
+        Sight::of_percept(Percept(vec![d.h_mm, d.w_mm, d.l_mm]))
     }
 
-    fn attempt(&self, object: &ObjectDims, action: &Action, _rng: &mut ExpRng) -> Attempt {
-        let extent = self.closing_extent_mm(object, action.0[0], action.0[1]);
-        Attempt { outcome: Outcome::from_success(extent < self.span_mm), closing_extent_mm: extent }
+    fn attempt(&self, object: &TableObject, _sight: &Sight, action: &Action, _rng: &mut ExpRng) -> Attempt {
+        let extent = self.closing_extent_mm(&object.dims, action.0[0], action.0[1]);
+        let success = extent < self.span_mm;
+        Attempt {
+            outcome: Outcome::from_success(success),
+            mode: if success { "Success" } else { "TooWide" },
+            closing_extent_mm: extent,
+            wall_ms: 0.0,
+        }
     }
 }
 
@@ -145,13 +152,13 @@ impl Default for RandomBoxes {
 }
 
 impl ObjectSource for RandomBoxes {
-    fn next_object(&self, rng: &mut ExpRng) -> ObjectDims {
+    fn next_object(&self, rng: &mut ExpRng) -> TableObject {
         let h = rng.random_range(self.h_mm.0..self.h_mm.1);
         let w_clears: bool = rng.random_bool(0.5);
         let clearing = rng.random_range(self.clearing_mm.0..self.clearing_mm.1);
         let blocking = rng.random_range(self.blocking_mm.0..self.blocking_mm.1);
         let (w, l) = if w_clears { (clearing, blocking) } else { (blocking, clearing) };
-        ObjectDims { h_mm: h, w_mm: w, l_mm: l }
+        TableObject::boxed(ObjectDims { h_mm: h, w_mm: w, l_mm: l })
     }
 }
 
@@ -191,7 +198,7 @@ mod tests {
         let mut rng = SeedStream::new(5).stream(0, Purpose::Objects);
         let src = RandomBoxes::default();
         for _ in 0..2000 {
-            let o = src.next_object(&mut rng);
+            let o = src.next_object(&mut rng).dims;
             assert!((35.0..90.0).contains(&o.h_mm));
             let (narrow, wide) = if o.w_mm < o.l_mm { (o.w_mm, o.l_mm) } else { (o.l_mm, o.w_mm) };
             assert!((35.0..65.0).contains(&narrow) && (70.0..90.0).contains(&wide));

@@ -1,29 +1,34 @@
 //! The rapier grasp trial as an oracle: the same interface as the kinematic model, so every
 //! protocol runs on either. The percept is either the true (h, w, l) or, as in the paper, the
-//! extents of a superquadric fitted to a laser scan of the object.
+//! extents of a superquadric fitted to a laser scan of the object; with the scan, the
+//! approach also aims with the fitted centroid and w axis (section 3.1's object-centred
+//! action frame), so perception errors turn into grasp errors as they do on a real robot.
 
-use super::{Attempt, GraspOracle, ObjectDims};
+use super::{Attempt, GraspOracle, ObjectDims, Sight, TableObject};
 use crate::learn::{Action, ActionSpace, Outcome, Percept};
 use crate::scan::{process, scan};
-use crate::scene::{Placement, Primitive, Scene, SceneSpec};
+use crate::scene::{ObjectGeometry, Placement, Primitive, SceneSpec};
 use crate::seed::ExpRng;
-use crate::shape::{fit_superquadric, FitOptions};
-use crate::trial::{run_trial, Mount, TrialReport};
+use crate::shape::{fit_superquadric, CanonicalForm, FitOptions};
+use crate::trial::{ActionFrame, Mount, PreparedTrial, TrialReport};
+use nalgebra::Point3;
 use rand::Rng;
 use rand_distr::StandardNormal;
+use std::sync::Arc;
 
 /// What the physics oracle tells the learner about an object.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Perception {
-    /// The true extents.
+    /// The true extents, and the true action frame.
     #[default]
     Truth,
-    /// The canonical (h, w, l) of a superquadric fitted to a laser scan (scene `[scanner]`).
+    /// The canonical (h, w, l) of a superquadric fitted to a laser scan (scene `[scanner]`),
+    /// and the fitted action frame.
     Scan,
 }
 
-/// Grasps boxes of the given extents in the scene, placed with the scene's jitter.
+/// Grasps objects in the scene, placed with the scene's jitter.
 #[derive(Debug, Clone)]
 pub struct PhysicsOracle {
     /// The scene.
@@ -34,53 +39,87 @@ pub struct PhysicsOracle {
     pub perception: Perception,
 }
 
+/// What one scan made of the object.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScanPercept {
+    /// The fitted (h, w, l), mm (the points' bounding box where the fit failed).
+    pub hwl_mm: [f64; 3],
+    /// The fitted action frame (the bounding box's centre and the world x axis where the
+    /// fit failed).
+    pub frame: ActionFrame,
+    /// Whether the superquadric fit succeeded.
+    pub fitted: bool,
+    /// Object points the fit used.
+    pub points: usize,
+}
+
 impl PhysicsOracle {
-    /// Runs the trial for `object` and returns its full report.
-    pub fn trial(&self, object: &ObjectDims, action: &Action, rng: &mut ExpRng) -> TrialReport {
-        let primitive = Primitive::Box { h: object.h_mm / 1000.0, w: object.w_mm / 1000.0, l: object.l_mm / 1000.0 };
+    /// Where the object goes on the pad for one attempt: the scene's yaw and jitter, drawn
+    /// from `rng` (a person putting the object back).
+    pub fn placement(&self, rng: &mut ExpRng) -> Placement {
         let o = &self.spec.object;
         let mut normal = || -> f64 { rng.sample(StandardNormal) };
-        let placement = Placement {
+        Placement {
             xy_m: [o.place_jitter_m * normal(), o.place_jitter_m * normal()],
             yaw_rad: (o.yaw_deg + o.place_jitter_yaw_deg * normal()).to_radians(),
-        };
-        run_trial(&self.spec, &primitive, &placement, action.0[0], action.0[1], self.mount, None)
-    }
-}
-
-impl PhysicsOracle {
-    /// Scans the object where the scene puts it and fits a superquadric: its (h, w, l) in mm.
-    /// Where the fit fails (too few points seen), the extents of the object points' bounding
-    /// box stand in, so that a percept is always finite.
-    pub fn scanned_hwl_mm(&self, object: &ObjectDims, rng: &mut ExpRng) -> [f64; 3] {
-        let primitive = Primitive::Box { h: object.h_mm / 1000.0, w: object.w_mm / 1000.0, l: object.l_mm / 1000.0 };
-        let placement = Placement { xy_m: [0.0, 0.0], yaw_rad: self.spec.object.yaw_deg.to_radians() };
-        let mut scene = Scene::build(&self.spec, &primitive, &placement);
-        for _ in 0..20 {
-            scene.world.step();
         }
+    }
+
+    /// Scans the settled scene of `prepared` and fits a superquadric. Noise comes from `rng`.
+    pub fn scan_prepared(&self, prepared: &PreparedTrial, rng: &mut ExpRng) -> ScanPercept {
+        let scene = prepared.scene();
         let sc = &self.spec.scanner;
-        let Ok(result) = scan(&scene.world, &self.spec.scan_arm, sc, &[], rng) else { return [0.0; 3] };
+        let fallback = ScanPercept { hwl_mm: [0.0; 3], frame: prepared.true_frame(), fitted: false, points: 0 };
+        let Ok(result) = scan(&scene.world, &self.spec.scan_arm, sc, &[], rng) else { return fallback };
         let points = process(&result.image, scene.foam_top_z, sc.background_tolerance_m, sc.erosion_radius, sc.target_points);
         match fit_superquadric(&points.subsampled, &FitOptions::on_table(scene.foam_top_z)) {
-            Ok(fit) => fit.hwl.map(|v| v * 1e3),
-            Err(_) => bounding_hwl_mm(&points.eroded, scene.foam_top_z),
+            Ok(fit) => {
+                let c: CanonicalForm = fit.canonical();
+                let frame = ActionFrame { centroid_m: [c.centroid.x, c.centroid.y, c.centroid.z], w_yaw_rad: c.w_yaw };
+                ScanPercept { hwl_mm: c.hwl_mm, frame, fitted: true, points: points.subsampled.len() }
+            }
+            Err(_) => match bounding_box(&points.eroded, scene.foam_top_z) {
+                Some((hwl_mm, frame)) => ScanPercept { hwl_mm, frame, fitted: false, points: points.eroded.len() },
+                None => fallback,
+            },
+        }
+    }
+
+    /// Runs the trial for `object`, placed and aimed as `sight` says, and returns its full
+    /// report.
+    pub fn trial(&self, object: &TableObject, sight: &Sight, action: &Action) -> TrialReport {
+        let geometry = geometry_of(object);
+        let prepared = PreparedTrial::new(&self.spec, geometry.as_ref(), &sight.placement);
+        let frame = sight.frame.unwrap_or_else(|| prepared.true_frame());
+        prepared.grasp(action.0[0], action.0[1], &frame, self.mount, None)
+    }
+}
+
+/// The shape to grasp: the object's own, or a box of its extents.
+fn geometry_of(object: &TableObject) -> Arc<dyn ObjectGeometry> {
+    match &object.geometry {
+        Some(g) => g.clone(),
+        None => {
+            let ObjectDims { h_mm, w_mm, l_mm } = object.dims;
+            Arc::new(Primitive::Box { h: h_mm / 1000.0, w: w_mm / 1000.0, l: l_mm / 1000.0 })
         }
     }
 }
 
-/// (h, w, l) of the axis-aligned bounding box of `points` above the plane `table_z`, mm.
-fn bounding_hwl_mm(points: &[nalgebra::Point3<f64>], table_z: f64) -> [f64; 3] {
+/// (h, w, l) in mm of the axis-aligned bounding box of `points` above the plane `table_z`,
+/// and a frame at its centre with w along the shorter horizontal side.
+fn bounding_box(points: &[Point3<f64>], table_z: f64) -> Option<([f64; 3], ActionFrame)> {
     if points.is_empty() {
-        return [0.0; 3];
+        return None;
     }
-    let span = |f: fn(&nalgebra::Point3<f64>) -> f64| {
-        let (lo, hi) = points.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-        hi - lo
-    };
-    let h = points.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max) - table_z;
-    let (a, b) = (span(|p| p.x), span(|p| p.y));
-    [h * 1e3, a.min(b) * 1e3, a.max(b) * 1e3]
+    let range =
+        |f: fn(&Point3<f64>) -> f64| points.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (x, y, z) = (range(|p| p.x), range(|p| p.y), range(|p| p.z));
+    let h = z.1 - table_z;
+    let (a, b) = (x.1 - x.0, y.1 - y.0);
+    let yaw = if a <= b { 0.0 } else { std::f64::consts::FRAC_PI_2 };
+    let frame = ActionFrame { centroid_m: [(x.0 + x.1) / 2.0, (y.0 + y.1) / 2.0, table_z + h / 2.0], w_yaw_rad: yaw };
+    Some(([h * 1e3, a.min(b) * 1e3, a.max(b) * 1e3], frame))
 }
 
 impl GraspOracle for PhysicsOracle {
@@ -93,15 +132,32 @@ impl GraspOracle for PhysicsOracle {
         ActionSpace::new(&[("theta_deg", a.theta_deg[0], a.theta_deg[1]), ("phi_deg", a.phi_deg[0], a.phi_deg[1])])
     }
 
-    fn perceive(&self, object: &ObjectDims, rng: &mut ExpRng) -> Percept {
+    fn perceive(&self, object: &TableObject, rng: &mut ExpRng) -> Sight {
+        let placement = self.placement(rng);
+        let d = object.dims;
         match self.perception {
-            Perception::Truth => Percept(vec![object.h_mm, object.w_mm, object.l_mm]),
-            Perception::Scan => Percept(self.scanned_hwl_mm(object, rng).to_vec()),
+            Perception::Truth => Sight { percept: Percept(vec![d.h_mm, d.w_mm, d.l_mm]), placement, frame: None, true_frame: None },
+            Perception::Scan => {
+                let geometry = geometry_of(object);
+                let prepared = PreparedTrial::new(&self.spec, geometry.as_ref(), &placement);
+                let seen = self.scan_prepared(&prepared, rng);
+                Sight {
+                    percept: Percept(seen.hwl_mm.to_vec()),
+                    placement,
+                    frame: Some(seen.frame),
+                    true_frame: Some(prepared.true_frame()),
+                }
+            }
         }
     }
 
-    fn attempt(&self, object: &ObjectDims, action: &Action, rng: &mut ExpRng) -> Attempt {
-        let report = self.trial(object, action, rng);
-        Attempt { outcome: Outcome::from_success(report.outcome.is_success()), closing_extent_mm: f64::NAN }
+    fn attempt(&self, object: &TableObject, sight: &Sight, action: &Action, _rng: &mut ExpRng) -> Attempt {
+        let report = self.trial(object, sight, action);
+        Attempt {
+            outcome: Outcome::from_success(report.outcome.is_success()),
+            mode: report.outcome.name(),
+            closing_extent_mm: f64::NAN,
+            wall_ms: report.wall_ms,
+        }
     }
 }

@@ -411,7 +411,7 @@ fn catalogs_draw_reproducibly_from_a_seeded_stream() {
     assert_eq!(draw(3), draw(3));
     assert_ne!(draw(3), draw(4));
     assert!(PAPER_OBJECTS.iter().all(|n| draw(3).iter().any(|d| d == n)));
-    let dims = paper.next_object(&mut ExpRng::seed_from_u64(1));
+    let dims = paper.next_object(&mut ExpRng::seed_from_u64(1)).dims;
     assert!(SIX.iter().any(|s| (s.1[0] - dims.h_mm).abs() < 0.1 && (s.1[2] - dims.l_mm).abs() < 0.1), "{dims:?}");
 
     let mixed = ObjectCatalog::from_dir(&fixtures(), &no_cache()).unwrap();

@@ -68,10 +68,10 @@ fn a_resting_box_reads_its_weight_within_2_percent() {
 
 #[test]
 fn an_unreachable_approach_is_reported_as_such() {
-    // The object turned half a turn: θ = 0, φ = 75° now comes from the far side of the table,
-    // where the wrist of an arm standing on the near side cannot get.
+    // The object on the far edge of the table, beyond the reach of an arm standing on the
+    // near side.
     let object = Primitive::parse("sphere:50").unwrap();
-    let placement = Placement { xy_m: [0.0, 0.0], yaw_rad: std::f64::consts::PI };
+    let placement = Placement { xy_m: [0.0, 0.40], yaw_rad: 0.0 };
     let r = run_trial(&lab(), &object, &placement, 0.0, 75.0, Mount::Arm, None);
     assert_eq!(r.outcome.name(), "Unreachable", "{r:?}");
     // The same approach with a free gripper is physically fine.
@@ -120,7 +120,7 @@ fn the_protocol_loop_runs_on_the_physics_oracle() {
     use graspbench::experiment::{run_epoch, SimStudy};
     use graspbench::learn::LearnerKind;
     use graspbench::oracle::{GraspOracle, KinematicOracle, Perception, PhysicsOracle, RandomBoxes};
-    let study = SimStudy { interactions: 6, classification_window: 6, ..SimStudy::default() };
+    let study = SimStudy { interactions: 6, classification_window: 6, ..SimStudy::default() }.protocol();
     let physics = PhysicsOracle { spec: lab(), mount: Mount::Free, perception: Perception::Truth };
     let boxes = RandomBoxes::default();
     let on_physics = run_epoch(&study, LearnerKind::IeId3, 0, &physics, &boxes);
