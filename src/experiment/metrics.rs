@@ -139,7 +139,7 @@ fn role_key(role: Role) -> &'static str {
 }
 
 /// Mean and sample variance.
-fn mean_var(x: &[f64]) -> (f64, f64) {
+pub(crate) fn mean_var(x: &[f64]) -> (f64, f64) {
     let n = x.len() as f64;
     let mean = x.iter().sum::<f64>() / n;
     let var = if x.len() > 1 { x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };

@@ -1,0 +1,414 @@
+//! The paper's laboratory experiment (sections 3.2 and 3.3) in physics: per object, a fresh
+//! learner makes a fixed number of trials, each of which scans the object where it was put
+//! back, fits the superquadric, rebuilds and prunes the tree, selects (θ, φ) and runs the
+//! rapier grasp trial. The random-approach condition faces the same object. Every
+//! (object, condition, run) is an independent job, deterministic from the seed.
+
+use super::epoch::{run_epoch_with, Protocol, TrialRecord};
+use super::metrics::{mean_var, student_t_interval};
+use crate::learn::{LearnerKind, LearnerParams};
+use crate::oracle::{ObjectSource, Perception, PhysicsOracle, TableObject};
+use crate::scene::SceneSpec;
+use crate::seed::ExpRng;
+use crate::trial::Mount;
+use serde::{Deserialize, Serialize};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+use std::collections::BTreeMap;
+
+/// The paper's cumulative success probabilities (learning, random) of section 3.3. The eraser
+/// and the screwdriver are reported only as "similar to the stapler".
+pub const PAPER_CUMULATIVE: [(&str, f64, f64); 4] =
+    [("balsa_block", 0.83, 0.43), ("flashlight", 0.67, 0.23), ("stapler", 0.83, 0.40), ("spool", 0.80, 0.27)];
+
+/// The laboratory experiment as data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LabStudy {
+    /// Master seed of every random stream.
+    pub seed: u64,
+    /// Independent runs per object and condition.
+    pub runs: usize,
+    /// Trials per run (the paper: 30; 25 shown for the spool).
+    pub trials: usize,
+    /// Width of the sliding hit-rate window (the paper: 10).
+    pub window: usize,
+    /// The learning condition and the baseline, in that order.
+    pub conditions: Vec<LearnerKind>,
+    /// The learners' settings (the paper: IE α = 0.125, pruning α = 0.025).
+    pub learner_params: LearnerParams,
+    /// Standard deviation of the re-placement offset in x and y, m.
+    pub place_jitter_m: f64,
+    /// Standard deviation of the re-placement yaw, degrees.
+    pub place_jitter_yaw_deg: f64,
+    /// What carries the gripper.
+    pub mount: Mount,
+    /// What the learner perceives (the paper: the scan).
+    pub perception: Perception,
+}
+
+impl Default for LabStudy {
+    fn default() -> Self {
+        LabStudy {
+            seed: 1,
+            runs: 20,
+            trials: 30,
+            window: 10,
+            conditions: vec![LearnerKind::IeId3, LearnerKind::Random],
+            learner_params: LearnerParams::default(),
+            place_jitter_m: 0.005,
+            place_jitter_yaw_deg: 5.0,
+            mount: Mount::Arm,
+            perception: Perception::Scan,
+        }
+    }
+}
+
+/// One job of the study: a run of one condition on one object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct LabJob {
+    /// Index of the object in the study's object list.
+    pub object: usize,
+    /// Index of the condition.
+    pub condition: usize,
+    /// Run index.
+    pub run: u32,
+}
+
+/// One trial of the laboratory experiment (a row of `trials.csv`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LabTrial {
+    /// The object's name.
+    pub object: String,
+    /// The condition's key (`ie_id3`, `random`).
+    pub condition: String,
+    /// Run index.
+    pub run: u32,
+    /// Trial index within the run (0-based).
+    pub trial: u32,
+    /// The true (h, w, l), mm.
+    pub true_h_mm: f64,
+    /// See `true_h_mm`.
+    pub true_w_mm: f64,
+    /// See `true_h_mm`.
+    pub true_l_mm: f64,
+    /// The perceived (fitted) (h, w, l), mm.
+    pub seen_h_mm: f64,
+    /// See `seen_h_mm`.
+    pub seen_w_mm: f64,
+    /// See `seen_h_mm`.
+    pub seen_l_mm: f64,
+    /// Perceived centroid's distance from the true one, mm (empty with true perception).
+    pub centroid_error_mm: Option<f64>,
+    /// Angle between the perceived and the true w axis, degrees.
+    pub yaw_error_deg: Option<f64>,
+    /// The chosen θ, degrees.
+    pub theta_deg: f64,
+    /// The chosen φ, degrees.
+    pub phi_deg: f64,
+    /// The learner's predicted success probability before the trial.
+    pub predicted: f64,
+    /// Whether the grasp passed the force check.
+    pub success: bool,
+    /// How the trial ended (`Success`, `EmptyClose`, `ApproachCollision`, ...).
+    pub outcome: String,
+}
+
+impl LabTrial {
+    fn of(record: &TrialRecord, condition: LearnerKind, run: u32) -> Self {
+        let p = &record.percept.0;
+        LabTrial {
+            object: record.object_name.to_string(),
+            condition: condition.key().to_string(),
+            run,
+            trial: record.interaction,
+            true_h_mm: record.dims.h_mm,
+            true_w_mm: record.dims.w_mm,
+            true_l_mm: record.dims.l_mm,
+            seen_h_mm: p[0],
+            seen_w_mm: p[1],
+            seen_l_mm: p[2],
+            centroid_error_mm: record.centroid_error_mm,
+            yaw_error_deg: record.yaw_error_deg,
+            theta_deg: record.action.0[0],
+            phi_deg: record.action.0[1],
+            predicted: record.predicted,
+            success: record.success,
+            outcome: record.mode.to_string(),
+        }
+    }
+}
+
+/// Always the same object (a laboratory run grasps one object again and again).
+struct SameObject(TableObject);
+
+impl ObjectSource for SameObject {
+    fn next_object(&self, _rng: &mut ExpRng) -> TableObject {
+        self.0.clone()
+    }
+}
+
+impl LabStudy {
+    /// Every job for `n_objects` objects, in a fixed order (object, condition, run).
+    pub fn jobs(&self, n_objects: usize) -> Vec<LabJob> {
+        let mut jobs = Vec::new();
+        for object in 0..n_objects {
+            for condition in 0..self.conditions.len() {
+                jobs.extend((0..self.runs as u32).map(|run| LabJob { object, condition, run }));
+            }
+        }
+        jobs
+    }
+
+    /// The epoch protocol of one run: `trials` interactions on one object, never retired,
+    /// no extra scoring grasps.
+    pub fn protocol(&self) -> Protocol {
+        Protocol {
+            seed: self.seed,
+            interactions: self.trials,
+            max_attempts_per_object: usize::MAX,
+            successes_to_retire: usize::MAX,
+            classification_probe: false,
+            independent_test: false,
+            learner_params: self.learner_params,
+        }
+    }
+
+    /// The physics oracle of the study in scene `spec` (the study's re-placement jitter).
+    pub fn oracle(&self, spec: &SceneSpec) -> PhysicsOracle {
+        let mut spec = spec.clone();
+        spec.object.place_jitter_m = self.place_jitter_m;
+        spec.object.place_jitter_yaw_deg = self.place_jitter_yaw_deg;
+        PhysicsOracle { spec, mount: self.mount, perception: self.perception }
+    }
+
+    /// Runs `job` on `object`, calling `tick` after each trial. The stream's epoch is
+    /// (object, run), so both conditions meet the same first placement and every job's
+    /// draws are independent of the number of runs and objects.
+    pub fn run_job(&self, oracle: &PhysicsOracle, object: &TableObject, job: LabJob, tick: &(dyn Fn() + Sync)) -> Vec<LabTrial> {
+        let kind = self.conditions[job.condition];
+        let epoch = ((job.object as u32) << 16) | job.run;
+        let result = run_epoch_with(&self.protocol(), kind, epoch, oracle, &SameObject(object.clone()), tick);
+        result.records.iter().map(|r| LabTrial::of(r, kind, job.run)).collect()
+    }
+}
+
+/// One condition on one object, over runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LabConditionSummary {
+    /// The condition's key.
+    pub learner: String,
+    /// The cumulative success probability: successes over trials, averaged over runs.
+    pub cumulative: f64,
+    /// 95% Student-t interval of `cumulative` over runs.
+    pub ci95: [f64; 2],
+    /// Each run's cumulative success probability.
+    pub per_run: Vec<f64>,
+    /// The windowed hit rate averaged over runs: entry k covers trials k..k+window (1-based
+    /// trial k+1 in the paper's words).
+    pub hit_rate: Vec<f64>,
+    /// 95% interval of the mean hit rate at each window position.
+    pub hit_rate_ci95: Vec<[f64; 2]>,
+    /// How the trials ended: outcome name → count over all runs.
+    pub outcomes: BTreeMap<String, usize>,
+}
+
+/// One object of the study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LabObjectSummary {
+    /// True (h, w, l), mm.
+    pub true_hwl_mm: [f64; 3],
+    /// Mean perceived (h, w, l) over every trial, mm.
+    pub seen_hwl_mm: [f64; 3],
+    /// Standard deviation of the perceived (h, w, l) over trials, mm.
+    pub seen_hwl_sd_mm: [f64; 3],
+    /// Median distance of the perceived centroid from the true one, mm.
+    pub median_centroid_error_mm: Option<f64>,
+    /// Median angle between the perceived and the true w axis, degrees.
+    pub median_yaw_error_deg: Option<f64>,
+    /// The learning condition.
+    pub learning: LabConditionSummary,
+    /// The random-approach condition.
+    pub random: LabConditionSummary,
+    /// `learning.cumulative − random.cumulative`.
+    pub difference: f64,
+    /// 95% Student-t interval of the difference (runs as independent samples).
+    pub difference_ci95: [f64; 2],
+    /// The paper's (learning, random), where it reports them.
+    pub paper: Option<[f64; 2]>,
+}
+
+/// The whole study's summary (`summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LabSummary {
+    /// Master seed.
+    pub seed: u64,
+    /// Runs per object and condition.
+    pub runs: usize,
+    /// Trials per run.
+    pub trials: usize,
+    /// Hit-rate window.
+    pub window: usize,
+    /// Per object, in the study's order.
+    pub objects: BTreeMap<String, LabObjectSummary>,
+    /// The objects' order in the study.
+    pub object_order: Vec<String>,
+    /// Wall time of the trials, s.
+    pub wall_s: f64,
+    /// Grasp trials (each with its scan) per second of wall time.
+    pub trials_per_s: f64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// The 95% Student-t interval of the mean of `x` (a point where there is one sample).
+pub fn mean_ci95(x: &[f64]) -> [f64; 2] {
+    let (mean, var) = mean_var(x);
+    if x.len() < 2 {
+        return [mean, mean];
+    }
+    let n = x.len() as f64;
+    let t = StudentsT::new(0.0, 1.0, n - 1.0).expect("invariant: n >= 2").inverse_cdf(0.975);
+    let half = t * (var / n).sqrt();
+    [mean - half, mean + half]
+}
+
+fn median(mut x: Vec<f64>) -> Option<f64> {
+    if x.is_empty() {
+        return None;
+    }
+    x.sort_by(f64::total_cmp);
+    let n = x.len();
+    Some(if n % 2 == 1 { x[n / 2] } else { (x[n / 2 - 1] + x[n / 2]) / 2.0 })
+}
+
+/// Summarises one condition: `runs[i]` is run i's trials in order.
+fn summarize_condition(learner: &str, runs: &[Vec<&LabTrial>], window: usize) -> LabConditionSummary {
+    let per_run: Vec<f64> = runs.iter().map(|r| r.iter().filter(|t| t.success).count() as f64 / r.len().max(1) as f64).collect();
+    let (cumulative, _) = mean_var(&per_run);
+    let trials = runs.iter().map(Vec::len).min().unwrap_or(0);
+    let positions = if trials >= window { trials - window + 1 } else { 0 };
+    let windowed = |k: usize| -> Vec<f64> {
+        runs.iter().map(|r| r[k..k + window].iter().filter(|t| t.success).count() as f64 / window as f64).collect()
+    };
+    let hit_rate = (0..positions).map(|k| mean_var(&windowed(k)).0).collect();
+    let hit_rate_ci95 = (0..positions).map(|k| mean_ci95(&windowed(k))).collect();
+    let mut outcomes = BTreeMap::new();
+    for t in runs.iter().flatten() {
+        *outcomes.entry(t.outcome.clone()).or_insert(0) += 1;
+    }
+    LabConditionSummary { learner: learner.to_string(), cumulative, ci95: mean_ci95(&per_run), per_run, hit_rate, hit_rate_ci95, outcomes }
+}
+
+/// Groups `trials` of one object and condition by run, each run in trial order.
+fn by_run<'a>(trials: &[&'a LabTrial]) -> Vec<Vec<&'a LabTrial>> {
+    let mut runs: BTreeMap<u32, Vec<&LabTrial>> = BTreeMap::new();
+    for t in trials {
+        runs.entry(t.run).or_default().push(t);
+    }
+    runs.into_values()
+        .map(|mut r| {
+            r.sort_by_key(|t| t.trial);
+            r
+        })
+        .collect()
+}
+
+/// Summarises every object of the study from all its trials. `objects` gives the order.
+pub fn summarize_lab(study: &LabStudy, objects: &[String], trials: &[LabTrial], wall_s: f64, threads: usize) -> LabSummary {
+    let learning_key = study.conditions.first().map_or("ie_id3", |k| k.key());
+    let random_key = study.conditions.get(1).map_or("random", |k| k.key());
+    let mut out = BTreeMap::new();
+    for name in objects {
+        let mine: Vec<&LabTrial> = trials.iter().filter(|t| &t.object == name).collect();
+        let of = |key: &str| by_run(&mine.iter().copied().filter(|t| t.condition == key).collect::<Vec<_>>());
+        let learning = summarize_condition(learning_key, &of(learning_key), study.window);
+        let random = summarize_condition(random_key, &of(random_key), study.window);
+        let (lo, hi) = student_t_interval(&learning.per_run, &random.per_run, 0.05);
+        let column = |f: fn(&LabTrial) -> f64| mine.iter().map(|t| f(t)).collect::<Vec<f64>>();
+        let stats = [column(|t| t.seen_h_mm), column(|t| t.seen_w_mm), column(|t| t.seen_l_mm)].map(|c| mean_var(&c));
+        let first = mine.first();
+        out.insert(
+            name.clone(),
+            LabObjectSummary {
+                true_hwl_mm: first.map_or([f64::NAN; 3], |t| [t.true_h_mm, t.true_w_mm, t.true_l_mm]),
+                seen_hwl_mm: stats.map(|s| s.0),
+                seen_hwl_sd_mm: stats.map(|s| s.1.sqrt()),
+                median_centroid_error_mm: median(mine.iter().filter_map(|t| t.centroid_error_mm).collect()),
+                median_yaw_error_deg: median(mine.iter().filter_map(|t| t.yaw_error_deg).collect()),
+                difference: learning.cumulative - random.cumulative,
+                difference_ci95: [lo, hi],
+                paper: PAPER_CUMULATIVE.iter().find(|p| p.0 == name).map(|p| [p.1, p.2]),
+                learning,
+                random,
+            },
+        );
+    }
+    LabSummary {
+        seed: study.seed,
+        runs: study.runs,
+        trials: study.trials,
+        window: study.window,
+        objects: out,
+        object_order: objects.to_vec(),
+        wall_s,
+        trials_per_s: trials.len() as f64 / wall_s.max(1e-9),
+        threads,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trial(run: u32, trial: u32, success: bool, condition: &str) -> LabTrial {
+        LabTrial {
+            object: "o".into(),
+            condition: condition.into(),
+            run,
+            trial,
+            true_h_mm: 40.0,
+            true_w_mm: 60.0,
+            true_l_mm: 100.0,
+            seen_h_mm: 40.0,
+            seen_w_mm: 60.0,
+            seen_l_mm: 100.0,
+            centroid_error_mm: Some(1.0),
+            yaw_error_deg: Some(2.0),
+            theta_deg: 0.0,
+            phi_deg: 0.0,
+            predicted: 0.5,
+            success,
+            outcome: if success { "Success".into() } else { "EmptyClose".into() },
+        }
+    }
+
+    #[test]
+    fn windowed_hit_rate_and_cumulative_probability() {
+        // Two runs of 4 trials, window 2: run 0 = 1100, run 1 = 0110.
+        let study = LabStudy { runs: 2, trials: 4, window: 2, ..LabStudy::default() };
+        let mut trials = Vec::new();
+        for (run, pattern) in [(0, [true, true, false, false]), (1, [false, true, true, false])] {
+            for (k, &s) in pattern.iter().enumerate() {
+                trials.push(trial(run, k as u32, s, "ie_id3"));
+                trials.push(trial(run, k as u32, k == 0, "random"));
+            }
+        }
+        let s = summarize_lab(&study, &["o".into()], &trials, 1.0, 1);
+        let o = &s.objects["o"];
+        // Windows: run 0 → 1, .5, 0; run 1 → .5, 1, .5; mean → .75, .75, .25.
+        assert_eq!(o.learning.hit_rate, vec![0.75, 0.75, 0.25]);
+        assert_eq!(o.learning.cumulative, 0.5);
+        assert_eq!(o.random.cumulative, 0.25);
+        assert!((o.difference - 0.25).abs() < 1e-12);
+        assert_eq!(o.learning.outcomes["Success"], 4);
+        assert_eq!(s.trials_per_s, 16.0);
+        // Both runs of the learner have 0.5: a zero-width interval.
+        assert_eq!(o.learning.ci95, [0.5, 0.5]);
+    }
+
+    #[test]
+    fn mean_interval_matches_the_t_table() {
+        // mean 2, s = 1, n = 3: t(0.975, 2) = 4.3027, half-width 4.3027/sqrt(3) = 2.4841.
+        let [lo, hi] = mean_ci95(&[1.0, 2.0, 3.0]);
+        assert!((lo - (2.0 - 2.484_1)).abs() < 1e-3 && (hi - (2.0 + 2.484_1)).abs() < 1e-3);
+    }
+}
