@@ -64,6 +64,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Paper(args) => match args.study {
             Some(paper::PaperStudy::Sim(sim)) => paper::paper_sim(&sim),
+            Some(paper::PaperStudy::Lab(lab)) => paper::paper_lab(&lab),
             None => paper::paper_all(&args),
         },
         Command::Tree(args) => tree::tree(&args),

@@ -2,12 +2,17 @@
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
-use graspbench::experiment::{SimStudy, SimSummary};
+use graspbench::experiment::{LabStudy, LabSummary, SimStudy, SimSummary};
 use graspbench::learn::{Id3Params, LearnerKind, LearnerParams};
+use graspbench::objects::{LoadOptions, ObjectCatalog, PAPER_OBJECTS};
 use graspbench::oracle::{KinematicOracle, OracleReading};
-use graspbench::report::{self, SimRunOptions};
+use graspbench::oracle::{ObjectSource, Perception, PhysicsOracle, TableObject};
+use graspbench::report::{self, LabRunOptions, PhysicsSim, SimRunOptions};
+use graspbench::scene::SceneSpec;
+use graspbench::trial::Mount;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// `graspbench paper`.
 #[derive(Debug, Args)]
@@ -33,17 +38,24 @@ pub enum PaperStudy {
     /// Section 3.4: IE-ID3 vs open loop vs random on random boxes with the kinematic
     /// oracle (figures 12–16 and the 250-interaction classification test).
     Sim(SimArgs),
+    /// Sections 3.2–3.3: the laboratory experiment in physics on the paper's six objects
+    /// (scan, superquadric fit, IE-ID3 vs random approach; figures 8–11 and the table of
+    /// cumulative success probabilities).
+    Lab(LabArgs),
 }
 
-/// `graspbench paper sim`.
+/// `graspbench paper lab`.
 #[derive(Debug, Args)]
-pub struct SimArgs {
-    /// Independent epochs per learner (the paper: 200).
-    #[arg(long, default_value_t = 200)]
-    pub epochs: usize,
-    /// Interactions per epoch (the paper: 300).
-    #[arg(long, default_value_t = 300)]
-    pub interactions: usize,
+#[command(
+    after_help = "Example:\n  graspbench paper lab --runs 20 --seed 1 --out results/paper/lab\n  graspbench paper lab --object spool --runs 5 --out results/spool\n\nA killed run leaves only a hidden checkpoint beside --out; the same command with --resume\nfinishes it with the results an uninterrupted run writes."
+)]
+pub struct LabArgs {
+    /// Independent runs per object and condition.
+    #[arg(long, default_value_t = 20)]
+    pub runs: usize,
+    /// Trials per run (the paper: 30).
+    #[arg(long, default_value_t = 30)]
+    pub trials: usize,
     /// Master seed of every random stream.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -51,11 +63,150 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// The run folder to write (replaced if it exists).
-    #[arg(long, default_value = "results/paper/sim")]
+    #[arg(long, default_value = "results/paper/lab")]
     pub out: PathBuf,
-    /// How to read the paper's "rotation(θ, z) followed by rotation(φ, x)".
+    /// Finish an interrupted run from its checkpoint (the same options are required).
+    #[arg(long)]
+    pub resume: bool,
+    /// The scene file.
+    #[arg(long, default_value = "scenes/lab.toml")]
+    pub scene: PathBuf,
+    /// The folder with the objects' meshes and sidecars.
+    #[arg(long, default_value = "objects")]
+    pub objects: PathBuf,
+    /// Objects to run (names in --objects; repeat or separate by commas). Default: the paper's six.
+    #[arg(long = "object", value_delimiter = ',')]
+    pub object_names: Vec<String>,
+    /// Standard deviation of the re-placement offset between trials, mm.
+    #[arg(long, default_value_t = 5.0)]
+    pub place_jitter_mm: f64,
+    /// Standard deviation of the re-placement yaw between trials, degrees.
+    #[arg(long, default_value_t = 5.0)]
+    pub place_jitter_yaw_deg: f64,
+    /// Upper bound of φ, degrees (the paper's figure 8 shows 0–60°).
+    #[arg(long, default_value_t = 60.0)]
+    pub phi_max: f64,
+    /// What the learner perceives: the scanned superquadric (the paper) or the true extents.
+    #[arg(long, value_enum, default_value_t = Perception::Scan)]
+    pub perception: Perception,
+    /// What carries the gripper.
+    #[arg(long, value_enum, default_value_t = Mount::Arm)]
+    pub mount: Mount,
+    /// Interval-estimation α (the paper: 0.125).
+    #[arg(long, default_value_t = 0.125)]
+    pub ie_alpha: f64,
+    /// C4.5 pruning confidence factor (the paper: 0.025).
+    #[arg(long, default_value_t = 0.025)]
+    pub prune_alpha: f64,
+}
+
+impl LabArgs {
+    fn defaults_with(seed: u64, threads: usize, out: PathBuf) -> Self {
+        #[derive(Parser)]
+        struct Wrapper {
+            #[command(flatten)]
+            lab: LabArgs,
+        }
+        let mut args = Wrapper::parse_from(["lab"]).lab;
+        args.seed = seed;
+        args.threads = threads;
+        args.out = out;
+        args
+    }
+
+    fn study(&self) -> LabStudy {
+        LabStudy {
+            seed: self.seed,
+            runs: self.runs,
+            trials: self.trials,
+            learner_params: LearnerParams {
+                ie_alpha: self.ie_alpha,
+                tree: Id3Params { prune_confidence: Some(self.prune_alpha), ..Id3Params::default() },
+            },
+            place_jitter_m: self.place_jitter_mm / 1000.0,
+            place_jitter_yaw_deg: self.place_jitter_yaw_deg,
+            phi_max_deg: self.phi_max,
+            mount: self.mount,
+            perception: self.perception,
+            ..LabStudy::default()
+        }
+    }
+
+    /// The objects to grasp, loaded (and decomposed, or read from the cache) from --objects.
+    fn load_objects(&self) -> Result<Vec<TableObject>> {
+        let options = LoadOptions::default();
+        let catalog = if self.object_names.is_empty() {
+            ObjectCatalog::paper(&self.objects, &options)?
+        } else {
+            ObjectCatalog::from_dir(&self.objects, &options)?
+        };
+        let names: Vec<String> =
+            if self.object_names.is_empty() { PAPER_OBJECTS.iter().map(|s| s.to_string()).collect() } else { self.object_names.clone() };
+        names
+            .iter()
+            .map(|name| {
+                let object = catalog.get(name).with_context(|| {
+                    let known: Vec<&str> = catalog.objects().iter().map(|o| o.sidecar.name.as_str()).collect();
+                    format!("--object {name}: no such object in {} (it has: {})", self.objects.display(), known.join(", "))
+                })?;
+                Ok(TableObject::shaped(name, object.clone()))
+            })
+            .collect()
+    }
+}
+
+/// Which oracle decides the grasps of the simulation study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OracleChoice {
+    /// The paper's geometric model (extent along the closing axis below the span).
+    Kinematic,
+    /// The rapier grasp trial of the scene file.
+    Physics,
+}
+
+/// `graspbench paper sim`.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Sizes: on the kinematic oracle the defaults are the paper's (200 epochs × 300\ninteractions, classification over the first 250). On --oracle physics they are reduced to\n12 × 200 (window 150) so the study runs in minutes; --full restores the paper's size.\n\nExamples:\n  graspbench paper sim\n  graspbench paper sim --oracle physics --out results/sim-physics\n  graspbench paper sim --oracle physics --objects objects --full"
+)]
+pub struct SimArgs {
+    /// Independent epochs per learner (the paper: 200; physics default: 12).
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Interactions per epoch (the paper: 300; physics default: 200).
+    #[arg(long)]
+    pub interactions: Option<usize>,
+    /// The paper's full size (200 × 300, window 250) whatever the oracle.
+    #[arg(long, conflicts_with_all = ["epochs", "interactions", "classification_window"])]
+    pub full: bool,
+    /// Master seed of every random stream.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (0: one per core). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// The run folder to write (replaced if it exists). Default: results/paper/sim, or
+    /// results/paper/sim-physics with --oracle physics.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Which oracle decides the grasps.
+    #[arg(long, value_enum, default_value_t = OracleChoice::Kinematic)]
+    pub oracle: OracleChoice,
+    /// How to read the paper's "rotation(θ, z) followed by rotation(φ, x)" (kinematic oracle).
     #[arg(long, value_enum, default_value_t = OracleReading::RzRxW)]
     pub reading: OracleReading,
+    /// The scene file (physics oracle).
+    #[arg(long, default_value = "scenes/lab.toml")]
+    pub scene: PathBuf,
+    /// Grasp random draws from the meshes in this folder instead of random boxes (physics oracle).
+    #[arg(long)]
+    pub objects: Option<PathBuf>,
+    /// What the learner perceives (physics oracle): the true extents, or the scanned superquadric.
+    #[arg(long, value_enum, default_value_t = Perception::Truth)]
+    pub perception: Perception,
+    /// What carries the gripper (physics oracle).
+    #[arg(long, value_enum, default_value_t = Mount::Arm)]
+    pub mount: Mount,
     /// Learners to compare.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = LearnerKind::ALL.to_vec())]
     pub learners: Vec<LearnerKind>,
@@ -68,9 +219,9 @@ pub struct SimArgs {
     /// Keep the full, unpruned trees.
     #[arg(long)]
     pub no_prune: bool,
-    /// Interactions counted in the classification test (the paper: 250).
-    #[arg(long, default_value_t = 250)]
-    pub classification_window: usize,
+    /// Interactions counted in the classification test (the paper: 250; physics default: 150).
+    #[arg(long)]
+    pub classification_window: Option<usize>,
     /// Epochs whose learned actions are drawn in figure 15.
     #[arg(long, default_value_t = 5)]
     pub scatter_epochs: u32,
@@ -81,7 +232,7 @@ impl SimArgs {
         let mut args = SimArgs::parse_from_defaults();
         args.seed = seed;
         args.threads = threads;
-        args.out = out;
+        args.out = Some(out);
         args
     }
 
@@ -94,12 +245,29 @@ impl SimArgs {
         Wrapper::parse_from(["sim"]).sim
     }
 
+    /// (epochs, interactions, classification window) after the oracle's defaults.
+    fn size(&self) -> (usize, usize, usize) {
+        let (e, i, w) = if self.full || self.oracle == OracleChoice::Kinematic { (200, 300, 250) } else { (12, 200, 150) };
+        let interactions = self.interactions.unwrap_or(i);
+        (self.epochs.unwrap_or(e), interactions, self.classification_window.unwrap_or(w).min(interactions))
+    }
+
+    fn out(&self) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| {
+            PathBuf::from(match self.oracle {
+                OracleChoice::Kinematic => "results/paper/sim",
+                OracleChoice::Physics => "results/paper/sim-physics",
+            })
+        })
+    }
+
     fn study(&self) -> SimStudy {
+        let (epochs, interactions, classification_window) = self.size();
         SimStudy {
             seed: self.seed,
-            epochs: self.epochs,
-            interactions: self.interactions,
-            classification_window: self.classification_window.min(self.interactions),
+            epochs,
+            interactions,
+            classification_window,
             learners: self.learners.clone(),
             learner_params: LearnerParams {
                 ie_alpha: self.ie_alpha,
@@ -108,6 +276,27 @@ impl SimArgs {
             oracle: KinematicOracle { reading: self.reading, ..KinematicOracle::default() },
             ..SimStudy::default()
         }
+    }
+
+    /// The physics oracle and its objects, with --oracle physics.
+    fn physics(&self, study: &SimStudy) -> Result<Option<PhysicsSim>> {
+        if self.oracle == OracleChoice::Kinematic {
+            return Ok(None);
+        }
+        let spec = SceneSpec::load(&self.scene)?;
+        let oracle = PhysicsOracle { spec, mount: self.mount, perception: self.perception };
+        let (objects, objects_label): (Arc<dyn ObjectSource>, String) = match &self.objects {
+            None => (Arc::new(study.objects), "random boxes of section 3.4".to_string()),
+            Some(dir) => {
+                let catalog = ObjectCatalog::from_dir(dir, &LoadOptions::default())?;
+                for (path, why) in catalog.skipped() {
+                    eprintln!("warning: {}: skipped: {why}", path.display());
+                }
+                let label = format!("{} meshes from {}", catalog.len(), dir.display());
+                (Arc::new(catalog), label)
+            }
+        };
+        Ok(Some(PhysicsSim { oracle, objects, objects_label }))
     }
 }
 
@@ -124,7 +313,10 @@ pub struct FiguresArgs {
 pub(super) fn paper_all(args: &PaperArgs) -> Result<()> {
     let sim = SimArgs::defaults_with(args.seed, args.threads, args.out.join("sim"));
     paper_sim(&sim)?;
-    eprintln!("\nAll paper studies are in {} (the laboratory experiment arrives with the physics trial).", args.out.display());
+    println!();
+    let lab = LabArgs::defaults_with(args.seed, args.threads, args.out.join("lab"));
+    paper_lab(&lab)?;
+    eprintln!("\nAll paper studies are in {}.", args.out.display());
     Ok(())
 }
 
@@ -140,12 +332,49 @@ pub(super) fn progress_bar(len: u64, what: &str, unit: &str) -> ProgressBar {
 
 pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     let study = args.study();
-    let bar = progress_bar(study.total_epochs(), "simulation study", "epochs");
-    let options = SimRunOptions { out: args.out.clone(), threads: args.threads, scatter_epochs: args.scatter_epochs };
+    let physics = args.physics(&study)?;
+    let what = if physics.is_some() { "simulation study (physics)" } else { "simulation study" };
+    let bar = progress_bar(study.total_interactions(), what, "interactions");
+    let options = SimRunOptions { out: args.out(), threads: args.threads, scatter_epochs: args.scatter_epochs, physics };
     let output = report::run_sim(&study, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_sim_summary(&output.summary, &output.path);
     Ok(())
+}
+
+pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
+    let study = args.study();
+    let spec = SceneSpec::load(&args.scene)?;
+    let objects = args.load_objects()?;
+    let total = (objects.len() * study.conditions.len() * study.runs * study.trials) as u64;
+    let bar = progress_bar(total, "laboratory experiment", "trials");
+    let options = LabRunOptions { out: args.out.clone(), threads: args.threads, resume: args.resume };
+    let output = report::run_lab(&study, &spec, &objects, &options, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    print_lab_summary(&output.summary, &output.path, output.resumed_jobs);
+    Ok(())
+}
+
+fn print_lab_summary(s: &LabSummary, path: &Path, resumed: usize) {
+    println!(
+        "Sections 3.2–3.3 laboratory experiment in physics: {} runs × {} trials per object and condition, seed {}",
+        s.runs, s.trials, s.seed
+    );
+    println!("{:<12} {:>22} {:>22} {:>14}", "object", "learning (95% CI)", "random (95% CI)", "paper");
+    for name in &s.object_order {
+        let o = &s.objects[name];
+        let cell = |c: &graspbench::experiment::LabConditionSummary| format!("{:.2} [{:.2}, {:.2}]", c.cumulative, c.ci95[0], c.ci95[1]);
+        let paper = o.paper.map_or("—".to_string(), |p| format!("{:.2} / {:.2}", p[0], p[1]));
+        println!("{:<12} {:>22} {:>22} {:>14}", name, cell(&o.learning), cell(&o.random), paper);
+    }
+    let resumed = if resumed > 0 { format!(", {resumed} jobs from the checkpoint") } else { String::new() };
+    println!(
+        "{:.1} s wall for the trials on {} threads ({:.1} trials/s{resumed}); results in {}",
+        s.wall_s,
+        s.threads,
+        s.trials_per_s,
+        path.display()
+    );
 }
 
 fn print_sim_summary(s: &SimSummary, path: &Path) {

@@ -39,6 +39,9 @@ pub struct LabStudy {
     pub place_jitter_m: f64,
     /// Standard deviation of the re-placement yaw, degrees.
     pub place_jitter_yaw_deg: f64,
+    /// Upper bound of φ, degrees: figure 8 of the paper shows the laboratory actions in
+    /// 0° < φ < 60° (θ in 0–90°, from the scene).
+    pub phi_max_deg: f64,
     /// What carries the gripper.
     pub mount: Mount,
     /// What the learner perceives (the paper: the scan).
@@ -56,6 +59,7 @@ impl Default for LabStudy {
             learner_params: LearnerParams::default(),
             place_jitter_m: 0.005,
             place_jitter_yaw_deg: 5.0,
+            phi_max_deg: 60.0,
             mount: Mount::Arm,
             perception: Perception::Scan,
         }
@@ -177,6 +181,7 @@ impl LabStudy {
         let mut spec = spec.clone();
         spec.object.place_jitter_m = self.place_jitter_m;
         spec.object.place_jitter_yaw_deg = self.place_jitter_yaw_deg;
+        spec.action_space.phi_deg[1] = spec.action_space.phi_deg[1].min(self.phi_max_deg);
         PhysicsOracle { spec, mount: self.mount, perception: self.perception }
     }
 

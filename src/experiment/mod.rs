@@ -75,23 +75,21 @@ impl SimStudy {
     }
 
     /// Runs every (learner, epoch) pair in parallel on the current rayon pool, calling
-    /// `progress` once per finished epoch. Results are ordered by learner, then epoch.
+    /// `progress` once per finished interaction. Results are ordered by learner, then epoch.
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Vec<EpochResult> {
-        let oracle: &dyn GraspOracle = &self.oracle;
-        let objects: &dyn ObjectSource = &self.objects;
-        let jobs: Vec<(LearnerKind, u32)> = self.learners.iter().flat_map(|&k| (0..self.epochs as u32).map(move |e| (k, e))).collect();
-        let protocol = self.protocol();
-        jobs.par_iter()
-            .map(|&(kind, epoch)| {
-                let r = run_epoch(&protocol, kind, epoch, oracle, objects);
-                progress();
-                r
-            })
-            .collect()
+        self.run_on(&self.oracle, &self.objects, progress)
     }
 
-    /// Total number of epochs over all learners (the progress bar's length).
-    pub fn total_epochs(&self) -> u64 {
-        (self.learners.len() * self.epochs) as u64
+    /// [`run`](Self::run) with another oracle and object source than the study's own
+    /// kinematic model and random boxes (the physics version of the study).
+    pub fn run_on(&self, oracle: &dyn GraspOracle, objects: &dyn ObjectSource, progress: &(dyn Fn() + Sync)) -> Vec<EpochResult> {
+        let jobs: Vec<(LearnerKind, u32)> = self.learners.iter().flat_map(|&k| (0..self.epochs as u32).map(move |e| (k, e))).collect();
+        let protocol = self.protocol();
+        jobs.par_iter().map(|&(kind, epoch)| run_epoch_with(&protocol, kind, epoch, oracle, objects, progress)).collect()
+    }
+
+    /// Total number of interactions over all learners and epochs (the progress bar's length).
+    pub fn total_interactions(&self) -> u64 {
+        (self.learners.len() * self.epochs * self.interactions) as u64
     }
 }

@@ -9,4 +9,8 @@ mod records;
 pub mod replay_svg;
 mod run;
 
-pub use run::{run_sim, SimRunOptions, SimRunOutput};
+pub use run::{run_sim, PhysicsSim, SimRunOptions, SimRunOutput};
+mod lab_run;
+pub use lab_run::{run_lab, LabRunOptions, LabRunOutput};
+mod lab_tmp;
+pub use lab_tmp::{lab_report, write_lab_figures};

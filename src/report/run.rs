@@ -5,10 +5,11 @@ use super::markdown::sim_report;
 use super::records::{scatter_from_results, write_trials_csv, Manifest, RunDir};
 use crate::error::{Error, Result};
 use crate::experiment::{summarize, SimStudy, SimSummary};
-use crate::oracle::{GraspOracle, KinematicOracle, OracleReading};
+use crate::oracle::{GraspOracle, KinematicOracle, ObjectSource, OracleReading, PhysicsOracle};
 use crate::seed::{Purpose, SeedStream};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Where and how to run.
@@ -20,6 +21,25 @@ pub struct SimRunOptions {
     pub threads: usize,
     /// Epochs whose learned actions are drawn in figure 15.
     pub scatter_epochs: u32,
+    /// Run on the rapier trial instead of the study's kinematic oracle.
+    pub physics: Option<PhysicsSim>,
+}
+
+/// The physics version of the simulation study: the oracle and the objects it grasps.
+#[derive(Clone)]
+pub struct PhysicsSim {
+    /// The rapier grasp trial.
+    pub oracle: PhysicsOracle,
+    /// The objects (random boxes, or meshes from a folder).
+    pub objects: Arc<dyn ObjectSource>,
+    /// What the objects are, for the manifest and the report (`random boxes`, a folder).
+    pub objects_label: String,
+}
+
+impl std::fmt::Debug for PhysicsSim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PhysicsSim").field("oracle", &self.oracle).field("objects_label", &self.objects_label).finish()
+    }
 }
 
 /// What a finished run produced.
@@ -49,17 +69,29 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
     let threads = pool.current_num_threads();
     let (results, sim_s) = pool.install(|| {
         let t = Instant::now();
-        let r = study.run(progress);
+        let r = match &options.physics {
+            None => study.run(progress),
+            Some(p) => study.run_on(&p.oracle, p.objects.as_ref(), progress),
+        };
         (r, t.elapsed().as_secs_f64())
     });
     let mut summary = summarize(study, &results);
     summary.wall_s = sim_s;
     let attempts: usize = results.iter().map(|e| e.records.len()).sum();
     summary.attempts_per_s = attempts as f64 / sim_s.max(1e-9);
-    summary.random_action_success_rate = random_rates(study);
+    let oracle: &dyn GraspOracle = match &options.physics {
+        None => {
+            summary.random_action_success_rate = random_rates(study);
+            &study.oracle
+        }
+        Some(p) => {
+            summary.oracle_reading =
+                format!("physics ({:?} mount, {:?} perception, {})", p.oracle.mount, p.oracle.perception, p.objects_label);
+            &p.oracle
+        }
+    };
 
     let run = RunDir::create(&options.out)?;
-    let oracle = &study.oracle;
     write_trials_csv(&run.path().join("trials.csv"), &results, &oracle.percept_names(), &oracle.action_space().names)?;
     run.write_json("summary.json", &summary)?;
     let scatter = scatter_from_results(&results, options.scatter_epochs);
@@ -67,7 +99,13 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
     files.extend(write_sim_figures(run.path(), &summary, &scatter)?);
     run.write_text("REPORT.md", &sim_report(&summary, &files))?;
     files.extend(["REPORT.md".to_string(), "manifest.json".to_string()]);
-    let manifest = Manifest::new("sim", study, study.seed, threads, started.elapsed().as_secs_f64(), files.clone());
+    let config = serde_json::json!({
+        "study": study,
+        "physics": options.physics.as_ref().map(|p| serde_json::json!({
+            "scene": p.oracle.spec, "mount": p.oracle.mount, "perception": p.oracle.perception, "objects": p.objects_label,
+        })),
+    });
+    let manifest = Manifest::new("sim", config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone());
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
     Ok(SimRunOutput { path, summary, files })

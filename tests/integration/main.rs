@@ -2,6 +2,7 @@
 
 mod cli;
 mod determinism;
+mod lab;
 mod objects;
 mod paper_sim;
 mod properties;

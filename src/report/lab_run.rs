@@ -1,0 +1,210 @@
+//! One laboratory-experiment run from configuration to a committed run folder, resumable.
+//!
+//! Finished jobs (one condition's run on one object) are checkpointed one file each in a
+//! hidden folder beside the run, `.<name>.resume/`, written atomically. A run that is killed
+//! leaves no run folder (only the hidden checkpoint); `--resume` loads the finished jobs,
+//! runs the rest and writes the same results an uninterrupted run writes, because every job
+//! is deterministic from (seed, object, run).
+
+use super::records::{Manifest, RunDir};
+use crate::error::{Error, Result};
+use crate::experiment::{summarize_lab, LabJob, LabStudy, LabSummary, LabTrial};
+use crate::oracle::TableObject;
+use crate::scene::SceneSpec;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Where and how to run.
+#[derive(Debug, Clone)]
+pub struct LabRunOptions {
+    /// The run folder to create (replaced if it exists).
+    pub out: PathBuf,
+    /// Worker threads; 0 uses one per core.
+    pub threads: usize,
+    /// Continue from the checkpoint of an interrupted run with the same configuration.
+    pub resume: bool,
+}
+
+/// What a finished run produced.
+#[derive(Debug, Clone)]
+pub struct LabRunOutput {
+    /// The committed run folder.
+    pub path: PathBuf,
+    /// Its summary.
+    pub summary: LabSummary,
+    /// Files in the folder.
+    pub files: Vec<String>,
+    /// Jobs loaded from the checkpoint rather than run.
+    pub resumed_jobs: usize,
+}
+
+/// What a checkpoint was made with: a resume must match it exactly.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct CheckpointConfig {
+    study: LabStudy,
+    scene: SceneSpec,
+    objects: Vec<String>,
+}
+
+/// The hidden checkpoint folder of the run at `out`.
+fn checkpoint_dir(out: &Path) -> Result<PathBuf> {
+    let name = out
+        .file_name()
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| Error::Results { path: out.to_path_buf(), reason: "the output path must end in a folder name".into() })?;
+    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    Ok(parent.join(format!(".{name}.resume")))
+}
+
+fn job_file(dir: &Path, job: &LabJob) -> PathBuf {
+    dir.join(format!("o{}-c{}-r{}.json", job.object, job.condition, job.run))
+}
+
+/// Writes `text` to `path` through a temporary file and a rename, so a kill never leaves a
+/// half-written file under the final name.
+fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
+    fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+}
+
+fn to_json<T: Serialize>(value: &T, path: &Path) -> Result<String> {
+    serde_json::to_string(value).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })
+}
+
+/// Prepares the checkpoint folder: fresh (any old one removed) unless resuming, in which
+/// case its configuration must be this one. Returns the jobs already finished.
+fn open_checkpoint(dir: &Path, config: &CheckpointConfig, jobs: &[LabJob], resume: bool) -> Result<Vec<(LabJob, Vec<LabTrial>)>> {
+    let config_path = dir.join("config.json");
+    if resume && dir.exists() {
+        let text = fs::read_to_string(&config_path).map_err(|e| Error::io(&config_path, e))?;
+        let old: CheckpointConfig = serde_json::from_str(&text)
+            .map_err(|e| Error::Results { path: config_path.clone(), reason: format!("not a laboratory checkpoint: {e}") })?;
+        if &old != config {
+            return Err(Error::Results {
+                path: dir.to_path_buf(),
+                reason: "the checkpoint was made with another configuration (seed, runs, trials, scene or objects); run without --resume to start over".into(),
+            });
+        }
+        let mut done = Vec::new();
+        for job in jobs {
+            let path = job_file(dir, job);
+            let Ok(text) = fs::read_to_string(&path) else { continue };
+            let trials: Vec<LabTrial> = serde_json::from_str(&text)
+                .map_err(|e| Error::Results { path: path.clone(), reason: format!("unreadable checkpoint: {e}") })?;
+            done.push((*job, trials));
+        }
+        return Ok(done);
+    }
+    if dir.exists() {
+        fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
+    fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    write_atomic(&config_path, &to_json(config, &config_path)?)?;
+    Ok(Vec::new())
+}
+
+/// Runs the study on `objects` in scene `spec`, checkpointing each job, then writes
+/// `trials.csv`, `summary.json`, the figures, `REPORT.md` and `manifest.json` into
+/// `options.out` atomically. `tick` is called after every trial.
+pub fn run_lab(
+    study: &LabStudy,
+    spec: &SceneSpec,
+    objects: &[TableObject],
+    options: &LabRunOptions,
+    tick: &(dyn Fn() + Sync),
+) -> Result<LabRunOutput> {
+    validate(study, objects)?;
+    let started = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(options.threads).build().map_err(|e| Error::InvalidParam {
+        name: "threads".into(),
+        value: options.threads.to_string(),
+        expected: e.to_string(),
+    })?;
+    let threads = pool.current_num_threads();
+    let names: Vec<String> = objects.iter().map(|o| o.name.to_string()).collect();
+    let jobs = study.jobs(objects.len());
+    let checkpoint = checkpoint_dir(&options.out)?;
+    let config = CheckpointConfig { study: study.clone(), scene: spec.clone(), objects: names.clone() };
+    let done = open_checkpoint(&checkpoint, &config, &jobs, options.resume)?;
+    let resumed_jobs = done.len();
+    for _ in 0..done.iter().map(|(_, t)| t.len()).sum::<usize>() {
+        tick();
+    }
+    let todo: Vec<LabJob> = jobs.iter().filter(|j| !done.iter().any(|(d, _)| d == *j)).copied().collect();
+    let oracle = study.oracle(spec);
+    let ran_started = Instant::now();
+    let ran: Vec<(LabJob, Vec<LabTrial>)> = pool.install(|| {
+        todo.par_iter()
+            .map(|&job| {
+                let trials = study.run_job(&oracle, &objects[job.object], job, tick);
+                let path = job_file(&checkpoint, &job);
+                write_atomic(&path, &to_json(&trials, &path)?)?;
+                Ok((job, trials))
+            })
+            .collect::<Result<Vec<_>>>()
+    })?;
+    let wall_s = ran_started.elapsed().as_secs_f64();
+    let ran_trials: usize = ran.iter().map(|(_, t)| t.len()).sum();
+
+    let mut all: Vec<(LabJob, Vec<LabTrial>)> = done.into_iter().chain(ran).collect();
+    all.sort_by_key(|(job, _)| *job);
+    let trials: Vec<LabTrial> = all.into_iter().flat_map(|(_, t)| t).collect();
+    let mut summary = summarize_lab(study, &names, &trials, wall_s, threads);
+    summary.trials_per_s = ran_trials as f64 / wall_s.max(1e-9);
+
+    let run = RunDir::create(&options.out)?;
+    write_trials_csv(&run.path().join("trials.csv"), &trials)?;
+    run.write_json("summary.json", &summary)?;
+    let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];
+    files.extend(super::write_lab_figures(run.path(), &summary, &trials)?);
+    run.write_text("REPORT.md", &super::lab_report(&summary, &trials, &files))?;
+    files.extend(["REPORT.md".to_string(), "manifest.json".to_string()]);
+    let manifest = Manifest::new("lab", &config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone());
+    run.write_json("manifest.json", &manifest)?;
+    let path = run.commit()?;
+    fs::remove_dir_all(&checkpoint).map_err(|e| Error::io(&checkpoint, e))?;
+    Ok(LabRunOutput { path, summary, files, resumed_jobs })
+}
+
+/// Writes one row per trial.
+pub fn write_trials_csv(path: &Path, trials: &[LabTrial]) -> Result<()> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
+    for t in trials {
+        w.serialize(t).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
+    }
+    w.flush().map_err(|e| Error::io(path, e))
+}
+
+/// Rejects configurations that cannot run.
+fn validate(study: &LabStudy, objects: &[TableObject]) -> Result<()> {
+    let bad = |name: &str, value: String, expected: &str| Err(Error::InvalidParam { name: name.into(), value, expected: expected.into() });
+    if study.runs == 0 {
+        return bad("runs", "0".into(), "at least 1");
+    }
+    if study.trials < study.window || study.window == 0 {
+        return bad(
+            "trials",
+            study.trials.to_string(),
+            &format!("at least the hit-rate window ({}), which must be positive", study.window),
+        );
+    }
+    if study.conditions.len() != 2 {
+        return bad("conditions", format!("{:?}", study.conditions), "a learning condition and a baseline");
+    }
+    if objects.is_empty() {
+        return bad("objects", "none".into(), "at least one object");
+    }
+    if study.runs >= 1 << 16 {
+        return bad("runs", study.runs.to_string(), "fewer than 65,536");
+    }
+    for (name, v) in [("place-jitter-m", study.place_jitter_m), ("place-jitter-yaw-deg", study.place_jitter_yaw_deg)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return bad(name, v.to_string(), "a finite, non-negative number");
+        }
+    }
+    Ok(())
+}
