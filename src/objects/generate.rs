@@ -136,6 +136,28 @@ fn object(name: &str, mass_kg: f64, friction: f64, notes: &str, (positions_mm, t
     Generated { sidecar, positions_mm, triangles }
 }
 
+/// A cube of side `side` (in any unit) with one corner at the origin: 8 vertices and 12
+/// triangles wound counter-clockwise seen from outside. The smallest closed mesh, for tests
+/// and examples (the fixtures' `block_mm.obj` is this cube at 50 mm).
+pub fn cube(side: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let v = (0..8).map(|i| [(i & 1) as f64 * side, ((i >> 1) & 1) as f64 * side, ((i >> 2) & 1) as f64 * side]).collect();
+    let t = vec![
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    (v, t)
+}
+
 /// The object's mesh as OBJ text (mm, four decimals).
 pub fn obj_text(g: &Generated) -> String {
     let mut s = format!(

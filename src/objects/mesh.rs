@@ -365,26 +365,8 @@ fn area_centroid(v: &[[f64; 3]], triangles: &[[u32; 3]]) -> [f64; 3] {
 
 #[cfg(test)]
 mod tests {
+    use super::super::generate::cube;
     use super::*;
-
-    fn cube(s: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-        let v = (0..8).map(|i| [(i & 1) as f64 * s, ((i >> 1) & 1) as f64 * s, ((i >> 2) & 1) as f64 * s]).collect();
-        let t = vec![
-            [0, 2, 1],
-            [1, 2, 3],
-            [4, 5, 6],
-            [5, 7, 6],
-            [0, 1, 4],
-            [1, 5, 4],
-            [2, 6, 3],
-            [3, 6, 7],
-            [0, 4, 2],
-            [2, 4, 6],
-            [1, 3, 5],
-            [3, 7, 5],
-        ];
-        (v, t)
-    }
 
     #[test]
     fn a_cube_is_closed_and_centred() {

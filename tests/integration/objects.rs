@@ -3,6 +3,7 @@
 //! and `objects add`.
 
 use super::util::{graspbench, temp_dir, text};
+use graspbench::objects::generate::cube;
 use graspbench::objects::{
     check_file, settle, settle_at, LoadOptions, Mesh, MeshObject, ObjectCatalog, ReadLimits, Units, Verdict, PAPER_OBJECTS,
 };
@@ -130,22 +131,8 @@ fn binary_stl(tris: &[[[f32; 3]; 3]], header: &[u8], count: u32) -> Vec<u8> {
 
 /// The 50 mm cube of the fixtures as triangles.
 fn cube_triangles() -> Vec<[[f32; 3]; 3]> {
-    let v = |i: u32| [(i & 1) as f32 * 50.0, ((i >> 1) & 1) as f32 * 50.0, ((i >> 2) & 1) as f32 * 50.0];
-    let t = [
-        [0, 2, 1],
-        [1, 2, 3],
-        [4, 5, 6],
-        [5, 7, 6],
-        [0, 1, 4],
-        [1, 5, 4],
-        [2, 6, 3],
-        [3, 6, 7],
-        [0, 4, 2],
-        [2, 4, 6],
-        [1, 3, 5],
-        [3, 7, 5],
-    ];
-    t.iter().map(|t| t.map(v)).collect()
+    let (v, t) = cube(50.0);
+    t.iter().map(|t| t.map(|i| v[i as usize].map(|c| c as f32))).collect()
 }
 
 /// A little-endian binary PLY of the cube.
@@ -153,23 +140,11 @@ fn binary_ply() -> Vec<u8> {
     let mut b = b"ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n\
                   element face 12\nproperty list uchar uint vertex_indices\nend_header\n"
         .to_vec();
-    for i in 0..8u32 {
-        b.extend([(i & 1) as f32 * 50.0, ((i >> 1) & 1) as f32 * 50.0, ((i >> 2) & 1) as f32 * 50.0].iter().flat_map(|f| f.to_le_bytes()));
+    let (v, t) = cube(50.0);
+    for p in v {
+        b.extend(p.iter().flat_map(|&c| (c as f32).to_le_bytes()));
     }
-    for t in [
-        [0u32, 2, 1],
-        [1, 2, 3],
-        [4, 5, 6],
-        [5, 7, 6],
-        [0, 1, 4],
-        [1, 5, 4],
-        [2, 6, 3],
-        [3, 6, 7],
-        [0, 4, 2],
-        [2, 4, 6],
-        [1, 3, 5],
-        [3, 7, 5],
-    ] {
+    for t in t {
         b.push(3);
         b.extend(t.iter().flat_map(|i| i.to_le_bytes()));
     }
