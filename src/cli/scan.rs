@@ -11,6 +11,9 @@ use graspbench::shape::{fit_superquadric, FitOptions};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+/// Steps the scene takes before the sweep (0.1 s at the lab's 2 ms), for the object to rest.
+const SETTLE_STEPS: usize = 50;
+
 /// `graspbench scan`.
 #[derive(Debug, Args)]
 #[command(
@@ -40,9 +43,7 @@ pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
     let object = Primitive::parse(&shape).map_err(|e| anyhow::anyhow!("--object {e}"))?;
     anyhow::ensure!(args.yaw.is_finite(), "--yaw {} is not a finite angle", args.yaw);
     let mut scene = Scene::build(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });
-    for _ in 0..50 {
-        scene.world.step();
-    }
+    scene.settle(SETTLE_STEPS);
     let started = std::time::Instant::now();
     let mut rng = SeedStream::new(args.seed).stream(0, Purpose::Oracle);
     let result = scan(&scene.world, &spec.scan_arm, &spec.scanner, &[], &mut rng)?;

@@ -144,7 +144,7 @@ fn summary(o: &MeshObject) -> String {
         "{}: {h:.1} x {w:.1} x {l:.1} mm (h x w x l), {:.3} kg, friction {}, {} triangles, {} hull{} (hull/mesh volume {ratio}){}",
         o.sidecar.name,
         o.mass_kg,
-        o.friction(),
+        o.sidecar.friction,
         o.mesh.stats.triangles,
         r.hulls,
         if r.hulls == 1 { "" } else { "s" },

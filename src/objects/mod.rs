@@ -9,7 +9,9 @@
 //! 2. decomposes it into convex hulls with parry's VHACD ([`decompose()`]), cached on disk under
 //!    a blake3 key of the mesh bytes, units and parameters, and reports the fit;
 //! 3. builds the collision shapes: the compound of hulls for the dynamic body and the triangle
-//!    mesh for the scanner.
+//!    mesh for the scanner (its [`ObjectGeometry::visual_shape`]); the sidecar's mass and
+//!    friction are the object's ([`ObjectGeometry::mass_kg`], [`ObjectGeometry::friction`]),
+//!    which [`crate::scene::Scene::build`] applies.
 //!
 //! **The object frame** (what [`ObjectGeometry`] promises the scene): x = w, y = l, z = h as in
 //! the file; the origin at the volume centroid in x and y and at mid-height in z, so that the
@@ -172,11 +174,6 @@ impl MeshObject {
         self.trimesh.clone()
     }
 
-    /// Friction coefficient (the sidecar's).
-    pub fn friction(&self) -> f64 {
-        self.sidecar.friction
-    }
-
     /// The mesh's volume centroid in the object frame, m.
     pub fn centre_of_mass(&self) -> [f64; 3] {
         self.frame_origin_m.map(|c| -c)
@@ -204,6 +201,18 @@ impl ObjectGeometry for MeshObject {
     }
     fn name(&self) -> String {
         self.sidecar.name.clone()
+    }
+    /// The sidecar's mass (or its density times the mesh volume).
+    fn mass_kg(&self) -> Option<f64> {
+        Some(self.mass_kg)
+    }
+    /// The sidecar's friction.
+    fn friction(&self) -> Option<f64> {
+        Some(self.sidecar.friction)
+    }
+    /// The triangle mesh: the scanner sees the concavities the hulls fill.
+    fn visual_shape(&self) -> Option<SharedShape> {
+        Some(self.trimesh.clone())
     }
 }
 

@@ -39,18 +39,15 @@ pub struct SettleReport {
     pub half_height_mm: f64,
 }
 
-/// Drops `object` on the pad of `spec` (at the pad's centre, yaw 0, with the object's own mass
-/// and friction) and steps the world for `seconds`.
+/// Drops `object` on the pad of `spec` (at the pad's centre, yaw 0; the scene applies the
+/// object's own mass and friction) and steps the world for `seconds`.
 pub fn settle(spec: &SceneSpec, object: &MeshObject, seconds: f64) -> SettleReport {
     settle_at(spec, object, &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 }, seconds)
 }
 
 /// [`settle`] with the object placed at `placement`.
 pub fn settle_at(spec: &SceneSpec, object: &MeshObject, placement: &Placement, seconds: f64) -> SettleReport {
-    let mut spec = spec.clone();
-    spec.object.mass_kg = object.mass_kg;
-    spec.object.friction = object.friction();
-    let mut scene = Scene::build(&spec, object, placement);
+    let mut scene = Scene::build(spec, object, placement);
     crate::math::flush_denormals();
     let dt = spec.integration.dt_s;
     let steps = (seconds / dt).ceil().max(1.0) as usize;

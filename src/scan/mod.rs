@@ -8,7 +8,7 @@
 //! against spurious measurements, removal of the table and pad, subsampling.
 
 pub use range::{process, ProcessedScan, RangeImage};
-pub use scanner::{scan, ScanResult, ScannerSpec};
+pub use scanner::{scan, ScanResult, ScannerSpec, HIDDEN_FROM_SCANNER};
 
 pub mod figure;
 pub mod range;

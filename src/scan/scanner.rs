@@ -40,6 +40,12 @@ pub struct ScannerSpec {
     pub target_points: usize,
 }
 
+/// A bit of a collider's `user_data` that the scanner's rays pass through: set by
+/// [`crate::scene::Scene::build`] on an object's collision shape (the convex hulls) when the
+/// object's true surface ([`crate::scene::Scene::object_visual`]) is in the world beside it, so
+/// that every caller of [`scan`] sees the true surface without having to hide anything.
+pub const HIDDEN_FROM_SCANNER: u128 = 1 << 127;
+
 /// A range image and where the scanner was.
 #[derive(Debug, Clone)]
 pub struct ScanResult {
@@ -60,8 +66,15 @@ fn head_pose(x: f64, y: f64, height: f64) -> Iso {
 }
 
 /// Sweeps the scanner carried by the arm of `arm_spec` over the scene in `world` (which must
-/// have been stepped or had its collision detection refreshed since its last change), with
-/// the colliders in `hidden` ignored (the gripper). Noise comes from `rng`.
+/// have been stepped or had its collision detection refreshed since its last change, e.g. by
+/// [`crate::scene::Scene::settle`]), with the colliders in `hidden` ignored (the gripper).
+/// Noise comes from `rng`.
+///
+/// **What it sees:** every collider in the world (sensors included) except those in `hidden`
+/// and those whose `user_data` has the [`HIDDEN_FROM_SCANNER`] bit. In a [`crate::scene::Scene`]
+/// that is the table, the pad and the object's true surface: a primitive's own collider, or a
+/// mesh object's triangle mesh ([`crate::scene::Scene::object_visual`]) rather than its convex
+/// hulls, which fill concavities such as the spool's between its end caps.
 pub fn scan(
     world: &PhysicsWorld,
     arm_spec: &ArmSpec,
@@ -76,11 +89,9 @@ pub fn scan(
     let n_x = (2.0 * spec.half_window_m[0] / spec.resolution_m).round() as usize + 1;
     let n_y = (2.0 * spec.half_window_m[1] / spec.resolution_m).round() as usize + 1;
     let mut image = RangeImage::new(n_x, n_y, spec.resolution_m, [-spec.half_window_m[0], -spec.half_window_m[1]]);
-    let mut filter = QueryFilter::default();
-    for &h in hidden {
-        filter = filter.exclude_collider(h);
-    }
-    let query = world.query_pipeline_with_filter(filter);
+    // A predicate, not `exclude_collider`: a `QueryFilter` excludes one collider at most.
+    let sees = |h: ColliderHandle, co: &Collider| co.user_data & HIDDEN_FROM_SCANNER == 0 && !hidden.contains(&h);
+    let query = world.query_pipeline_with_filter(QueryFilter::default().predicate(&sees));
     let mut q = arm_spec.home_deg.map(f64::to_radians);
     let (mut rays, mut shadowed) = (0usize, 0usize);
     let mut first = None;

@@ -33,8 +33,15 @@ pub struct Scene {
     pub table: ColliderHandle,
     /// The foam pad body and collider.
     pub foam: (RigidBodyHandle, ColliderHandle),
-    /// The object body and collider.
+    /// The object body and collider (the collider that touches: the primitive, or a mesh's
+    /// convex decomposition).
     pub object: (RigidBodyHandle, ColliderHandle),
+    /// The collider the scanner sees in place of [`Scene::object`]'s, if the object has a
+    /// visual shape ([`ObjectGeometry::visual_shape`], a mesh's triangle mesh): on the object
+    /// body, a sensor in no collision group and without mass, so it changes nothing in the
+    /// dynamics. The object's collider is then marked [`crate::scan::HIDDEN_FROM_SCANNER`].
+    /// `None` for primitives, whose scene is exactly as without it.
+    pub object_visual: Option<ColliderHandle>,
     /// The object's extents (h, w, l), m.
     pub object_extents: [f64; 3],
     /// Height of the pad's top face at rest, m.
@@ -43,7 +50,10 @@ pub struct Scene {
 
 impl Scene {
     /// Builds table, pad and object (resting on the pad at `placement`), in a fixed order
-    /// so that the world is the same whatever thread builds it.
+    /// so that the world is the same whatever thread builds it. The object's mass and friction
+    /// are its own ([`ObjectGeometry::mass_kg`], [`ObjectGeometry::friction`]) where it has
+    /// them, the scene's `[object]` values otherwise; its visual shape, if any, becomes
+    /// [`Scene::object_visual`].
     pub fn build(spec: &SceneSpec, object: &dyn ObjectGeometry, placement: &Placement) -> Scene {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -9.81);
@@ -87,15 +97,44 @@ impl Scene {
         let centre = Vector3::new(placement.xy_m[0], placement.xy_m[1], foam_top_z + extents[0] / 2.0 + 0.0005);
         let pose = Iso::from_parts(Translation3::from(centre), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), placement.yaw_rad));
         let object_body = world.insert_body(RigidBodyBuilder::dynamic().pose(to_pose(&pose)).can_sleep(false));
-        let object_collider = world
-            .insert_collider(object.collider().mass(spec.object.mass_kg as f32).friction(spec.object.friction as f32), Some(object_body));
+        let mass = object.mass_kg().unwrap_or(spec.object.mass_kg);
+        let friction = object.friction().unwrap_or(spec.object.friction);
+        let visual = object.visual_shape();
+        let mut collider = object.collider().mass(mass as f32).friction(friction as f32);
+        if visual.is_some() {
+            collider = collider.user_data(crate::scan::HIDDEN_FROM_SCANNER);
+        }
+        let object_collider = world.insert_collider(collider, Some(object_body));
+        // Seen by ray casts only: no pairs in the broad or narrow phase, and zero mass
+        // properties, which rapier skips when it sums the body's.
+        let object_visual = visual.map(|shape| {
+            world.insert_collider(
+                ColliderBuilder::new(shape)
+                    .sensor(true)
+                    .collision_groups(InteractionGroups::none())
+                    .solver_groups(InteractionGroups::none())
+                    .active_collision_types(ActiveCollisionTypes::empty())
+                    .mass_properties(MassProperties::default()),
+                Some(object_body),
+            )
+        });
         Scene {
             world,
             table,
             foam: (foam_body, foam_collider),
             object: (object_body, object_collider),
+            object_visual,
             object_extents: extents,
             foam_top_z,
+        }
+    }
+
+    /// Steps the world `steps` times with nothing driven, so that the object and the pad come
+    /// to rest (and collision detection is current) before a scan: the scene is built with the
+    /// object half a millimetre above the pad.
+    pub fn settle(&mut self, steps: usize) {
+        for _ in 0..steps {
+            self.world.step();
         }
     }
 

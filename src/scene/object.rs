@@ -1,20 +1,44 @@
-//! Objects on the table. Until mesh objects arrive, the trial grasps primitives given as
-//! `box:HxWxL`, `cylinder:DxL` or `sphere:D` (millimetres; h is vertical; at θ = 0, φ = 0
-//! the gripper comes from above and its fingers close across w).
+//! Objects on the table: what the scene needs of one ([`ObjectGeometry`]), and the primitives
+//! `box:HxWxL`, `cylinder:DxL` or `sphere:D` (millimetres; h is vertical; at θ = 0, φ = 0 the
+//! gripper comes from above and its fingers close across w). Mesh objects
+//! ([`crate::objects::MeshObject`]) implement the trait in their module, and
+//! [`crate::objects::resolve_object`] turns a command-line `--object` into either.
 
 use rapier3d::prelude::*;
 
-/// What the scene needs of an object: its collision shape and its size. Primitives
-/// implement it here; mesh objects (convex decompositions) implement it in their module.
+/// What the scene needs of an object: its collision shape, its size, and what it knows of its
+/// own material and surface. Primitives implement it here; mesh objects (convex
+/// decompositions) implement it in their module.
+///
+/// The provided methods answer `None` ("the scene decides"), so an object that only knows its
+/// shape (a primitive) gets the scene file's `[object]` mass and friction and is scanned as it
+/// collides; [`crate::scene::Scene::build`] applies whatever an object does know, so no caller
+/// has to copy it into the scene spec.
 pub trait ObjectGeometry: Send + Sync {
     /// A collider centred on the object frame (x = w, y = l, z = h; the origin at the visual
     /// centroid, the object resting on its lowest face at z = −h/2). Mass and friction are set
-    /// by the scene.
+    /// by the scene (from [`ObjectGeometry::mass_kg`] and [`ObjectGeometry::friction`], or the
+    /// scene's `[object]` values).
     fn collider(&self) -> ColliderBuilder;
     /// Full extents (h, w, l), m.
     fn extents(&self) -> [f64; 3];
     /// A name for reports (`box:40x60x100`, `stapler`).
     fn name(&self) -> String;
+    /// The object's own mass, kg (a mesh's sidecar); `None`: the scene's `[object] mass_kg`.
+    fn mass_kg(&self) -> Option<f64> {
+        None
+    }
+    /// The object's own friction coefficient (a mesh's sidecar); `None`: the scene's
+    /// `[object] friction`.
+    fn friction(&self) -> Option<f64> {
+        None
+    }
+    /// The true surface in the object frame, when the collider only approximates it (a mesh's
+    /// triangle mesh, whose convex decomposition fills concavities): the scanner sees this
+    /// shape instead of the collider. `None`: the collider is the surface.
+    fn visual_shape(&self) -> Option<SharedShape> {
+        None
+    }
 }
 
 impl ObjectGeometry for Primitive {

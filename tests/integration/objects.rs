@@ -8,8 +8,10 @@ use graspbench::objects::{
     check_file, settle, settle_at, LoadOptions, Mesh, MeshObject, ObjectCatalog, ReadLimits, Units, Verdict, PAPER_OBJECTS,
 };
 use graspbench::oracle::ObjectSource;
-use graspbench::scene::{ObjectGeometry, Placement, SceneSpec};
+use graspbench::scan::scan;
+use graspbench::scene::{ObjectGeometry, Placement, Primitive, Scene, SceneSpec};
 use graspbench::seed::ExpRng;
+use graspbench::seed::{Purpose, SeedStream};
 use rand::{Rng, SeedableRng};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::parry::query::Ray;
@@ -430,4 +432,51 @@ fn add_validates_copies_records_and_refuses_cleanly() {
     let check = graspbench(&["objects", "check", dir.to_str().unwrap(), "--cache-dir", cache.to_str().unwrap()]);
     let (out, _) = text(&check);
     assert!(check.status.success() && out.lines().count() == 1 && out.contains("block.obj: ok: block:") && out.contains("cached"), "{out}");
+}
+
+#[test]
+fn the_scanner_sees_the_spools_triangle_mesh_and_the_dynamics_do_not() {
+    let cache = temp_dir("objects-visual");
+    let spec = SceneSpec::load(&root().join("scenes/lab.toml")).unwrap();
+    let spool = MeshObject::load(&root().join("objects/spool.obj"), &cached(&cache)).unwrap();
+    let mut scene = Scene::build(&spec, &spool, &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 });
+    let visual = scene.object_visual.expect("a mesh object has a visual collider");
+    // The sidecar's mass and friction, with nothing copied into the spec; the visual collider
+    // adds no mass.
+    let body = &scene.world.bodies[scene.object.0];
+    assert_eq!(body.mass(), 0.08);
+    assert_eq!(scene.world.colliders[scene.object.1].friction(), 0.4);
+    assert_eq!(spec.object.mass_kg, 0.2);
+    scene.settle(50);
+    let w = &scene.world;
+    assert!(w.narrow_phase.contact_pairs_with(visual).next().is_none() && w.narrow_phase.intersection_pairs_with(visual).next().is_none());
+    assert!(w.narrow_phase.contact_pairs_with(scene.object.1).any(|p| p.has_any_active_contact()), "the hulls rest on the pad");
+
+    let mut rng = SeedStream::new(3).stream(0, Purpose::Oracle);
+    let r = scan(w, &spec.scan_arm, &spec.scanner, &[], &mut rng).unwrap();
+    let pose = *w.bodies[scene.object.0].position();
+    let top = |shape: &rapier3d::prelude::SharedShape, x: f64, y: f64| {
+        let ray = Ray::new(Vector::new(x as f32, y as f32, 1.0), Vector::new(0.0, 0.0, -1.0));
+        shape.cast_ray(&pose, &ray, 2.0, true).map(|t| 1.0 - f64::from(t))
+    };
+    // Where the hulls and the triangle mesh differ by over 2 mm seen from above (the caps'
+    // rounded rims), the scan must read the mesh.
+    let (mut differ, mut on_mesh, mut on_hulls) = (0, 0, 0);
+    for p in r.image.points() {
+        let (Some(mesh), Some(hulls)) = (top(&spool.trimesh(), p.x, p.y), top(&spool.compound(), p.x, p.y)) else { continue };
+        if (mesh - hulls).abs() > 0.002 {
+            differ += 1;
+            on_mesh += usize::from((p.z - mesh).abs() < 0.0015);
+            on_hulls += usize::from((p.z - hulls).abs() < (p.z - mesh).abs());
+        }
+    }
+    eprintln!("spool: {differ} scanned points where hulls and mesh differ by over 2 mm; {on_mesh} read the mesh (within 1.5 mm), {on_hulls} lie nearer the hulls");
+    assert!(
+        differ >= 50 && on_mesh as f64 >= 0.95 * differ as f64 && on_hulls as f64 <= 0.01 * differ as f64,
+        "{differ} {on_mesh} {on_hulls}"
+    );
+
+    // A primitive's scene has no visual collider.
+    let boxed = Scene::build(&spec, &Primitive::parse("box:40x60x100").unwrap(), &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 });
+    assert!(boxed.object_visual.is_none() && boxed.world.colliders.len() == 3);
 }

@@ -14,9 +14,7 @@ fn scanned_hwl(shape: &str, yaw_deg: f64, seed: u64) -> ([f64; 3], usize) {
     let spec = lab();
     let object = Primitive::parse(shape).unwrap();
     let mut scene = Scene::build(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: yaw_deg.to_radians() });
-    for _ in 0..20 {
-        scene.world.step();
-    }
+    scene.settle(20);
     let mut rng = SeedStream::new(seed).stream(0, Purpose::Oracle);
     let r = scan(&scene.world, &spec.scan_arm, &spec.scanner, &[], &mut rng).unwrap();
     let s = &spec.scanner;
