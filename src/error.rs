@@ -64,6 +64,15 @@ pub enum Error {
         /// What is wrong, in one line.
         reason: String,
     },
+    /// An object named on the command line (or in a scene file) could not be resolved: not a
+    /// primitive, a known object or a mesh file.
+    #[error("object '{given}': {reason}")]
+    Object {
+        /// What was given.
+        given: String,
+        /// What was tried, and why each failed.
+        reason: String,
+    },
     /// A results folder is unusable (e.g. `--resume` on a folder from another configuration).
     #[error("{}: {reason}", path.display())]
     Results {

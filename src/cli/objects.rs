@@ -4,7 +4,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use graspbench::objects::generate::{write_paper_objects, GENERATED_SOURCE};
 use graspbench::objects::{
-    check_path, mesh_files, CheckLine, LoadOptions, Mesh, MeshObject, ReadLimits, Sidecar, Units, Verdict, VhacdParams,
+    check_path, mesh_files, resolve_object, CheckLine, LoadOptions, Mesh, MeshObject, ReadLimits, ResolvedObject, Sidecar, Units, Verdict,
+    VhacdParams,
 };
 use graspbench::scene::{ObjectGeometry, SceneSpec};
 use std::path::{Path, PathBuf};
@@ -50,13 +51,30 @@ pub struct LoadArgs {
 }
 
 impl LoadArgs {
-    fn options(&self) -> LoadOptions {
+    /// The library's load options.
+    pub(super) fn options(&self) -> LoadOptions {
         LoadOptions {
             limits: ReadLimits { max_triangles: self.max_triangles, ..ReadLimits::default() },
             cache_dir: self.cache_dir.clone(),
             no_cache: self.no_cache,
         }
     }
+}
+
+/// The object of `--object` (or the scene's default), resolved; the error names the flag or the
+/// scene file.
+pub(super) fn object_arg(arg: Option<&str>, spec: &SceneSpec, objects: &Path, load: &LoadArgs) -> Result<ResolvedObject> {
+    let (text, from) = match arg {
+        Some(a) => (a, "--object".to_string()),
+        None => (spec.object.shape.as_str(), "the scene's [object] shape".to_string()),
+    };
+    let object = resolve_object(text, objects, &load.options()).with_context(|| from)?;
+    if let Some(mesh) = object.mesh() {
+        for w in &mesh.warnings {
+            eprintln!("warning: {}: {w}", mesh.path.display());
+        }
+    }
+    Ok(object)
 }
 
 /// `graspbench objects list`.

@@ -1,11 +1,12 @@
 //! `graspbench scan`: sweep the laser-stripe scanner over an object, process the range
 //! image and fit a superquadric.
 
+use super::objects::{object_arg, LoadArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use graspbench::report::RunDir;
 use graspbench::scan::{figure::write_figure5, process, scan};
-use graspbench::scene::{Placement, Primitive, Scene, SceneSpec};
+use graspbench::scene::{ObjectGeometry, Placement, Scene, SceneSpec};
 use graspbench::seed::{Purpose, SeedStream};
 use graspbench::shape::{fit_superquadric, FitOptions};
 use std::fmt::Write as _;
@@ -17,15 +18,23 @@ const SETTLE_STEPS: usize = 50;
 /// `graspbench scan`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Example:\n  graspbench scan --object box:40x60x100 --yaw 30 --out results/scan-box\n\nWrites range.png and range.csv (the range image, heights in mm), points_raw.xyz and\npoints_used.xyz (x y z in metres), fit.json and figure5.svg."
+    after_help = "Examples:\n  graspbench scan --object box:40x60x100 --yaw 30 --out results/scan-box\n  graspbench scan --object spool --out results/scan-spool     # objects/spool.toml: the scanner sees its triangle mesh\n\nWrites range.png and range.csv (the range image, heights in mm), points_raw.xyz and\npoints_used.xyz (x y z in metres), fit.json and figure5.svg."
 )]
 pub struct ScanArgs {
     /// The scene file (its [scanner] table sets the sweep, noise and processing).
     #[arg(long, default_value = "scenes/lab.toml")]
     pub scene: PathBuf,
-    /// The object: box:HxWxL, cylinder:DxL (lying) or sphere:D, in mm. Default: the scene's.
+    /// The object: a primitive box:HxWxL, cylinder:DxL (lying) or sphere:D in mm, the name of
+    /// an object in --objects (`spool`), or a mesh file. Default: the scene's. The scanner sees
+    /// a mesh object's triangle mesh, not the convex hulls it collides with.
     #[arg(long)]
     pub object: Option<String>,
+    /// The objects folder that object names are looked up in.
+    #[arg(long, value_name = "DIR", default_value = "objects")]
+    pub objects: PathBuf,
+    /// How mesh objects are loaded.
+    #[command(flatten)]
+    pub load: LoadArgs,
     /// The object's yaw on the pad, degrees.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub yaw: f64,
@@ -39,8 +48,7 @@ pub struct ScanArgs {
 
 pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
     let spec = SceneSpec::load(&args.scene)?;
-    let shape = args.object.clone().unwrap_or_else(|| spec.object.shape.clone());
-    let object = Primitive::parse(&shape).map_err(|e| anyhow::anyhow!("--object {e}"))?;
+    let object = object_arg(args.object.as_deref(), &spec, &args.objects, &args.load)?;
     anyhow::ensure!(args.yaw.is_finite(), "--yaw {} is not a finite angle", args.yaw);
     let mut scene = Scene::build(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });
     scene.settle(SETTLE_STEPS);

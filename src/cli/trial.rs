@@ -1,24 +1,32 @@
 //! `graspbench trial`: one rapier grasp trial, or the same trial repeated for profiling.
 
+use super::objects::{object_arg, LoadArgs};
 use anyhow::{Context, Result};
 use clap::Args;
-use graspbench::scene::{Placement, Primitive, SceneSpec};
+use graspbench::scene::{ObjectGeometry, Placement, SceneSpec};
 use graspbench::trial::{run_trial, Mount, ReplayFrame, TrialReport};
 use std::path::PathBuf;
 
 /// `graspbench trial`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  graspbench trial --object box:40x60x100 --theta 0 --phi 0      # fingers close across w: Success\n  graspbench trial --object box:40x60x100 --theta 90 --phi 0 --json\n  graspbench trial --object sphere:50 --repeat 50                  # median wall time and trials/s on one core\n\nAt θ = 0, φ = 0 the gripper comes from above and its fingers close across w; θ turns the\napproach about the vertical, φ tilts it from the vertical."
+    after_help = "Examples:\n  graspbench trial --object box:40x60x100 --theta 0 --phi 0      # fingers close across w: Success\n  graspbench trial --object stapler --theta 0 --phi 0           # objects/stapler.toml and its mesh\n  graspbench trial --object box:40x60x100 --theta 90 --phi 0 --json\n  graspbench trial --object sphere:50 --repeat 50                  # median wall time and trials/s on one core\n\nAt θ = 0, φ = 0 the gripper comes from above and its fingers close across w; θ turns the\napproach about the vertical, φ tilts it from the vertical."
 )]
 pub struct TrialArgs {
     /// The scene file.
     #[arg(long, default_value = "scenes/lab.toml")]
     pub scene: PathBuf,
-    /// The object: box:HxWxL, cylinder:DxL (lying, axis along l) or sphere:D, in mm (h is
-    /// vertical). Default: the scene's object.
+    /// The object: a primitive box:HxWxL, cylinder:DxL (lying, axis along l) or sphere:D in mm
+    /// (h is vertical; the scene's mass and friction), the name of an object in --objects
+    /// (`stapler`), or a mesh file (its sidecar beside it). Default: the scene's object.
     #[arg(long)]
     pub object: Option<String>,
+    /// The objects folder that object names are looked up in.
+    #[arg(long, value_name = "DIR", default_value = "objects")]
+    pub objects: PathBuf,
+    /// How mesh objects are loaded.
+    #[command(flatten)]
+    pub load: LoadArgs,
     /// Azimuth of the approach from the object's w axis, degrees.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub theta: f64,
@@ -45,9 +53,7 @@ pub struct TrialArgs {
 
 pub(super) fn trial(args: &TrialArgs) -> Result<()> {
     let spec = SceneSpec::load(&args.scene)?;
-    let shape = args.object.clone().unwrap_or_else(|| spec.object.shape.clone());
-    let object = Primitive::parse(&shape)
-        .map_err(|e| anyhow::anyhow!("--object {e} (mesh objects are not supported yet; use a primitive such as box:40x60x100)"))?;
+    let object = object_arg(args.object.as_deref(), &spec, &args.objects, &args.load)?;
     for (name, v) in [("--theta", args.theta), ("--phi", args.phi), ("--yaw", args.yaw.unwrap_or(0.0))] {
         anyhow::ensure!(v.is_finite(), "{name} {v} is not a finite angle");
     }
@@ -103,7 +109,7 @@ pub(super) fn trial(args: &TrialArgs) -> Result<()> {
     Ok(())
 }
 
-fn print_report(r: &TrialReport, object: &Primitive, args: &TrialArgs) {
+fn print_report(r: &TrialReport, object: &dyn ObjectGeometry, args: &TrialArgs) {
     let reason = match &r.outcome {
         graspbench::trial::TrialOutcome::Unreachable { reason }
         | graspbench::trial::TrialOutcome::ArmCollision { reason }
@@ -117,7 +123,7 @@ fn print_report(r: &TrialReport, object: &Primitive, args: &TrialArgs) {
     println!("  simulated {:.3} s in {} steps, wall {:.2} ms", r.sim_s, r.steps, r.wall_ms);
 }
 
-fn write_replay(path: &std::path::Path, spec: &SceneSpec, object: &Primitive, frames: &[ReplayFrame]) -> Result<()> {
+fn write_replay(path: &std::path::Path, spec: &SceneSpec, object: &dyn ObjectGeometry, frames: &[ReplayFrame]) -> Result<()> {
     let g = &spec.gripper;
     let value = serde_json::json!({
         "dt_s": spec.integration.dt_s,

@@ -2,7 +2,7 @@
 //! at random from a seeded stream.
 
 use super::check::mesh_files;
-use super::{LoadOptions, MeshObject, Sidecar};
+use super::{LoadOptions, MeshObject};
 use crate::error::{Error, Result};
 use crate::oracle::{ObjectDims, ObjectSource};
 use crate::seed::ExpRng;
@@ -27,11 +27,7 @@ impl ObjectCatalog {
     pub fn paper(dir: &Path, options: &LoadOptions) -> Result<ObjectCatalog> {
         let objects = PAPER_OBJECTS
             .par_iter()
-            .map(|name| {
-                let sidecar_path = dir.join(format!("{name}.toml"));
-                let sidecar = Sidecar::load(&sidecar_path)?;
-                MeshObject::load(&dir.join(&sidecar.mesh), options).map(Arc::new)
-            })
+            .map(|name| MeshObject::from_sidecar(&dir.join(format!("{name}.toml")), options).map(Arc::new))
             .collect::<Result<Vec<_>>>()?;
         Ok(ObjectCatalog { objects, skipped: Vec::new() })
     }

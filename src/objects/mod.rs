@@ -27,6 +27,7 @@ pub use check::{check_file, check_path, mesh_files, CheckLine, Verdict};
 pub use decompose::{decompose, Decomposition, DecompositionReport, Hull};
 pub use mesh::{Mesh, MeshStats, Units, GRIPPER_MAX_OPENING_M};
 pub use read::{Format, RawMesh, ReadLimits};
+pub use resolve::{check_object_arg, resolve_object, ResolvedObject};
 pub use settle::{settle, settle_at, SettleReport};
 pub use sidecar::{check_name, Sidecar, VhacdParams, DEFAULT_DENSITY_KG_PER_M3, DEFAULT_FRICTION};
 
@@ -36,6 +37,7 @@ pub mod decompose;
 pub mod generate;
 mod mesh;
 mod read;
+mod resolve;
 mod settle;
 mod shapes;
 mod sidecar;
@@ -136,6 +138,13 @@ impl MeshObject {
         }
         let decomposition = decompose::decompose(&mesh, &sidecar.vhacd, options.cache_for(path).as_deref()).map_err(fail)?;
         MeshObject::assemble(path.to_path_buf(), sidecar, has_sidecar, mesh, decomposition, warnings, notes).map_err(fail)
+    }
+
+    /// Loads the object a sidecar describes: the sidecar at `sidecar_path` and the mesh it
+    /// names beside it (`objects/stapler.toml` → `objects/stapler.obj`).
+    pub fn from_sidecar(sidecar_path: &Path, options: &LoadOptions) -> Result<MeshObject> {
+        let sidecar = Sidecar::load(sidecar_path)?;
+        MeshObject::load(&sidecar_path.with_file_name(&sidecar.mesh), options)
     }
 
     fn assemble(

@@ -72,11 +72,13 @@ pub struct FoamSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
-    /// A primitive: `box:HxWxL`, `cylinder:DxL` (lying, axis along l) or `sphere:D`, mm.
+    /// The default object: a primitive `box:HxWxL`, `cylinder:DxL` (lying, axis along l) or
+    /// `sphere:D` in mm, the name of an object in the objects folder (`stapler`), or a mesh
+    /// file (see [`crate::objects::resolve_object`]).
     pub shape: String,
-    /// Mass, kg.
+    /// Mass of a primitive object, kg (a mesh object has its sidecar's).
     pub mass_kg: f64,
-    /// Coulomb friction coefficient.
+    /// Coulomb friction coefficient of a primitive object (a mesh object has its sidecar's).
     pub friction: f64,
     /// Rotation of the object about the vertical, degrees (its w axis from the world x axis).
     pub yaw_deg: f64,
@@ -299,7 +301,7 @@ impl SceneSpec {
                 return Err((name.into(), format!("{r:?} must be an increasing pair of finite angles")));
             }
         }
-        crate::scene::Primitive::parse(&self.object.shape).map_err(|e| ("object.shape".to_string(), e))?;
+        crate::objects::check_object_arg(&self.object.shape).map_err(|e| ("object.shape".to_string(), e))?;
         let sc = &self.scanner;
         for (name, v, rule) in [
             ("scanner.height_m", sc.height_m, Rule::Positive),

@@ -172,7 +172,9 @@ fn trial_bad_input_is_one_clear_line() {
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["trial", "--scene", bad.to_str().unwrap()], "typo.toml: line"),
         (vec!["trial", "--scene", "no/such/scene.toml"], "no/such/scene.toml"),
-        (vec!["trial", "--scene", scene, "--object", "stapler"], "--object"),
+        (vec!["trial", "--scene", scene, "--object", "no_such_object"], "--object: object 'no_such_object': not a primitive"),
+        (vec!["trial", "--scene", scene, "--object", "cube:40"], "--object: object 'cube:40': unknown primitive 'cube'"),
+        (vec!["trial", "--scene", scene, "--object", "no/such/mesh.stl"], "no such file (no/such/mesh.stl)"),
         (vec!["trial", "--scene", scene, "--object", "box:40x60"], "has 2 sizes"),
     ];
     for (args, expected) in cases {

@@ -434,6 +434,98 @@ fn add_validates_copies_records_and_refuses_cleanly() {
     assert!(check.status.success() && out.lines().count() == 1 && out.contains("block.obj: ok: block:") && out.contains("cached"), "{out}");
 }
 
+/// Runs `graspbench` with `args`; its stdout, failing the test with its stderr.
+fn run_ok(args: &[&str]) -> String {
+    let o = graspbench(args);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "graspbench {}: {out}{err}", args.join(" "));
+    out
+}
+
+/// The scanned points of a `graspbench scan` output folder, m.
+fn read_xyz(path: &Path) -> Vec<[f64; 3]> {
+    fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|c| c.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+#[test]
+fn a_mesh_added_with_objects_add_is_immediately_usable_by_trial_and_scan() {
+    let dir = temp_dir("objects-add-use");
+    let (incoming, objects) = (dir.join("incoming"), dir.join("objects"));
+    fs::create_dir_all(&incoming).unwrap();
+    // A 40 x 60 x 100 mm block (h x w x l) as a bare mesh, as a user would bring one.
+    let mesh = incoming.join("block.obj");
+    fs::copy(root().join("objects/balsa_block.obj"), &mesh).unwrap();
+    let scene = root().join("scenes/lab.toml");
+    let (scene, objects_s) = (scene.to_str().unwrap(), objects.to_str().unwrap());
+    let added =
+        run_ok(&["objects", "add", mesh.to_str().unwrap(), "--name", "my-block", "--units", "mm", "--mass", "0.15", "--dir", objects_s]);
+    assert!(added.contains("added") && added.contains("mass 0.150 kg"), "{added}");
+
+    let out = run_ok(&["trial", "--scene", scene, "--objects", objects_s, "--object", "my-block", "--theta", "0", "--phi", "0", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+    assert_eq!(v["object"], "my-block", "{v}");
+    assert_eq!(v["outcome"], "Success", "the fingers close across its 60 mm width: {v}");
+    // The decomposition `objects add` cached beside the mesh served the trial.
+    assert_eq!(fs::read_dir(objects.join(".cache")).unwrap().count(), 1);
+
+    let scan_dir = dir.join("scan");
+    let out = run_ok(&["scan", "--scene", scene, "--objects", objects_s, "--object", "my-block", "--out", scan_dir.to_str().unwrap()]);
+    assert!(out.contains("scanned my-block"), "{out}");
+    let fit: serde_json::Value = serde_json::from_str(&fs::read_to_string(scan_dir.join("fit.json")).unwrap()).unwrap();
+    let hwl: Vec<f64> = fit["hwl"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let truth: Vec<f64> = fit["true_hwl"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    for (k, want) in [0.040, 0.060, 0.100].into_iter().enumerate() {
+        assert!((truth[k] - want).abs() < 1e-4, "true {truth:?}");
+        assert!(hwl[k].is_finite() && (hwl[k] - want).abs() < 0.003, "fitted {hwl:?}, true {truth:?}");
+    }
+    // A path to the mesh works too, with its sidecar beside it.
+    let out = run_ok(&["trial", "--scene", scene, "--object", objects.join("my-block.obj").to_str().unwrap(), "--json"]);
+    assert!(out.contains("\"object\":\"my-block\""), "{out}");
+}
+
+#[test]
+fn trial_and_scan_use_the_committed_objects_and_the_scan_sees_the_spools_concavity() {
+    let cache = temp_dir("objects-cli-committed");
+    let (scene, objects) = (root().join("scenes/lab.toml"), root().join("objects"));
+    let common = ["--scene", scene.to_str().unwrap(), "--objects", objects.to_str().unwrap(), "--cache-dir", cache.to_str().unwrap()];
+    let mut args = vec!["trial", "--object", "stapler", "--json"];
+    args.extend_from_slice(&common);
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&args)).unwrap();
+    assert_eq!(v["object"], "stapler");
+    assert_eq!(v["outcome"], "Success", "{v}");
+    // The scene file's default object may be a name too.
+    let named = cache.join("stapler-scene.toml");
+    fs::write(&named, fs::read_to_string(&scene).unwrap().replace("shape = \"box:40x60x100\"", "shape = \"stapler\"")).unwrap();
+    let mut args = vec!["trial", "--json", "--scene", named.to_str().unwrap()];
+    args.extend_from_slice(&common[2..]);
+    let w: serde_json::Value = serde_json::from_str(&run_ok(&args)).unwrap();
+    assert_eq!((&w["object"], &w["outcome"], &w["finger_forces_n"]), (&v["object"], &v["outcome"], &v["finger_forces_n"]));
+
+    let out = cache.join("scan-spool");
+    let mut args = vec!["scan", "--object", "spool", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(&common);
+    run_ok(&args);
+    // The spool lies along y: 60 mm end caps 8 mm thick at |y| 27 to 35 mm, a 30 mm core
+    // between them. On the pad's top (20 mm) the caps reach 80 mm and the core 65 mm.
+    let points = read_xyz(&out.join("points_raw.xyz"));
+    let median = |lo: f64, hi: f64| {
+        let mut z: Vec<f64> = points.iter().filter(|p| p[0].abs() < 0.004 && (lo..hi).contains(&p[1].abs())).map(|p| p[2]).collect();
+        assert!(z.len() >= 10, "{} points at |y| {lo} to {hi}", z.len());
+        z.sort_by(f64::total_cmp);
+        z[z.len() / 2]
+    };
+    let (core, caps) = (median(0.0, 0.020), median(0.029, 0.034));
+    eprintln!("spool scan: core top {:.1} mm, caps {:.1} mm above the table", core * 1e3, caps * 1e3);
+    assert!((core - 0.065).abs() < 0.0015 && (caps - 0.080).abs() < 0.0015, "core {core}, caps {caps}");
+}
+
 #[test]
 fn the_scanner_sees_the_spools_triangle_mesh_and_the_dynamics_do_not() {
     let cache = temp_dir("objects-visual");
