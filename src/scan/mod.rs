@@ -1,6 +1,7 @@
 //! The synthetic laser-stripe scanner (the paper's figure 4): a stripe projector and a
 //! camera with a baseline, carried by the perceptual arm over the object. Every stripe
-//! sample is a ray cast against the scene; a point is measured only where the laser reaches
+//! sample is a ray cast against the scene (its true surfaces: a mesh object's triangle mesh,
+//! not its convex hulls; see [`scan()`]); a point is measured only where the laser reaches
 //! it and the camera sees it, so triangulation shadows are real dropouts. Range noise,
 //! dropouts and spurious returns are drawn from the trial's seeded stream.
 //!
