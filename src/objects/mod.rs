@@ -9,7 +9,9 @@
 //! 2. decomposes it into convex hulls with parry's VHACD ([`decompose()`]), cached on disk under
 //!    a blake3 key of the mesh bytes, units and parameters, and reports the fit;
 //! 3. builds the collision shapes: the compound of hulls for the dynamic body and the triangle
-//!    mesh for the scanner.
+//!    mesh for the scanner (its [`ObjectGeometry::visual_shape`]); the sidecar's mass and
+//!    friction are the object's ([`ObjectGeometry::mass_kg`], [`ObjectGeometry::friction`]),
+//!    which [`crate::scene::Scene::build`] applies.
 //!
 //! **The object frame** (what [`ObjectGeometry`] promises the scene): x = w, y = l, z = h as in
 //! the file; the origin at the volume centroid in x and y and at mid-height in z, so that the
@@ -25,6 +27,7 @@ pub use check::{check_file, check_path, mesh_files, CheckLine, Verdict};
 pub use decompose::{decompose, Decomposition, DecompositionReport, Hull};
 pub use mesh::{Mesh, MeshStats, Units, GRIPPER_MAX_OPENING_M};
 pub use read::{Format, RawMesh, ReadLimits};
+pub use resolve::{check_object_arg, resolve_object, ResolvedObject};
 pub use settle::{settle, settle_at, SettleReport};
 pub use sidecar::{check_name, Sidecar, VhacdParams, DEFAULT_DENSITY_KG_PER_M3, DEFAULT_FRICTION};
 
@@ -34,6 +37,7 @@ pub mod decompose;
 pub mod generate;
 mod mesh;
 mod read;
+mod resolve;
 mod settle;
 mod shapes;
 mod sidecar;
@@ -136,6 +140,13 @@ impl MeshObject {
         MeshObject::assemble(path.to_path_buf(), sidecar, has_sidecar, mesh, decomposition, warnings, notes).map_err(fail)
     }
 
+    /// Loads the object a sidecar describes: the sidecar at `sidecar_path` and the mesh it
+    /// names beside it (`objects/stapler.toml` → `objects/stapler.obj`).
+    pub fn from_sidecar(sidecar_path: &Path, options: &LoadOptions) -> Result<MeshObject> {
+        let sidecar = Sidecar::load(sidecar_path)?;
+        MeshObject::load(&sidecar_path.with_file_name(&sidecar.mesh), options)
+    }
+
     fn assemble(
         path: PathBuf,
         sidecar: Sidecar,
@@ -172,11 +183,6 @@ impl MeshObject {
         self.trimesh.clone()
     }
 
-    /// Friction coefficient (the sidecar's).
-    pub fn friction(&self) -> f64 {
-        self.sidecar.friction
-    }
-
     /// The mesh's volume centroid in the object frame, m.
     pub fn centre_of_mass(&self) -> [f64; 3] {
         self.frame_origin_m.map(|c| -c)
@@ -204,6 +210,18 @@ impl ObjectGeometry for MeshObject {
     }
     fn name(&self) -> String {
         self.sidecar.name.clone()
+    }
+    /// The sidecar's mass (or its density times the mesh volume).
+    fn mass_kg(&self) -> Option<f64> {
+        Some(self.mass_kg)
+    }
+    /// The sidecar's friction.
+    fn friction(&self) -> Option<f64> {
+        Some(self.sidecar.friction)
+    }
+    /// The triangle mesh: the scanner sees the concavities the hulls fill.
+    fn visual_shape(&self) -> Option<SharedShape> {
+        Some(self.trimesh.clone())
     }
 }
 

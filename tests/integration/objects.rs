@@ -3,12 +3,15 @@
 //! and `objects add`.
 
 use super::util::{graspbench, temp_dir, text};
+use graspbench::objects::generate::cube;
 use graspbench::objects::{
     check_file, settle, settle_at, LoadOptions, Mesh, MeshObject, ObjectCatalog, ReadLimits, Units, Verdict, PAPER_OBJECTS,
 };
 use graspbench::oracle::ObjectSource;
-use graspbench::scene::{ObjectGeometry, Placement, SceneSpec};
+use graspbench::scan::scan;
+use graspbench::scene::{ObjectGeometry, Placement, Primitive, Scene, SceneSpec};
 use graspbench::seed::ExpRng;
+use graspbench::seed::{Purpose, SeedStream};
 use rand::{Rng, SeedableRng};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::parry::query::Ray;
@@ -71,8 +74,14 @@ fn the_six_objects_load_decompose_and_settle_without_warnings() {
         assert!(rest.rest_time_s < 1.8 && rest.tilt_deg < 1.0, "{name}: {rest:?}");
         assert!((rest.origin_height_mm - rest.half_height_mm).abs() < 1.0, "{name} sinks or floats: {rest:?}");
         // Elsewhere on the pad the pose must hold still too. (Not the speed: at some placements
-        // a 0.25 kg object trembles at about 1 mm/s with a micrometre's amplitude, and the
-        // scene's own 40 x 40 x 150 mm box primitive of that mass does the same.)
+        // a 0.25 kg object trembles at about 1 mm/s with a micrometre's amplitude. Measured
+        // (release build, 2 s drops, last 0.5 s): the stapler at ([0.03, -0.02], 37 deg) 0.88
+        // mm/s with the pad moving 0.40 mm/s; a 40 x 40 x 150 mm box primitive of 0.25 kg 0.92
+        // and 0.81 mm/s at two placements, so not the hulls. It is the limit cycle of the pad's
+        // spring and the contact springs that `[foam] extra_substeps` damps: 0.01 mm/s with one
+        // more substep for the island (+3 on the object body or `extra_substeps = 3`), or a
+        // 5 kg pad, or a 100x stiffer pad; body damping 0.5 halves it, 2.0 does not. One more
+        // substep changes every trial and cost 10-40% more per trial here, so the scene keeps 2.)
         for (xy_m, yaw_deg) in [([0.03, -0.02], 37.0), ([-0.05, 0.04], 90.0), ([0.0, 0.05], 143.0)] {
             let placed = settle_at(&spec, o, &Placement { xy_m, yaw_rad: f64::to_radians(yaw_deg) }, 2.0);
             let still = placed.late_drift_mm < 0.1 && placed.late_turn_deg < 0.1 && placed.tilt_deg < 1.0;
@@ -130,22 +139,8 @@ fn binary_stl(tris: &[[[f32; 3]; 3]], header: &[u8], count: u32) -> Vec<u8> {
 
 /// The 50 mm cube of the fixtures as triangles.
 fn cube_triangles() -> Vec<[[f32; 3]; 3]> {
-    let v = |i: u32| [(i & 1) as f32 * 50.0, ((i >> 1) & 1) as f32 * 50.0, ((i >> 2) & 1) as f32 * 50.0];
-    let t = [
-        [0, 2, 1],
-        [1, 2, 3],
-        [4, 5, 6],
-        [5, 7, 6],
-        [0, 1, 4],
-        [1, 5, 4],
-        [2, 6, 3],
-        [3, 6, 7],
-        [0, 4, 2],
-        [2, 4, 6],
-        [1, 3, 5],
-        [3, 7, 5],
-    ];
-    t.iter().map(|t| t.map(v)).collect()
+    let (v, t) = cube(50.0);
+    t.iter().map(|t| t.map(|i| v[i as usize].map(|c| c as f32))).collect()
 }
 
 /// A little-endian binary PLY of the cube.
@@ -153,23 +148,11 @@ fn binary_ply() -> Vec<u8> {
     let mut b = b"ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n\
                   element face 12\nproperty list uchar uint vertex_indices\nend_header\n"
         .to_vec();
-    for i in 0..8u32 {
-        b.extend([(i & 1) as f32 * 50.0, ((i >> 1) & 1) as f32 * 50.0, ((i >> 2) & 1) as f32 * 50.0].iter().flat_map(|f| f.to_le_bytes()));
+    let (v, t) = cube(50.0);
+    for p in v {
+        b.extend(p.iter().flat_map(|&c| (c as f32).to_le_bytes()));
     }
-    for t in [
-        [0u32, 2, 1],
-        [1, 2, 3],
-        [4, 5, 6],
-        [5, 7, 6],
-        [0, 1, 4],
-        [1, 5, 4],
-        [2, 6, 3],
-        [3, 6, 7],
-        [0, 4, 2],
-        [2, 4, 6],
-        [1, 3, 5],
-        [3, 7, 5],
-    ] {
+    for t in t {
         b.push(3);
         b.extend(t.iter().flat_map(|i| i.to_le_bytes()));
     }
@@ -455,4 +438,143 @@ fn add_validates_copies_records_and_refuses_cleanly() {
     let check = graspbench(&["objects", "check", dir.to_str().unwrap(), "--cache-dir", cache.to_str().unwrap()]);
     let (out, _) = text(&check);
     assert!(check.status.success() && out.lines().count() == 1 && out.contains("block.obj: ok: block:") && out.contains("cached"), "{out}");
+}
+
+/// Runs `graspbench` with `args`; its stdout, failing the test with its stderr.
+fn run_ok(args: &[&str]) -> String {
+    let o = graspbench(args);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "graspbench {}: {out}{err}", args.join(" "));
+    out
+}
+
+/// The scanned points of a `graspbench scan` output folder, m.
+fn read_xyz(path: &Path) -> Vec<[f64; 3]> {
+    fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|c| c.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+#[test]
+fn a_mesh_added_with_objects_add_is_immediately_usable_by_trial_and_scan() {
+    let dir = temp_dir("objects-add-use");
+    let (incoming, objects) = (dir.join("incoming"), dir.join("objects"));
+    fs::create_dir_all(&incoming).unwrap();
+    // A 40 x 60 x 100 mm block (h x w x l) as a bare mesh, as a user would bring one.
+    let mesh = incoming.join("block.obj");
+    fs::copy(root().join("objects/balsa_block.obj"), &mesh).unwrap();
+    let scene = root().join("scenes/lab.toml");
+    let (scene, objects_s) = (scene.to_str().unwrap(), objects.to_str().unwrap());
+    let added =
+        run_ok(&["objects", "add", mesh.to_str().unwrap(), "--name", "my-block", "--units", "mm", "--mass", "0.15", "--dir", objects_s]);
+    assert!(added.contains("added") && added.contains("mass 0.150 kg"), "{added}");
+
+    let out = run_ok(&["trial", "--scene", scene, "--objects", objects_s, "--object", "my-block", "--theta", "0", "--phi", "0", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+    assert_eq!(v["object"], "my-block", "{v}");
+    assert_eq!(v["outcome"], "Success", "the fingers close across its 60 mm width: {v}");
+    // The decomposition `objects add` cached beside the mesh served the trial.
+    assert_eq!(fs::read_dir(objects.join(".cache")).unwrap().count(), 1);
+
+    let scan_dir = dir.join("scan");
+    let out = run_ok(&["scan", "--scene", scene, "--objects", objects_s, "--object", "my-block", "--out", scan_dir.to_str().unwrap()]);
+    assert!(out.contains("scanned my-block"), "{out}");
+    let fit: serde_json::Value = serde_json::from_str(&fs::read_to_string(scan_dir.join("fit.json")).unwrap()).unwrap();
+    let hwl: Vec<f64> = fit["hwl"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let truth: Vec<f64> = fit["true_hwl"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    for (k, want) in [0.040, 0.060, 0.100].into_iter().enumerate() {
+        assert!((truth[k] - want).abs() < 1e-4, "true {truth:?}");
+        assert!(hwl[k].is_finite() && (hwl[k] - want).abs() < 0.003, "fitted {hwl:?}, true {truth:?}");
+    }
+    // A path to the mesh works too, with its sidecar beside it.
+    let out = run_ok(&["trial", "--scene", scene, "--object", objects.join("my-block.obj").to_str().unwrap(), "--json"]);
+    assert!(out.contains("\"object\":\"my-block\""), "{out}");
+}
+
+#[test]
+fn trial_and_scan_use_the_committed_objects_and_the_scan_sees_the_spools_concavity() {
+    let cache = temp_dir("objects-cli-committed");
+    let (scene, objects) = (root().join("scenes/lab.toml"), root().join("objects"));
+    let common = ["--scene", scene.to_str().unwrap(), "--objects", objects.to_str().unwrap(), "--cache-dir", cache.to_str().unwrap()];
+    let mut args = vec!["trial", "--object", "stapler", "--json"];
+    args.extend_from_slice(&common);
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&args)).unwrap();
+    assert_eq!(v["object"], "stapler");
+    assert_eq!(v["outcome"], "Success", "{v}");
+    // The scene file's default object may be a name too.
+    let named = cache.join("stapler-scene.toml");
+    fs::write(&named, fs::read_to_string(&scene).unwrap().replace("shape = \"box:40x60x100\"", "shape = \"stapler\"")).unwrap();
+    let mut args = vec!["trial", "--json", "--scene", named.to_str().unwrap()];
+    args.extend_from_slice(&common[2..]);
+    let w: serde_json::Value = serde_json::from_str(&run_ok(&args)).unwrap();
+    assert_eq!((&w["object"], &w["outcome"], &w["finger_forces_n"]), (&v["object"], &v["outcome"], &v["finger_forces_n"]));
+
+    let out = cache.join("scan-spool");
+    let mut args = vec!["scan", "--object", "spool", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(&common);
+    run_ok(&args);
+    // The spool lies along y: 60 mm end caps 8 mm thick at |y| 27 to 35 mm, a 30 mm core
+    // between them. On the pad's top (20 mm) the caps reach 80 mm and the core 65 mm.
+    let points = read_xyz(&out.join("points_raw.xyz"));
+    let median = |lo: f64, hi: f64| {
+        let mut z: Vec<f64> = points.iter().filter(|p| p[0].abs() < 0.004 && (lo..hi).contains(&p[1].abs())).map(|p| p[2]).collect();
+        assert!(z.len() >= 10, "{} points at |y| {lo} to {hi}", z.len());
+        z.sort_by(f64::total_cmp);
+        z[z.len() / 2]
+    };
+    let (core, caps) = (median(0.0, 0.020), median(0.029, 0.034));
+    eprintln!("spool scan: core top {:.1} mm, caps {:.1} mm above the table", core * 1e3, caps * 1e3);
+    assert!((core - 0.065).abs() < 0.0015 && (caps - 0.080).abs() < 0.0015, "core {core}, caps {caps}");
+}
+
+#[test]
+fn the_scanner_sees_the_spools_triangle_mesh_and_the_dynamics_do_not() {
+    let cache = temp_dir("objects-visual");
+    let spec = SceneSpec::load(&root().join("scenes/lab.toml")).unwrap();
+    let spool = MeshObject::load(&root().join("objects/spool.obj"), &cached(&cache)).unwrap();
+    let mut scene = Scene::build(&spec, &spool, &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 });
+    let visual = scene.object_visual.expect("a mesh object has a visual collider");
+    // The sidecar's mass and friction, with nothing copied into the spec; the visual collider
+    // adds no mass.
+    let body = &scene.world.bodies[scene.object.0];
+    assert_eq!(body.mass(), 0.08);
+    assert_eq!(scene.world.colliders[scene.object.1].friction(), 0.4);
+    assert_eq!(spec.object.mass_kg, 0.2);
+    scene.settle(50);
+    let w = &scene.world;
+    assert!(w.narrow_phase.contact_pairs_with(visual).next().is_none() && w.narrow_phase.intersection_pairs_with(visual).next().is_none());
+    assert!(w.narrow_phase.contact_pairs_with(scene.object.1).any(|p| p.has_any_active_contact()), "the hulls rest on the pad");
+
+    let mut rng = SeedStream::new(3).stream(0, Purpose::Oracle);
+    let r = scan(w, &spec.scan_arm, &spec.scanner, &[], &mut rng).unwrap();
+    let pose = *w.bodies[scene.object.0].position();
+    let top = |shape: &rapier3d::prelude::SharedShape, x: f64, y: f64| {
+        let ray = Ray::new(Vector::new(x as f32, y as f32, 1.0), Vector::new(0.0, 0.0, -1.0));
+        shape.cast_ray(&pose, &ray, 2.0, true).map(|t| 1.0 - f64::from(t))
+    };
+    // Where the hulls and the triangle mesh differ by over 2 mm seen from above (the caps'
+    // rounded rims), the scan must read the mesh.
+    let (mut differ, mut on_mesh, mut on_hulls) = (0, 0, 0);
+    for p in r.image.points() {
+        let (Some(mesh), Some(hulls)) = (top(&spool.trimesh(), p.x, p.y), top(&spool.compound(), p.x, p.y)) else { continue };
+        if (mesh - hulls).abs() > 0.002 {
+            differ += 1;
+            on_mesh += usize::from((p.z - mesh).abs() < 0.0015);
+            on_hulls += usize::from((p.z - hulls).abs() < (p.z - mesh).abs());
+        }
+    }
+    eprintln!("spool: {differ} scanned points where hulls and mesh differ by over 2 mm; {on_mesh} read the mesh (within 1.5 mm), {on_hulls} lie nearer the hulls");
+    assert!(
+        differ >= 50 && on_mesh as f64 >= 0.95 * differ as f64 && on_hulls as f64 <= 0.01 * differ as f64,
+        "{differ} {on_mesh} {on_hulls}"
+    );
+
+    // A primitive's scene has no visual collider.
+    let boxed = Scene::build(&spec, &Primitive::parse("box:40x60x100").unwrap(), &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 });
+    assert!(boxed.object_visual.is_none() && boxed.world.colliders.len() == 3);
 }
