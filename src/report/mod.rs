@@ -12,5 +12,3 @@ mod run;
 pub use run::{run_sim, PhysicsSim, SimRunOptions, SimRunOutput};
 mod lab_run;
 pub use lab_run::{run_lab, LabRunOptions, LabRunOutput};
-mod lab_tmp;
-pub use lab_tmp::{lab_report, write_lab_figures};
