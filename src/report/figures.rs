@@ -20,13 +20,14 @@ use std::ops::Range;
 use std::path::Path;
 use std::sync::OnceLock;
 
-/// One chosen action for the θ-vs-l scatter (figure 15).
+/// One chosen action of a scatter panel: figure 15's (θ, l) or the laboratory figures' (θ, φ).
+/// The figure names the axes and their units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScatterPoint {
-    /// The approach angle θ of the action, degrees.
-    pub theta_deg: f64,
-    /// The object's length l, mm.
-    pub l_mm: f64,
+    /// The horizontal value (figure 15: the approach angle θ, degrees).
+    pub x: f64,
+    /// The vertical value (figure 15: the object's length l, mm).
+    pub y: f64,
     /// Whether the grasp succeeded.
     pub success: bool,
 }
@@ -38,26 +39,28 @@ const MA_WINDOW: usize = 10;
 /// At most this many points are drawn per scatter panel (evenly thinned beyond it).
 const MAX_SCATTER: usize = 5_000;
 
-const IE_ID3: &str = "ie_id3";
+pub(super) const IE_ID3: &str = "ie_id3";
 const OPEN_LOOP: &str = "open_loop";
-const RANDOM: &str = "random";
+pub(super) const RANDOM: &str = "random";
 
-const LINE_SIZE: (u32, u32) = (900, 560);
-const SCATTER_SIZE: (u32, u32) = (1200, 520);
-/// Height of the title and note band at the top of every figure, pixels.
+pub(super) const LINE_SIZE: (u32, u32) = (900, 560);
+pub(super) const SCATTER_SIZE: (u32, u32) = (1200, 520);
+/// Height of the title and one note line at the top of every figure, pixels.
 const HEADER_H: u32 = 62;
+/// Height of each further note line, pixels.
+const NOTE_LINE_H: u32 = 19;
 /// Height of one legend row under the header, pixels.
 const LEGEND_ROW_H: u32 = 26;
 
-const INK: RGBColor = RGBColor(0, 0, 0);
+pub(super) const INK: RGBColor = RGBColor(0, 0, 0);
 const MID_GRAY: RGBColor = RGBColor(120, 120, 120);
 const LIGHT_GRAY: RGBColor = RGBColor(175, 175, 175);
 const NOTE_GRAY: RGBColor = RGBColor(90, 90, 90);
 const MESH_BOLD: RGBColor = RGBColor(220, 220, 220);
 const MESH_LIGHT: RGBColor = RGBColor(242, 242, 242);
-const VERMILLION: RGBColor = RGBColor(213, 94, 0);
-const SUCCESS_DOT: RGBColor = RGBColor(30, 30, 30);
-const FAILURE_CROSS: RGBColor = RGBColor(150, 150, 150);
+pub(super) const VERMILLION: RGBColor = RGBColor(213, 94, 0);
+pub(super) const SUCCESS_DOT: RGBColor = RGBColor(30, 30, 30);
+pub(super) const FAILURE_CROSS: RGBColor = RGBColor(150, 150, 150);
 
 /// Writes fig12..fig16 as `<dir>/fig12_hit_rate.svg` + `.png`, `fig13_cumulative.svg/.png`,
 /// `fig14_open_loop_streams.svg/.png`, `fig15_theta_vs_l.svg/.png`, `fig16_classification.svg/.png`.
@@ -87,16 +90,16 @@ pub fn write_sim_figures(dir: &Path, summary: &SimSummary, scatter: &BTreeMap<St
 
 /// A figure as data, independent of the backend.
 #[derive(Debug, Clone)]
-enum Figure {
-    /// Curves over the interaction number.
+pub(super) enum Figure {
+    /// Curves over the interaction (or trial) number.
     Lines(LineFigure),
-    /// Side-by-side θ-vs-l scatter panels.
+    /// Side-by-side scatter panels.
     Scatter(ScatterFigure),
 }
 
 /// What a legend entry shows next to its label.
 #[derive(Debug, Clone, Copy)]
-enum Mark {
+pub(super) enum Mark {
     Line {
         color: RGBColor,
         width: u32,
@@ -104,18 +107,20 @@ enum Mark {
     },
     Dot(RGBColor),
     Cross(RGBColor),
+    /// A translucent filled swatch (an interval band).
+    Band(RGBColor),
     /// No mark and no label: the next entry starts a new legend row.
     RowBreak,
 }
 
 #[derive(Debug, Clone)]
-struct LegendEntry {
-    label: String,
-    mark: Mark,
+pub(super) struct LegendEntry {
+    pub(super) label: String,
+    pub(super) mark: Mark,
 }
 
 impl LegendEntry {
-    fn line(label: impl Into<String>, color: RGBColor, width: u32, dashed: bool) -> Self {
+    pub(super) fn line(label: impl Into<String>, color: RGBColor, width: u32, dashed: bool) -> Self {
         LegendEntry { label: label.into(), mark: Mark::Line { color, width, dashed } }
     }
 
@@ -126,46 +131,90 @@ impl LegendEntry {
 
 /// One polyline; `points[i]` is drawn at interaction `i + 1`.
 #[derive(Debug, Clone)]
-struct Curve {
-    points: Vec<f64>,
-    color: RGBAColor,
-    width: u32,
-    dashed: bool,
+pub(super) struct Curve {
+    pub(super) points: Vec<f64>,
+    pub(super) color: RGBAColor,
+    pub(super) width: u32,
+    pub(super) dashed: bool,
+}
+
+/// A filled area between two curves; `lo[i]`, `hi[i]` are drawn at interaction `i + 1`.
+#[derive(Debug, Clone)]
+pub(super) struct Band {
+    pub(super) lo: Vec<f64>,
+    pub(super) hi: Vec<f64>,
+    pub(super) color: RGBAColor,
 }
 
 #[derive(Debug, Clone)]
-struct LineFigure {
-    title: String,
-    note: String,
-    y_label: String,
+pub(super) struct LineFigure {
+    pub(super) title: String,
+    /// One line of the header per `\n`-separated part.
+    pub(super) note: String,
+    pub(super) x_label: String,
+    pub(super) y_label: String,
     /// `None`: from 0 to a little above the largest finite value.
-    y_range: Option<Range<f64>>,
+    pub(super) y_range: Option<Range<f64>>,
     /// Decimals of the y tick labels.
-    y_decimals: usize,
-    curves: Vec<Curve>,
-    legend: Vec<LegendEntry>,
+    pub(super) y_decimals: usize,
+    /// Drawn under the curves.
+    pub(super) bands: Vec<Band>,
+    pub(super) curves: Vec<Curve>,
+    pub(super) legend: Vec<LegendEntry>,
     /// Interactions on the x axis when no curve says otherwise.
-    interactions: usize,
+    pub(super) interactions: usize,
 }
 
 #[derive(Debug, Clone)]
-struct ScatterPanel {
+pub(super) struct ScatterPanel {
     caption: String,
     points: Vec<ScatterPoint>,
     /// Every `stride`-th point is drawn (1: all).
     stride: usize,
 }
 
+impl ScatterPanel {
+    /// A panel of the finite points of `points`, thinned to at most [`MAX_SCATTER`], its
+    /// caption `head` followed by the count and the success rate.
+    pub(super) fn new(head: String, points: &[ScatterPoint]) -> Self {
+        let points: Vec<ScatterPoint> = points.iter().filter(|p| p.x.is_finite() && p.y.is_finite()).copied().collect();
+        let stride = points.len().div_ceil(MAX_SCATTER).max(1);
+        let caption = if points.is_empty() {
+            head
+        } else {
+            let ok = points.iter().filter(|p| p.success).count();
+            let rate = 100.0 * ok as f64 / points.len() as f64;
+            let shown = if stride > 1 { format!(" (1 in {stride} shown)") } else { String::new() };
+            format!("{head} — {} actions, {rate:.0}% successful{shown}", points.len())
+        };
+        ScatterPanel { caption, points, stride }
+    }
+}
+
 #[derive(Debug, Clone)]
-struct ScatterFigure {
-    title: String,
-    note: String,
-    legend: Vec<LegendEntry>,
-    panels: Vec<ScatterPanel>,
+pub(super) struct ScatterFigure {
+    pub(super) title: String,
+    /// One line of the header per `\n`-separated part.
+    pub(super) note: String,
+    pub(super) legend: Vec<LegendEntry>,
+    pub(super) panels: Vec<ScatterPanel>,
+    pub(super) x_label: String,
+    pub(super) y_label: String,
+    /// The axes' ranges shared by every panel, widened if any point lies outside them.
+    pub(super) x_range: Range<f64>,
+    pub(super) y_range: Range<f64>,
+}
+
+/// The success-dot and failure-cross legend of a scatter figure.
+pub(super) fn outcome_legend() -> Vec<LegendEntry> {
+    vec![
+        LegendEntry { label: "success".into(), mark: Mark::Dot(SUCCESS_DOT) },
+        LegendEntry { label: "failure".into(), mark: Mark::Cross(FAILURE_CROSS) },
+    ]
 }
 
 /// The figure label of a learner key.
-fn label(key: &str) -> &str {
+pub(super) fn label(key: &str) -> &str {
     match key {
         IE_ID3 => "IE-ID3",
         OPEN_LOOP => "open loop",
@@ -183,7 +232,7 @@ fn epochs_note(summary: &SimSummary) -> String {
     }
 }
 
-fn join_notes(parts: &[&str]) -> String {
+pub(super) fn join_notes(parts: &[&str]) -> String {
     parts.iter().filter(|p| !p.is_empty()).copied().collect::<Vec<_>>().join("; ")
 }
 
@@ -233,9 +282,11 @@ fn fig12_hit_rate(summary: &SimSummary) -> Figure {
     Figure::Lines(LineFigure {
         title: "Fig. 12 — hit rate per interaction".into(),
         note: join_notes(&[&epochs_note(summary), &format!("bold: {MA_WINDOW}-interaction centred moving average, light: raw")]),
+        x_label: "interaction".into(),
         y_label: "hit rate".into(),
         y_range: Some(0.0..1.0),
         y_decimals: 1,
+        bands: Vec::new(),
         curves,
         legend,
         interactions: summary.interactions,
@@ -255,9 +306,11 @@ fn fig13_cumulative(summary: &SimSummary) -> Figure {
     Figure::Lines(LineFigure {
         title: "Fig. 13 — cumulative successes".into(),
         note: join_notes(&[&epochs_note(summary), open_loop_note]),
+        x_label: "interaction".into(),
         y_label: "successes so far".into(),
         y_range: None,
         y_decimals: 0,
+        bands: Vec::new(),
         curves,
         legend,
         interactions: summary.interactions,
@@ -283,9 +336,11 @@ fn fig14_open_loop_streams(summary: &SimSummary) -> Figure {
     Figure::Lines(LineFigure {
         title: "Fig. 14 — open loop: exploitation and exploration hit rates".into(),
         note: join_notes(&[&epochs_note(summary), &format!("bold: {MA_WINDOW}-interaction centred moving average, light: raw")]),
+        x_label: "interaction".into(),
         y_label: "hit rate".into(),
         y_range: Some(0.0..1.0),
         y_decimals: 1,
+        bands: Vec::new(),
         curves,
         legend,
         interactions: summary.interactions,
@@ -293,30 +348,17 @@ fn fig14_open_loop_streams(summary: &SimSummary) -> Figure {
 }
 
 fn fig15_theta_vs_l(scatter: &BTreeMap<String, Vec<ScatterPoint>>) -> Figure {
-    let panel = |letter: &str, key: &str| {
-        let points: Vec<ScatterPoint> = scatter
-            .get(key)
-            .map(|p| p.iter().filter(|p| p.theta_deg.is_finite() && p.l_mm.is_finite()).copied().collect())
-            .unwrap_or_default();
-        let stride = points.len().div_ceil(MAX_SCATTER).max(1);
-        let caption = if points.is_empty() {
-            format!("({letter}) {}", label(key))
-        } else {
-            let ok = points.iter().filter(|p| p.success).count();
-            let rate = 100.0 * ok as f64 / points.len() as f64;
-            let shown = if stride > 1 { format!(" (1 in {stride} shown)") } else { String::new() };
-            format!("({letter}) {} — {} actions, {rate:.0}% successful{shown}", label(key), points.len())
-        };
-        ScatterPanel { caption, points, stride }
-    };
+    let panel =
+        |letter: &str, key: &str| ScatterPanel::new(format!("({letter}) {}", label(key)), scatter.get(key).map_or(&[][..], Vec::as_slice));
     Figure::Scatter(ScatterFigure {
         title: "Fig. 15 — approach angle θ against object length l of the actions learned from".into(),
         note: "IE-ID3: its attempts; open loop: its exploration actions".into(),
-        legend: vec![
-            LegendEntry { label: "success".into(), mark: Mark::Dot(SUCCESS_DOT) },
-            LegendEntry { label: "failure".into(), mark: Mark::Cross(FAILURE_CROSS) },
-        ],
+        legend: outcome_legend(),
         panels: vec![panel("a", OPEN_LOOP), panel("b", IE_ID3)],
+        x_label: "θ (deg)".into(),
+        y_label: "l (mm)".into(),
+        x_range: 0.0..90.0,
+        y_range: 30.0..95.0,
     })
 }
 
@@ -344,9 +386,11 @@ fn fig16_classification(summary: &SimSummary) -> Figure {
     Figure::Lines(LineFigure {
         title: "Fig. 16 — classification rate per interaction".into(),
         note: join_notes(&[&epochs_note(summary), &format!("{MA_WINDOW}-interaction moving average"), ci.as_deref().unwrap_or("")]),
+        x_label: "interaction".into(),
         y_label: "fraction classified correctly".into(),
         y_range: Some(0.0..1.0),
         y_decimals: 1,
+        bands: Vec::new(),
         curves,
         legend,
         interactions: summary.interactions,
@@ -373,7 +417,7 @@ pub(crate) fn ensure_font() -> std::result::Result<(), String> {
 }
 
 /// Writes `<stem>.svg` and `<stem>.png`, returning their names.
-fn write_both(dir: &Path, stem: &str, size: (u32, u32), figure: &Figure) -> Result<[String; 2]> {
+pub(super) fn write_both(dir: &Path, stem: &str, size: (u32, u32), figure: &Figure) -> Result<[String; 2]> {
     let svg_name = format!("{stem}.svg");
     let png_name = format!("{stem}.png");
     let svg_path = dir.join(&svg_name);
@@ -409,7 +453,8 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, figure: &Figure) -> Dr
         Figure::Lines(f) => (&f.title, &f.note, &f.legend),
         Figure::Scatter(f) => (&f.title, &f.note, &f.legend),
     };
-    let (header, rest) = root.split_vertically(HEADER_H);
+    let extra_lines = note.split('\n').count().saturating_sub(1) as u32;
+    let (header, rest) = root.split_vertically(HEADER_H + NOTE_LINE_H * extra_lines);
     draw_header(&header, title, note)?;
     let rows = legend_rows(&rest, legend)?;
     let (legend_area, body) = rest.split_vertically(LEGEND_ROW_H * rows.len().max(1) as u32 + 4);
@@ -428,7 +473,9 @@ fn draw_header<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, n
     area.draw_text(title, &title_style, (centre, 10)).msg()?;
     if !note.is_empty() {
         let note_style = TextStyle::from((FONT, 14).into_font()).color(&NOTE_GRAY).pos(Pos::new(HPos::Center, VPos::Top));
-        area.draw_text(note, &note_style, (centre, 40)).msg()?;
+        for (i, line) in note.split('\n').enumerate() {
+            area.draw_text(line, &note_style, (centre, 40 + NOTE_LINE_H as i32 * i as i32)).msg()?;
+        }
     }
     Ok(())
 }
@@ -490,6 +537,7 @@ fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, entries: &[Leg
                 }
                 Mark::Dot(color) => area.draw(&Circle::new((x + LEGEND_SAMPLE / 2, cy), 4, color.filled())).msg()?,
                 Mark::Cross(color) => area.draw(&Cross::new((x + LEGEND_SAMPLE / 2, cy), 4, color.stroke_width(1))).msg()?,
+                Mark::Band(color) => area.draw(&Rectangle::new([(x, cy - 6), (x + LEGEND_SAMPLE, cy + 6)], band_fill(color))).msg()?,
                 Mark::RowBreak => continue,
             }
             area.draw_text(&entry.label, &style, (x + LEGEND_SAMPLE + LEGEND_GAP, cy)).msg()?;
@@ -546,7 +594,7 @@ fn draw_lines<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &LineFigur
         .light_line_style(MESH_LIGHT)
         .max_light_lines(4)
         .axis_style(INK)
-        .x_desc("interaction")
+        .x_desc(fig.x_label.as_str())
         .y_desc(fig.y_label.as_str())
         .y_label_formatter(&|y| format!("{y:.*}", fig.y_decimals))
         .label_style((FONT, 15))
@@ -555,6 +603,14 @@ fn draw_lines<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &LineFigur
         .msg()?;
     if !has_data {
         return draw_no_data(&chart.plotting_area().strip_coord_spec());
+    }
+    for band in &fig.bands {
+        for run in finite_band_runs(&band.lo, &band.hi) {
+            // The lower edge left to right, then the upper edge back.
+            let outline: Vec<(i32, f64)> =
+                run.iter().map(|&(x, lo, _)| (x, lo)).chain(run.iter().rev().map(|&(x, _, hi)| (x, hi))).collect();
+            chart.draw_series(std::iter::once(Polygon::new(outline, band.color.filled()))).msg()?;
+        }
     }
     for curve in &fig.curves {
         let style = ShapeStyle { color: curve.color, filled: false, stroke_width: curve.width };
@@ -571,6 +627,22 @@ fn draw_lines<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &LineFigur
     Ok(())
 }
 
+/// Splits a band into runs of two or more positions where both edges are finite, as
+/// `(interaction, lo, hi)`.
+fn finite_band_runs(lo: &[f64], hi: &[f64]) -> Vec<Vec<(i32, f64, f64)>> {
+    let both: Vec<f64> = lo.iter().zip(hi).map(|(&l, h)| if h.is_finite() { l } else { f64::NAN }).collect();
+    finite_runs(&both)
+        .into_iter()
+        .filter(|run| run.len() > 1)
+        .map(|run| run.into_iter().map(|(x, l)| (x, l, hi[(x - 1) as usize])).collect())
+        .collect()
+}
+
+/// The translucent fill of an interval band of `color`.
+pub(super) fn band_fill(color: RGBColor) -> ShapeStyle {
+    color.mix(0.18).filled()
+}
+
 /// `[lo, hi]` widened to take in every value of `values`.
 fn cover(lo: f64, hi: f64, values: impl Iterator<Item = f64>) -> Range<f64> {
     let (lo, hi) = values.fold((lo, hi), |(lo, hi), v| (lo.min(v), hi.max(v)));
@@ -580,9 +652,9 @@ fn cover(lo: f64, hi: f64, values: impl Iterator<Item = f64>) -> Range<f64> {
 fn draw_scatter<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &ScatterFigure) -> Drawn {
     let panels = body.split_evenly((1, fig.panels.len().max(1)));
     let all = || fig.panels.iter().flat_map(|p| p.points.iter());
-    // Both panels share the paper's ranges, widened if any point lies outside them.
-    let x_range = cover(0.0, 90.0, all().map(|p| p.theta_deg));
-    let y_range = cover(30.0, 95.0, all().map(|p| p.l_mm));
+    // Every panel shares the figure's ranges, widened if any point lies outside them.
+    let x_range = cover(fig.x_range.start, fig.x_range.end, all().map(|p| p.x));
+    let y_range = cover(fig.y_range.start, fig.y_range.end, all().map(|p| p.y));
     for (area, panel) in panels.iter().zip(&fig.panels) {
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.caption, (FONT, 18))
@@ -599,8 +671,8 @@ fn draw_scatter<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &Scatter
             .light_line_style(MESH_LIGHT)
             .max_light_lines(4)
             .axis_style(INK)
-            .x_desc("θ (deg)")
-            .y_desc("l (mm)")
+            .x_desc(fig.x_label.as_str())
+            .y_desc(fig.y_label.as_str())
             .x_label_formatter(&|x| format!("{x:.0}"))
             .y_label_formatter(&|y| format!("{y:.0}"))
             .label_style((FONT, 15))
@@ -613,12 +685,8 @@ fn draw_scatter<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &Scatter
         }
         let shown = || panel.points.iter().step_by(panel.stride);
         // Failures first, so successes stay visible on top.
-        chart
-            .draw_series(shown().filter(|p| !p.success).map(|p| Cross::new((p.theta_deg, p.l_mm), 3, FAILURE_CROSS.stroke_width(1))))
-            .msg()?;
-        chart
-            .draw_series(shown().filter(|p| p.success).map(|p| Circle::new((p.theta_deg, p.l_mm), 3, SUCCESS_DOT.mix(0.85).filled())))
-            .msg()?;
+        chart.draw_series(shown().filter(|p| !p.success).map(|p| Cross::new((p.x, p.y), 3, FAILURE_CROSS.stroke_width(1)))).msg()?;
+        chart.draw_series(shown().filter(|p| p.success).map(|p| Circle::new((p.x, p.y), 3, SUCCESS_DOT.mix(0.85).filled()))).msg()?;
     }
     Ok(())
 }
@@ -678,9 +746,7 @@ mod tests {
 
     fn scatter() -> BTreeMap<String, Vec<ScatterPoint>> {
         let points = |k: usize| -> Vec<ScatterPoint> {
-            (0..200)
-                .map(|i| ScatterPoint { theta_deg: (i * 37 % 91) as f64, l_mm: 30.0 + (i * k % 66) as f64, success: i % 3 != 0 })
-                .collect()
+            (0..200).map(|i| ScatterPoint { x: (i * 37 % 91) as f64, y: 30.0 + (i * k % 66) as f64, success: i % 3 != 0 }).collect()
         };
         BTreeMap::from([(IE_ID3.to_string(), points(13)), (OPEN_LOOP.to_string(), points(7))])
     }
@@ -739,7 +805,7 @@ mod tests {
         let mut ol = learner(4, 0.5, true);
         ol.streams.remove("explore");
         let s = summary(BTreeMap::from([(IE_ID3.to_string(), ie), (OPEN_LOOP.to_string(), ol)]));
-        let odd = BTreeMap::from([(IE_ID3.to_string(), vec![ScatterPoint { theta_deg: f64::NAN, l_mm: 200.0, success: true }])]);
+        let odd = BTreeMap::from([(IE_ID3.to_string(), vec![ScatterPoint { x: f64::NAN, y: 200.0, success: true }])]);
         let dir = temp_dir("degenerate");
         let names = write_sim_figures(&dir, &s, &odd).unwrap();
         check_files(&dir, &names);

@@ -1,9 +1,11 @@
 //! Results: run folders written atomically, the per-trial CSV, the summary and manifest,
 //! the paper's figures and `REPORT.md`.
 
+pub use lab_figures::{lab_figure_stem, paper_figure, write_lab_figures};
 pub use records::{read_trials_scatter, scatter_from_results, write_trials_csv, Manifest, RunDir};
 
 pub mod figures;
+pub mod lab_figures;
 pub mod markdown;
 mod records;
 pub mod replay_svg;

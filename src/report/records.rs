@@ -193,15 +193,15 @@ fn decimal(v: f64, places: usize) -> String {
 }
 
 /// The actions each tree learner learned from (IE-ID3's attempts, open loop's exploration),
-/// as (θ, l) points for figure 15, from the first `epochs` epochs.
+/// as (x = θ, y = l) points for figure 15, from the first `epochs` epochs.
 pub fn scatter_from_results(results: &[EpochResult], epochs: u32) -> BTreeMap<String, Vec<ScatterPoint>> {
     let mut out: BTreeMap<String, Vec<ScatterPoint>> = BTreeMap::new();
     for r in results.iter().filter(|e| e.epoch < epochs && e.learner != LearnerKind::Random).flat_map(|e| &e.records) {
         if let RecordKind::Attempt(role) = r.kind {
             if role.learns() {
                 out.entry(r.learner.key().to_string()).or_default().push(ScatterPoint {
-                    theta_deg: r.action.0[0],
-                    l_mm: r.percept.0[2],
+                    x: r.action.0[0],
+                    y: r.percept.0[2],
                     success: r.success,
                 });
             }
@@ -243,8 +243,8 @@ pub fn read_trials_scatter(path: &Path, epochs: u32) -> Result<BTreeMap<String, 
             continue;
         }
         out.entry(rec[c_learner].to_string()).or_default().push(ScatterPoint {
-            theta_deg: num(c_theta)?,
-            l_mm: num(c_l)?,
+            x: num(c_theta)?,
+            y: num(c_l)?,
             success: num(c_success)? > 0.5,
         });
     }
