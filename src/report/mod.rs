@@ -2,10 +2,12 @@
 //! the paper's figures and `REPORT.md`.
 
 pub use lab_figures::{lab_figure_stem, paper_figure, write_lab_figures};
+pub use lab_markdown::lab_report;
 pub use records::{read_trials_scatter, scatter_from_results, write_trials_csv, Manifest, RunDir};
 
 pub mod figures;
 pub mod lab_figures;
+pub mod lab_markdown;
 pub mod markdown;
 mod records;
 pub mod replay_svg;

@@ -1,0 +1,482 @@
+//! `REPORT.md` of the laboratory experiment (sections 3.2 and 3.3): our cumulative success
+//! probabilities beside the paper's, why grasps failed, what the scanner perceived, the
+//! figures, and prose generated from the numbers. A pure function of the summary and the
+//! trials, so it can be regenerated from a run folder without re-running the trials.
+
+use super::lab_figures::{display_name, lab_figure_stem, paper_figure};
+use crate::experiment::{LabConditionSummary, LabObjectSummary, LabSummary, LabTrial};
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+
+/// The objects the paper reports only as "similar to the stapler".
+const LIKE_THE_STAPLER: [&str; 2] = ["eraser", "screwdriver"];
+/// The elevation the paper names as the spool's limit of success (φ < 30°).
+const SPOOL_PHI_LIMIT_DEG: f64 = 30.0;
+
+/// What the 95% interval of learning − random says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    /// The interval lies above zero.
+    LearningBetter,
+    /// The interval lies below zero.
+    RandomBetter,
+    /// The interval contains zero.
+    NotSignificant,
+    /// No interval (fewer than two runs in all).
+    Unknown,
+}
+
+fn verdict(o: &LabObjectSummary) -> Verdict {
+    let [lo, hi] = o.difference_ci95;
+    if !(lo.is_finite() && hi.is_finite()) {
+        Verdict::Unknown
+    } else if lo > 0.0 {
+        Verdict::LearningBetter
+    } else if hi < 0.0 {
+        Verdict::RandomBetter
+    } else {
+        Verdict::NotSignificant
+    }
+}
+
+fn interval(ci: [f64; 2]) -> String {
+    format!("[{:.2}, {:.2}]", ci[0], ci[1])
+}
+
+fn signed_interval(ci: [f64; 2]) -> String {
+    format!("[{:+.2}, {:+.2}]", ci[0], ci[1])
+}
+
+fn percent(ok: usize, n: usize) -> String {
+    if n == 0 {
+        "n/a".into()
+    } else {
+        format!("{:.0}%", 100.0 * ok as f64 / n as f64)
+    }
+}
+
+/// The paper's column for `name`.
+fn paper_cell(name: &str, o: &LabObjectSummary) -> String {
+    match o.paper {
+        Some([l, r]) => format!("{l:.2} / {r:.2}"),
+        None if LIKE_THE_STAPLER.contains(&name) => "\"similar to the stapler\"".into(),
+        None => "—".into(),
+    }
+}
+
+/// The report of a laboratory run. `trials` are its per-trial rows (the spool's φ analysis
+/// reads them; an empty slice leaves that analysis out), `files` the figure files written
+/// beside the report (as [`super::write_lab_figures`] returns them).
+pub fn lab_report(summary: &LabSummary, trials: &[LabTrial], files: &[String]) -> String {
+    let mut md = String::new();
+    let objects: Vec<(&str, &LabObjectSummary)> =
+        summary.object_order.iter().filter_map(|n| summary.objects.get(n).map(|o| (n.as_str(), o))).collect();
+    let _ = writeln!(md, "# Sections 3.2–3.3 laboratory experiment: IE-ID3 vs random approach, in physics\n");
+    let total = if trials.is_empty() { summary.runs * summary.trials * 2 * objects.len() } else { trials.len() };
+    let _ = writeln!(
+        md,
+        "{} objects × 2 conditions × {} runs × {} trials, hit-rate window {} trials, seed {}. {total} grasp trials (each with its scan and superquadric fit) took {:.1} s wall, {:.2} trials/s on {} threads.\n",
+        objects.len(),
+        summary.runs,
+        summary.trials,
+        summary.window,
+        summary.seed,
+        summary.wall_s,
+        summary.trials_per_s,
+        summary.threads
+    );
+    write_cumulative(&mut md, &objects, summary);
+    write_outcomes(&mut md, &objects);
+    write_perception(&mut md, &objects);
+    write_figures(&mut md, &objects, files, summary.window);
+    write_agreement(&mut md, &objects, summary);
+    if let Some(spool) = summary.objects.get("spool") {
+        write_spool(&mut md, spool, trials, summary);
+    }
+    md
+}
+
+fn write_cumulative(md: &mut String, objects: &[(&str, &LabObjectSummary)], summary: &LabSummary) {
+    let _ = writeln!(md, "## Cumulative success probability\n");
+    let _ = writeln!(
+        md,
+        "Successes over the {} trials of a run, mean over {} runs, with 95% Student-t intervals over runs; the difference's interval treats the runs as independent samples.\n",
+        summary.trials, summary.runs
+    );
+    let _ = writeln!(md, "| object | paper figure | learning (IE-ID3) | random | learning − random | paper: learning / random |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    for &(name, o) in objects {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.2} {} | {:.2} {} | {:+.2} {} | {} |",
+            display_name(name),
+            paper_figure(name).map_or("—".to_string(), |n| n.to_string()),
+            o.learning.cumulative,
+            interval(o.learning.ci95),
+            o.random.cumulative,
+            interval(o.random.ci95),
+            o.difference,
+            signed_interval(o.difference_ci95),
+            paper_cell(name, o)
+        );
+    }
+    let _ = writeln!(md, "\nDoes learning beat random (95% interval of the difference excluding zero)?\n");
+    for &(name, o) in objects {
+        let ci = signed_interval(o.difference_ci95);
+        let line = match verdict(o) {
+            Verdict::LearningBetter => format!("**yes**: learning beats random, {:+.2} with 95% interval {ci} above zero", o.difference),
+            Verdict::RandomBetter => format!("**no, random is better**: {:+.2} with 95% interval {ci} below zero", o.difference),
+            Verdict::NotSignificant => format!("**not shown**: {:+.2}, but the 95% interval {ci} includes zero", o.difference),
+            Verdict::Unknown => format!("**cannot tell**: {:+.2}, no interval (too few runs)", o.difference),
+        };
+        let _ = writeln!(md, "- {}: {line}.", display_name(name));
+    }
+    md.push('\n');
+}
+
+fn write_outcomes(md: &mut String, objects: &[(&str, &LabObjectSummary)]) {
+    let _ = writeln!(md, "## How the trials ended\n");
+    let _ = writeln!(md, "Outcome counts over every run and trial; every outcome but `Success` is a failed grasp.\n");
+    let mut names: BTreeSet<&str> = BTreeSet::new();
+    for (_, o) in objects {
+        names.extend(o.learning.outcomes.keys().chain(o.random.outcomes.keys()).map(String::as_str));
+    }
+    // Success first, then the failure modes alphabetically.
+    let columns: Vec<&str> =
+        names.contains("Success").then_some("Success").into_iter().chain(names.iter().copied().filter(|n| *n != "Success")).collect();
+    let _ = writeln!(md, "| object | condition | {} |", columns.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(" | "));
+    let _ = writeln!(md, "|---|---|{}", "---|".repeat(columns.len()));
+    for &(name, o) in objects {
+        for c in [&o.learning, &o.random] {
+            let counts: Vec<String> = columns.iter().map(|k| c.outcomes.get(*k).copied().unwrap_or(0).to_string()).collect();
+            let _ = writeln!(md, "| {} | {} | {} |", display_name(name), condition_name(c), counts.join(" | "));
+        }
+    }
+    md.push('\n');
+}
+
+fn condition_name(c: &LabConditionSummary) -> &str {
+    match c.learner.as_str() {
+        "ie_id3" => "IE-ID3",
+        other => other,
+    }
+}
+
+fn or_dash(v: Option<f64>, decimals: usize) -> String {
+    v.map_or("—".into(), |v| format!("{v:.decimals$}"))
+}
+
+fn write_perception(md: &mut String, objects: &[(&str, &LabObjectSummary)]) {
+    let _ = writeln!(md, "## What the scanner perceived\n");
+    let _ = writeln!(md, "The fitted superquadric's extents (mean ± sd over every trial) against the object's true extents, mm; the median error of the perceived centroid and of the w axis' direction.\n");
+    let _ = writeln!(md, "| object | true h / w / l | seen h | seen w | seen l | median centroid error (mm) | median yaw error (deg) |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    for &(name, o) in objects {
+        let [h, w, l] = o.true_hwl_mm;
+        let seen: Vec<String> = (0..3).map(|i| format!("{:.1} ± {:.1}", o.seen_hwl_mm[i], o.seen_hwl_sd_mm[i])).collect();
+        let _ = writeln!(
+            md,
+            "| {} | {h:.1} / {w:.1} / {l:.1} | {} | {} | {} | {} | {} |",
+            display_name(name),
+            seen[0],
+            seen[1],
+            seen[2],
+            or_dash(o.median_centroid_error_mm, 1),
+            or_dash(o.median_yaw_error_deg, 1)
+        );
+    }
+    md.push('\n');
+}
+
+fn write_figures(md: &mut String, objects: &[(&str, &LabObjectSummary)], files: &[String], window: usize) {
+    let _ = writeln!(md, "## Figures\n");
+    let _ = writeln!(md, "(a) the hit rate over a sliding {window}-trial window with 95% bands; (b) the chosen (θ, φ), every run pooled, dots for successes and crosses for failures.\n");
+    for &(name, _) in objects {
+        let stem = lab_figure_stem(name);
+        let mine: Vec<&String> = files.iter().filter(|f| f.starts_with(&format!("{stem}_")) && f.ends_with(".svg")).collect();
+        if mine.is_empty() {
+            continue;
+        }
+        let heading = match paper_figure(name) {
+            Some(n) => format!("{} (paper figure {n})", display_name(name)),
+            None => format!("{} (no figure in the paper)", display_name(name)),
+        };
+        let _ = writeln!(md, "### {heading}\n");
+        for f in mine {
+            let _ = writeln!(md, "![{f}]({f})\n");
+        }
+    }
+}
+
+/// Where `value` lies relative to `ci`: "inside", "above" or "below" our interval.
+fn placed(value: f64, ci: [f64; 2]) -> &'static str {
+    if value > ci[1] {
+        "above our interval"
+    } else if value < ci[0] {
+        "below our interval"
+    } else {
+        "inside our interval"
+    }
+}
+
+fn write_agreement(md: &mut String, objects: &[(&str, &LabObjectSummary)], summary: &LabSummary) {
+    let _ = writeln!(md, "## Where we agree with the paper and where not\n");
+    let better: Vec<String> = objects.iter().filter(|(_, o)| verdict(o) == Verdict::LearningBetter).map(|(n, _)| display_name(n)).collect();
+    let not: Vec<String> = objects.iter().filter(|(_, o)| verdict(o) != Verdict::LearningBetter).map(|(n, _)| display_name(n)).collect();
+    let _ = write!(md, "The paper has learning well ahead of random on all six objects. Here learning beats random with a 95% interval above zero on {} of {} objects", better.len(), objects.len());
+    if !not.is_empty() {
+        let _ = writeln!(md, "; on {} it does not, which contradicts the paper there.\n", not.join(", "));
+    } else {
+        let _ = writeln!(md, ", as in the paper.\n");
+    }
+    let stapler = summary.objects.get("stapler");
+    for &(name, o) in objects {
+        let text = match (o.paper, stapler) {
+            (Some([pl, pr]), _) => {
+                let gap = pl - pr;
+                format!(
+                    "learning {:.2} against the paper's {pl:.2} ({}); random {:.2} against {pr:.2} ({}); the gap {:+.2} against the paper's {gap:+.2} ({}).",
+                    o.learning.cumulative,
+                    placed(pl, o.learning.ci95),
+                    o.random.cumulative,
+                    placed(pr, o.random.ci95),
+                    o.difference,
+                    placed(gap, o.difference_ci95)
+                )
+            }
+            (None, Some(s)) if LIKE_THE_STAPLER.contains(&name) => {
+                let overlap = o.learning.ci95[0] <= s.learning.ci95[1] && s.learning.ci95[0] <= o.learning.ci95[1];
+                format!(
+                    "the paper says only \"similar to the stapler\". Learning {:.2} {} against our stapler's {:.2} {}: the intervals {}; the verdict on learning vs random is {} the stapler's.",
+                    o.learning.cumulative,
+                    interval(o.learning.ci95),
+                    s.learning.cumulative,
+                    interval(s.learning.ci95),
+                    if overlap { "overlap" } else { "do not overlap, so not similar" },
+                    if verdict(o) == verdict(s) { "the same as" } else { "not the same as" }
+                )
+            }
+            _ => "not in the paper's numbers.".into(),
+        };
+        let _ = writeln!(md, "- **{}**: {text} {}", display_name(name), curve_shape(&o.learning, &o.random));
+    }
+    md.push('\n');
+}
+
+/// How the learning curve moved from its first to its last window, against random's.
+fn curve_shape(learning: &LabConditionSummary, random: &LabConditionSummary) -> String {
+    let ends = |c: &LabConditionSummary| c.hit_rate.first().copied().zip(c.hit_rate.last().copied());
+    match (ends(learning), ends(random)) {
+        (Some((a, b)), Some((ra, rb))) => {
+            let trend = if b > a + 0.05 {
+                "rises"
+            } else if b < a - 0.05 {
+                "falls"
+            } else {
+                "stays level"
+            };
+            format!("The learning hit rate {trend} from {a:.2} in the first window to {b:.2} in the last (random: {ra:.2} to {rb:.2}).")
+        }
+        _ => String::new(),
+    }
+}
+
+/// Successes and trials of a set of trials.
+#[derive(Debug, Clone, Copy, Default)]
+struct Tally {
+    ok: usize,
+    n: usize,
+}
+
+impl Tally {
+    fn of<'a>(trials: impl Iterator<Item = &'a LabTrial>) -> Self {
+        trials.fold(Tally::default(), |t, x| Tally { ok: t.ok + usize::from(x.success), n: t.n + 1 })
+    }
+
+    fn rate(self) -> f64 {
+        if self.n == 0 {
+            f64::NAN
+        } else {
+            self.ok as f64 / self.n as f64
+        }
+    }
+
+    fn text(self) -> String {
+        format!("{} ({} of {})", percent(self.ok, self.n), self.ok, self.n)
+    }
+}
+
+fn write_spool(md: &mut String, spool: &LabObjectSummary, trials: &[LabTrial], summary: &LabSummary) {
+    let _ = writeln!(md, "## The spool\n");
+    let [h, w, l] = spool.true_hwl_mm;
+    let [sh, sw, sl] = spool.seen_hwl_mm;
+    let _ = writeln!(
+        md,
+        "The spool's end caps are wider than the shaft between them. The superquadric is convex, so the fitted extents cover the end caps and hide the concavity between them: we perceive h / w / l = {sh:.1} / {sw:.1} / {sl:.1} mm against true overall extents of {h:.1} / {w:.1} / {l:.1} mm, and nothing in the percept tells the learner that the middle is narrower. The paper finds that the learner nevertheless picks out φ < 30°, avoiding approaches that hit an end cap, the main cause of its failures on this object.\n"
+    );
+    let mine: Vec<&LabTrial> = trials.iter().filter(|t| t.object == "spool").collect();
+    if mine.is_empty() {
+        let _ = writeln!(md, "No per-trial rows were given, so the split by φ is not computed here.\n");
+        return;
+    }
+    let limit = SPOOL_PHI_LIMIT_DEG;
+    let low = |t: &&&LabTrial| t.phi_deg < limit;
+    let below = Tally::of(mine.iter().filter(low).copied());
+    let above = Tally::of(mine.iter().filter(|t| !low(t)).copied());
+    let random: Vec<&LabTrial> = mine.iter().copied().filter(|t| t.condition == spool.random.learner).collect();
+    let r_below = Tally::of(random.iter().filter(low).copied());
+    let r_above = Tally::of(random.iter().filter(|t| !low(t)).copied());
+    let _ = write!(
+        md,
+        "Both conditions pooled, approaches at φ < {limit:.0}° succeeded in {} of trials and those at φ ≥ {limit:.0}° in {}; under random approach alone, which spreads φ evenly, {} against {}. ",
+        below.text(),
+        above.text(),
+        r_below.text(),
+        r_above.text()
+    );
+    let _ = if below.rate() > above.rate() {
+        writeln!(md, "As in the paper, the low approaches are the better ones.")
+    } else if below.n == 0 || above.n == 0 {
+        writeln!(md, "One side of the split has no trials, so it says nothing.")
+    } else {
+        writeln!(md, "Unlike the paper, the low approaches are not the better ones here.")
+    };
+    write_spool_failures(md, &mine);
+    // Did the learner concentrate below the limit in the last third of its runs?
+    let late = (summary.trials * 2 / 3) as u32;
+    let share = |key: &str| {
+        let late: Vec<&&LabTrial> = mine.iter().filter(|t| t.condition == key && t.trial >= late).collect();
+        (late.iter().filter(|t| t.phi_deg < limit).count(), late.len())
+    };
+    let (lo_l, n_l) = share(&spool.learning.learner);
+    let (lo_r, n_r) = share(&spool.random.learner);
+    let concentrated = n_l > 0 && n_r > 0 && (lo_l as f64 / n_l as f64) > (lo_r as f64 / n_r as f64) + 0.1;
+    let _ = writeln!(
+        md,
+        "In trials {} to {} of each run the learner chose φ < {limit:.0}° in {} of its attempts, random in {}: {}\n",
+        late + 1,
+        summary.trials,
+        percent(lo_l, n_l),
+        percent(lo_r, n_r),
+        if concentrated {
+            "the learner has moved towards the low approaches, as in figure 11."
+        } else {
+            "the learner has not concentrated on the low approaches, unlike figure 11."
+        }
+    );
+}
+
+/// The commonest failure at large φ on the spool, and whether it is an approach collision.
+fn write_spool_failures(md: &mut String, spool: &[&LabTrial]) {
+    let failures: Vec<&&LabTrial> = spool.iter().filter(|t| t.phi_deg >= SPOOL_PHI_LIMIT_DEG && !t.success).collect();
+    let mut counts: Vec<(&str, usize)> = Vec::new();
+    for t in &failures {
+        match counts.iter_mut().find(|(k, _)| *k == t.outcome) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((&t.outcome, 1)),
+        }
+    }
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    let Some(&(top, n)) = counts.first() else {
+        let _ = writeln!(md, "\nNo grasp at φ ≥ {SPOOL_PHI_LIMIT_DEG:.0}° failed.\n");
+        return;
+    };
+    let list = match counts.len() {
+        1 => String::new(),
+        _ => format!(" ({})", counts.iter().map(|(k, n)| format!("`{k}` {n}")).collect::<Vec<_>>().join(", ")),
+    };
+    let reading = if top == "ApproachCollision" {
+        "the palm or a finger was stopped on the object during the approach, which at large φ is consistent with meeting an end cap (the trial rows do not say which part was hit)"
+    } else {
+        "not an approach collision, so these data do not show the end caps as the main cause of failure that the paper names"
+    };
+    let _ = writeln!(
+        md,
+        "\nOf the {} failures at φ ≥ {SPOOL_PHI_LIMIT_DEG:.0}°{list}, the commonest is `{top}` ({n}): {reading}.\n",
+        failures.len()
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::lab_figures::tests::{synthetic_summary, synthetic_trials, SIX};
+
+    fn report_of(edge: f64) -> (LabSummary, String) {
+        let trials = synthetic_trials(&SIX, 6, 30, edge);
+        let summary = synthetic_summary(&SIX, &trials, 6, 30, 10);
+        let files: Vec<String> =
+            SIX.iter().flat_map(|o| ["hit_rate", "actions"].map(|k| format!("{}_{k}.svg", lab_figure_stem(o)))).collect();
+        let md = lab_report(&summary, &trials, &files);
+        (summary, md)
+    }
+
+    #[test]
+    fn every_object_has_its_row_and_figures() {
+        let (summary, md) = report_of(1.0);
+        for name in &summary.object_order {
+            let o = &summary.objects[name];
+            let row = format!("| {} | ", display_name(name));
+            assert!(md.contains(&row), "no row for {name}");
+            assert!(md.contains(&format!("{:.2} {}", o.learning.cumulative, interval(o.learning.ci95))), "{name}");
+            assert!(md.contains(&format!("![{0}_hit_rate.svg]({0}_hit_rate.svg)", lab_figure_stem(name))), "{name}");
+        }
+        assert!(md.contains("0.83 / 0.43"));
+        assert!(md.contains("\"similar to the stapler\""));
+        assert!(md.contains("seed 7"));
+        assert!(md.contains("## The spool"));
+        assert!(md.contains("φ < 30°"));
+    }
+
+    fn verdict_line(md: &str, name: &str) -> String {
+        md.lines().find(|l| l.starts_with(&format!("- {name}: "))).unwrap_or_else(|| panic!("no verdict for {name}")).to_string()
+    }
+
+    #[test]
+    fn verdicts_follow_the_interval() {
+        let (mut summary, _) = report_of(1.0);
+        let trials = synthetic_trials(&SIX, 6, 30, 1.0);
+        // Constructed: the balsa block's interval excludes zero, the stapler's includes it,
+        // the spool's lies below zero.
+        let set = |s: &mut LabSummary, name: &str, ci: [f64; 2]| {
+            let o = s.objects.get_mut(name).unwrap();
+            o.difference = (ci[0] + ci[1]) / 2.0;
+            o.difference_ci95 = ci;
+        };
+        set(&mut summary, "balsa_block", [0.12, 0.48]);
+        set(&mut summary, "stapler", [-0.05, 0.30]);
+        set(&mut summary, "spool", [-0.30, -0.02]);
+        set(&mut summary, "eraser", [f64::NAN, f64::NAN]);
+        let md = lab_report(&summary, &trials, &[]);
+        assert!(verdict_line(&md, "balsa block").contains("**yes**"));
+        assert!(verdict_line(&md, "stapler").contains("**not shown**"));
+        assert!(verdict_line(&md, "spool").contains("**no, random is better**"));
+        assert!(verdict_line(&md, "eraser").contains("**cannot tell**"));
+        assert!(md.contains("it does not, which contradicts the paper there"), "{md}");
+    }
+
+    #[test]
+    fn synthetic_edge_decides_the_verdict() {
+        // With a strong learning edge the synthetic data give an interval above zero; with
+        // none, learning and random draw from the same success rule.
+        let (summary, md) = report_of(1.0);
+        assert!(summary.objects["balsa_block"].difference_ci95[0] > 0.0);
+        assert!(verdict_line(&md, "balsa block").contains("**yes**"));
+        let (summary, md) = report_of(0.0);
+        let o = &summary.objects["balsa_block"];
+        let line = verdict_line(&md, "balsa block");
+        assert_eq!(line.contains("**yes**"), o.difference_ci95[0] > 0.0);
+    }
+
+    #[test]
+    fn spool_split_is_computed_from_the_trials() {
+        let (_, md) = report_of(1.0);
+        // Synthetic failures at φ ≥ 30° are all approach collisions.
+        assert!(md.contains("the commonest is `ApproachCollision`"));
+        assert!(md.contains("As in the paper, the low approaches are the better ones."));
+        let trials = synthetic_trials(&SIX, 6, 30, 1.0);
+        let summary = synthetic_summary(&SIX, &trials, 6, 30, 10);
+        let md = lab_report(&summary, &[], &[]);
+        assert!(md.contains("the split by φ is not computed"));
+    }
+}
