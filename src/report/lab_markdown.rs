@@ -211,11 +211,11 @@ fn write_figures(md: &mut String, objects: &[(&str, &LabObjectSummary)], files: 
 /// Where `value` lies relative to `ci`: "inside", "above" or "below" our interval.
 fn placed(value: f64, ci: [f64; 2]) -> &'static str {
     if value > ci[1] {
-        "above our interval"
+        "above our 95% interval"
     } else if value < ci[0] {
-        "below our interval"
+        "below our 95% interval"
     } else {
-        "inside our interval"
+        "inside our 95% interval"
     }
 }
 
@@ -225,7 +225,7 @@ fn write_agreement(md: &mut String, objects: &[(&str, &LabObjectSummary)], summa
     let not: Vec<String> = objects.iter().filter(|(_, o)| verdict(o) != Verdict::LearningBetter).map(|(n, _)| display_name(n)).collect();
     let _ = write!(md, "The paper has learning well ahead of random on all six objects. Here learning beats random with a 95% interval above zero on {} of {} objects", better.len(), objects.len());
     if !not.is_empty() {
-        let _ = writeln!(md, "; on {} it does not, which contradicts the paper there.\n", not.join(", "));
+        let _ = writeln!(md, "; on the {} it does not, which contradicts the paper there.\n", and_list(&not));
     } else {
         let _ = writeln!(md, ", as in the paper.\n");
     }
@@ -261,6 +261,15 @@ fn write_agreement(md: &mut String, objects: &[(&str, &LabObjectSummary)], summa
         let _ = writeln!(md, "- **{}**: {text} {}", display_name(name), curve_shape(&o.learning, &o.random));
     }
     md.push('\n');
+}
+
+/// "a", "a and b", "a, b and c".
+fn and_list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
 }
 
 /// How the learning curve moved from its first to its last window, against random's.
@@ -381,20 +390,18 @@ fn write_spool_failures(md: &mut String, spool: &[&LabTrial]) {
         let _ = writeln!(md, "\nNo grasp at φ ≥ {SPOOL_PHI_LIMIT_DEG:.0}° failed.\n");
         return;
     };
-    let list = match counts.len() {
-        1 => String::new(),
-        _ => format!(" ({})", counts.iter().map(|(k, n)| format!("`{k}` {n}")).collect::<Vec<_>>().join(", ")),
-    };
     let reading = if top == "ApproachCollision" {
         "the palm or a finger was stopped on the object during the approach, which at large φ is consistent with meeting an end cap (the trial rows do not say which part was hit)"
     } else {
         "not an approach collision, so these data do not show the end caps as the main cause of failure that the paper names"
     };
-    let _ = writeln!(
-        md,
-        "\nOf the {} failures at φ ≥ {SPOOL_PHI_LIMIT_DEG:.0}°{list}, the commonest is `{top}` ({n}): {reading}.\n",
-        failures.len()
-    );
+    let limit = SPOOL_PHI_LIMIT_DEG;
+    let _ = if counts.len() == 1 {
+        writeln!(md, "\nAll {n} failures at φ ≥ {limit:.0}° are `{top}`: {reading}.\n")
+    } else {
+        let list = counts.iter().map(|(k, n)| format!("`{k}` {n}")).collect::<Vec<_>>().join(", ");
+        writeln!(md, "\nOf the {} failures at φ ≥ {limit:.0}° ({list}), the commonest is `{top}` ({n}): {reading}.\n", failures.len())
+    };
 }
 
 #[cfg(test)]
@@ -452,7 +459,7 @@ mod tests {
         assert!(verdict_line(&md, "stapler").contains("**not shown**"));
         assert!(verdict_line(&md, "spool").contains("**no, random is better**"));
         assert!(verdict_line(&md, "eraser").contains("**cannot tell**"));
-        assert!(md.contains("it does not, which contradicts the paper there"), "{md}");
+        assert!(md.contains("on the eraser, spool and stapler it does not, which contradicts the paper there"), "{md}");
     }
 
     #[test]
@@ -472,7 +479,7 @@ mod tests {
     fn spool_split_is_computed_from_the_trials() {
         let (_, md) = report_of(1.0);
         // Synthetic failures at φ ≥ 30° are all approach collisions.
-        assert!(md.contains("the commonest is `ApproachCollision`"));
+        assert!(md.contains("failures at φ ≥ 30° are `ApproachCollision`"));
         assert!(md.contains("As in the paper, the low approaches are the better ones."));
         let trials = synthetic_trials(&SIX, 6, 30, 1.0);
         let summary = synthetic_summary(&SIX, &trials, 6, 30, 10);
