@@ -119,11 +119,7 @@ pub fn run_lab(
 ) -> Result<LabRunOutput> {
     validate(study, objects)?;
     let started = Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(options.threads).build().map_err(|e| Error::InvalidParam {
-        name: "threads".into(),
-        value: options.threads.to_string(),
-        expected: e.to_string(),
-    })?;
+    let pool = super::run::thread_pool(options.threads)?;
     let threads = pool.current_num_threads();
     let names: Vec<String> = objects.iter().map(|o| o.name.to_string()).collect();
     let jobs = study.jobs(objects.len());
@@ -157,7 +153,7 @@ pub fn run_lab(
     summary.trials_per_s = ran_trials as f64 / wall_s.max(1e-9);
 
     let run = RunDir::create(&options.out)?;
-    write_trials_csv(&run.path().join("trials.csv"), &trials)?;
+    write_lab_trials_csv(&run.path().join("trials.csv"), &trials)?;
     run.write_json("summary.json", &summary)?;
     let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];
     files.extend(super::write_lab_figures(run.path(), &summary, &trials)?);
@@ -171,7 +167,7 @@ pub fn run_lab(
 }
 
 /// Writes one row per trial.
-pub fn write_trials_csv(path: &Path, trials: &[LabTrial]) -> Result<()> {
+pub fn write_lab_trials_csv(path: &Path, trials: &[LabTrial]) -> Result<()> {
     let mut w = csv::Writer::from_path(path).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
     for t in trials {
         w.serialize(t).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;

@@ -8,11 +8,11 @@ pub use records::{read_trials_scatter, scatter_from_results, write_trials_csv, M
 pub mod figures;
 pub mod lab_figures;
 pub mod lab_markdown;
+mod lab_run;
 pub mod markdown;
 mod records;
 pub mod replay_svg;
 mod run;
 
+pub use lab_run::{run_lab, write_lab_trials_csv, LabRunOptions, LabRunOutput};
 pub use run::{run_sim, PhysicsSim, SimRunOptions, SimRunOutput};
-mod lab_run;
-pub use lab_run::{run_lab, LabRunOptions, LabRunOutput};

@@ -61,11 +61,7 @@ const RANDOM_RATE_SAMPLES: usize = 200_000;
 pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() + Sync)) -> Result<SimRunOutput> {
     validate(study)?;
     let started = Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(options.threads).build().map_err(|e| Error::InvalidParam {
-        name: "threads".into(),
-        value: options.threads.to_string(),
-        expected: e.to_string(),
-    })?;
+    let pool = thread_pool(options.threads)?;
     let threads = pool.current_num_threads();
     let (results, sim_s) = pool.install(|| {
         let t = Instant::now();
@@ -99,12 +95,14 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
     files.extend(write_sim_figures(run.path(), &summary, &scatter)?);
     run.write_text("REPORT.md", &sim_report(&summary, &files))?;
     files.extend(["REPORT.md".to_string(), "manifest.json".to_string()]);
-    let config = serde_json::json!({
-        "study": study,
-        "physics": options.physics.as_ref().map(|p| serde_json::json!({
+    // The study's own fields at the top, the physics oracle beside them when it ran.
+    let mut config = serde_json::to_value(study).map_err(|e| Error::Results { path: options.out.clone(), reason: e.to_string() })?;
+    if let (Some(p), Some(map)) = (&options.physics, config.as_object_mut()) {
+        let physics = serde_json::json!({
             "scene": p.oracle.spec, "mount": p.oracle.mount, "perception": p.oracle.perception, "objects": p.objects_label,
-        })),
-    });
+        });
+        map.insert("physics".into(), physics);
+    }
     let manifest = Manifest::new("sim", config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone());
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
@@ -122,6 +120,15 @@ fn random_rates(study: &SimStudy) -> BTreeMap<String, f64> {
             (reading.key().to_string(), oracle.random_success_rate(&study.objects, RANDOM_RATE_SAMPLES, &mut rng))
         })
         .collect()
+}
+
+/// A rayon pool of `threads` workers (0: one per core).
+pub(super) fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::InvalidParam {
+        name: "threads".into(),
+        value: threads.to_string(),
+        expected: e.to_string(),
+    })
 }
 
 /// Rejects configurations that cannot run.
