@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
-use graspbench::experiment::{LabStudy, LabSummary, SimStudy, SimSummary};
+use graspbench::experiment::{LabStudy, LabSummary, LabTrial, SimStudy, SimSummary};
 use graspbench::learn::{Id3Params, LearnerKind, LearnerParams};
 use graspbench::objects::{LoadOptions, ObjectCatalog, PAPER_OBJECTS};
 use graspbench::oracle::{KinematicOracle, OracleReading};
@@ -342,6 +342,23 @@ pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     Ok(())
 }
 
+/// Redraws a laboratory run's figures and REPORT.md from its summary.json and trials.csv.
+fn lab_figures(args: &FiguresArgs, summary: &LabSummary) -> Result<()> {
+    let csv_path = args.run.join("trials.csv");
+    let mut reader = csv::Reader::from_path(&csv_path).with_context(|| format!("{}: cannot read", csv_path.display()))?;
+    let trials = reader
+        .deserialize()
+        .enumerate()
+        .map(|(i, row)| row.with_context(|| format!("{}: line {}: not a laboratory trial row", csv_path.display(), i + 2)))
+        .collect::<Result<Vec<LabTrial>>>()?;
+    let mut files = report::write_lab_figures(&args.run, summary, &trials)?;
+    std::fs::write(args.run.join("REPORT.md"), report::lab_report(summary, &trials, &files))
+        .with_context(|| format!("{}: cannot write REPORT.md", args.run.display()))?;
+    files.push("REPORT.md".into());
+    println!("redrew {} files in {}", files.len(), args.run.display());
+    Ok(())
+}
+
 pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
     let study = args.study();
     let spec = SceneSpec::load(&args.scene)?;
@@ -407,6 +424,9 @@ fn print_sim_summary(s: &SimSummary, path: &Path) {
 pub(super) fn figures(args: &FiguresArgs) -> Result<()> {
     let summary_path = args.run.join("summary.json");
     let text = std::fs::read_to_string(&summary_path).with_context(|| format!("{}: cannot read", summary_path.display()))?;
+    if let Ok(lab) = serde_json::from_str::<LabSummary>(&text) {
+        return lab_figures(args, &lab);
+    }
     let summary: SimSummary =
         serde_json::from_str(&text).with_context(|| format!("{}: not a simulation summary", summary_path.display()))?;
     let scatter = report::read_trials_scatter(&args.run.join("trials.csv"), args.scatter_epochs)?;

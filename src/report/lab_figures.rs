@@ -151,6 +151,8 @@ fn actions_figure(name: &str, object: &LabObjectSummary, summary: &LabSummary, t
         1 => format!("1 run of {} trials", summary.trials),
         n => format!("all {n} runs of {} trials pooled", summary.trials),
     };
+    // φ to 60° as in the paper's figure 8 when every action lies there, else to 90°.
+    let phi_max = if trials.iter().filter(|t| t.object == name).all(|t| t.phi_deg <= 60.0) { 60.0 } else { 90.0 };
     Figure::Scatter(ScatterFigure {
         title: format!("{}: chosen approach directions", title_head(name, " (b)")),
         note: join_notes(&[not_in_paper(name), "θ measured from the object's w axis, φ from the vertical", &pooled]),
@@ -158,9 +160,9 @@ fn actions_figure(name: &str, object: &LabObjectSummary, summary: &LabSummary, t
         panels: vec![panel("a", &object.learning), panel("b", &object.random)],
         x_label: "θ (deg)".into(),
         y_label: "φ (deg)".into(),
-        // The paper's 0–90° with a margin, so that actions on the edges show whole.
+        // The action ranges with a margin, so that actions on the edges show whole.
         x_range: -ANGLE_MARGIN_DEG..90.0 + ANGLE_MARGIN_DEG,
-        y_range: -ANGLE_MARGIN_DEG..90.0 + ANGLE_MARGIN_DEG,
+        y_range: -ANGLE_MARGIN_DEG..phi_max + ANGLE_MARGIN_DEG,
     })
 }
 

@@ -319,9 +319,16 @@ fn write_spool(md: &mut String, spool: &LabObjectSummary, trials: &[LabTrial], s
     let _ = writeln!(md, "## The spool\n");
     let [h, w, l] = spool.true_hwl_mm;
     let [sh, sw, sl] = spool.seen_hwl_mm;
+    // What the fit made of the concavity: did it span the end caps, or follow the core?
+    let covers = sw >= 0.9 * w && sl >= 0.9 * l;
+    let fit_text = if covers {
+        "The superquadric is convex, so the fitted extents cover the end caps and hide the concavity between them"
+    } else {
+        "The superquadric is convex and cannot follow both the end caps and the narrow core: here the robust fit settles on the core and treats the thin end caps as outliers, so the percept understates the object's width and length and the concavity is hidden the other way round"
+    };
     let _ = writeln!(
         md,
-        "The spool's end caps are wider than the shaft between them. The superquadric is convex, so the fitted extents cover the end caps and hide the concavity between them: we perceive h / w / l = {sh:.1} / {sw:.1} / {sl:.1} mm against true overall extents of {h:.1} / {w:.1} / {l:.1} mm, and nothing in the percept tells the learner that the middle is narrower. The paper finds that the learner nevertheless picks out φ < 30°, avoiding approaches that hit an end cap, the main cause of its failures on this object.\n"
+        "The spool's end caps are wider than the core between them. {fit_text}: we perceive h / w / l = {sh:.1} / {sw:.1} / {sl:.1} mm against true overall extents of {h:.1} / {w:.1} / {l:.1} mm, and nothing in the percept tells the learner about the step between caps and core. The paper finds that the learner nevertheless picks out φ < 30°, avoiding approaches that hit an end cap, the main cause of its failures on this object.\n"
     );
     let mine: Vec<&LabTrial> = trials.iter().filter(|t| t.object == "spool").collect();
     if mine.is_empty() {
@@ -343,12 +350,16 @@ fn write_spool(md: &mut String, spool: &LabObjectSummary, trials: &[LabTrial], s
         r_below.text(),
         r_above.text()
     );
-    let _ = if below.rate() > above.rate() {
+    // Judge on random approach alone: the learner's own choices are not spread evenly.
+    let gap = r_below.rate() - r_above.rate();
+    let _ = if r_below.n == 0 || r_above.n == 0 {
+        writeln!(md, "One side of the split has no random trials, so it says nothing.")
+    } else if gap > 0.05 {
         writeln!(md, "As in the paper, the low approaches are the better ones.")
-    } else if below.n == 0 || above.n == 0 {
-        writeln!(md, "One side of the split has no trials, so it says nothing.")
+    } else if gap < -0.05 {
+        writeln!(md, "Unlike the paper, the low approaches are the worse ones here.")
     } else {
-        writeln!(md, "Unlike the paper, the low approaches are not the better ones here.")
+        writeln!(md, "Unlike the paper, the low and the high approaches do about equally well here.")
     };
     write_spool_failures(md, &mine);
     // Did the learner concentrate below the limit in the last third of its runs?
