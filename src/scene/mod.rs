@@ -16,6 +16,9 @@ use crate::math::{to_pose, Iso};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
+/// The table's collision group: everything touches it but the pad, which hangs on its spring.
+const TABLE_GROUP: Group = Group::GROUP_1;
+
 /// The pose of an object on the pad: its yaw and offset from the pad's centre.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Placement {
@@ -63,7 +66,8 @@ impl Scene {
         let table = world.insert_collider(
             ColliderBuilder::cuboid((t.size_m[0] / 2.0) as f32, (t.size_m[1] / 2.0) as f32, (t.size_m[2] / 2.0) as f32)
                 .translation(Vector::new(0.0, 0.0, -(t.size_m[2] / 2.0) as f32))
-                .friction(t.friction as f32),
+                .friction(t.friction as f32)
+                .collision_groups(InteractionGroups::new(TABLE_GROUP, Group::ALL, InteractionTestMode::And)),
             None,
         );
         let anchor = world.insert_body(RigidBodyBuilder::fixed());
@@ -78,7 +82,10 @@ impl Scene {
         let foam_collider = world.insert_collider(
             ColliderBuilder::cuboid((f.size_m[0] / 2.0) as f32, (f.size_m[1] / 2.0) as f32, (f.size_m[2] / 2.0) as f32)
                 .mass(f.mass_kg as f32)
-                .friction(f.friction as f32),
+                .friction(f.friction as f32)
+                // The pad rests on its spring and its joint limit, not on a contact with the
+                // table: a second, stiff support under the spring made the two ring together.
+                .collision_groups(InteractionGroups::new(Group::GROUP_2, Group::ALL.difference(TABLE_GROUP), InteractionTestMode::And)),
             Some(foam_body),
         );
         // The pad's compliance: a vertical spring-damper to the table (a force-based

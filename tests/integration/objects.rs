@@ -73,18 +73,15 @@ fn the_six_objects_load_decompose_and_settle_without_warnings() {
         assert!(rest.settled, "{name} does not settle: {rest:?}");
         assert!(rest.rest_time_s < 1.8 && rest.tilt_deg < 1.0, "{name}: {rest:?}");
         assert!((rest.origin_height_mm - rest.half_height_mm).abs() < 1.0, "{name} sinks or floats: {rest:?}");
-        // Elsewhere on the pad the pose must hold still too. (Not the speed: at some placements
-        // a 0.25 kg object trembles at about 1 mm/s with a micrometre's amplitude. Measured
-        // (release build, 2 s drops, last 0.5 s): the stapler at ([0.03, -0.02], 37 deg) 0.88
-        // mm/s with the pad moving 0.40 mm/s; a 40 x 40 x 150 mm box primitive of 0.25 kg 0.92
-        // and 0.81 mm/s at two placements, so not the hulls. It is the limit cycle of the pad's
-        // spring and the contact springs that `[foam] extra_substeps` damps: 0.01 mm/s with one
-        // more substep for the island (+3 on the object body or `extra_substeps = 3`), or a
-        // 5 kg pad, or a 100x stiffer pad; body damping 0.5 halves it, 2.0 does not. One more
-        // substep changes every trial and cost 10-40% more per trial here, so the scene keeps 2.)
+        // Elsewhere on the pad it must hold still too, without a tremble. (A 0.25 kg object
+        // used to tremble at about 1 mm/s at some placements: a limit cycle between the pad's
+        // spring and a second, stiff support, the pad's contact with the table. The pad now
+        // hangs on its spring and joint limit alone; measured, release build, 2 s drops, last
+        // 0.5 s: at most 0.005 mm/s for five objects, 0.13 mm/s for the spool at the centre.)
         for (xy_m, yaw_deg) in [([0.03, -0.02], 37.0), ([-0.05, 0.04], 90.0), ([0.0, 0.05], 143.0)] {
             let placed = settle_at(&spec, o, &Placement { xy_m, yaw_rad: f64::to_radians(yaw_deg) }, 2.0);
-            let still = placed.late_drift_mm < 0.1 && placed.late_turn_deg < 0.1 && placed.tilt_deg < 1.0;
+            let still =
+                placed.late_drift_mm < 0.1 && placed.late_turn_deg < 0.1 && placed.tilt_deg < 1.0 && placed.late_max_speed_mm_s < 0.5;
             assert!(still && (placed.yaw_deg - yaw_deg).abs() < 0.5, "{name} at {xy_m:?}, {yaw_deg} deg: {placed:?}");
         }
         eprintln!(
