@@ -35,8 +35,8 @@ pub struct PaperArgs {
 /// The paper's studies.
 #[derive(Debug, Subcommand)]
 pub enum PaperStudy {
-    /// Section 3.4: IE-ID3 vs open loop vs random on random boxes with the kinematic
-    /// oracle (figures 12–16 and the 250-interaction classification test).
+    /// Section 3.4: IE-ID3 vs open loop vs random on random boxes, graded by the kinematic
+    /// oracle or (--oracle physics) the rapier trial (figures 12–16 and the classification test).
     Sim(SimArgs),
     /// Sections 3.2–3.3: the laboratory experiment in physics on the paper's six objects
     /// (scan, superquadric fit, IE-ID3 vs random approach; figures 8–11 and the table of

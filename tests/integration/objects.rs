@@ -575,3 +575,30 @@ fn the_scanner_sees_the_spools_triangle_mesh_and_the_dynamics_do_not() {
     let boxed = Scene::build(&spec, &Primitive::parse("box:40x60x100").unwrap(), &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 });
     assert!(boxed.object_visual.is_none() && boxed.world.colliders.len() == 3);
 }
+
+#[test]
+fn every_committed_object_is_scanned_and_fitted() {
+    use graspbench::scan::process;
+    use graspbench::shape::{fit_superquadric, FitOptions};
+    let cache = temp_dir("objects-scanned");
+    let spec = SceneSpec::load(&root().join("scenes/lab.toml")).unwrap();
+    let catalog = ObjectCatalog::paper(&root().join("objects"), &cached(&cache)).unwrap();
+    let sc = &spec.scanner;
+    for o in catalog.objects() {
+        let name = &o.sidecar.name;
+        let mut scene = Scene::build(&spec, o.as_ref(), &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.3 });
+        scene.settle(50);
+        let mut rng = SeedStream::new(1).stream(0, Purpose::Oracle);
+        let result = scan(&scene.world, &spec.scan_arm, sc, &[], &mut rng).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let points = process(&result.image, scene.foam_top_z, sc.background_tolerance_m, sc.erosion_radius, sc.target_points);
+        assert!(points.subsampled.len() > 200, "{name}: {} points", points.subsampled.len());
+        let fit = fit_superquadric(&points.subsampled, &FitOptions::on_table(scene.foam_top_z)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let [h, w, l] = fit.hwl.map(|v| v * 1e3);
+        let truth = o.extents().map(|v| v * 1e3);
+        eprintln!("{name}: fitted h, w, l = {h:.1}, {w:.1}, {l:.1} mm; true {truth:.1?}");
+        // Every extent finite, positive and within the scanned window; the height never
+        // above the object's (the scanner sees it from above, resting on the pad).
+        assert!([h, w, l].iter().all(|v| v.is_finite() && *v > 5.0 && *v < 250.0), "{name}: {:?}", fit.hwl);
+        assert!(h < truth[0] + 3.0, "{name}: h {h} above the true {}", truth[0]);
+    }
+}
