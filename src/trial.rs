@@ -87,6 +87,8 @@ pub struct TrialReport {
     pub turned_in_close_deg: f64,
     /// Whether each finger touched the object while closing.
     pub touched: [bool; 2],
+    /// The true action frame of the object once it had settled, before the gripper came.
+    pub settled_frame: ActionFrame,
     /// Simulated time, s.
     pub sim_s: f64,
     /// Physics steps taken.
@@ -357,6 +359,15 @@ impl ActionFrame {
         ActionFrame { centroid_m: [t.x, t.y, t.z], w_yaw_rad: axis.to_radians() }
     }
 
+    /// The same frame with its w axis turned a quarter turn (to the object's y axis): the
+    /// canonical frame of an object whose x extent is the longer one, since the canonical w
+    /// is the shorter horizontal extent.
+    pub fn turned_quarter(&self) -> Self {
+        let yaw = self.w_yaw_rad + std::f64::consts::FRAC_PI_2;
+        let yaw = if yaw > std::f64::consts::FRAC_PI_2 { yaw - std::f64::consts::PI } else { yaw };
+        ActionFrame { w_yaw_rad: yaw, ..*self }
+    }
+
     /// How far this frame is from `truth`: the centroid distance (m) and the angle between
     /// the two w axes (degrees, in [0, 90]; an axis has no direction).
     pub fn error_to(&self, truth: &ActionFrame) -> (f64, f64) {
@@ -446,7 +457,7 @@ impl<'a> PreparedTrial<'a> {
                     Stop::Carrier(CarrierStop::Collision(reason)) => TrialOutcome::ArmCollision { reason },
                     Stop::Invalid(reason) => TrialOutcome::PhysicsInvalid { reason },
                 };
-                report(&run, outcome, Measured::default())
+                report(&run, outcome, Measured::nothing(ActionFrame::of_pose(&settled)))
             }
         };
         report.wall_ms = (settle_wall_s + started.elapsed().as_secs_f64()) * 1e3;
@@ -490,7 +501,8 @@ impl Run<'_> {
         } else {
             TrialOutcome::Slipped
         };
-        Ok(report(self, outcome, Measured { forces, lift_m, slip_m, stopped, touched, push, turned }))
+        let settled = ActionFrame::of_pose(settled);
+        Ok(report(self, outcome, Measured { settled, forces, lift_m, slip_m, stopped, touched, push, turned }))
     }
 }
 
@@ -539,8 +551,9 @@ struct Push {
 }
 
 /// What the phases measured (all zero when a phase stopped the trial).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 struct Measured {
+    settled: ActionFrame,
     forces: [f64; 2],
     lift_m: f64,
     slip_m: f64,
@@ -548,6 +561,22 @@ struct Measured {
     touched: [bool; 2],
     push: Push,
     turned: f64,
+}
+
+impl Measured {
+    /// What a trial stopped before its check measured: only where the object settled.
+    fn nothing(settled: ActionFrame) -> Self {
+        Measured {
+            settled,
+            forces: [0.0; 2],
+            lift_m: 0.0,
+            slip_m: 0.0,
+            stopped: false,
+            touched: [false; 2],
+            push: Push::default(),
+            turned: 0.0,
+        }
+    }
 }
 
 /// An angle in degrees wrapped into [−180, 180).
@@ -573,6 +602,7 @@ fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialReport {
         pushed_yaw_deg: wrap_deg(m.push.yaw_deg),
         turned_in_close_deg: wrap_deg(m.turned),
         touched: m.touched,
+        settled_frame: m.settled,
         sim_s: run.steps as f64 * run.spec.integration.dt_s,
         steps: run.steps,
         wall_ms: 0.0,

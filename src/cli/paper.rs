@@ -83,7 +83,8 @@ pub struct LabArgs {
     /// Standard deviation of the re-placement yaw between trials, degrees.
     #[arg(long, default_value_t = 5.0)]
     pub place_jitter_yaw_deg: f64,
-    /// Upper bound of φ, degrees (the paper's figure 8 shows 0–60°).
+    /// Upper bound of φ, degrees: it caps the scene file's [action_space] range (the paper's
+    /// figure 8 shows 0–60°).
     #[arg(long, default_value_t = 60.0)]
     pub phi_max: f64,
     /// What the learner perceives: the scanned superquadric (the paper) or the true extents.

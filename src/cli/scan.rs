@@ -6,14 +6,12 @@ use anyhow::{Context, Result};
 use clap::Args;
 use graspbench::report::RunDir;
 use graspbench::scan::{figure::write_figure5, process, scan};
-use graspbench::scene::{ObjectGeometry, Placement, Scene, SceneSpec};
+use graspbench::scene::{ObjectGeometry, Placement, SceneSpec};
 use graspbench::seed::{Purpose, SeedStream};
 use graspbench::shape::{fit_superquadric, FitOptions};
+use graspbench::trial::PreparedTrial;
 use std::fmt::Write as _;
 use std::path::PathBuf;
-
-/// Steps the scene takes before the sweep (0.1 s at the lab's 2 ms), for the object to rest.
-const SETTLE_STEPS: usize = 50;
 
 /// `graspbench scan`.
 #[derive(Debug, Args)]
@@ -50,8 +48,9 @@ pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
     let spec = SceneSpec::load(&args.scene)?;
     let object = object_arg(args.object.as_deref(), &spec, &args.objects, &args.load)?;
     anyhow::ensure!(args.yaw.is_finite(), "--yaw {} is not a finite angle", args.yaw);
-    let mut scene = Scene::build(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });
-    scene.settle(SETTLE_STEPS);
+    // Settled as a trial settles it, so this is the scan a protocol would take.
+    let prepared = PreparedTrial::new(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });
+    let scene = prepared.scene();
     let started = std::time::Instant::now();
     let mut rng = SeedStream::new(args.seed).stream(0, Purpose::Oracle);
     let result = scan(&scene.world, &spec.scan_arm, &spec.scanner, &[], &mut rng)?;

@@ -185,6 +185,8 @@ pub fn run_epoch_with(
         let record = |object: u32, what, table: &TableObject, sight: &Sight, action, predicted, attempt: Attempt| {
             let (centroid_error_mm, yaw_error_deg) = match (sight.frame, sight.true_frame) {
                 (Some(seen), Some(truth)) => {
+                    // A fitted frame is canonical (w the shorter horizontal extent).
+                    let truth = if table.dims.w_mm > table.dims.l_mm { truth.turned_quarter() } else { truth };
                     let (d, yaw) = seen.error_to(&truth);
                     (Some(d * 1e3), Some(yaw))
                 }

@@ -5,7 +5,7 @@
 //! (object, condition, run) is an independent job, deterministic from the seed.
 
 use super::epoch::{run_epoch_with, Protocol, TrialRecord};
-use super::metrics::{mean_var, student_t_interval};
+use super::metrics::mean_var;
 use crate::learn::{LearnerKind, LearnerParams};
 use crate::oracle::{ObjectSource, Perception, PhysicsOracle, TableObject};
 use crate::scene::SceneSpec;
@@ -27,7 +27,8 @@ pub struct LabStudy {
     pub seed: u64,
     /// Independent runs per object and condition.
     pub runs: usize,
-    /// Trials per run (the paper: 30; 25 shown for the spool).
+    /// Trials per run (the paper: 30 for every object, of which figure 11 shows the spool's
+    /// first 25; we run the same number on every object).
     pub trials: usize,
     /// Width of the sliding hit-rate window (the paper: 10).
     pub window: usize,
@@ -185,12 +186,20 @@ impl LabStudy {
         PhysicsOracle { spec, mount: self.mount, perception: self.perception }
     }
 
-    /// Runs `job` on `object`, calling `tick` after each trial. The stream's epoch is
-    /// (object, run), so both conditions meet the same first placement and every job's
-    /// draws are independent of the number of runs and objects.
+    /// The random streams' epoch of run `run` on the object called `name`: 16 bits of a hash
+    /// of the name, then the run. Both conditions share it, so they meet the same placements
+    /// and scans trial by trial (paired runs), and a run on an object draws the same whatever
+    /// other objects the study runs.
+    pub fn epoch_of(name: &str, run: u32) -> u32 {
+        let hash = blake3::hash(name.as_bytes());
+        (u32::from(u16::from_le_bytes([hash.as_bytes()[0], hash.as_bytes()[1]])) << 16) | run
+    }
+
+    /// Runs `job` on `object`, calling `tick` after each trial (see [`epoch_of`](Self::epoch_of)
+    /// for its streams).
     pub fn run_job(&self, oracle: &PhysicsOracle, object: &TableObject, job: LabJob, tick: &(dyn Fn() + Sync)) -> Vec<LabTrial> {
         let kind = self.conditions[job.condition];
-        let epoch = ((job.object as u32) << 16) | job.run;
+        let epoch = Self::epoch_of(&object.name, job.run);
         let result = run_epoch_with(&self.protocol(), kind, epoch, oracle, &SameObject(object.clone()), tick);
         result.records.iter().map(|r| LabTrial::of(r, kind, job.run)).collect()
     }
@@ -205,6 +214,9 @@ pub struct LabConditionSummary {
     pub cumulative: f64,
     /// 95% Student-t interval of `cumulative` over runs.
     pub ci95: [f64; 2],
+    /// 95% prediction interval for one more run's cumulative probability (the paper reports
+    /// one run per object, so its values are compared with this, not with `ci95`).
+    pub run_pi95: [f64; 2],
     /// Each run's cumulative success probability.
     pub per_run: Vec<f64>,
     /// The windowed hit rate averaged over runs: entry k covers trials k..k+window (1-based
@@ -235,7 +247,8 @@ pub struct LabObjectSummary {
     pub random: LabConditionSummary,
     /// `learning.cumulative − random.cumulative`.
     pub difference: f64,
-    /// 95% Student-t interval of the difference (runs as independent samples).
+    /// 95% paired Student-t interval of the difference: run i of both conditions meets the
+    /// same placements and scans, so the per-run differences are the samples.
     pub difference_ci95: [f64; 2],
     /// The paper's (learning, random), where it reports them.
     pub paper: Option<[f64; 2]>,
@@ -258,8 +271,12 @@ pub struct LabSummary {
     pub object_order: Vec<String>,
     /// Wall time of the trials, s.
     pub wall_s: f64,
-    /// Grasp trials (each with its scan) per second of wall time.
+    /// Grasp trials (each with its perception) run in this session per second of `wall_s`.
     pub trials_per_s: f64,
+    /// Jobs (runs of one condition on one object) loaded from a checkpoint rather than run.
+    pub resumed_jobs: usize,
+    /// What the learner perceived (`scan` or `truth`).
+    pub perception: Perception,
     /// Worker threads.
     pub threads: usize,
 }
@@ -273,6 +290,19 @@ pub fn mean_ci95(x: &[f64]) -> [f64; 2] {
     let n = x.len() as f64;
     let t = StudentsT::new(0.0, 1.0, n - 1.0).expect("invariant: n >= 2").inverse_cdf(0.975);
     let half = t * (var / n).sqrt();
+    [mean - half, mean + half]
+}
+
+/// The 95% Student-t prediction interval for one more sample like `x`:
+/// mean ± t(0.975, n−1)·s·√(1 + 1/n) (a point where there is one sample).
+pub fn prediction_interval95(x: &[f64]) -> [f64; 2] {
+    let (mean, var) = mean_var(x);
+    if x.len() < 2 {
+        return [mean, mean];
+    }
+    let n = x.len() as f64;
+    let t = StudentsT::new(0.0, 1.0, n - 1.0).expect("invariant: n >= 2").inverse_cdf(0.975);
+    let half = t * (var * (1.0 + 1.0 / n)).sqrt();
     [mean - half, mean + half]
 }
 
@@ -300,7 +330,16 @@ fn summarize_condition(learner: &str, runs: &[Vec<&LabTrial>], window: usize) ->
     for t in runs.iter().flatten() {
         *outcomes.entry(t.outcome.clone()).or_insert(0) += 1;
     }
-    LabConditionSummary { learner: learner.to_string(), cumulative, ci95: mean_ci95(&per_run), per_run, hit_rate, hit_rate_ci95, outcomes }
+    LabConditionSummary {
+        learner: learner.to_string(),
+        cumulative,
+        ci95: mean_ci95(&per_run),
+        run_pi95: prediction_interval95(&per_run),
+        per_run,
+        hit_rate,
+        hit_rate_ci95,
+        outcomes,
+    }
 }
 
 /// Groups `trials` of one object and condition by run, each run in trial order.
@@ -327,7 +366,8 @@ pub fn summarize_lab(study: &LabStudy, objects: &[String], trials: &[LabTrial], 
         let of = |key: &str| by_run(&mine.iter().copied().filter(|t| t.condition == key).collect::<Vec<_>>());
         let learning = summarize_condition(learning_key, &of(learning_key), study.window);
         let random = summarize_condition(random_key, &of(random_key), study.window);
-        let (lo, hi) = student_t_interval(&learning.per_run, &random.per_run, 0.05);
+        let paired: Vec<f64> = learning.per_run.iter().zip(&random.per_run).map(|(a, b)| a - b).collect();
+        let [lo, hi] = mean_ci95(&paired);
         let column = |f: fn(&LabTrial) -> f64| mine.iter().map(|t| f(t)).collect::<Vec<f64>>();
         let stats = [column(|t| t.seen_h_mm), column(|t| t.seen_w_mm), column(|t| t.seen_l_mm)].map(|c| mean_var(&c));
         let first = mine.first();
@@ -356,6 +396,8 @@ pub fn summarize_lab(study: &LabStudy, objects: &[String], trials: &[LabTrial], 
         object_order: objects.to_vec(),
         wall_s,
         trials_per_s: trials.len() as f64 / wall_s.max(1e-9),
+        resumed_jobs: 0,
+        perception: study.perception,
         threads,
     }
 }
@@ -408,6 +450,24 @@ mod tests {
         assert_eq!(s.trials_per_s, 16.0);
         // Both runs of the learner have 0.5: a zero-width interval.
         assert_eq!(o.learning.ci95, [0.5, 0.5]);
+        // Paired differences 0.25 and 0.25: a zero-width interval at +0.25.
+        assert_eq!(o.difference_ci95, [0.25, 0.25]);
+    }
+
+    #[test]
+    fn prediction_interval_is_wider_by_the_square_root_of_one_plus_one_over_n() {
+        // mean 2, s = 1, n = 3: 4.3027 · sqrt(4/3) = 4.9683.
+        let [lo, hi] = prediction_interval95(&[1.0, 2.0, 3.0]);
+        assert!((lo - (2.0 - 4.968_3)).abs() < 1e-3 && (hi - (2.0 + 4.968_3)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn epochs_depend_on_the_name_and_run_only() {
+        assert_eq!(LabStudy::epoch_of("spool", 3), LabStudy::epoch_of("spool", 3));
+        assert_eq!(LabStudy::epoch_of("spool", 3) & 0xFFFF, 3);
+        let names = crate::objects::PAPER_OBJECTS;
+        let high: std::collections::BTreeSet<u32> = names.iter().map(|n| LabStudy::epoch_of(n, 0) >> 16).collect();
+        assert_eq!(high.len(), names.len(), "the six objects' streams are distinct");
     }
 
     #[test]

@@ -4,7 +4,10 @@
 
 pub use crosscheck::{cross_check, summarize_cross_check, Agreement, BandSummary, CrossCheckRow};
 pub use epoch::{run_epoch, run_epoch_with, EpochResult, Protocol, RecordKind, TrialRecord};
-pub use lab::{mean_ci95, summarize_lab, LabConditionSummary, LabJob, LabObjectSummary, LabStudy, LabSummary, LabTrial, PAPER_CUMULATIVE};
+pub use lab::{
+    mean_ci95, prediction_interval95, summarize_lab, LabConditionSummary, LabJob, LabObjectSummary, LabStudy, LabSummary, LabTrial,
+    PAPER_CUMULATIVE,
+};
 pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
 
 mod crosscheck;

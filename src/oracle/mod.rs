@@ -1,5 +1,5 @@
 //! Oracles decide whether a grasp succeeds. Every protocol runs on any [`GraspOracle`]: the
-//! kinematic clearance model of the paper's section 3.4 now, the rapier trial later.
+//! kinematic clearance model of the paper's section 3.4, or the rapier grasp trial.
 
 pub use clearance::band_extent;
 pub use kinematic::{KinematicOracle, OracleReading, RandomBoxes};
@@ -88,7 +88,7 @@ pub struct Sight {
     /// Where the object was put on the pad.
     pub placement: Placement,
     /// The action frame the robot aims with (the fitted one when perceiving by scan);
-    /// `None` for oracles without a scene.
+    /// `None` where the true frame is used (oracles without a scene, or true perception).
     pub frame: Option<ActionFrame>,
     /// The object's true action frame, to measure the perception's error.
     pub true_frame: Option<ActionFrame>,

@@ -10,7 +10,7 @@ use crate::scan::{process, scan};
 use crate::scene::{ObjectGeometry, Placement, Primitive, SceneSpec};
 use crate::seed::ExpRng;
 use crate::shape::{fit_superquadric, CanonicalForm, FitOptions};
-use crate::trial::{ActionFrame, Mount, PreparedTrial, TrialReport};
+use crate::trial::{ActionFrame, Mount, PreparedTrial, TrialOutcome, TrialReport};
 use nalgebra::Point3;
 use rand::Rng;
 use rand_distr::StandardNormal;
@@ -44,8 +44,8 @@ pub struct PhysicsOracle {
 pub struct ScanPercept {
     /// The fitted (h, w, l), mm (the points' bounding box where the fit failed).
     pub hwl_mm: [f64; 3],
-    /// The fitted action frame (the bounding box's centre and the world x axis where the
-    /// fit failed).
+    /// The fitted action frame (where the fit failed: the centre of the points' bounding box
+    /// with w along its shorter side; with no points at all, the true frame).
     pub frame: ActionFrame,
     /// Whether the superquadric fit succeeded.
     pub fitted: bool,
@@ -86,12 +86,21 @@ impl PhysicsOracle {
     }
 
     /// Runs the trial for `object`, placed and aimed as `sight` says, and returns its full
-    /// report.
+    /// report. The scene is rebuilt from the sight's placement and settled exactly as when it
+    /// was scanned (the world is deterministic); should the settled object differ from the one
+    /// scanned, the trial is invalid rather than graded against another state.
     pub fn trial(&self, object: &TableObject, sight: &Sight, action: &Action) -> TrialReport {
         let geometry = geometry_of(object);
         let prepared = PreparedTrial::new(&self.spec, geometry.as_ref(), &sight.placement);
         let frame = sight.frame.unwrap_or_else(|| prepared.true_frame());
-        prepared.grasp(action.0[0], action.0[1], &frame, self.mount, None)
+        let report = prepared.grasp(action.0[0], action.0[1], &frame, self.mount, None);
+        match sight.true_frame {
+            Some(seen) if seen != report.settled_frame => TrialReport {
+                outcome: TrialOutcome::PhysicsInvalid { reason: "the re-placed object did not settle where it was scanned".into() },
+                ..report
+            },
+            _ => report,
+        }
     }
 }
 

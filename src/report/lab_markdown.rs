@@ -4,7 +4,8 @@
 //! trials, so it can be regenerated from a run folder without re-running the trials.
 
 use super::lab_figures::{display_name, lab_figure_stem, paper_figure};
-use crate::experiment::{LabConditionSummary, LabObjectSummary, LabSummary, LabTrial};
+use crate::experiment::{prediction_interval95, LabConditionSummary, LabObjectSummary, LabSummary, LabTrial};
+use crate::oracle::Perception;
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
@@ -72,15 +73,21 @@ pub fn lab_report(summary: &LabSummary, trials: &[LabTrial], files: &[String]) -
     let objects: Vec<(&str, &LabObjectSummary)> =
         summary.object_order.iter().filter_map(|n| summary.objects.get(n).map(|o| (n.as_str(), o))).collect();
     let _ = writeln!(md, "# Sections 3.2–3.3 laboratory experiment: IE-ID3 vs random approach, in physics\n");
+    let resumed =
+        if summary.resumed_jobs > 0 { format!(" ({} runs loaded from a checkpoint)", summary.resumed_jobs) } else { String::new() };
     let total = if trials.is_empty() { summary.runs * summary.trials * 2 * objects.len() } else { trials.len() };
     let _ = writeln!(
         md,
-        "{} objects × 2 conditions × {} runs × {} trials, hit-rate window {} trials, seed {}. {total} grasp trials (each with its scan and superquadric fit) took {:.1} s wall, {:.2} trials/s on {} threads.\n",
+        "{} objects × 2 conditions × {} runs × {} trials, hit-rate window {} trials, seed {}; the learner perceived {}. {total} grasp trials{resumed}; those run in this session took {:.1} s wall, {:.2} trials/s on {} threads.\n",
         objects.len(),
         summary.runs,
         summary.trials,
         summary.window,
         summary.seed,
+        match summary.perception {
+            Perception::Scan => "the superquadric fitted to a laser scan before each trial",
+            Perception::Truth => "the true extents (no scan)",
+        },
         summary.wall_s,
         summary.trials_per_s,
         summary.threads
@@ -208,14 +215,15 @@ fn write_figures(md: &mut String, objects: &[(&str, &LabObjectSummary)], files: 
     }
 }
 
-/// Where `value` lies relative to `ci`: "inside", "above" or "below" our interval.
-fn placed(value: f64, ci: [f64; 2]) -> &'static str {
-    if value > ci[1] {
-        "above our 95% interval"
-    } else if value < ci[0] {
-        "below our 95% interval"
+/// Where the paper's single-run `value` lies relative to `pi`, the 95% prediction interval
+/// of one of our runs: "inside", "above" or "below" it.
+fn placed(value: f64, pi: [f64; 2]) -> &'static str {
+    if value > pi[1] {
+        "above the range of 95% of our runs"
+    } else if value < pi[0] {
+        "below the range of 95% of our runs"
     } else {
-        "inside our 95% interval"
+        "within the range of 95% of our runs"
     }
 }
 
@@ -223,25 +231,30 @@ fn write_agreement(md: &mut String, objects: &[(&str, &LabObjectSummary)], summa
     let _ = writeln!(md, "## Where we agree with the paper and where not\n");
     let better: Vec<String> = objects.iter().filter(|(_, o)| verdict(o) == Verdict::LearningBetter).map(|(n, _)| display_name(n)).collect();
     let not: Vec<String> = objects.iter().filter(|(_, o)| verdict(o) != Verdict::LearningBetter).map(|(n, _)| display_name(n)).collect();
-    let _ = write!(md, "The paper has learning well ahead of random on all six objects. Here learning beats random with a 95% interval above zero on {} of {} objects", better.len(), objects.len());
+    let _ = write!(md, "The paper has learning well ahead of random on every object it reports. Here learning beats random with a 95% interval above zero on {} of {} objects", better.len(), objects.len());
     if !not.is_empty() {
-        let _ = writeln!(md, "; on the {} it does not, which contradicts the paper there.\n", and_list(&not));
+        let _ = writeln!(md, "; on the {} this run does not confirm the paper.\n", and_list(&not));
     } else {
         let _ = writeln!(md, ", as in the paper.\n");
     }
+    let _ = writeln!(
+        md,
+        "The paper reports one run per object, so its values are set against the spread of our single runs (a 95% prediction interval over runs), not against the interval of our mean.\n"
+    );
     let stapler = summary.objects.get("stapler");
     for &(name, o) in objects {
         let text = match (o.paper, stapler) {
             (Some([pl, pr]), _) => {
                 let gap = pl - pr;
+                let diffs: Vec<f64> = o.learning.per_run.iter().zip(&o.random.per_run).map(|(a, b)| a - b).collect();
                 format!(
                     "learning {:.2} against the paper's {pl:.2} ({}); random {:.2} against {pr:.2} ({}); the gap {:+.2} against the paper's {gap:+.2} ({}).",
                     o.learning.cumulative,
-                    placed(pl, o.learning.ci95),
+                    placed(pl, o.learning.run_pi95),
                     o.random.cumulative,
-                    placed(pr, o.random.ci95),
+                    placed(pr, o.random.run_pi95),
                     o.difference,
-                    placed(gap, o.difference_ci95)
+                    placed(gap, prediction_interval95(&diffs))
                 )
             }
             (None, Some(s)) if LIKE_THE_STAPLER.contains(&name) => {
@@ -324,7 +337,7 @@ fn write_spool(md: &mut String, spool: &LabObjectSummary, trials: &[LabTrial], s
     let fit_text = if covers {
         "The superquadric is convex, so the fitted extents cover the end caps and hide the concavity between them"
     } else {
-        "The superquadric is convex and cannot follow both the end caps and the narrow core: here the robust fit settles on the core and treats the thin end caps as outliers, so the percept understates the object's width and length and the concavity is hidden the other way round"
+        "The superquadric is convex and cannot follow both the end caps and the narrow core: here the fit falls short of the end caps, so the percept understates the object's overall extents and hides the concavity the other way round"
     };
     let _ = writeln!(
         md,
@@ -470,7 +483,7 @@ mod tests {
         assert!(verdict_line(&md, "stapler").contains("**not shown**"));
         assert!(verdict_line(&md, "spool").contains("**no, random is better**"));
         assert!(verdict_line(&md, "eraser").contains("**cannot tell**"));
-        assert!(md.contains("on the eraser, spool and stapler it does not, which contradicts the paper there"), "{md}");
+        assert!(md.contains("on the eraser, spool and stapler this run does not confirm the paper"), "{md}");
     }
 
     #[test]

@@ -41,12 +41,24 @@ pub struct LabRunOutput {
     pub resumed_jobs: usize,
 }
 
-/// What a checkpoint was made with: a resume must match it exactly.
+/// What a checkpoint was made with: a resume must match it exactly, down to the program that
+/// wrote it and the objects' shapes and materials.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct CheckpointConfig {
     study: LabStudy,
     scene: SceneSpec,
     objects: Vec<String>,
+    /// Per object: its extents, mass and friction, as exact floats.
+    object_fingerprints: Vec<String>,
+    crate_version: String,
+    commit: Option<String>,
+}
+
+/// An object's identity for the checkpoint: name, extents (mm), mass and friction.
+fn fingerprint(o: &TableObject) -> String {
+    let d = o.dims;
+    let material = o.geometry.as_ref().map(|g| (g.mass_kg(), g.friction()));
+    format!("{} {:?} {:?} {:?} {:?}", o.name, d.h_mm, d.w_mm, d.l_mm, material)
 }
 
 /// The hidden checkpoint folder of the run at `out`.
@@ -77,7 +89,13 @@ fn to_json<T: Serialize>(value: &T, path: &Path) -> Result<String> {
 
 /// Prepares the checkpoint folder: fresh (any old one removed) unless resuming, in which
 /// case its configuration must be this one. Returns the jobs already finished.
-fn open_checkpoint(dir: &Path, config: &CheckpointConfig, jobs: &[LabJob], resume: bool) -> Result<Vec<(LabJob, Vec<LabTrial>)>> {
+fn open_checkpoint(
+    dir: &Path,
+    config: &CheckpointConfig,
+    jobs: &[LabJob],
+    expected_trials: usize,
+    resume: bool,
+) -> Result<Vec<(LabJob, Vec<LabTrial>)>> {
     let config_path = dir.join("config.json");
     if resume && dir.exists() {
         let text = fs::read_to_string(&config_path).map_err(|e| Error::io(&config_path, e))?;
@@ -89,14 +107,16 @@ fn open_checkpoint(dir: &Path, config: &CheckpointConfig, jobs: &[LabJob], resum
                 reason: "the checkpoint was made with another configuration (seed, runs, trials, scene or objects); run without --resume to start over".into(),
             });
         }
-        let mut done = Vec::new();
-        for job in jobs {
-            let path = job_file(dir, job);
-            let Ok(text) = fs::read_to_string(&path) else { continue };
-            let trials: Vec<LabTrial> = serde_json::from_str(&text)
-                .map_err(|e| Error::Results { path: path.clone(), reason: format!("unreadable checkpoint: {e}") })?;
-            done.push((*job, trials));
-        }
+        // A job file that does not read back whole (it cannot be half-written, but it may
+        // have been damaged) is simply run again.
+        let done = jobs
+            .iter()
+            .filter_map(|job| {
+                let text = fs::read_to_string(job_file(dir, job)).ok()?;
+                let trials: Vec<LabTrial> = serde_json::from_str(&text).ok()?;
+                (trials.len() == expected_trials && trials.iter().all(|t| t.run == job.run)).then_some((*job, trials))
+            })
+            .collect();
         return Ok(done);
     }
     if dir.exists() {
@@ -124,8 +144,15 @@ pub fn run_lab(
     let names: Vec<String> = objects.iter().map(|o| o.name.to_string()).collect();
     let jobs = study.jobs(objects.len());
     let checkpoint = checkpoint_dir(&options.out)?;
-    let config = CheckpointConfig { study: study.clone(), scene: spec.clone(), objects: names.clone() };
-    let done = open_checkpoint(&checkpoint, &config, &jobs, options.resume)?;
+    let config = CheckpointConfig {
+        study: study.clone(),
+        scene: spec.clone(),
+        objects: names.clone(),
+        object_fingerprints: objects.iter().map(fingerprint).collect(),
+        crate_version: env!("CARGO_PKG_VERSION").to_string(),
+        commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()).map(String::from),
+    };
+    let done = open_checkpoint(&checkpoint, &config, &jobs, study.trials, options.resume)?;
     let resumed_jobs = done.len();
     for _ in 0..done.iter().map(|(_, t)| t.len()).sum::<usize>() {
         tick();
@@ -150,7 +177,9 @@ pub fn run_lab(
     all.sort_by_key(|(job, _)| *job);
     let trials: Vec<LabTrial> = all.into_iter().flat_map(|(_, t)| t).collect();
     let mut summary = summarize_lab(study, &names, &trials, wall_s, threads);
+    // Throughput of this session only: resumed jobs took no time here.
     summary.trials_per_s = ran_trials as f64 / wall_s.max(1e-9);
+    summary.resumed_jobs = resumed_jobs;
 
     let run = RunDir::create(&options.out)?;
     write_lab_trials_csv(&run.path().join("trials.csv"), &trials)?;
@@ -194,10 +223,32 @@ fn validate(study: &LabStudy, objects: &[TableObject]) -> Result<()> {
     if objects.is_empty() {
         return bad("objects", "none".into(), "at least one object");
     }
+    for (i, a) in objects.iter().enumerate() {
+        for b in &objects[..i] {
+            if a.name == b.name {
+                return bad("objects", a.name.to_string(), "each object once");
+            }
+            if LabStudy::epoch_of(&a.name, 0) == LabStudy::epoch_of(&b.name, 0) {
+                return bad("objects", format!("{} and {}", a.name, b.name), "names whose random streams differ (rename one)");
+            }
+        }
+    }
+    let a = study.learner_params.ie_alpha;
+    if !(a > 0.0 && a < 1.0) {
+        return bad("ie-alpha", a.to_string(), "a confidence level strictly between 0 and 1");
+    }
+    if let Some(cf) = study.learner_params.tree.prune_confidence {
+        if !(cf > 0.0 && cf < 1.0) {
+            return bad("prune-alpha", cf.to_string(), "a confidence factor strictly between 0 and 1");
+        }
+    }
+    if !(study.phi_max_deg.is_finite() && study.phi_max_deg > 0.0) {
+        return bad("phi-max", study.phi_max_deg.to_string(), "a positive angle in degrees");
+    }
     if study.runs >= 1 << 16 {
         return bad("runs", study.runs.to_string(), "fewer than 65,536");
     }
-    for (name, v) in [("place-jitter-m", study.place_jitter_m), ("place-jitter-yaw-deg", study.place_jitter_yaw_deg)] {
+    for (name, v) in [("place-jitter-mm", study.place_jitter_m * 1000.0), ("place-jitter-yaw-deg", study.place_jitter_yaw_deg)] {
         if !(v.is_finite() && v >= 0.0) {
             return bad(name, v.to_string(), "a finite, non-negative number");
         }

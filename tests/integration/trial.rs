@@ -134,6 +134,12 @@ fn the_protocol_loop_runs_on_the_physics_oracle() {
     // With scanned perception the record keeps the true extents beside the fitted ones.
     let scanned = PhysicsOracle { perception: Perception::Scan, ..physics };
     let epoch = run_epoch(&study, LearnerKind::IeId3, 0, &scanned, &boxes);
+    // Every attempt grasped the object exactly as it was scanned (the rebuilt scene settled
+    // bit for bit where the scanned one did), and the fitted frame was close to the truth.
+    for r in &epoch.records {
+        assert_ne!(r.mode, "PhysicsInvalid", "{r:?}");
+        assert!(r.centroid_error_mm.unwrap() < 5.0 && r.yaw_error_deg.unwrap() < 3.0, "{r:?}");
+    }
     let first = &epoch.records[0];
     let truth = [first.dims.h_mm, first.dims.w_mm, first.dims.l_mm];
     // The canonical form orders the horizontal extents w ≤ l. A tall box casts long
