@@ -281,29 +281,27 @@ pub struct LabSummary {
     pub threads: usize,
 }
 
-/// The 95% Student-t interval of the mean of `x` (a point where there is one sample).
-pub fn mean_ci95(x: &[f64]) -> [f64; 2] {
+/// mean ± t(0.975, n−1)·s·√`scale(n)` over the samples `x` (a point where there is one).
+fn t_interval95(x: &[f64], scale: fn(f64) -> f64) -> [f64; 2] {
     let (mean, var) = mean_var(x);
     if x.len() < 2 {
         return [mean, mean];
     }
     let n = x.len() as f64;
     let t = StudentsT::new(0.0, 1.0, n - 1.0).expect("invariant: n >= 2").inverse_cdf(0.975);
-    let half = t * (var / n).sqrt();
+    let half = t * (var * scale(n)).sqrt();
     [mean - half, mean + half]
+}
+
+/// The 95% Student-t interval of the mean of `x` (a point where there is one sample).
+pub fn mean_ci95(x: &[f64]) -> [f64; 2] {
+    t_interval95(x, |n| 1.0 / n)
 }
 
 /// The 95% Student-t prediction interval for one more sample like `x`:
 /// mean ± t(0.975, n−1)·s·√(1 + 1/n) (a point where there is one sample).
 pub fn prediction_interval95(x: &[f64]) -> [f64; 2] {
-    let (mean, var) = mean_var(x);
-    if x.len() < 2 {
-        return [mean, mean];
-    }
-    let n = x.len() as f64;
-    let t = StudentsT::new(0.0, 1.0, n - 1.0).expect("invariant: n >= 2").inverse_cdf(0.975);
-    let half = t * (var * (1.0 + 1.0 / n)).sqrt();
-    [mean - half, mean + half]
+    t_interval95(x, |n| 1.0 + 1.0 / n)
 }
 
 fn median(mut x: Vec<f64>) -> Option<f64> {

@@ -233,15 +233,7 @@ fn validate(study: &LabStudy, objects: &[TableObject]) -> Result<()> {
             }
         }
     }
-    let a = study.learner_params.ie_alpha;
-    if !(a > 0.0 && a < 1.0) {
-        return bad("ie-alpha", a.to_string(), "a confidence level strictly between 0 and 1");
-    }
-    if let Some(cf) = study.learner_params.tree.prune_confidence {
-        if !(cf > 0.0 && cf < 1.0) {
-            return bad("prune-alpha", cf.to_string(), "a confidence factor strictly between 0 and 1");
-        }
-    }
+    super::run::validate_learner_params(&study.learner_params)?;
     if !(study.phi_max_deg.is_finite() && study.phi_max_deg > 0.0) {
         return bad("phi-max", study.phi_max_deg.to_string(), "a positive angle in degrees");
     }

@@ -5,6 +5,7 @@ use super::markdown::sim_report;
 use super::records::{scatter_from_results, write_trials_csv, Manifest, RunDir};
 use crate::error::{Error, Result};
 use crate::experiment::{summarize, SimStudy, SimSummary};
+use crate::learn::LearnerParams;
 use crate::oracle::{GraspOracle, KinematicOracle, ObjectSource, OracleReading, PhysicsOracle};
 use crate::seed::{Purpose, SeedStream};
 use std::collections::BTreeMap;
@@ -122,6 +123,20 @@ fn random_rates(study: &SimStudy) -> BTreeMap<String, f64> {
         .collect()
 }
 
+/// Rejects interval-estimation and pruning levels outside (0, 1).
+pub(super) fn validate_learner_params(params: &LearnerParams) -> Result<()> {
+    let bad = |name: &str, value: f64, expected: &str| {
+        Err(Error::InvalidParam { name: name.into(), value: value.to_string(), expected: expected.into() })
+    };
+    if !(params.ie_alpha > 0.0 && params.ie_alpha < 1.0) {
+        return bad("ie-alpha", params.ie_alpha, "a confidence level strictly between 0 and 1");
+    }
+    match params.tree.prune_confidence {
+        Some(cf) if !(cf > 0.0 && cf < 1.0) => bad("prune-alpha", cf, "a confidence factor strictly between 0 and 1"),
+        _ => Ok(()),
+    }
+}
+
 /// A rayon pool of `threads` workers (0: one per core).
 pub(super) fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::InvalidParam {
@@ -143,15 +158,7 @@ fn validate(study: &SimStudy) -> Result<()> {
     if study.learners.is_empty() {
         return bad("learners", "none".into(), "at least one learner");
     }
-    let a = study.learner_params.ie_alpha;
-    if !(a > 0.0 && a < 1.0) {
-        return bad("ie-alpha", a.to_string(), "a confidence level strictly between 0 and 1");
-    }
-    if let Some(cf) = study.learner_params.tree.prune_confidence {
-        if !(cf > 0.0 && cf < 1.0) {
-            return bad("prune-alpha", cf.to_string(), "a confidence factor strictly between 0 and 1");
-        }
-    }
+    validate_learner_params(&study.learner_params)?;
     if study.classification_window > study.interactions {
         return bad("classification-window", study.classification_window.to_string(), "at most the number of interactions");
     }
