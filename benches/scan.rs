@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use graspbench::objects::{LoadOptions, MeshObject};
-use graspbench::scan::{process, scan};
+use graspbench::scan::{process, scan, HIDDEN_FROM_SCANNER};
 use graspbench::scene::{ObjectGeometry, Placement, Primitive, Scene, SceneSpec};
 use graspbench::seed::{Purpose, SeedStream};
 use graspbench::shape::{fit_superquadric, FitOptions};
@@ -39,21 +39,45 @@ fn bench_object(c: &mut Criterion, spec: &SceneSpec, name: &str, object: &dyn Ob
             fit_superquadric(&points.subsampled, &on_table).map(|f| f.hwl)
         })
     });
-    // The same number of rays cast straight at the shape the scanner sees (a mesh object's
-    // triangle mesh, a primitive's own shape), with parry alone.
-    let seen = scene.object_visual.unwrap_or(scene.object.1);
-    let co = &scene.world.colliders[seen];
-    let (shape, pose) = (co.shared_shape().clone(), *co.position());
-    let origins: Vec<Ray> = (0..rays as usize)
-        .map(|i| {
-            let x = -0.1 + 0.2 * ((i % 133) as f32 / 133.0);
-            let y = -0.1 + 0.2 * ((i / 133 % 133) as f32 / 133.0);
-            Ray::new(Vector::new(0.0, y, 0.37), Vector::new(x, 0.0, -0.37).normalize())
-        })
+    // The scanner's own ray geometry with parry alone: for every sample of the sweep a laser
+    // ray from the head to the table, the nearest hit among the shapes the scanner sees (a
+    // mesh object's triangle mesh, the pad, the table), and for a hit the camera's ray back to
+    // it. What the scanner adds on top is its own work: the arm's kinematics, the query
+    // pipeline, noise and the image.
+    let shapes: Vec<(SharedShape, Pose)> = scene
+        .world
+        .colliders
+        .iter()
+        .filter(|(_, co)| co.user_data & HIDDEN_FROM_SCANNER == 0)
+        .map(|(_, co)| (co.shared_shape().clone(), *co.position()))
         .collect();
-    group.bench_function("bare_parry_rays", |b| {
-        b.iter(|| origins.iter().filter(|r| shape.cast_ray(&pose, r, 10.0, true).is_some()).count())
-    });
+    let nearest = |ray: &Ray, max: f32| shapes.iter().filter_map(|(s, p)| s.cast_ray(p, ray, max, true)).min_by(f32::total_cmp);
+    let (n_x, n_y) = (
+        (2.0 * sc.half_window_m[0] / sc.resolution_m).round() as usize + 1,
+        (2.0 * sc.half_window_m[1] / sc.resolution_m).round() as usize + 1,
+    );
+    let height = sc.height_m as f32;
+    let bare = || {
+        let mut rays = 0usize;
+        for iy in 0..n_y {
+            let y = (-sc.half_window_m[1] + iy as f64 * sc.resolution_m) as f32;
+            let (laser, camera) = (Vector::new(0.0, y, height), Vector::new(0.0, y - sc.baseline_m as f32, height));
+            for ix in 0..n_x {
+                let x = (-sc.half_window_m[0] + ix as f64 * sc.resolution_m) as f32;
+                let dir = (Vector::new(x, y, 0.0) - laser).normalize();
+                rays += 1;
+                let Some(toi) = nearest(&Ray::new(laser, dir), 10.0) else { continue };
+                let to_hit = laser + dir * toi - camera;
+                let dist = to_hit.length();
+                rays += 1;
+                std::hint::black_box(nearest(&Ray::new(camera, to_hit / dist), dist - 1e-4));
+            }
+        }
+        rays
+    };
+    let bare_rays = bare() as u64;
+    group.throughput(Throughput::Elements(bare_rays));
+    group.bench_function("bare_parry_rays", |b| b.iter(bare));
     group.finish();
 }
 

@@ -80,7 +80,9 @@ pub struct FitOptions {
     pub refine_rounds: usize,
     /// Points in the subsample of the early refinement runs. Default 400.
     pub refine_points: usize,
-    /// At most this many points (a regular subsample) in the last run; `None`: all. Default `None`.
+    /// At most this many points (a regular subsample) in the last run; `None`: all. Default
+    /// 1,000: on the scanner's 2,000-point clouds the extents move by under 0.3 mm (the
+    /// stapler's l, poorly fitted by any superquadric, by 2.4 mm) and the fit takes half the time.
     pub max_points: Option<usize>,
     /// Levenberg–Marquardt iterations per refinement run. Default 50.
     pub max_iterations: usize,
@@ -97,7 +99,7 @@ impl Default for FitOptions {
             start_iterations: 15,
             refine_rounds: 3,
             refine_points: 400,
-            max_points: None,
+            max_points: Some(1000),
             max_iterations: 50,
         }
     }
