@@ -63,8 +63,9 @@ pub struct FoamSpec {
     /// Coulomb friction coefficient of its top.
     pub friction: f64,
     /// Extra solver substeps for the pad's island (the pad, the object and whatever touches
-    /// them): with the scene's substeps alone the pad's spring and the contact springs settle
-    /// into a small limit cycle (±7% in the object's resting force at 4 substeps).
+    /// them). While the pad also rested on the table, its spring and that stiff contact rang
+    /// together (±7% in the object's resting force at 4 substeps) unless given 2 more; hanging
+    /// on its spring alone it needs none, and `scenes/lab.toml` sets 0.
     pub extra_substeps: usize,
 }
 

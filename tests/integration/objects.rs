@@ -77,7 +77,9 @@ fn the_six_objects_load_decompose_and_settle_without_warnings() {
         // used to tremble at about 1 mm/s at some placements: a limit cycle between the pad's
         // spring and a second, stiff support, the pad's contact with the table. The pad now
         // hangs on its spring and joint limit alone; measured, release build, 2 s drops, last
-        // 0.5 s: at most 0.005 mm/s for five objects, 0.13 mm/s for the spool at the centre.)
+        // 0.5 s, no extra pad substeps: at most 0.007 mm/s at these placements, and 0.51 mm/s
+        // for the spool at the centre, rocking on its end caps' rims, under the 1 mm/s rest
+        // threshold that `settle` checks.)
         for (xy_m, yaw_deg) in [([0.03, -0.02], 37.0), ([-0.05, 0.04], 90.0), ([0.0, 0.05], 143.0)] {
             let placed = settle_at(&spec, o, &Placement { xy_m, yaw_rad: f64::to_radians(yaw_deg) }, 2.0);
             let still =
