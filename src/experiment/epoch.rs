@@ -98,6 +98,8 @@ pub struct TrialRecord {
     pub centroid_error_mm: Option<f64>,
     /// Angle between the perceived and the true w axis, degrees (oracles with a scene).
     pub yaw_error_deg: Option<f64>,
+    /// Whether the superquadric fit succeeded (perception by scan only).
+    pub fitted: Option<bool>,
 }
 
 /// Everything one epoch of one learner produced.
@@ -208,6 +210,7 @@ pub fn run_epoch_with(
                 closing_extent_mm: attempt.closing_extent_mm,
                 centroid_error_mm,
                 yaw_error_deg,
+                fitted: sight.fitted,
             }
         };
         let mut successes = 0usize;

@@ -105,6 +105,9 @@ pub struct LabTrial {
     pub centroid_error_mm: Option<f64>,
     /// Angle between the perceived and the true w axis, degrees.
     pub yaw_error_deg: Option<f64>,
+    /// Whether the superquadric fit succeeded (empty with true perception); where it failed
+    /// the percept is the bounding box of the scanned points.
+    pub fitted: Option<bool>,
     /// The chosen θ, degrees.
     pub theta_deg: f64,
     /// The chosen φ, degrees.
@@ -133,6 +136,7 @@ impl LabTrial {
             seen_l_mm: p[2],
             centroid_error_mm: record.centroid_error_mm,
             yaw_error_deg: record.yaw_error_deg,
+            fitted: record.fitted,
             theta_deg: record.action.0[0],
             phi_deg: record.action.0[1],
             predicted: record.predicted,
@@ -241,6 +245,8 @@ pub struct LabObjectSummary {
     pub median_centroid_error_mm: Option<f64>,
     /// Median angle between the perceived and the true w axis, degrees.
     pub median_yaw_error_deg: Option<f64>,
+    /// Trials whose superquadric fit failed (their percept was the points' bounding box).
+    pub fit_failures: usize,
     /// The learning condition.
     pub learning: LabConditionSummary,
     /// The random-approach condition.
@@ -377,6 +383,7 @@ pub fn summarize_lab(study: &LabStudy, objects: &[String], trials: &[LabTrial], 
                 seen_hwl_sd_mm: stats.map(|s| s.1.sqrt()),
                 median_centroid_error_mm: median(mine.iter().filter_map(|t| t.centroid_error_mm).collect()),
                 median_yaw_error_deg: median(mine.iter().filter_map(|t| t.yaw_error_deg).collect()),
+                fit_failures: mine.iter().filter(|t| t.fitted == Some(false)).count(),
                 difference: learning.cumulative - random.cumulative,
                 difference_ci95: [lo, hi],
                 paper: PAPER_CUMULATIVE.iter().find(|p| p.0 == name).map(|p| [p.1, p.2]),
@@ -418,6 +425,7 @@ mod tests {
             seen_l_mm: 100.0,
             centroid_error_mm: Some(1.0),
             yaw_error_deg: Some(2.0),
+            fitted: Some(true),
             theta_deg: 0.0,
             phi_deg: 0.0,
             predicted: 0.5,

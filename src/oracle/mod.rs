@@ -92,12 +92,15 @@ pub struct Sight {
     pub frame: Option<ActionFrame>,
     /// The object's true action frame, to measure the perception's error.
     pub true_frame: Option<ActionFrame>,
+    /// Whether the superquadric fit succeeded (`None` without a scan); where it failed the
+    /// percept is the bounding box of the scanned points.
+    pub fitted: Option<bool>,
 }
 
 impl Sight {
     /// A sight with only a percept (oracles without a scene).
     pub fn of_percept(percept: Percept) -> Self {
-        Sight { percept, placement: Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 }, frame: None, true_frame: None }
+        Sight { percept, placement: Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 }, frame: None, true_frame: None, fitted: None }
     }
 }
 

@@ -145,7 +145,9 @@ impl GraspOracle for PhysicsOracle {
         let placement = self.placement(rng);
         let d = object.dims;
         match self.perception {
-            Perception::Truth => Sight { percept: Percept(vec![d.h_mm, d.w_mm, d.l_mm]), placement, frame: None, true_frame: None },
+            Perception::Truth => {
+                Sight { percept: Percept(vec![d.h_mm, d.w_mm, d.l_mm]), placement, frame: None, true_frame: None, fitted: None }
+            }
             Perception::Scan => {
                 let geometry = geometry_of(object);
                 let prepared = PreparedTrial::new(&self.spec, geometry.as_ref(), &placement);
@@ -155,6 +157,7 @@ impl GraspOracle for PhysicsOracle {
                     placement,
                     frame: Some(seen.frame),
                     true_frame: Some(prepared.true_frame()),
+                    fitted: Some(seen.fitted),
                 }
             }
         }

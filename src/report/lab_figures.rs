@@ -186,6 +186,7 @@ pub(super) mod tests {
             seen_l_mm: 102.0,
             centroid_error_mm: Some(1.5),
             yaw_error_deg: Some(2.0),
+            fitted: Some(true),
             theta_deg: theta,
             phi_deg: phi,
             predicted: 0.5,

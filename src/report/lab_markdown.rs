@@ -175,21 +175,25 @@ fn or_dash(v: Option<f64>, decimals: usize) -> String {
 
 fn write_perception(md: &mut String, objects: &[(&str, &LabObjectSummary)]) {
     let _ = writeln!(md, "## What the scanner perceived\n");
-    let _ = writeln!(md, "The fitted superquadric's extents (mean ± sd over every trial) against the object's true extents, mm; the median error of the perceived centroid and of the w axis' direction.\n");
-    let _ = writeln!(md, "| object | true h / w / l | seen h | seen w | seen l | median centroid error (mm) | median yaw error (deg) |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "The fitted superquadric's extents (mean ± sd over every trial) against the object's true extents, mm; the median error of the perceived centroid and of the w axis' direction; the trials whose fit failed (their percept was the scanned points' bounding box).\n");
+    let _ = writeln!(
+        md,
+        "| object | true h / w / l | seen h | seen w | seen l | median centroid error (mm) | median yaw error (deg) | failed fits |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     for &(name, o) in objects {
         let [h, w, l] = o.true_hwl_mm;
         let seen: Vec<String> = (0..3).map(|i| format!("{:.1} ± {:.1}", o.seen_hwl_mm[i], o.seen_hwl_sd_mm[i])).collect();
         let _ = writeln!(
             md,
-            "| {} | {h:.1} / {w:.1} / {l:.1} | {} | {} | {} | {} | {} |",
+            "| {} | {h:.1} / {w:.1} / {l:.1} | {} | {} | {} | {} | {} | {} |",
             display_name(name),
             seen[0],
             seen[1],
             seen[2],
             or_dash(o.median_centroid_error_mm, 1),
-            or_dash(o.median_yaw_error_deg, 1)
+            or_dash(o.median_yaw_error_deg, 1),
+            o.fit_failures
         );
     }
     md.push('\n');
