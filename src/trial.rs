@@ -6,6 +6,7 @@
 use crate::math::{from_pose, from_vector, Iso};
 use crate::scene::spec::SceneSpec;
 use crate::scene::{ArmRig, Gripper, ObjectGeometry, Placement, Scene};
+use crate::shape::axis_angle;
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::time::Instant;
@@ -347,25 +348,15 @@ impl ActionFrame {
     /// The frame of an object at `pose`: its origin and the yaw of its x (w) axis.
     pub fn of_pose(pose: &Iso) -> Self {
         let t = pose.translation.vector;
-        let yaw = wrap_deg(yaw_of(pose).to_degrees());
-        // An axis, like a fitted one: (−90°, 90°].
-        let axis = if yaw > 90.0 {
-            yaw - 180.0
-        } else if yaw <= -90.0 {
-            yaw + 180.0
-        } else {
-            yaw
-        };
-        ActionFrame { centroid_m: [t.x, t.y, t.z], w_yaw_rad: axis.to_radians() }
+        // An axis, like a fitted one.
+        ActionFrame { centroid_m: [t.x, t.y, t.z], w_yaw_rad: axis_angle(yaw_of(pose)) }
     }
 
     /// The same frame with its w axis turned a quarter turn (to the object's y axis): the
     /// canonical frame of an object whose x extent is the longer one, since the canonical w
     /// is the shorter horizontal extent.
     pub fn turned_quarter(&self) -> Self {
-        let yaw = self.w_yaw_rad + std::f64::consts::FRAC_PI_2;
-        let yaw = if yaw > std::f64::consts::FRAC_PI_2 { yaw - std::f64::consts::PI } else { yaw };
-        ActionFrame { w_yaw_rad: yaw, ..*self }
+        ActionFrame { w_yaw_rad: axis_angle(self.w_yaw_rad + std::f64::consts::FRAC_PI_2), ..*self }
     }
 
     /// How far this frame is from `truth`: the centroid distance (m) and the angle between

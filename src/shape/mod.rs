@@ -15,7 +15,7 @@
 //! `percept.rs`.
 
 pub use cloud::{check_cloud, moments, non_isolated, parse_xyz, read_xyz, CloudMoments, MIN_POINTS};
-pub use percept::CanonicalForm;
+pub use percept::{axis_angle, CanonicalForm};
 pub use superquadric::{Axis, Superquadric};
 pub use superquadric_cost::{A_BOUNDS, EPS_BOUNDS};
 pub use superquadric_fit::{fit_superquadric, FitOptions, SuperquadricFit};

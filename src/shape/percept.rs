@@ -48,8 +48,8 @@ pub struct CanonicalForm {
     pub vertical_axis: Axis,
 }
 
-/// `angle` wrapped into (−π/2, π/2].
-fn axis_angle(angle: f64) -> f64 {
+/// `angle` wrapped into (−π/2, π/2]: the angle of an axis, which has no direction.
+pub fn axis_angle(angle: f64) -> f64 {
     let a = angle.rem_euclid(PI);
     if a > FRAC_PI_2 {
         a - PI
