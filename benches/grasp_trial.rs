@@ -2,8 +2,9 @@
 //! lift, hold, check) against a bare step loop of the same world, on one thread.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use graspbench::scene::Mount;
 use graspbench::scene::{Gripper, Placement, Primitive, Scene, SceneSpec};
-use graspbench::trial::{run_trial, Mount};
+use graspbench::trial::run_trial;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::path::Path;
 

@@ -4,10 +4,10 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use graspbench::objects::{LoadOptions, MeshObject};
-use graspbench::scan::{process, scan, HIDDEN_FROM_SCANNER};
+use graspbench::scan::{perceive, process, scan};
+use graspbench::scene::HIDDEN_FROM_SCANNER;
 use graspbench::scene::{ObjectGeometry, Placement, Primitive, Scene, SceneSpec};
 use graspbench::seed::{Purpose, SeedStream};
-use graspbench::shape::{fit_superquadric, FitOptions};
 use rapier3d::parry::query::Ray;
 use rapier3d::prelude::*;
 use std::path::Path;
@@ -31,14 +31,7 @@ fn bench_object(c: &mut Criterion, spec: &SceneSpec, name: &str, object: &dyn Ob
         b.iter(|| process(&image, scene.foam_top_z, sc.background_tolerance_m, sc.erosion_radius, sc.target_points))
     });
     // Sweep, processing and fit: what one percept costs.
-    let on_table = FitOptions::on_table(scene.foam_top_z);
-    group.bench_function("whole_scan_and_fit", |b| {
-        b.iter(|| {
-            let image = scan(&scene.world, &spec.scan_arm, sc, &[], &mut rng).unwrap().image;
-            let points = process(&image, scene.foam_top_z, sc.background_tolerance_m, sc.erosion_radius, sc.target_points);
-            fit_superquadric(&points.subsampled, &on_table).map(|f| f.hwl)
-        })
-    });
+    group.bench_function("whole_scan_and_fit", |b| b.iter(|| perceive(&scene, spec, &mut rng).unwrap().fit.map(|f| f.hwl)));
     // The scanner's own ray geometry with parry alone: for every sample of the sweep a laser
     // ray from the head to the table, the nearest hit among the shapes the scanner sees (a
     // mesh object's triangle mesh, the pad, the table), and for a hit the camera's ray back to

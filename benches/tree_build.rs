@@ -4,7 +4,8 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use graspbench::learn::{Dataset, Id3Params};
-use graspbench::oracle::{GraspOracle, KinematicOracle, ObjectSource, RandomBoxes};
+use graspbench::objects::{ObjectSource, RandomBoxes};
+use graspbench::oracle::{GraspOracle, KinematicOracle};
 use graspbench::seed::{Purpose, SeedStream};
 
 fn task_data(n: usize) -> Dataset {

@@ -5,8 +5,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 use graspbench::experiment::{cross_check, summarize_cross_check, BandSummary, CrossCheckRow};
 use graspbench::report::RunDir;
+use graspbench::scene::Mount;
 use graspbench::scene::SceneSpec;
-use graspbench::trial::Mount;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

@@ -4,11 +4,11 @@
 use super::objects::{object_arg, LoadArgs};
 use anyhow::{Context, Result};
 use clap::Args;
+use graspbench::report::scan_figure::write_figure5;
 use graspbench::report::RunDir;
-use graspbench::scan::{figure::write_figure5, process, scan};
+use graspbench::scan::{perceive, Perceived};
 use graspbench::scene::{ObjectGeometry, Placement, SceneSpec};
 use graspbench::seed::{Purpose, SeedStream};
-use graspbench::shape::{fit_superquadric, FitOptions};
 use graspbench::trial::PreparedTrial;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -50,16 +50,10 @@ pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
     anyhow::ensure!(args.yaw.is_finite(), "--yaw {} is not a finite angle", args.yaw);
     // Settled as a trial settles it, so this is the scan a protocol would take.
     let prepared = PreparedTrial::new(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });
-    let scene = prepared.scene();
-    let started = std::time::Instant::now();
     let mut rng = SeedStream::new(args.seed).stream(0, Purpose::Oracle);
-    let result = scan(&scene.world, &spec.scan_arm, &spec.scanner, &[], &mut rng)?;
-    let sc = &spec.scanner;
-    let processed = process(&result.image, scene.foam_top_z, sc.background_tolerance_m, sc.erosion_radius, sc.target_points);
-    let scan_ms = started.elapsed().as_secs_f64() * 1e3;
-    let fit =
-        fit_superquadric(&processed.subsampled, &FitOptions::on_table(scene.foam_top_z)).context("fitting the superquadric to the scan")?;
-    let total_ms = started.elapsed().as_secs_f64() * 1e3;
+    let Perceived { scan: result, points: processed, fit, sweep_s, fit_s } = perceive(prepared.scene(), &spec, &mut rng)?;
+    let fit = fit.context("fitting the superquadric to the scan")?;
+    let (scan_ms, total_ms) = (sweep_s * 1e3, (sweep_s + fit_s) * 1e3);
     let truth = object.extents();
 
     let run = RunDir::create(&args.out)?;

@@ -3,8 +3,9 @@
 use super::objects::{object_arg, LoadArgs};
 use anyhow::{Context, Result};
 use clap::Args;
+use graspbench::scene::Mount;
 use graspbench::scene::{ObjectGeometry, Placement, SceneSpec};
-use graspbench::trial::{run_trial, Mount, ReplayFrame, TrialReport};
+use graspbench::trial::{run_trial, ReplayFrame, TrialReport};
 use std::path::PathBuf;
 
 /// `graspbench trial`.

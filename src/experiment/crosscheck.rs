@@ -3,10 +3,12 @@
 //! oracle's default reading and by the width-aware clearance rule.
 
 use crate::learn::Action;
-use crate::oracle::{band_extent, GraspOracle, KinematicOracle, ObjectSource, Perception, PhysicsOracle, RandomBoxes};
+use crate::objects::{ObjectSource, RandomBoxes};
+use crate::oracle::{band_extent, GraspOracle, KinematicOracle, Perception, PhysicsOracle};
+use crate::scene::Mount;
 use crate::scene::SceneSpec;
 use crate::seed::{Purpose, SeedStream};
-use crate::trial::{approach_rotation, Mount};
+use crate::shape::approach_rotation;
 use nalgebra::Vector3;
 use rand::Rng;
 use rayon::prelude::*;

@@ -1,8 +1,9 @@
 //! THE protocol loop, written once: a fresh learner meets a stream of objects, makes the
 //! attempts its schedule asks for, and every attempt is recorded.
 
-use crate::learn::{predicts_success, Action, LearnerKind, LearnerParams, Percept, Role};
-use crate::oracle::{Attempt, GraspOracle, ObjectDims, ObjectSource, Sight, TableObject};
+use crate::learn::{predicts_success, Action, ActionSpace, LearnerKind, LearnerParams, Percept, Role};
+use crate::objects::{ObjectDims, ObjectSource, TableObject};
+use crate::oracle::{Attempt, GraspOracle, Sight};
 use crate::seed::{ExpRng, Purpose, SeedStream};
 use serde::{Deserialize, Serialize};
 
@@ -219,6 +220,24 @@ pub fn run_epoch_with(
             // Each attempt finds the object put back on the table and scans it again (the
             // paper's protocol, step 1).
             let sight = oracle.perceive(&current.object, &mut rng.oracle);
+            if sight.failure.is_some() {
+                // Nothing perceived, nothing tried and nothing learned: a failed attempt.
+                current.run = 0;
+                if role == Role::Test {
+                    test_case = Some(false);
+                }
+                out.role_hits[slot].1.push(false);
+                out.records.push(record(
+                    current.index,
+                    RecordKind::Attempt(role),
+                    &current.object,
+                    &sight,
+                    unseen(&space),
+                    f64::NAN,
+                    Attempt::perception_failed(),
+                ));
+                continue;
+            }
             let percept = &sight.percept;
             let action = match role {
                 Role::Test => learner.exploit(percept, &space, &mut rng.learner),
@@ -246,11 +265,24 @@ pub fn run_epoch_with(
             Some(correct) => out.classified.push(correct),
             None if protocol.classification_probe => {
                 let sight = oracle.perceive(&current.object, &mut rng.oracle);
-                let action = learner.exploit(&sight.percept, &space, &mut rng.probe);
-                let predicted = learner.predict(&sight.percept, &action);
-                let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.oracle);
-                out.classified.push(predicts_success(predicted) == attempt.outcome.is_success());
-                out.records.push(record(current.index, RecordKind::Probe, &current.object, &sight, action, predicted, attempt));
+                if sight.failure.is_some() {
+                    out.classified.push(false);
+                    out.records.push(record(
+                        current.index,
+                        RecordKind::Probe,
+                        &current.object,
+                        &sight,
+                        unseen(&space),
+                        f64::NAN,
+                        Attempt::perception_failed(),
+                    ));
+                } else {
+                    let action = learner.exploit(&sight.percept, &space, &mut rng.probe);
+                    let predicted = learner.predict(&sight.percept, &action);
+                    let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.oracle);
+                    out.classified.push(predicts_success(predicted) == attempt.outcome.is_success());
+                    out.records.push(record(current.index, RecordKind::Probe, &current.object, &sight, action, predicted, attempt));
+                }
             }
             None => {}
         }
@@ -258,11 +290,24 @@ pub fn run_epoch_with(
         if protocol.independent_test {
             let table = objects.next_object(&mut rng.independent);
             let sight = oracle.perceive(&table, &mut rng.independent);
-            let action = space.sample(&mut rng.independent);
-            let predicted = learner.predict(&sight.percept, &action);
-            let attempt = oracle.attempt(&table, &sight, &action, &mut rng.independent);
-            out.classified_independent.push(predicts_success(predicted) == attempt.outcome.is_success());
-            out.records.push(record(interaction, RecordKind::Independent, &table, &sight, action, predicted, attempt));
+            if sight.failure.is_some() {
+                out.classified_independent.push(false);
+                out.records.push(record(
+                    interaction,
+                    RecordKind::Independent,
+                    &table,
+                    &sight,
+                    unseen(&space),
+                    f64::NAN,
+                    Attempt::perception_failed(),
+                ));
+            } else {
+                let action = space.sample(&mut rng.independent);
+                let predicted = learner.predict(&sight.percept, &action);
+                let attempt = oracle.attempt(&table, &sight, &action, &mut rng.independent);
+                out.classified_independent.push(predicts_success(predicted) == attempt.outcome.is_success());
+                out.records.push(record(interaction, RecordKind::Independent, &table, &sight, action, predicted, attempt));
+            }
         }
 
         current.attempts += 1;
@@ -272,4 +317,9 @@ pub fn run_epoch_with(
         tick();
     }
     out
+}
+
+/// The action recorded for an attempt that was never made (its object was not perceived).
+fn unseen(space: &ActionSpace) -> Action {
+    Action(vec![f64::NAN; space.names.len()])
 }

@@ -7,10 +7,11 @@
 use super::epoch::{run_epoch_with, Protocol, TrialRecord};
 use super::metrics::mean_var;
 use crate::learn::{LearnerKind, LearnerParams};
-use crate::oracle::{ObjectSource, Perception, PhysicsOracle, TableObject};
+use crate::objects::{ObjectSource, TableObject};
+use crate::oracle::{Perception, PhysicsOracle};
+use crate::scene::Mount;
 use crate::scene::SceneSpec;
 use crate::seed::ExpRng;
-use crate::trial::Mount;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::collections::BTreeMap;

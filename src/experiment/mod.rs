@@ -16,7 +16,8 @@ mod lab;
 mod metrics;
 
 use crate::learn::{LearnerKind, LearnerParams};
-use crate::oracle::{GraspOracle, KinematicOracle, ObjectSource, RandomBoxes};
+use crate::objects::{ObjectSource, RandomBoxes};
+use crate::oracle::{GraspOracle, KinematicOracle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

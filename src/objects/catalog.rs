@@ -3,8 +3,8 @@
 
 use super::check::mesh_files;
 use super::{LoadOptions, MeshObject};
+use super::{ObjectSource, TableObject};
 use crate::error::{Error, Result};
-use crate::oracle::{ObjectSource, TableObject};
 use crate::seed::ExpRng;
 use rand::Rng;
 use rayon::prelude::*;

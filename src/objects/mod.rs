@@ -22,14 +22,16 @@
 //! object sources of the protocols, [`generate`] the paper's six objects and [`settle()`] the
 //! drop test on the foam pad.
 
+pub use crate::scene::{check_name, check_object_arg};
 pub use catalog::{ObjectCatalog, PAPER_OBJECTS};
 pub use check::{check_file, check_path, mesh_files, CheckLine, Verdict};
 pub use decompose::{decompose, Decomposition, DecompositionReport, Hull};
 pub use mesh::{Mesh, MeshStats, Units, GRIPPER_MAX_OPENING_M};
 pub use read::{Format, RawMesh, ReadLimits};
-pub use resolve::{check_object_arg, resolve_object, ResolvedObject};
+pub use resolve::{resolve_object, ResolvedObject};
 pub use settle::{settle, settle_at, SettleReport};
-pub use sidecar::{check_name, Sidecar, VhacdParams, DEFAULT_DENSITY_KG_PER_M3, DEFAULT_FRICTION};
+pub use sidecar::{Sidecar, VhacdParams, DEFAULT_DENSITY_KG_PER_M3, DEFAULT_FRICTION};
+pub use source::{ObjectDims, ObjectSource, RandomBoxes, TableObject};
 
 mod catalog;
 mod check;
@@ -41,10 +43,10 @@ mod resolve;
 mod settle;
 mod shapes;
 mod sidecar;
+mod source;
 mod topology;
 
 use crate::error::{Error, Result};
-use crate::oracle::ObjectDims;
 use crate::scene::ObjectGeometry;
 use rapier3d::prelude::{ColliderBuilder, SharedShape, Vector};
 use std::path::{Path, PathBuf};

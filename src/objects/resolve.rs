@@ -2,9 +2,9 @@
 //! an object in the objects folder, or a path to a mesh or sidecar file.
 
 use super::read::Format;
-use super::{check_name, LoadOptions, MeshObject};
+use super::{LoadOptions, MeshObject};
 use crate::error::{Error, Result};
-use crate::scene::{ObjectGeometry, Primitive};
+use crate::scene::{check_name, ObjectGeometry, Primitive};
 use rapier3d::prelude::{ColliderBuilder, SharedShape};
 use std::path::Path;
 use std::sync::Arc;
@@ -146,26 +146,10 @@ fn known_names(dir: &Path) -> String {
     }
 }
 
-/// Whether `text` can name an object for [`resolve_object`] (what a scene file's `[object]
-/// shape` is checked with when it is loaded, before any objects folder is known): a valid
-/// primitive, an object name, or a file name with a mesh or sidecar extension.
-pub fn check_object_arg(text: &str) -> std::result::Result<(), String> {
-    let t = text.trim();
-    let path = Path::new(t);
-    if t.contains(':') && !path.is_file() {
-        return Primitive::parse(t).map(|_| ());
-    }
-    if check_name(t).is_ok() || Format::of(path).is_some() || path.extension().is_some_and(|x| x == "toml") {
-        return Ok(());
-    }
-    Err(format!(
-        "'{t}' is not an object: expected a primitive (box:HxWxL, cylinder:DxL or sphere:D, mm), an object name (lowercase letters, digits, '_' or '-') or a mesh file"
-    ))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::check_object_arg;
     use std::path::PathBuf;
 
     fn objects() -> PathBuf {

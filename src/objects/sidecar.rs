@@ -4,6 +4,7 @@
 
 use super::mesh::Units;
 use crate::error::{Error, Result};
+use crate::scene::check_name;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -186,19 +187,6 @@ impl Sidecar {
     /// Writes the sidecar to `path`.
     pub fn write(&self, path: &Path) -> Result<()> {
         std::fs::write(path, self.to_toml()).map_err(|e| Error::io(path, e))
-    }
-}
-
-/// Object names: 1 to 40 of lowercase ASCII letters, digits, `_` and `-`, starting with a letter or digit.
-pub fn check_name(name: &str) -> std::result::Result<(), String> {
-    let ok = !name.is_empty()
-        && name.len() <= 40
-        && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-')
-        && name.chars().next().is_some_and(|c| c.is_ascii_alphanumeric());
-    if ok {
-        Ok(())
-    } else {
-        Err(format!("'{name}' is not an object name: use 1 to 40 lowercase letters, digits, '_' or '-'"))
     }
 }
 

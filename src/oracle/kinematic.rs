@@ -18,10 +18,10 @@
 //! The extent of a box along a unit axis `c` is `w|c_x| + l|c_y| + h|c_z|`; the grasp
 //! succeeds when it is strictly below the span.
 
-use super::{Attempt, GraspOracle, ObjectDims, ObjectSource, Sight, TableObject};
+use super::{Attempt, GraspOracle, Sight};
 use crate::learn::{Action, ActionSpace, Outcome, Percept};
+use crate::objects::{ObjectDims, ObjectSource, TableObject};
 use crate::seed::ExpRng;
-use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 /// How the paper's rotation sentence is read; see the module docs.
@@ -132,40 +132,9 @@ impl GraspOracle for KinematicOracle {
     }
 }
 
-/// Section 3.4's objects: h uniform in 35–90 mm; exactly one of w, l (each with probability
-/// ½) clears the 70 mm gripper with at least 5 mm to spare, uniform in 35–65 mm, while the
-/// other is uniform in 70–90 mm.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct RandomBoxes {
-    /// Range of h, mm.
-    pub h_mm: (f64, f64),
-    /// Range of the side that clears the gripper, mm.
-    pub clearing_mm: (f64, f64),
-    /// Range of the side that does not, mm.
-    pub blocking_mm: (f64, f64),
-}
-
-impl Default for RandomBoxes {
-    fn default() -> Self {
-        RandomBoxes { h_mm: (35.0, 90.0), clearing_mm: (35.0, 65.0), blocking_mm: (70.0, 90.0) }
-    }
-}
-
-impl ObjectSource for RandomBoxes {
-    fn next_object(&self, rng: &mut ExpRng) -> TableObject {
-        let h = rng.random_range(self.h_mm.0..self.h_mm.1);
-        let w_clears: bool = rng.random_bool(0.5);
-        let clearing = rng.random_range(self.clearing_mm.0..self.clearing_mm.1);
-        let blocking = rng.random_range(self.blocking_mm.0..self.blocking_mm.1);
-        let (w, l) = if w_clears { (clearing, blocking) } else { (blocking, clearing) };
-        TableObject::boxed(ObjectDims { h_mm: h, w_mm: w, l_mm: l })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::seed::{Purpose, SeedStream};
 
     const BOX: ObjectDims = ObjectDims { h_mm: 80.0, w_mm: 50.0, l_mm: 85.0 };
 
@@ -191,17 +160,5 @@ mod tests {
         let x = KinematicOracle { reading: OracleReading::RxRzW, ..KinematicOracle::default() };
         // θ = 90, φ = 90: axis (0, 0, 1) → h.
         assert!((x.closing_extent_mm(&BOX, 90.0, 90.0) - 80.0).abs() < 1e-9);
-    }
-
-    #[test]
-    fn random_boxes_follow_the_papers_distribution() {
-        let mut rng = SeedStream::new(5).stream(0, Purpose::Objects);
-        let src = RandomBoxes::default();
-        for _ in 0..2000 {
-            let o = src.next_object(&mut rng).dims;
-            assert!((35.0..90.0).contains(&o.h_mm));
-            let (narrow, wide) = if o.w_mm < o.l_mm { (o.w_mm, o.l_mm) } else { (o.l_mm, o.w_mm) };
-            assert!((35.0..65.0).contains(&narrow) && (70.0..90.0).contains(&wide));
-        }
     }
 }

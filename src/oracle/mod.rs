@@ -2,7 +2,7 @@
 //! kinematic clearance model of the paper's section 3.4, or the rapier grasp trial.
 
 pub use clearance::band_extent;
-pub use kinematic::{KinematicOracle, OracleReading, RandomBoxes};
+pub use kinematic::{KinematicOracle, OracleReading};
 pub use physics::{Perception, PhysicsOracle, ScanPercept};
 
 mod clearance;
@@ -10,59 +10,11 @@ mod kinematic;
 mod physics;
 
 use crate::learn::{Action, ActionSpace, Outcome, Percept};
-use crate::scene::{ObjectGeometry, Placement};
+use crate::objects::TableObject;
+use crate::scene::Placement;
 use crate::seed::ExpRng;
-use crate::trial::ActionFrame;
+use crate::shape::ActionFrame;
 use serde::{Deserialize, Serialize};
-use std::sync::Arc;
-
-/// An object presented to the learner, described by its true extents.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ObjectDims {
-    /// Vertical extent h, mm.
-    pub h_mm: f64,
-    /// Horizontal extent w along the object's x axis (the fingers close across it at θ = 0), mm.
-    pub w_mm: f64,
-    /// Horizontal extent l along the object's y axis, mm.
-    pub l_mm: f64,
-}
-
-/// An object put on the table for a protocol: its true extents and, for the physics oracle,
-/// its shape. Cheap to clone (the shape is shared).
-#[derive(Clone)]
-pub struct TableObject {
-    /// A name for results (`box`, `stapler`).
-    pub name: Arc<str>,
-    /// The true extents.
-    pub dims: ObjectDims,
-    /// The shape the physics trial grasps; `None` stands for a box of `dims`.
-    pub geometry: Option<Arc<dyn ObjectGeometry>>,
-}
-
-impl std::fmt::Debug for TableObject {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("TableObject").field("name", &self.name).field("dims", &self.dims).finish_non_exhaustive()
-    }
-}
-
-impl TableObject {
-    /// A box of the given extents (the objects of section 3.4).
-    pub fn boxed(dims: ObjectDims) -> Self {
-        TableObject { name: Arc::from("box"), dims, geometry: None }
-    }
-
-    /// An object with a shape of its own (a mesh, a primitive).
-    pub fn shaped(name: &str, geometry: Arc<dyn ObjectGeometry>) -> Self {
-        let [h, w, l] = geometry.extents().map(|v| v * 1e3);
-        TableObject { name: Arc::from(name), dims: ObjectDims { h_mm: h, w_mm: w, l_mm: l }, geometry: Some(geometry) }
-    }
-}
-
-/// A stream of objects for a protocol (the random boxes of section 3.4, the paper's six...).
-pub trait ObjectSource: Send + Sync {
-    /// The next object, drawn from `rng`.
-    fn next_object(&self, rng: &mut ExpRng) -> TableObject;
-}
 
 /// The result of one grasp attempt.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -76,6 +28,13 @@ pub struct Attempt {
     pub closing_extent_mm: f64,
     /// Wall time of the attempt, ms (0 for the kinematic oracle).
     pub wall_ms: f64,
+}
+
+impl Attempt {
+    /// The attempt that was never made because the object was not perceived.
+    pub fn perception_failed() -> Self {
+        Attempt { outcome: Outcome::Failure, mode: PERCEPTION_FAILED, closing_extent_mm: f64::NAN, wall_ms: 0.0 }
+    }
 }
 
 /// What the robot saw of an object as it was put on the table for one attempt. The oracle
@@ -95,12 +54,27 @@ pub struct Sight {
     /// Whether the superquadric fit succeeded (`None` without a scan); where it failed the
     /// percept is the bounding box of the scanned points.
     pub fitted: Option<bool>,
+    /// Why nothing was perceived (the sweep failed, or it saw no object): then the percept is
+    /// NaN, no grasp is tried, and the protocol records a [`PERCEPTION_FAILED`] attempt that
+    /// no learner learns from, instead of aiming at the true pose.
+    pub failure: Option<String>,
 }
+
+/// The mode of an attempt whose object was not perceived ([`Sight::failure`]): no grasp was
+/// tried, and it counts as a failed attempt.
+pub const PERCEPTION_FAILED: &str = "PerceptionFailed";
 
 impl Sight {
     /// A sight with only a percept (oracles without a scene).
     pub fn of_percept(percept: Percept) -> Self {
-        Sight { percept, placement: Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 }, frame: None, true_frame: None, fitted: None }
+        Sight {
+            percept,
+            placement: Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 },
+            frame: None,
+            true_frame: None,
+            fitted: None,
+            failure: None,
+        }
     }
 }
 

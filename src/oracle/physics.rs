@@ -4,13 +4,15 @@
 //! approach also aims with the fitted centroid and w axis (section 3.1's object-centred
 //! action frame), so perception errors turn into grasp errors as they do on a real robot.
 
-use super::{Attempt, GraspOracle, ObjectDims, Sight, TableObject};
+use super::{Attempt, GraspOracle, Sight};
 use crate::learn::{Action, ActionSpace, Outcome, Percept};
-use crate::scan::{process, scan};
+use crate::objects::{ObjectDims, TableObject};
+use crate::scan::perceive;
+use crate::scene::Mount;
 use crate::scene::{ObjectGeometry, Placement, Primitive, SceneSpec};
 use crate::seed::ExpRng;
-use crate::shape::{fit_superquadric, CanonicalForm, FitOptions};
-use crate::trial::{ActionFrame, Mount, PreparedTrial, TrialOutcome, TrialReport};
+use crate::shape::{ActionFrame, CanonicalForm};
+use crate::trial::{PreparedTrial, TrialOutcome, TrialReport};
 use nalgebra::Point3;
 use rand::Rng;
 use rand_distr::StandardNormal;
@@ -65,22 +67,22 @@ impl PhysicsOracle {
         }
     }
 
-    /// Scans the settled scene of `prepared` and fits a superquadric. Noise comes from `rng`.
-    pub fn scan_prepared(&self, prepared: &PreparedTrial, rng: &mut ExpRng) -> ScanPercept {
+    /// Scans the settled scene of `prepared` and fits a superquadric ([`perceive`]). Noise
+    /// comes from `rng`. Where the fit fails the percept is the bounding box of the object's
+    /// points (still what the robot saw); where the sweep fails or sees no object at all there
+    /// is no percept, and the error says why: the robot never falls back on the true pose.
+    pub fn scan_prepared(&self, prepared: &PreparedTrial, rng: &mut ExpRng) -> Result<ScanPercept, String> {
         let scene = prepared.scene();
-        let sc = &self.spec.scanner;
-        let fallback = ScanPercept { hwl_mm: [0.0; 3], frame: prepared.true_frame(), fitted: false, points: 0 };
-        let Ok(result) = scan(&scene.world, &self.spec.scan_arm, sc, &[], rng) else { return fallback };
-        let points = process(&result.image, scene.foam_top_z, sc.background_tolerance_m, sc.erosion_radius, sc.target_points);
-        match fit_superquadric(&points.subsampled, &FitOptions::on_table(scene.foam_top_z)) {
+        let seen = perceive(scene, &self.spec, rng).map_err(|e| format!("the scan failed: {e}"))?;
+        match seen.fit {
             Ok(fit) => {
                 let c: CanonicalForm = fit.canonical();
                 let frame = ActionFrame { centroid_m: [c.centroid.x, c.centroid.y, c.centroid.z], w_yaw_rad: c.w_yaw };
-                ScanPercept { hwl_mm: c.hwl_mm, frame, fitted: true, points: points.subsampled.len() }
+                Ok(ScanPercept { hwl_mm: c.hwl_mm, frame, fitted: true, points: seen.points.subsampled.len() })
             }
-            Err(_) => match bounding_box(&points.eroded, scene.foam_top_z) {
-                Some((hwl_mm, frame)) => ScanPercept { hwl_mm, frame, fitted: false, points: points.eroded.len() },
-                None => fallback,
+            Err(fit_error) => match bounding_box(&seen.points.eroded, scene.foam_top_z) {
+                Some((hwl_mm, frame)) => Ok(ScanPercept { hwl_mm, frame, fitted: false, points: seen.points.eroded.len() }),
+                None => Err(format!("the scan saw no object points ({fit_error})")),
             },
         }
     }
@@ -145,25 +147,37 @@ impl GraspOracle for PhysicsOracle {
         let placement = self.placement(rng);
         let d = object.dims;
         match self.perception {
-            Perception::Truth => {
-                Sight { percept: Percept(vec![d.h_mm, d.w_mm, d.l_mm]), placement, frame: None, true_frame: None, fitted: None }
-            }
+            Perception::Truth => Sight { placement, ..Sight::of_percept(Percept(vec![d.h_mm, d.w_mm, d.l_mm])) },
             Perception::Scan => {
                 let geometry = geometry_of(object);
                 let prepared = PreparedTrial::new(&self.spec, geometry.as_ref(), &placement);
-                let seen = self.scan_prepared(&prepared, rng);
-                Sight {
-                    percept: Percept(seen.hwl_mm.to_vec()),
-                    placement,
-                    frame: Some(seen.frame),
-                    true_frame: Some(prepared.true_frame()),
-                    fitted: Some(seen.fitted),
+                let true_frame = Some(prepared.true_frame());
+                match self.scan_prepared(&prepared, rng) {
+                    Ok(seen) => Sight {
+                        percept: Percept(seen.hwl_mm.to_vec()),
+                        placement,
+                        frame: Some(seen.frame),
+                        true_frame,
+                        fitted: Some(seen.fitted),
+                        failure: None,
+                    },
+                    Err(reason) => Sight {
+                        percept: Percept(vec![f64::NAN; 3]),
+                        placement,
+                        frame: None,
+                        true_frame,
+                        fitted: Some(false),
+                        failure: Some(reason),
+                    },
                 }
             }
         }
     }
 
     fn attempt(&self, object: &TableObject, sight: &Sight, action: &Action, _rng: &mut ExpRng) -> Attempt {
+        if sight.failure.is_some() {
+            return Attempt::perception_failed();
+        }
         let report = self.trial(object, sight, action);
         Attempt {
             outcome: Outcome::from_success(report.outcome.is_success()),

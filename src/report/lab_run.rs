@@ -9,7 +9,7 @@
 use super::records::{Manifest, RunDir};
 use crate::error::{Error, Result};
 use crate::experiment::{summarize_lab, LabJob, LabStudy, LabSummary, LabTrial};
-use crate::oracle::TableObject;
+use crate::objects::TableObject;
 use crate::scene::SceneSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

@@ -13,6 +13,7 @@ pub mod markdown;
 mod records;
 pub mod replay_svg;
 mod run;
+pub mod scan_figure;
 
 pub use lab_run::{run_lab, write_lab_trials_csv, LabRunOptions, LabRunOutput};
 pub use run::{run_sim, PhysicsSim, SimRunOptions, SimRunOutput};

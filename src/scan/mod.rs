@@ -8,9 +8,11 @@
 //! [`range`] turns the raw range image into the fit's constraints (section 3.1): erosion
 //! against spurious measurements, removal of the table and pad, subsampling.
 
+pub use crate::scene::spec::ScannerSpec;
+pub use perceive::{perceive, Perceived};
 pub use range::{process, ProcessedScan, RangeImage};
-pub use scanner::{scan, ScanResult, ScannerSpec, HIDDEN_FROM_SCANNER};
+pub use scanner::{scan, ScanResult};
 
-pub mod figure;
+mod perceive;
 pub mod range;
 mod scanner;

@@ -4,47 +4,13 @@ use super::range::RangeImage;
 use crate::error::{Error, Result};
 use crate::math::{to_vector, Iso};
 use crate::robot::Puma560;
-use crate::scene::spec::ArmSpec;
+use crate::scene::spec::{ArmSpec, ScannerSpec};
+use crate::scene::HIDDEN_FROM_SCANNER;
 use crate::seed::ExpRng;
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use rand::Rng;
 use rand_distr::StandardNormal;
 use rapier3d::prelude::*;
-use serde::{Deserialize, Serialize};
-
-/// The scanner's geometry and its imperfections (the scene file's `[scanner]` table).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ScannerSpec {
-    /// Height of the scanner head above the table top during the sweep, m.
-    pub height_m: f64,
-    /// Distance from the laser to the camera along the sweep direction, m.
-    pub baseline_m: f64,
-    /// Half-width of the scanned window in x and half-length in y, centred on the pad, m.
-    pub half_window_m: [f64; 2],
-    /// Spacing of the samples along a stripe and of the stripes along the sweep, m.
-    pub resolution_m: f64,
-    /// Standard deviation of the range (height) noise, m.
-    pub range_noise_m: f64,
-    /// Probability that a visible point is not measured.
-    pub dropout: f64,
-    /// Probability that a sample is a spurious return at a random height.
-    pub outliers: f64,
-    /// Highest spurious return above the table, m.
-    pub outlier_max_height_m: f64,
-    /// Points closer than this to the pad's top are background, m.
-    pub background_tolerance_m: f64,
-    /// Radius of the square structuring element of the erosion, cells.
-    pub erosion_radius: usize,
-    /// Subsample the object's points to about this many.
-    pub target_points: usize,
-}
-
-/// A bit of a collider's `user_data` that the scanner's rays pass through: set by
-/// [`crate::scene::Scene::build`] on an object's collision shape (the convex hulls) when the
-/// object's true surface ([`crate::scene::Scene::object_visual`]) is in the world beside it, so
-/// that every caller of [`scan`] sees the true surface without having to hide anything.
-pub const HIDDEN_FROM_SCANNER: u128 = 1 << 127;
 
 /// A range image and where the scanner was.
 #[derive(Debug, Clone)]

@@ -3,9 +3,9 @@
 //! that meets the table is seen. It carries the gripper (it is the trial's [`Carrier`]).
 
 use super::spec::{ArmSpec, GripperSpec};
+use super::{Carrier, CarrierStop};
 use crate::math::{to_pose, Iso};
 use crate::robot::{JointMove, Puma560};
-use crate::trial::{Carrier, CarrierStop};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 

@@ -3,11 +3,13 @@
 //! origin.
 
 pub use arm::{tool_transform, ArmRig};
+pub use carrier::{Carrier, CarrierStop, FreeGripper, Mount};
 pub use gripper::Gripper;
-pub use object::{ObjectGeometry, Primitive};
+pub use object::{check_name, check_object_arg, ObjectGeometry, Primitive};
 pub use spec::SceneSpec;
 
 mod arm;
+mod carrier;
 mod gripper;
 mod object;
 pub mod spec;
@@ -15,6 +17,12 @@ pub mod spec;
 use crate::math::{to_pose, Iso};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
+
+/// A bit of a collider's `user_data` that the scanner's rays pass through: set by
+/// [`Scene::build`] on an object's collision shape (the convex hulls) when the
+/// object's true surface ([`Scene::object_visual`]) is in the world beside it, so
+/// that every scan of the scene sees the true surface without having to hide anything.
+pub const HIDDEN_FROM_SCANNER: u128 = 1 << 127;
 
 /// The table's collision group: everything touches it but the pad, which hangs on its spring.
 const TABLE_GROUP: Group = Group::GROUP_1;
@@ -42,7 +50,7 @@ pub struct Scene {
     /// The collider the scanner sees in place of [`Scene::object`]'s, if the object has a
     /// visual shape ([`ObjectGeometry::visual_shape`], a mesh's triangle mesh): on the object
     /// body, a sensor in no collision group and without mass, so it changes nothing in the
-    /// dynamics. The object's collider is then marked [`crate::scan::HIDDEN_FROM_SCANNER`].
+    /// dynamics. The object's collider is then marked [`HIDDEN_FROM_SCANNER`].
     /// `None` for primitives, whose scene is exactly as without it.
     pub object_visual: Option<ColliderHandle>,
     /// The object's extents (h, w, l), m.
@@ -109,7 +117,7 @@ impl Scene {
         let visual = object.visual_shape();
         let mut collider = object.collider().mass(mass as f32).friction(friction as f32);
         if visual.is_some() {
-            collider = collider.user_data(crate::scan::HIDDEN_FROM_SCANNER);
+            collider = collider.user_data(HIDDEN_FROM_SCANNER);
         }
         let object_collider = world.insert_collider(collider, Some(object_body));
         // Seen by ray casts only: no pairs in the broad or narrow phase, and zero mass

@@ -5,6 +5,7 @@
 //! [`crate::objects::resolve_object`] turns a command-line `--object` into either.
 
 use rapier3d::prelude::*;
+use std::path::Path;
 
 /// What the scene needs of an object: its collision shape, its size, and what it knows of its
 /// own material and surface. Primitives implement it here; mesh objects (convex
@@ -130,6 +131,43 @@ impl Primitive {
             Primitive::Sphere { d } => format!("sphere:{}", mm(d)),
         }
     }
+}
+
+/// Object names: 1 to 40 of lowercase ASCII letters, digits, `_` and `-`, starting with a letter or digit.
+pub fn check_name(name: &str) -> std::result::Result<(), String> {
+    let ok = !name.is_empty()
+        && name.len() <= 40
+        && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-')
+        && name.chars().next().is_some_and(|c| c.is_ascii_alphanumeric());
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("'{name}' is not an object name: use 1 to 40 lowercase letters, digits, '_' or '-'"))
+    }
+}
+
+/// Whether `text` can name an object for `objects::resolve_object` (what a scene file's `[object]
+/// shape` is checked with when it is loaded, before any objects folder is known): a valid
+/// primitive, an object name, or a file name with a mesh or sidecar extension.
+pub fn check_object_arg(text: &str) -> std::result::Result<(), String> {
+    let t = text.trim();
+    let path = Path::new(t);
+    if t.contains(':') && !path.is_file() {
+        return Primitive::parse(t).map(|_| ());
+    }
+    if check_name(t).is_ok() || is_object_file(path) {
+        return Ok(());
+    }
+    Err(format!(
+        "'{t}' is not an object: expected a primitive (box:HxWxL, cylinder:DxL or sphere:D, mm), an object name (lowercase letters, digits, '_' or '-') or a mesh file"
+    ))
+}
+
+/// Whether `path` names a file an object can be loaded from: a mesh (OBJ, STL, PLY, any case)
+/// or a sidecar (TOML).
+fn is_object_file(path: &Path) -> bool {
+    let ext = path.extension().and_then(|x| x.to_str()).map(str::to_ascii_lowercase);
+    matches!(ext.as_deref(), Some("obj" | "stl" | "ply" | "toml"))
 }
 
 #[cfg(test)]

@@ -31,7 +31,7 @@ pub struct SceneSpec {
     /// Bounds of the action (θ, φ).
     pub action_space: ActionSpaceSpec,
     /// The laser-stripe scanner on the perceptual arm.
-    pub scanner: crate::scan::ScannerSpec,
+    pub scanner: ScannerSpec,
 }
 
 /// The table: a fixed slab whose top face is the plane z = 0.
@@ -302,7 +302,7 @@ impl SceneSpec {
                 return Err((name.into(), format!("{r:?} must be an increasing pair of finite angles")));
             }
         }
-        crate::objects::check_object_arg(&self.object.shape).map_err(|e| ("object.shape".to_string(), e))?;
+        super::check_object_arg(&self.object.shape).map_err(|e| ("object.shape".to_string(), e))?;
         let sc = &self.scanner;
         for (name, v, rule) in [
             ("scanner.height_m", sc.height_m, Rule::Positive),
@@ -360,4 +360,32 @@ impl Rule {
             _ => Ok(()),
         }
     }
+}
+
+/// The scanner's geometry and its imperfections (the scene file's `[scanner]` table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScannerSpec {
+    /// Height of the scanner head above the table top during the sweep, m.
+    pub height_m: f64,
+    /// Distance from the laser to the camera along the sweep direction, m.
+    pub baseline_m: f64,
+    /// Half-width of the scanned window in x and half-length in y, centred on the pad, m.
+    pub half_window_m: [f64; 2],
+    /// Spacing of the samples along a stripe and of the stripes along the sweep, m.
+    pub resolution_m: f64,
+    /// Standard deviation of the range (height) noise, m.
+    pub range_noise_m: f64,
+    /// Probability that a visible point is not measured.
+    pub dropout: f64,
+    /// Probability that a sample is a spurious return at a random height.
+    pub outliers: f64,
+    /// Highest spurious return above the table, m.
+    pub outlier_max_height_m: f64,
+    /// Points closer than this to the pad's top are background, m.
+    pub background_tolerance_m: f64,
+    /// Radius of the square structuring element of the erosion, cells.
+    pub erosion_radius: usize,
+    /// Subsample the object's points to about this many.
+    pub target_points: usize,
 }

@@ -15,6 +15,7 @@
 //! `percept.rs`.
 
 pub use cloud::{check_cloud, moments, non_isolated, parse_xyz, read_xyz, CloudMoments, MIN_POINTS};
+pub use frame::{approach_rotation, wrap_deg, yaw_of, ActionFrame};
 pub use percept::{axis_angle, CanonicalForm};
 pub use superquadric::{Axis, Superquadric};
 pub use superquadric_cost::{A_BOUNDS, EPS_BOUNDS};
@@ -22,6 +23,7 @@ pub use superquadric_fit::{fit_superquadric, FitOptions, SuperquadricFit};
 pub use top_view::{TopView, TopViewGrid};
 
 mod cloud;
+mod frame;
 mod outline;
 mod percept;
 mod superquadric;

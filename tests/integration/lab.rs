@@ -3,7 +3,7 @@
 
 use crate::util::{graspbench, temp_dir, text};
 use graspbench::experiment::LabStudy;
-use graspbench::oracle::TableObject;
+use graspbench::objects::TableObject;
 use graspbench::report::{run_lab, LabRunOptions};
 use graspbench::scene::{Primitive, SceneSpec};
 use std::path::Path;

@@ -4,10 +4,10 @@
 
 use super::util::{graspbench, temp_dir, text};
 use graspbench::objects::generate::cube;
+use graspbench::objects::ObjectSource;
 use graspbench::objects::{
     check_file, settle, settle_at, LoadOptions, Mesh, MeshObject, ObjectCatalog, ReadLimits, Units, Verdict, PAPER_OBJECTS,
 };
-use graspbench::oracle::ObjectSource;
 use graspbench::scan::scan;
 use graspbench::scene::{ObjectGeometry, Placement, Primitive, Scene, SceneSpec};
 use graspbench::seed::ExpRng;

@@ -1,9 +1,8 @@
 //! The laser-stripe scanner: shadows, noise from the seed, and the percept it yields.
 
-use graspbench::scan::{process, scan};
+use graspbench::scan::perceive;
 use graspbench::scene::{Placement, Primitive, Scene, SceneSpec};
 use graspbench::seed::{Purpose, SeedStream};
-use graspbench::shape::{fit_superquadric, FitOptions};
 use std::path::Path;
 
 fn lab() -> SceneSpec {
@@ -16,11 +15,8 @@ fn scanned_hwl(shape: &str, yaw_deg: f64, seed: u64) -> ([f64; 3], usize) {
     let mut scene = Scene::build(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: yaw_deg.to_radians() });
     scene.settle(20);
     let mut rng = SeedStream::new(seed).stream(0, Purpose::Oracle);
-    let r = scan(&scene.world, &spec.scan_arm, &spec.scanner, &[], &mut rng).unwrap();
-    let s = &spec.scanner;
-    let p = process(&r.image, scene.foam_top_z, s.background_tolerance_m, s.erosion_radius, s.target_points);
-    let fit = fit_superquadric(&p.subsampled, &FitOptions::on_table(scene.foam_top_z)).unwrap();
-    (fit.hwl, r.shadowed)
+    let seen = perceive(&scene, &spec, &mut rng).unwrap();
+    (seen.fit.unwrap().hwl, seen.scan.shadowed)
 }
 
 #[test]

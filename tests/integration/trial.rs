@@ -1,8 +1,9 @@
 //! The rapier grasp trial: the must-show cases, force readouts, determinism and bad
 //! scene files.
 
+use graspbench::scene::Mount;
 use graspbench::scene::{Placement, Primitive, Scene, SceneSpec};
-use graspbench::trial::{run_trial, Mount, TrialReport};
+use graspbench::trial::{run_trial, TrialReport};
 use std::path::Path;
 
 fn lab() -> SceneSpec {
@@ -119,7 +120,8 @@ fn bad_scene_files_name_the_file_and_field() {
 fn the_protocol_loop_runs_on_the_physics_oracle() {
     use graspbench::experiment::{run_epoch, SimStudy};
     use graspbench::learn::LearnerKind;
-    use graspbench::oracle::{GraspOracle, KinematicOracle, Perception, PhysicsOracle, RandomBoxes};
+    use graspbench::objects::RandomBoxes;
+    use graspbench::oracle::{GraspOracle, KinematicOracle, Perception, PhysicsOracle};
     let study = SimStudy { interactions: 6, classification_window: 6, ..SimStudy::default() }.protocol();
     let physics = PhysicsOracle { spec: lab(), mount: Mount::Free, perception: Perception::Truth };
     let boxes = RandomBoxes::default();

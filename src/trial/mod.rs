@@ -1,0 +1,129 @@
+//! The grasp trial (the paper's section 3.1 and figure 6): settle the object, move to a
+//! stand-off, approach the visual centroid along (θ, φ) with a guard, close each finger
+//! until it meets a force threshold or the 5 mm minimum, lift, hold, and check the normal
+//! force on both fingers.
+//!
+//! A trial is staged ([`PreparedTrial`]): the object is placed and settles first, so the
+//! scene can be scanned exactly as it will be grasped; then [`PreparedTrial::grasp`] builds
+//! the carrier and the gripper and runs the phases (`phases.rs`: transit, guarded approach,
+//! guarded close, lift, hold, check), ending in a [`TrialReport`] with its [`TrialOutcome`]
+//! (`outcome.rs`).
+
+pub use outcome::{ReplayFrame, TrialOutcome, TrialReport};
+
+mod outcome;
+mod phases;
+
+use crate::math::Iso;
+use crate::scene::spec::SceneSpec;
+use crate::scene::{ArmRig, Carrier, CarrierStop, FreeGripper, Gripper, Mount, ObjectGeometry, Placement, Scene};
+use crate::shape::{approach_rotation, ActionFrame};
+use nalgebra::{Translation3, Vector3};
+use outcome::{report, Measured};
+use phases::{body_health, Run, Stop};
+use std::time::Instant;
+
+/// A trial whose object has been placed and has settled on the pad, waiting for its action.
+/// Between [`PreparedTrial::new`] and [`PreparedTrial::grasp`] the scene can be scanned
+/// (the gripper and the arm are not in it yet), which is how the protocols perceive the
+/// object exactly as it will be grasped.
+pub struct PreparedTrial<'a> {
+    spec: &'a SceneSpec,
+    scene: Scene,
+    steps: usize,
+    settle_wall_s: f64,
+    invalid: Option<String>,
+}
+
+impl<'a> PreparedTrial<'a> {
+    /// Builds the scene with `object` at `placement` and lets it settle for the scene's
+    /// `settle_s`. A blow-up while settling is kept and reported by [`grasp`](Self::grasp).
+    pub fn new(spec: &'a SceneSpec, object: &dyn ObjectGeometry, placement: &Placement) -> Self {
+        crate::math::flush_denormals();
+        let started = Instant::now();
+        let mut scene = Scene::build(spec, object, placement);
+        let steps = (spec.trial.settle_s / spec.integration.dt_s).ceil().max(1.0) as usize;
+        let mut invalid = None;
+        for _ in 0..steps {
+            scene.world.step();
+            if let Err(reason) = body_health(&scene.world, "object", scene.object.0, spec.trial.max_body_speed_m_s) {
+                invalid = Some(reason);
+                break;
+            }
+        }
+        PreparedTrial { spec, scene, steps, settle_wall_s: started.elapsed().as_secs_f64(), invalid }
+    }
+
+    /// The settled scene (for the scanner).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The true action frame of the settled object.
+    pub fn true_frame(&self) -> ActionFrame {
+        ActionFrame::of_pose(&self.scene.object_pose())
+    }
+
+    /// Carries the gripper (on `mount`) to approach along (θ, φ) in degrees in `frame`,
+    /// closes, lifts and checks. `replay`, when given, receives body poses every few steps.
+    pub fn grasp(
+        self,
+        theta_deg: f64,
+        phi_deg: f64,
+        frame: &ActionFrame,
+        mount: Mount,
+        replay: Option<&mut Vec<ReplayFrame>>,
+    ) -> TrialReport {
+        let started = Instant::now();
+        let PreparedTrial { spec, mut scene, steps, settle_wall_s, invalid } = self;
+        let t = &spec.trial;
+        // The grasp frame: finger tips `grasp_depth_m` past the aimed centroid along the approach.
+        let rotation = approach_rotation(frame.w_yaw_rad, theta_deg, phi_deg);
+        let approach = rotation * Vector3::z();
+        let centroid = Vector3::from(frame.centroid_m);
+        let grasp = Iso::from_parts(Translation3::from(centroid + approach * t.grasp_depth_m), rotation);
+        let pregrasp = Iso::from_parts(Translation3::from(grasp.translation.vector - approach * t.standoff_m), rotation);
+        let mut carrier: Box<dyn Carrier> = match mount {
+            Mount::Arm => Box::new(ArmRig::build(&mut scene.world, &spec.grasp_arm, &spec.gripper, scene.table)),
+            Mount::Free => Box::new(FreeGripper),
+        };
+        let start = carrier.start_pose(&pregrasp);
+        let gripper = Gripper::build(&mut scene.world, &spec.gripper, &start);
+        let mut run = Run { spec, scene, gripper, carrier: carrier.as_mut(), pose: start, steps, trace: Vec::new(), replay };
+        let settled = run.scene.object_pose();
+        let result = match invalid {
+            Some(reason) => Err(Stop::Invalid(format!("while settling: {reason}"))),
+            None => run.grasp_phases(&settled, &pregrasp, &grasp),
+        };
+        let mut report = match result {
+            Ok(r) => r,
+            Err(stop) => {
+                let outcome = match stop {
+                    Stop::Carrier(CarrierStop::Unreachable(reason)) => TrialOutcome::Unreachable { reason },
+                    Stop::Carrier(CarrierStop::Collision(reason)) => TrialOutcome::ArmCollision { reason },
+                    Stop::Invalid(reason) => TrialOutcome::PhysicsInvalid { reason },
+                };
+                report(&run, outcome, Measured::nothing(ActionFrame::of_pose(&settled)))
+            }
+        };
+        report.wall_ms = (settle_wall_s + started.elapsed().as_secs_f64()) * 1e3;
+        report
+    }
+}
+
+/// Runs one trial: `object` placed at `placement`, settled, then approached along (θ, φ) in
+/// degrees in its true action frame, the gripper carried as `mount` says. `replay`, when
+/// given, receives body poses every few steps.
+pub fn run_trial(
+    spec: &SceneSpec,
+    object: &dyn ObjectGeometry,
+    placement: &Placement,
+    theta_deg: f64,
+    phi_deg: f64,
+    mount: Mount,
+    replay: Option<&mut Vec<ReplayFrame>>,
+) -> TrialReport {
+    let prepared = PreparedTrial::new(spec, object, placement);
+    let frame = prepared.true_frame();
+    prepared.grasp(theta_deg, phi_deg, &frame, mount, replay)
+}

@@ -1,0 +1,159 @@
+//! How a trial ended and everything it measured.
+
+use super::phases::Run;
+use crate::shape::{wrap_deg, ActionFrame};
+use serde::Serialize;
+
+/// How a trial ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "outcome")]
+pub enum TrialOutcome {
+    /// Both fingers press the lifted object harder than the check threshold.
+    Success,
+    /// The arm cannot reach a pose on the path (the phase and the reason).
+    Unreachable {
+        /// Why.
+        reason: String,
+    },
+    /// The approach was stopped by a collision of the palm or a finger, and no grasp followed.
+    ApproachCollision,
+    /// An arm link hit the table (which link, and where).
+    ArmCollision {
+        /// What hit what.
+        reason: String,
+    },
+    /// The fingers closed on nothing.
+    EmptyClose,
+    /// The object was gripped but moved in the grasp and was not held at the check.
+    Slipped,
+    /// The object was gripped but fell back during the lift or hold.
+    Dropped,
+    /// The simulation broke down (NaN, a quarantined body, a runaway velocity).
+    PhysicsInvalid {
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+impl TrialOutcome {
+    /// The outcome's name (`Success`, `EmptyClose`, ...).
+    pub fn name(&self) -> &'static str {
+        match self {
+            TrialOutcome::Success => "Success",
+            TrialOutcome::Unreachable { .. } => "Unreachable",
+            TrialOutcome::ApproachCollision => "ApproachCollision",
+            TrialOutcome::ArmCollision { .. } => "ArmCollision",
+            TrialOutcome::EmptyClose => "EmptyClose",
+            TrialOutcome::Slipped => "Slipped",
+            TrialOutcome::Dropped => "Dropped",
+            TrialOutcome::PhysicsInvalid { .. } => "PhysicsInvalid",
+        }
+    }
+    /// `true` for a successful grasp.
+    pub fn is_success(&self) -> bool {
+        *self == TrialOutcome::Success
+    }
+}
+
+/// Everything measured in a trial.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialReport {
+    /// How it ended.
+    #[serde(flatten)]
+    pub outcome: TrialOutcome,
+    /// Normal force of each finger on the object at the check, N.
+    pub finger_forces_n: [f64; 2],
+    /// Distance between the finger pads at the check, m.
+    pub final_gap_m: f64,
+    /// Rise of the object's centre from its settled height, m.
+    pub lift_m: f64,
+    /// Motion of the object relative to the gripper from the end of the close to the check, m.
+    pub slip_m: f64,
+    /// Whether the guarded approach stopped early.
+    pub approach_stopped_early: bool,
+    /// How far the object's centre moved before the fingers closed (pushed by the arm or the
+    /// approaching gripper), m.
+    pub pushed_m: f64,
+    /// How far the object turned about the vertical before the fingers closed, degrees.
+    pub pushed_yaw_deg: f64,
+    /// How far the object turned about the vertical while the fingers closed (a squeeze
+    /// aligning it with the jaws), degrees.
+    pub turned_in_close_deg: f64,
+    /// Whether each finger touched the object while closing.
+    pub touched: [bool; 2],
+    /// The true action frame of the object once it had settled, before the gripper came.
+    pub settled_frame: ActionFrame,
+    /// Simulated time, s.
+    pub sim_s: f64,
+    /// Physics steps taken.
+    pub steps: usize,
+    /// Wall time of the trial, ms.
+    pub wall_ms: f64,
+    /// Finger forces on the object over time: `[t_s, left_n, right_n]`, every few steps.
+    pub force_trace: Vec<[f64; 3]>,
+}
+
+/// One frame of a replay: the time and every body's pose `[x, y, z, qw, qx, qy, qz]`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReplayFrame {
+    /// Simulated time, s.
+    pub t_s: f64,
+    /// Body name → pose.
+    pub bodies: Vec<(String, [f64; 7])>,
+}
+
+/// How far the object moved before the close.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Push {
+    pub(super) distance_m: f64,
+    pub(super) yaw_deg: f64,
+}
+
+/// What the phases measured (all zero when a phase stopped the trial).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Measured {
+    pub(super) settled: ActionFrame,
+    pub(super) forces: [f64; 2],
+    pub(super) lift_m: f64,
+    pub(super) slip_m: f64,
+    pub(super) stopped: bool,
+    pub(super) touched: [bool; 2],
+    pub(super) push: Push,
+    pub(super) turned: f64,
+}
+
+impl Measured {
+    /// What a trial stopped before its check measured: only where the object settled.
+    pub(super) fn nothing(settled: ActionFrame) -> Self {
+        Measured {
+            settled,
+            forces: [0.0; 2],
+            lift_m: 0.0,
+            slip_m: 0.0,
+            stopped: false,
+            touched: [false; 2],
+            push: Push::default(),
+            turned: 0.0,
+        }
+    }
+}
+
+pub(super) fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialReport {
+    TrialReport {
+        outcome,
+        finger_forces_n: m.forces,
+        final_gap_m: run.gripper.opening(&run.scene.world),
+        lift_m: m.lift_m,
+        slip_m: m.slip_m,
+        approach_stopped_early: m.stopped,
+        pushed_m: m.push.distance_m,
+        pushed_yaw_deg: wrap_deg(m.push.yaw_deg),
+        turned_in_close_deg: wrap_deg(m.turned),
+        touched: m.touched,
+        settled_frame: m.settled,
+        sim_s: run.steps as f64 * run.spec.integration.dt_s,
+        steps: run.steps,
+        wall_ms: 0.0,
+        force_trace: run.trace.clone(),
+    }
+}
