@@ -44,6 +44,7 @@ pub mod objects;
 pub mod oracle;
 pub mod report;
 pub mod robot;
+pub mod run;
 pub mod scan;
 pub mod scene;
 pub mod seed;

@@ -2,13 +2,14 @@
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
-use graspbench::experiment::{LabStudy, LabSummary, LabTrial, SimStudy, SimSummary};
+use graspbench::experiment::{LabStudy, LabSummary, SimStudy, SimSummary};
 use graspbench::learn::{Id3Params, LearnerKind, LearnerParams};
 use graspbench::objects::{LoadOptions, ObjectCatalog, PAPER_OBJECTS};
 use graspbench::objects::{ObjectSource, TableObject};
 use graspbench::oracle::{KinematicOracle, OracleReading};
 use graspbench::oracle::{Perception, PhysicsOracle};
-use graspbench::report::{self, LabRunOptions, PhysicsSim, SimRunOptions};
+use graspbench::report;
+use graspbench::run::{self, LabRunOptions, PhysicsSim, SimRunOptions};
 use graspbench::scene::Mount;
 use graspbench::scene::SceneSpec;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -338,26 +339,9 @@ pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     let what = if physics.is_some() { "simulation study (physics)" } else { "simulation study" };
     let bar = progress_bar(study.total_interactions(), what, "interactions");
     let options = SimRunOptions { out: args.out(), threads: args.threads, scatter_epochs: args.scatter_epochs, physics };
-    let output = report::run_sim(&study, &options, &|| bar.inc(1))?;
+    let output = run::run_sim(&study, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_sim_summary(&output.summary, &output.path);
-    Ok(())
-}
-
-/// Redraws a laboratory run's figures and REPORT.md from its summary.json and trials.csv.
-fn lab_figures(args: &FiguresArgs, summary: &LabSummary) -> Result<()> {
-    let csv_path = args.run.join("trials.csv");
-    let mut reader = csv::Reader::from_path(&csv_path).with_context(|| format!("{}: cannot read", csv_path.display()))?;
-    let trials = reader
-        .deserialize()
-        .enumerate()
-        .map(|(i, row)| row.with_context(|| format!("{}: line {}: not a laboratory trial row", csv_path.display(), i + 2)))
-        .collect::<Result<Vec<LabTrial>>>()?;
-    let mut files = report::write_lab_figures(&args.run, summary, &trials)?;
-    std::fs::write(args.run.join("REPORT.md"), report::lab_report(summary, &trials, &files))
-        .with_context(|| format!("{}: cannot write REPORT.md", args.run.display()))?;
-    files.push("REPORT.md".into());
-    println!("redrew {} files in {}", files.len(), args.run.display());
     Ok(())
 }
 
@@ -368,7 +352,7 @@ pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
     let total = (objects.len() * study.conditions.len() * study.runs * study.trials) as u64;
     let bar = progress_bar(total, "laboratory experiment", "trials");
     let options = LabRunOptions { out: args.out.clone(), threads: args.threads, resume: args.resume };
-    let output = report::run_lab(&study, &spec, &objects, &options, &|| bar.inc(1))?;
+    let output = run::run_lab(&study, &spec, &objects, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_lab_summary(&output.summary, &output.path, output.resumed_jobs);
     Ok(())
@@ -424,18 +408,7 @@ fn print_sim_summary(s: &SimSummary, path: &Path) {
 }
 
 pub(super) fn figures(args: &FiguresArgs) -> Result<()> {
-    let summary_path = args.run.join("summary.json");
-    let text = std::fs::read_to_string(&summary_path).with_context(|| format!("{}: cannot read", summary_path.display()))?;
-    if let Ok(lab) = serde_json::from_str::<LabSummary>(&text) {
-        return lab_figures(args, &lab);
-    }
-    let summary: SimSummary =
-        serde_json::from_str(&text).with_context(|| format!("{}: not a simulation summary", summary_path.display()))?;
-    let scatter = report::read_trials_scatter(&args.run.join("trials.csv"), args.scatter_epochs)?;
-    let mut files = report::figures::write_sim_figures(&args.run, &summary, &scatter)?;
-    std::fs::write(args.run.join("REPORT.md"), report::markdown::sim_report(&summary, &files))
-        .with_context(|| format!("{}: cannot write REPORT.md", args.run.display()))?;
-    files.push("REPORT.md".into());
+    let files = report::redraw(&args.run, args.scatter_epochs)?;
     println!("redrew {} files in {}", files.len(), args.run.display());
     Ok(())
 }

@@ -157,6 +157,36 @@ impl ObjectSource for SameObject {
 }
 
 impl LabStudy {
+    /// Rejects parameters that cannot run, naming the field.
+    pub fn check(&self) -> crate::Result<()> {
+        let bad = |name: &str, value: String, expected: &str| {
+            Err(crate::Error::InvalidParam { name: name.into(), value, expected: expected.into() })
+        };
+        if self.runs == 0 || self.runs >= 1 << 16 {
+            return bad("runs", self.runs.to_string(), "from 1 to 65,535");
+        }
+        if self.trials < self.window || self.window == 0 {
+            return bad(
+                "trials",
+                self.trials.to_string(),
+                &format!("at least the hit-rate window ({}), which must be positive", self.window),
+            );
+        }
+        if self.conditions.len() != 2 {
+            return bad("conditions", format!("{:?}", self.conditions), "a learning condition and a baseline");
+        }
+        self.learner_params.check()?;
+        if !(self.phi_max_deg.is_finite() && self.phi_max_deg > 0.0) {
+            return bad("phi_max_deg", self.phi_max_deg.to_string(), "a positive angle in degrees");
+        }
+        for (name, v) in [("place_jitter_m", self.place_jitter_m), ("place_jitter_yaw_deg", self.place_jitter_yaw_deg)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(name, v.to_string(), "a finite, non-negative number");
+            }
+        }
+        Ok(())
+    }
+
     /// Every job for `n_objects` objects, in a fixed order (object, condition, run).
     pub fn jobs(&self, n_objects: usize) -> Vec<LabJob> {
         let mut jobs = Vec::new();

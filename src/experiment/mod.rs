@@ -65,6 +65,27 @@ impl Default for SimStudy {
 }
 
 impl SimStudy {
+    /// Rejects configurations that cannot run, naming the field.
+    pub fn check(&self) -> crate::Result<()> {
+        let bad = |name: &str, value: String, expected: &str| {
+            Err(crate::Error::InvalidParam { name: name.into(), value, expected: expected.into() })
+        };
+        if self.epochs == 0 {
+            return bad("epochs", "0".into(), "at least 1");
+        }
+        if self.interactions == 0 {
+            return bad("interactions", "0".into(), "at least 1");
+        }
+        if self.learners.is_empty() {
+            return bad("learners", "none".into(), "at least one learner");
+        }
+        self.learner_params.check()?;
+        if self.classification_window > self.interactions {
+            return bad("classification_window", self.classification_window.to_string(), "at most the number of interactions");
+        }
+        Ok(())
+    }
+
     /// The rules each epoch follows.
     pub fn protocol(&self) -> Protocol {
         Protocol {

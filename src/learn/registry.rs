@@ -61,6 +61,22 @@ pub struct LearnerParams {
     pub tree: Id3Params,
 }
 
+impl LearnerParams {
+    /// Rejects interval-estimation and pruning levels outside (0, 1), naming the field.
+    pub fn check(&self) -> crate::Result<()> {
+        let bad = |name: &str, value: f64, expected: &str| {
+            Err(crate::Error::InvalidParam { name: name.into(), value: value.to_string(), expected: expected.into() })
+        };
+        if !(self.ie_alpha > 0.0 && self.ie_alpha < 1.0) {
+            return bad("ie_alpha", self.ie_alpha, "a confidence level strictly between 0 and 1");
+        }
+        match self.tree.prune_confidence {
+            Some(cf) if !(cf > 0.0 && cf < 1.0) => bad("tree.prune_confidence", cf, "a confidence factor strictly between 0 and 1"),
+            _ => Ok(()),
+        }
+    }
+}
+
 impl Default for LearnerParams {
     fn default() -> Self {
         LearnerParams { ie_alpha: 0.125, tree: Id3Params::default() }

@@ -3,17 +3,15 @@
 
 pub use lab_figures::{lab_figure_stem, paper_figure, write_lab_figures};
 pub use lab_markdown::lab_report;
-pub use records::{read_trials_scatter, scatter_from_results, write_trials_csv, Manifest, RunDir};
+pub use records::{read_trials_scatter, scatter_from_results, write_lab_trials_csv, write_trials_csv, Manifest, RunDir};
+pub use redraw::redraw;
 
+pub mod crosscheck;
 pub mod figures;
 pub mod lab_figures;
 pub mod lab_markdown;
-mod lab_run;
 pub mod markdown;
 mod records;
+mod redraw;
 pub mod replay_svg;
-mod run;
 pub mod scan_figure;
-
-pub use lab_run::{run_lab, write_lab_trials_csv, LabRunOptions, LabRunOutput};
-pub use run::{run_sim, PhysicsSim, SimRunOptions, SimRunOutput};

@@ -251,6 +251,15 @@ pub fn read_trials_scatter(path: &Path, epochs: u32) -> Result<BTreeMap<String, 
     Ok(out)
 }
 
+/// Writes one row per trial.
+pub fn write_lab_trials_csv(path: &Path, trials: &[crate::experiment::LabTrial]) -> Result<()> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
+    for t in trials {
+        w.serialize(t).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
+    }
+    w.flush().map_err(|e| Error::io(path, e))
+}
+
 #[cfg(test)]
 mod tests {
     use super::decimal;

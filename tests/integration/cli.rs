@@ -142,7 +142,7 @@ fn bad_sim_parameters_are_refused() {
     assert!(!out.exists());
     let o = graspbench(&["paper", "sim", "--ie-alpha", "1.5", "--epochs", "1", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(text(&o).1.contains("ie-alpha"));
+    assert!(text(&o).1.contains("ie_alpha"));
 }
 
 #[test]

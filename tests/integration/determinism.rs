@@ -7,7 +7,7 @@ fn small() -> SimStudy {
 }
 
 fn run_on(threads: usize, study: &SimStudy) -> Vec<graspbench::experiment::EpochResult> {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| study.run(&|| {}))
+    graspbench::run::thread_pool(threads).unwrap().install(|| study.run(&|| {}))
 }
 
 /// Every float of every record, as bits.

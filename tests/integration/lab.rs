@@ -4,7 +4,7 @@
 use crate::util::{graspbench, temp_dir, text};
 use graspbench::experiment::LabStudy;
 use graspbench::objects::TableObject;
-use graspbench::report::{run_lab, LabRunOptions};
+use graspbench::run::{run_lab, LabRunOptions};
 use graspbench::scene::{Primitive, SceneSpec};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};

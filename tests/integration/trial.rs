@@ -86,7 +86,7 @@ fn the_same_trial_is_bit_identical_twice_and_on_other_threads() {
     let a = trial("box:40x60x100", 10.0, 20.0, Mount::Arm);
     let b = trial("box:40x60x100", 10.0, 20.0, Mount::Arm);
     assert_eq!(key(&a), key(&b));
-    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let pool = |n| graspbench::run::thread_pool(n).unwrap();
     let on = |n: usize| {
         pool(n).install(|| {
             use rayon::prelude::*;

@@ -6,10 +6,11 @@
 //! runs the rest and writes the same results an uninterrupted run writes, because every job
 //! is deterministic from (seed, object, run).
 
-use super::records::{Manifest, RunDir};
+use super::thread_pool;
 use crate::error::{Error, Result};
 use crate::experiment::{summarize_lab, LabJob, LabStudy, LabSummary, LabTrial};
 use crate::objects::TableObject;
+use crate::report::{lab_report, write_lab_figures, write_lab_trials_csv, Manifest, RunDir};
 use crate::scene::SceneSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -139,7 +140,7 @@ pub fn run_lab(
 ) -> Result<LabRunOutput> {
     validate(study, objects)?;
     let started = Instant::now();
-    let pool = super::run::thread_pool(options.threads)?;
+    let pool = thread_pool(options.threads)?;
     let threads = pool.current_num_threads();
     let names: Vec<String> = objects.iter().map(|o| o.name.to_string()).collect();
     let jobs = study.jobs(objects.len());
@@ -185,8 +186,8 @@ pub fn run_lab(
     write_lab_trials_csv(&run.path().join("trials.csv"), &trials)?;
     run.write_json("summary.json", &summary)?;
     let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];
-    files.extend(super::write_lab_figures(run.path(), &summary, &trials)?);
-    run.write_text("REPORT.md", &super::lab_report(&summary, &trials, &files))?;
+    files.extend(write_lab_figures(run.path(), &summary, &trials)?);
+    run.write_text("REPORT.md", &lab_report(&summary, &trials, &files))?;
     files.extend(["REPORT.md".to_string(), "manifest.json".to_string()]);
     let manifest = Manifest::new("lab", &config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone());
     run.write_json("manifest.json", &manifest)?;
@@ -195,54 +196,22 @@ pub fn run_lab(
     Ok(LabRunOutput { path, summary, files, resumed_jobs })
 }
 
-/// Writes one row per trial.
-pub fn write_lab_trials_csv(path: &Path, trials: &[LabTrial]) -> Result<()> {
-    let mut w = csv::Writer::from_path(path).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
-    for t in trials {
-        w.serialize(t).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
-    }
-    w.flush().map_err(|e| Error::io(path, e))
-}
-
-/// Rejects configurations that cannot run.
+/// Rejects configurations that cannot run: the study's own parameters, then the objects
+/// (at least one, each once, with random streams of their own).
 fn validate(study: &LabStudy, objects: &[TableObject]) -> Result<()> {
-    let bad = |name: &str, value: String, expected: &str| Err(Error::InvalidParam { name: name.into(), value, expected: expected.into() });
-    if study.runs == 0 {
-        return bad("runs", "0".into(), "at least 1");
-    }
-    if study.trials < study.window || study.window == 0 {
-        return bad(
-            "trials",
-            study.trials.to_string(),
-            &format!("at least the hit-rate window ({}), which must be positive", study.window),
-        );
-    }
-    if study.conditions.len() != 2 {
-        return bad("conditions", format!("{:?}", study.conditions), "a learning condition and a baseline");
-    }
+    study.check()?;
+    let bad = |value: String, expected: &str| Err(Error::InvalidParam { name: "objects".into(), value, expected: expected.into() });
     if objects.is_empty() {
-        return bad("objects", "none".into(), "at least one object");
+        return bad("none".into(), "at least one object");
     }
     for (i, a) in objects.iter().enumerate() {
         for b in &objects[..i] {
             if a.name == b.name {
-                return bad("objects", a.name.to_string(), "each object once");
+                return bad(a.name.to_string(), "each object once");
             }
             if LabStudy::epoch_of(&a.name, 0) == LabStudy::epoch_of(&b.name, 0) {
-                return bad("objects", format!("{} and {}", a.name, b.name), "names whose random streams differ (rename one)");
+                return bad(format!("{} and {}", a.name, b.name), "names whose random streams differ (rename one)");
             }
-        }
-    }
-    super::run::validate_learner_params(&study.learner_params)?;
-    if !(study.phi_max_deg.is_finite() && study.phi_max_deg > 0.0) {
-        return bad("phi-max", study.phi_max_deg.to_string(), "a positive angle in degrees");
-    }
-    if study.runs >= 1 << 16 {
-        return bad("runs", study.runs.to_string(), "fewer than 65,536");
-    }
-    for (name, v) in [("place-jitter-mm", study.place_jitter_m * 1000.0), ("place-jitter-yaw-deg", study.place_jitter_yaw_deg)] {
-        if !(v.is_finite() && v >= 0.0) {
-            return bad(name, v.to_string(), "a finite, non-negative number");
         }
     }
     Ok(())

@@ -1,13 +1,13 @@
 //! One simulation-study run from configuration to a committed run folder.
 
-use super::figures::write_sim_figures;
-use super::markdown::sim_report;
-use super::records::{scatter_from_results, write_trials_csv, Manifest, RunDir};
+use super::thread_pool;
 use crate::error::{Error, Result};
 use crate::experiment::{summarize, SimStudy, SimSummary};
-use crate::learn::LearnerParams;
 use crate::objects::ObjectSource;
 use crate::oracle::{GraspOracle, KinematicOracle, OracleReading, PhysicsOracle};
+use crate::report::figures::write_sim_figures;
+use crate::report::markdown::sim_report;
+use crate::report::{scatter_from_results, write_trials_csv, Manifest, RunDir};
 use crate::seed::{Purpose, SeedStream};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -61,7 +61,7 @@ const RANDOM_RATE_SAMPLES: usize = 200_000;
 /// Runs `study` and writes `trials.csv`, `summary.json`, `manifest.json`, the figures and
 /// `REPORT.md` into `options.out`, atomically.
 pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() + Sync)) -> Result<SimRunOutput> {
-    validate(study)?;
+    study.check()?;
     let started = Instant::now();
     let pool = thread_pool(options.threads)?;
     let threads = pool.current_num_threads();
@@ -122,46 +122,4 @@ fn random_rates(study: &SimStudy) -> BTreeMap<String, f64> {
             (reading.key().to_string(), oracle.random_success_rate(&study.objects, RANDOM_RATE_SAMPLES, &mut rng))
         })
         .collect()
-}
-
-/// Rejects interval-estimation and pruning levels outside (0, 1).
-pub(super) fn validate_learner_params(params: &LearnerParams) -> Result<()> {
-    let bad = |name: &str, value: f64, expected: &str| {
-        Err(Error::InvalidParam { name: name.into(), value: value.to_string(), expected: expected.into() })
-    };
-    if !(params.ie_alpha > 0.0 && params.ie_alpha < 1.0) {
-        return bad("ie-alpha", params.ie_alpha, "a confidence level strictly between 0 and 1");
-    }
-    match params.tree.prune_confidence {
-        Some(cf) if !(cf > 0.0 && cf < 1.0) => bad("prune-alpha", cf, "a confidence factor strictly between 0 and 1"),
-        _ => Ok(()),
-    }
-}
-
-/// A rayon pool of `threads` workers (0: one per core).
-pub(super) fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::InvalidParam {
-        name: "threads".into(),
-        value: threads.to_string(),
-        expected: e.to_string(),
-    })
-}
-
-/// Rejects configurations that cannot run.
-fn validate(study: &SimStudy) -> Result<()> {
-    let bad = |name: &str, value: String, expected: &str| Err(Error::InvalidParam { name: name.into(), value, expected: expected.into() });
-    if study.epochs == 0 {
-        return bad("epochs", "0".into(), "at least 1");
-    }
-    if study.interactions == 0 {
-        return bad("interactions", "0".into(), "at least 1");
-    }
-    if study.learners.is_empty() {
-        return bad("learners", "none".into(), "at least one learner");
-    }
-    validate_learner_params(&study.learner_params)?;
-    if study.classification_window > study.interactions {
-        return bad("classification-window", study.classification_window.to_string(), "at most the number of interactions");
-    }
-    Ok(())
 }
