@@ -40,13 +40,24 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
-    /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
+    /// Reading or writing a file failed. The operating-system error is part of the message
+    /// and deliberately not a `source()`, so that a printed error chain carries it once.
+    #[error("{}: {os}", path.display())]
     Io {
         /// The file or folder.
         path: PathBuf,
         /// The operating-system error.
-        source: std::io::Error,
+        os: std::io::Error,
+    },
+    /// Another process holds the lock on an output (see [`crate::files::OutputLock`]).
+    #[error("another graspbench run (pid {pid}) is writing {}; its lock is {}", path.display(), lock.display())]
+    Locked {
+        /// The output being written.
+        path: PathBuf,
+        /// The process that holds the lock.
+        pid: u32,
+        /// The lock file.
+        lock: PathBuf,
     },
     /// A figure could not be drawn.
     #[error("figure {}: {reason}", path.display())]
@@ -85,8 +96,8 @@ pub enum Error {
 
 impl Error {
     /// Wraps an I/O error with the path it concerns.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+    pub fn io(path: impl Into<PathBuf>, os: std::io::Error) -> Self {
+        Error::Io { path: path.into(), os }
     }
 }
 

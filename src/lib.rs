@@ -27,6 +27,7 @@
 //! | [`seed`] | the (seed, epoch, purpose) random streams |
 //! | [`shape`] | superquadrics: the inside–outside function, top views, the Solina–Bajcsy fit to a point cloud and the canonical (h, w, l) percept |
 //! | [`error`] | the crate's error type |
+//! | [`files`] | atomic writes and the output lock, for every layer |
 //!
 //! ## Determinism
 //!
@@ -38,6 +39,7 @@
 
 pub mod error;
 pub mod experiment;
+pub mod files;
 pub mod learn;
 pub mod math;
 pub mod objects;

@@ -14,8 +14,9 @@ use std::path::PathBuf;
 #[derive(Debug, Args)]
 pub struct CrossCheckArgs {
     /// The scene file.
-    #[arg(long, default_value = "scenes/lab.toml")]
-    pub scene: PathBuf,
+    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
     /// Random boxes (section 3.4's distribution) per band of φ.
     #[arg(long, default_value_t = 500)]
     pub per_band: usize,
@@ -36,7 +37,7 @@ pub struct CrossCheckArgs {
 const BANDS: [[f64; 2]; 2] = [[0.0, 45.0], [45.0, 90.0]];
 
 pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
-    let spec = SceneSpec::load(&args.scene)?;
+    let (spec, scene_source) = SceneSpec::locate(args.scene.as_deref())?;
     anyhow::ensure!(args.per_band > 0, "--per-band must be at least 1");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.threads).build().context("building the thread pool")?;
     let bar = progress_bar((args.per_band * BANDS.len()) as u64, "cross-check", "trials");
@@ -54,7 +55,7 @@ pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
     csv.flush().context("rows.csv")?;
     let summary = serde_json::json!({ "bands": bands, "mount": format!("{:?}", args.mount), "per_band": args.per_band, "seed": args.seed, "wall_s": wall_s, "trials_per_s": rows.len() as f64 / wall_s, "threads": pool.current_num_threads() });
     run.write_json("summary.json", &summary)?;
-    run.write_text("REPORT.md", &report(&bands, &rows, args, wall_s))?;
+    run.write_text("REPORT.md", &report(&bands, &rows, args, &scene_source, wall_s))?;
     let path = run.commit()?;
     for b in &bands {
         println!(
@@ -124,14 +125,14 @@ impl<'a> From<&'a CrossCheckRow> for FlatRow<'a> {
     }
 }
 
-fn report(bands: &[BandSummary], rows: &[CrossCheckRow], args: &CrossCheckArgs, wall_s: f64) -> String {
+fn report(bands: &[BandSummary], rows: &[CrossCheckRow], args: &CrossCheckArgs, scene: &str, wall_s: f64) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# Physics against the kinematic model\n");
     let _ = writeln!(
         md,
         "{} random boxes of the section 3.4 distribution per band of φ, θ uniform in [0°, 90°], scene `{}`, {:?} mount, seed {}; {:.1} s wall ({:.1} trials/s).\n",
         args.per_band,
-        args.scene.display(),
+        scene,
         args.mount,
         args.seed,
         wall_s,

@@ -7,6 +7,7 @@ mod fit;
 mod objects;
 mod paper;
 mod scan;
+mod scene;
 mod tree;
 mod trial;
 
@@ -57,6 +58,8 @@ pub enum Command {
     /// Object meshes: list them, check them (one line per mesh), add one (validated, its
     /// sidecar written and its convex decomposition cached), or generate the paper's six.
     Objects(objects::ObjectsArgs),
+    /// The scene file: export the default scene built into graspbench, or check one.
+    Scene(scene::SceneArgs),
 }
 
 /// Runs the parsed command.
@@ -75,5 +78,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Objects(args) => objects::objects(&args),
         Command::Crosscheck(args) => crosscheck::crosscheck(&args),
         Command::Scan(args) => scan::scan_cmd(&args),
+        Command::Scene(args) => scene::scene(&args),
     }
 }

@@ -4,8 +4,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use graspbench::objects::generate::{write_paper_objects, GENERATED_SOURCE};
 use graspbench::objects::{
-    check_path, mesh_files, resolve_object, CheckLine, LoadOptions, Mesh, MeshObject, ReadLimits, ResolvedObject, Sidecar, Units, Verdict,
-    VhacdParams,
+    check_path, check_scale, mesh_files, resolve_object, CheckLine, LoadOptions, Mesh, MeshObject, ObjectsDir, ReadLimits, ResolvedObject,
+    Sidecar, Units, Verdict, VhacdParams,
 };
 use graspbench::scene::{ObjectGeometry, SceneSpec};
 use std::path::{Path, PathBuf};
@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Args)]
 #[command(after_help = "Layout: objects/<name>.obj (or .stl, .ply) beside objects/<name>.toml, its sidecar; \
                         decompositions are cached in objects/.cache/.\n\nExamples:\n  graspbench objects check objects/\n  \
-                        graspbench objects add scan.stl --name mug --units mm --mass 0.3")]
+                        graspbench objects add scan.stl --name mug --units mm --mass 0.3\n  \
+                        graspbench objects add duck.obj --name duck --units m --scale 0.05   # a unitless mesh, URDF scale 0.05")]
 pub struct ObjectsArgs {
     /// What to do.
     #[command(subcommand)]
@@ -57,18 +58,20 @@ impl LoadArgs {
             limits: ReadLimits { max_triangles: self.max_triangles, ..ReadLimits::default() },
             cache_dir: self.cache_dir.clone(),
             no_cache: self.no_cache,
+            scale: None,
         }
     }
 }
 
 /// The object of `--object` (or the scene's default), resolved; the error names the flag or the
 /// scene file.
-pub(super) fn object_arg(arg: Option<&str>, spec: &SceneSpec, objects: &Path, load: &LoadArgs) -> Result<ResolvedObject> {
+pub(super) fn object_arg(arg: Option<&str>, spec: &SceneSpec, objects: Option<&Path>, load: &LoadArgs) -> Result<ResolvedObject> {
     let (text, from) = match arg {
         Some(a) => (a, "--object".to_string()),
         None => (spec.object.shape.as_str(), "the scene's [object] shape".to_string()),
     };
-    let object = resolve_object(text, objects, &load.options()).with_context(|| from)?;
+    let dir = ObjectsDir::locate(objects)?;
+    let object = resolve_object(text, dir.path(), &load.options()).with_context(|| from)?;
     if let Some(mesh) = object.mesh() {
         for w in &mesh.warnings {
             eprintln!("warning: {}: {w}", mesh.path.display());
@@ -96,6 +99,11 @@ pub struct CheckArgs {
     /// Also drop each object on this scene's foam pad and check that it comes to rest.
     #[arg(long, value_name = "SCENE")]
     pub settle: Option<PathBuf>,
+    /// Multiply the meshes' coordinates by S before reading them in their units, in place of
+    /// a sidecar's `scale` (the URDF `<mesh scale>` convention: a unitless 1-unit mesh meant
+    /// 50 mm across needs --scale 50).
+    #[arg(long, value_name = "S", value_parser = parse_scale)]
+    pub scale: Option<f64>,
     /// Loading options.
     #[command(flatten)]
     pub load: LoadArgs,
@@ -109,9 +117,13 @@ pub struct AddArgs {
     /// The object's name: lowercase letters, digits, `_` and `-`.
     #[arg(long)]
     pub name: String,
-    /// Units of the mesh's coordinates.
+    /// Units of the mesh's coordinates (after --scale).
     #[arg(long, value_parser = parse_units)]
     pub units: Units,
+    /// Multiply the mesh's coordinates by S before reading them in --units (the URDF `<mesh
+    /// scale>` convention; recorded as `scale` in the sidecar).
+    #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = parse_scale)]
+    pub scale: f64,
     /// Mass, kg.
     #[arg(long, value_name = "KG", conflicts_with = "density")]
     pub mass: Option<f64>,
@@ -145,7 +157,7 @@ pub struct AddArgs {
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
     /// The folder to write into.
-    #[arg(long, default_value = "objects")]
+    #[arg(long, visible_alias = "dir", default_value = "objects")]
     pub out: PathBuf,
     /// Loading options (the six are checked and their decompositions cached after writing).
     #[command(flatten)]
@@ -154,6 +166,11 @@ pub struct GenerateArgs {
 
 fn parse_units(s: &str) -> std::result::Result<Units, String> {
     s.parse()
+}
+
+fn parse_scale(s: &str) -> std::result::Result<f64, String> {
+    let scale: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    check_scale(scale).map(|()| scale)
 }
 
 pub(super) fn objects(args: &ObjectsArgs) -> Result<()> {
@@ -187,7 +204,7 @@ fn list(args: &ListArgs) -> Result<()> {
             }
             None => (Sidecar::assumed(&f, Units::Mm), " (no sidecar)"),
         };
-        match Mesh::load(&f, sidecar.units, &limits) {
+        match Mesh::load_scaled(&f, sidecar.units, sidecar.scale, &limits) {
             Ok(mesh) => {
                 let e = mesh.stats.extents_m().map(|v| v * 1000.0);
                 let mass = sidecar.mass_kg.unwrap_or_else(|| sidecar.density_kg_per_m3.unwrap_or(0.0) * mesh.stats.volume_m3);
@@ -217,7 +234,8 @@ fn check(args: &CheckArgs) -> Result<()> {
     };
     // A panic inside a dependency is reported on the mesh's line; keep its message off stderr.
     std::panic::set_hook(Box::new(|_| {}));
-    let lines = check_path(&args.path, &args.load.options(), scene.as_ref())?;
+    let options = LoadOptions { scale: args.scale, ..args.load.options() };
+    let lines = check_path(&args.path, &options, scene.as_ref())?;
     let _ = std::panic::take_hook();
     report(&lines)
 }
@@ -243,11 +261,12 @@ fn add(args: &AddArgs) -> Result<()> {
         bail!("{} exists: choose another --name, or --force to replace it", sidecar_path.display());
     }
     let options = args.load.options();
-    let mesh = Mesh::load(&args.mesh, args.units, &options.limits)?;
+    let mesh = Mesh::load_scaled(&args.mesh, args.units, args.scale, &options.limits)?;
     let sidecar = Sidecar {
         name: args.name.clone(),
         mesh: format!("{}.{ext}", args.name),
         units: args.units,
+        scale: args.scale,
         mass_kg: args.mass,
         density_kg_per_m3: if args.mass.is_none() {
             Some(args.density.unwrap_or(graspbench::objects::DEFAULT_DENSITY_KG_PER_M3))
@@ -295,7 +314,7 @@ fn add(args: &AddArgs) -> Result<()> {
         c[0],
         c[1],
         c[2],
-        args.units.as_str()
+        if args.scale == 1.0 { args.units.as_str() } else { "units" }
     );
     println!(
         "  decomposition: {} hull{}, hull/mesh volume {:.2} (convex hull {:.2}), {:.2} s{}",

@@ -4,10 +4,10 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use graspbench::experiment::{LabStudy, LabSummary, LabTrial, SimStudy, SimSummary};
 use graspbench::learn::{Id3Params, LearnerKind, LearnerParams};
-use graspbench::objects::{LoadOptions, ObjectCatalog, PAPER_OBJECTS};
+use graspbench::objects::{LoadOptions, ObjectCatalog, ObjectsDir, PAPER_OBJECTS};
 use graspbench::oracle::{KinematicOracle, OracleReading};
 use graspbench::oracle::{ObjectSource, Perception, PhysicsOracle, TableObject};
-use graspbench::report::{self, LabRunOptions, PhysicsSim, SimRunOptions};
+use graspbench::report::{self, InputSources, LabRunOptions, PhysicsSim, SimRunOptions};
 use graspbench::scene::SceneSpec;
 use graspbench::trial::Mount;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -69,11 +69,13 @@ pub struct LabArgs {
     #[arg(long)]
     pub resume: bool,
     /// The scene file.
-    #[arg(long, default_value = "scenes/lab.toml")]
-    pub scene: PathBuf,
-    /// The folder with the objects' meshes and sidecars.
-    #[arg(long, default_value = "objects")]
-    pub objects: PathBuf,
+    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// The folder with the objects' meshes and sidecars. Default: objects/ in the working
+    /// directory, else the paper's six built into graspbench.
+    #[arg(long)]
+    pub objects: Option<PathBuf>,
     /// Objects to run (names in --objects; repeat or separate by commas). Default: the paper's six.
     #[arg(long = "object", value_delimiter = ',')]
     pub object_names: Vec<String>,
@@ -133,26 +135,29 @@ impl LabArgs {
         }
     }
 
-    /// The objects to grasp, loaded (and decomposed, or read from the cache) from --objects.
-    fn load_objects(&self) -> Result<Vec<TableObject>> {
+    /// The objects to grasp, loaded (and decomposed, or read from the cache) from --objects,
+    /// and where they came from.
+    fn load_objects(&self) -> Result<(Vec<TableObject>, String)> {
         let options = LoadOptions::default();
+        let dir = ObjectsDir::locate(self.objects.as_deref())?;
         let catalog = if self.object_names.is_empty() {
-            ObjectCatalog::paper(&self.objects, &options)?
+            ObjectCatalog::paper(dir.path(), &options)?
         } else {
-            ObjectCatalog::from_dir(&self.objects, &options)?
+            ObjectCatalog::from_dir(dir.path(), &options)?
         };
         let names: Vec<String> =
             if self.object_names.is_empty() { PAPER_OBJECTS.iter().map(|s| s.to_string()).collect() } else { self.object_names.clone() };
-        names
+        let objects = names
             .iter()
             .map(|name| {
                 let object = catalog.get(name).with_context(|| {
                     let known: Vec<&str> = catalog.objects().iter().map(|o| o.sidecar.name.as_str()).collect();
-                    format!("--object {name}: no such object in {} (it has: {})", self.objects.display(), known.join(", "))
+                    format!("--object {name}: no such object in {} (it has: {})", dir.source(), known.join(", "))
                 })?;
                 Ok(TableObject::shaped(name, object.clone()))
             })
-            .collect()
+            .collect::<Result<Vec<_>>>()?;
+        Ok((objects, dir.source().to_string()))
     }
 }
 
@@ -197,8 +202,9 @@ pub struct SimArgs {
     #[arg(long, value_enum, default_value_t = OracleReading::RzRxW)]
     pub reading: OracleReading,
     /// The scene file (physics oracle).
-    #[arg(long, default_value = "scenes/lab.toml")]
-    pub scene: PathBuf,
+    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
     /// Grasp random draws from the meshes in this folder instead of random boxes (physics oracle).
     #[arg(long)]
     pub objects: Option<PathBuf>,
@@ -279,12 +285,13 @@ impl SimArgs {
         }
     }
 
-    /// The physics oracle and its objects, with --oracle physics.
-    fn physics(&self, study: &SimStudy) -> Result<Option<PhysicsSim>> {
+    /// The physics oracle and its objects, with --oracle physics, and where its inputs came from.
+    fn physics(&self, study: &SimStudy, inputs: &mut InputSources) -> Result<Option<PhysicsSim>> {
         if self.oracle == OracleChoice::Kinematic {
             return Ok(None);
         }
-        let spec = SceneSpec::load(&self.scene)?;
+        let (spec, scene_source) = SceneSpec::locate(self.scene.as_deref())?;
+        inputs.insert("scene".into(), scene_source);
         let oracle = PhysicsOracle { spec, mount: self.mount, perception: self.perception };
         let (objects, objects_label): (Arc<dyn ObjectSource>, String) = match &self.objects {
             None => (Arc::new(study.objects), "random boxes of section 3.4".to_string()),
@@ -293,6 +300,7 @@ impl SimArgs {
                 for (path, why) in catalog.skipped() {
                     eprintln!("warning: {}: skipped: {why}", path.display());
                 }
+                inputs.insert("objects".into(), dir.display().to_string());
                 let label = format!("{} meshes from {}", catalog.len(), dir.display());
                 (Arc::new(catalog), label)
             }
@@ -333,10 +341,11 @@ pub(super) fn progress_bar(len: u64, what: &str, unit: &str) -> ProgressBar {
 
 pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     let study = args.study();
-    let physics = args.physics(&study)?;
+    let mut inputs = InputSources::new();
+    let physics = args.physics(&study, &mut inputs)?;
     let what = if physics.is_some() { "simulation study (physics)" } else { "simulation study" };
     let bar = progress_bar(study.total_interactions(), what, "interactions");
-    let options = SimRunOptions { out: args.out(), threads: args.threads, scatter_epochs: args.scatter_epochs, physics };
+    let options = SimRunOptions { out: args.out(), threads: args.threads, scatter_epochs: args.scatter_epochs, physics, inputs };
     let output = report::run_sim(&study, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_sim_summary(&output.summary, &output.path);
@@ -362,11 +371,12 @@ fn lab_figures(args: &FiguresArgs, summary: &LabSummary) -> Result<()> {
 
 pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
     let study = args.study();
-    let spec = SceneSpec::load(&args.scene)?;
-    let objects = args.load_objects()?;
+    let (spec, scene_source) = SceneSpec::locate(args.scene.as_deref())?;
+    let (objects, objects_source) = args.load_objects()?;
+    let inputs = InputSources::from([("scene".to_string(), scene_source), ("objects".to_string(), objects_source)]);
     let total = (objects.len() * study.conditions.len() * study.runs * study.trials) as u64;
     let bar = progress_bar(total, "laboratory experiment", "trials");
-    let options = LabRunOptions { out: args.out.clone(), threads: args.threads, resume: args.resume };
+    let options = LabRunOptions { out: args.out.clone(), threads: args.threads, resume: args.resume, inputs };
     let output = report::run_lab(&study, &spec, &objects, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_lab_summary(&output.summary, &output.path, output.resumed_jobs);

@@ -20,16 +20,18 @@ use std::path::PathBuf;
 )]
 pub struct ScanArgs {
     /// The scene file (its [scanner] table sets the sweep, noise and processing).
-    #[arg(long, default_value = "scenes/lab.toml")]
-    pub scene: PathBuf,
+    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
     /// The object: a primitive box:HxWxL, cylinder:DxL (lying) or sphere:D in mm, the name of
     /// an object in --objects (`spool`), or a mesh file. Default: the scene's. The scanner sees
     /// a mesh object's triangle mesh, not the convex hulls it collides with.
     #[arg(long)]
     pub object: Option<String>,
     /// The objects folder that object names are looked up in.
-    #[arg(long, value_name = "DIR", default_value = "objects")]
-    pub objects: PathBuf,
+    /// Default: objects/ in the working directory, else the paper's six built into graspbench.
+    #[arg(long, value_name = "DIR")]
+    pub objects: Option<PathBuf>,
     /// How mesh objects are loaded.
     #[command(flatten)]
     pub load: LoadArgs,
@@ -45,8 +47,8 @@ pub struct ScanArgs {
 }
 
 pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
-    let spec = SceneSpec::load(&args.scene)?;
-    let object = object_arg(args.object.as_deref(), &spec, &args.objects, &args.load)?;
+    let (spec, _) = SceneSpec::locate(args.scene.as_deref())?;
+    let object = object_arg(args.object.as_deref(), &spec, args.objects.as_deref(), &args.load)?;
     anyhow::ensure!(args.yaw.is_finite(), "--yaw {} is not a finite angle", args.yaw);
     // Settled as a trial settles it, so this is the scan a protocol would take.
     let prepared = PreparedTrial::new(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });

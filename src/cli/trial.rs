@@ -14,16 +14,18 @@ use std::path::PathBuf;
 )]
 pub struct TrialArgs {
     /// The scene file.
-    #[arg(long, default_value = "scenes/lab.toml")]
-    pub scene: PathBuf,
+    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
     /// The object: a primitive box:HxWxL, cylinder:DxL (lying, axis along l) or sphere:D in mm
     /// (h is vertical; the scene's mass and friction), the name of an object in --objects
     /// (`stapler`), or a mesh file (its sidecar beside it). Default: the scene's object.
     #[arg(long)]
     pub object: Option<String>,
     /// The objects folder that object names are looked up in.
-    #[arg(long, value_name = "DIR", default_value = "objects")]
-    pub objects: PathBuf,
+    /// Default: objects/ in the working directory, else the paper's six built into graspbench.
+    #[arg(long, value_name = "DIR")]
+    pub objects: Option<PathBuf>,
     /// How mesh objects are loaded.
     #[command(flatten)]
     pub load: LoadArgs,
@@ -52,8 +54,8 @@ pub struct TrialArgs {
 }
 
 pub(super) fn trial(args: &TrialArgs) -> Result<()> {
-    let spec = SceneSpec::load(&args.scene)?;
-    let object = object_arg(args.object.as_deref(), &spec, &args.objects, &args.load)?;
+    let (spec, _) = SceneSpec::locate(args.scene.as_deref())?;
+    let object = object_arg(args.object.as_deref(), &spec, args.objects.as_deref(), &args.load)?;
     for (name, v) in [("--theta", args.theta), ("--phi", args.phi), ("--yaw", args.yaw.unwrap_or(0.0))] {
         anyhow::ensure!(v.is_finite(), "{name} {v} is not a finite angle");
     }

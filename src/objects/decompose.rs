@@ -88,6 +88,10 @@ pub fn cache_key(mesh: &Mesh, params: &VhacdParams) -> String {
     h.update(format!("graspbench-vhacd-{CACHE_VERSION}").as_bytes());
     h.update(&mesh.source_hash);
     h.update(mesh.units.as_str().as_bytes());
+    // Keys of unscaled meshes are unchanged from before scales existed.
+    if mesh.scale != 1.0 {
+        h.update(&mesh.scale.to_le_bytes());
+    }
     h.update(serde_json::to_string(params).unwrap_or_default().as_bytes());
     h.finalize().to_hex().to_string()
 }
@@ -117,7 +121,7 @@ pub fn decompose(mesh: &Mesh, params: &VhacdParams, cache_dir: Option<&Path>) ->
             let hulls = compute_hulls(mesh, params)?;
             if let Some(f) = &file {
                 if let Err(e) = write_cache(f, &key, &hulls) {
-                    note = Some(format!("could not write the cache {}: {e}", f.display()));
+                    note = Some(format!("could not write the cache: {e}"));
                 }
             }
             hulls
@@ -149,20 +153,13 @@ fn read_cache(path: &Path, key: &str) -> std::result::Result<Vec<Hull>, String> 
     Ok(file.hulls)
 }
 
-fn write_cache(path: &Path, key: &str, hulls: &[Hull]) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
+fn write_cache(path: &Path, key: &str, hulls: &[Hull]) -> crate::Result<()> {
+    let dir = crate::files::parent_of(path);
+    std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
     let text = serde_json::to_string(&CacheFile { version: CACHE_VERSION, key: key.to_string(), hulls: hulls.to_vec() })
-        .map_err(std::io::Error::other)?;
-    // Written beside and renamed, so that a reader never sees half a file.
-    static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let n = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = path.with_extension(format!("json.{}-{n}.tmp", std::process::id()));
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+        .map_err(|e| crate::Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
+    // Atomic, so that a reader never sees half a file.
+    crate::files::write_atomic(path, text.as_bytes())
 }
 
 /// Runs VHACD (exact hulls from the mesh's own triangles) and merges its hulls down to

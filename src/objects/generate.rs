@@ -124,6 +124,7 @@ fn object(name: &str, mass_kg: f64, friction: f64, notes: &str, (positions_mm, t
         name: name.into(),
         mesh: format!("{name}.obj"),
         units: Units::Mm,
+        scale: 1.0,
         mass_kg: Some(mass_kg),
         density_kg_per_m3: None,
         friction,

@@ -111,6 +111,9 @@ pub struct Mesh {
     pub centroid_offset: [f64; 3],
     /// The file's units.
     pub units: Units,
+    /// The factor the file's coordinates were multiplied by before being read in `units` (the
+    /// URDF `<mesh scale>` convention; 1 for most meshes).
+    pub scale: f64,
     /// What loading found.
     pub stats: MeshStats,
     /// Problems that do not make the mesh unusable.
@@ -124,8 +127,13 @@ pub struct Mesh {
 impl Mesh {
     /// Reads and validates a mesh file whose coordinates are in `units`.
     pub fn load(path: &Path, units: Units, limits: &ReadLimits) -> Result<Mesh> {
+        Mesh::load_scaled(path, units, 1.0, limits)
+    }
+
+    /// Reads and validates a mesh file whose coordinates times `scale` are in `units`.
+    pub fn load_scaled(path: &Path, units: Units, scale: f64, limits: &ReadLimits) -> Result<Mesh> {
         let raw = read_raw(path, limits)?;
-        Mesh::from_raw(raw, units).map_err(|reason| Error::Mesh { path: path.to_path_buf(), reason })
+        Mesh::from_raw_scaled(raw, units, scale).map_err(|reason| Error::Mesh { path: path.to_path_buf(), reason })
     }
 
     /// Validates vertices (in `units`) and triangles built in memory; `label` names them in errors.
@@ -143,6 +151,12 @@ impl Mesh {
 
     /// Validates a raw mesh; the error is the one-line reason it is unusable.
     pub fn from_raw(raw: RawMesh, units: Units) -> std::result::Result<Mesh, String> {
+        Mesh::from_raw_scaled(raw, units, 1.0)
+    }
+
+    /// Validates a raw mesh whose coordinates times `scale` are in `units`.
+    pub fn from_raw_scaled(raw: RawMesh, units: Units, file_scale: f64) -> std::result::Result<Mesh, String> {
+        check_scale(file_scale)?;
         let n = raw.positions.len();
         if let Some(i) = raw.positions.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
             return Err(format!("vertex {} of {n} has a non-finite coordinate {:?}", i + 1, raw.positions[i]));
@@ -152,14 +166,14 @@ impl Mesh {
         {
             return Err(format!("triangle {} refers to vertex {} but there are {n}", t + 1, bad as u64 + 1));
         }
-        let scale = units.scale();
+        let scale = units.scale() * file_scale;
         let (mut vertices, triangles) = weld(&raw.positions, &raw.triangles, scale);
         let (min, max) = bounds(&vertices);
         let largest = (0..3).map(|k| max[k] - min[k]).fold(0.0, f64::max);
         if largest == 0.0 {
             return Err("every vertex is at the same point".into());
         }
-        check_size(largest, units)?;
+        check_size(largest, units, file_scale)?;
         let eps = 1e-12 * largest * largest;
         let before = triangles.len();
         let mut triangles: Vec<[u32; 3]> = triangles.into_iter().filter(|t| area(&vertices, t) > eps).collect();
@@ -242,6 +256,7 @@ impl Mesh {
             triangles,
             centroid_offset: centroid.map(|c| c / scale),
             units,
+            scale: file_scale,
             stats,
             warnings,
             source_hash: raw.hash,
@@ -260,37 +275,82 @@ impl Mesh {
     }
 }
 
-/// Refuses sizes that only make sense in the other unit.
-fn check_size(largest: f64, units: Units) -> std::result::Result<(), String> {
+/// Largest `scale` factor accepted, and the inverse of the smallest.
+pub const MAX_SCALE: f64 = 1e6;
+
+/// Refuses scale factors that cannot be meant: not finite, not positive, or beyond a factor of
+/// a million either way.
+pub fn check_scale(scale: f64) -> std::result::Result<(), String> {
+    if scale.is_finite() && (1.0 / MAX_SCALE..=MAX_SCALE).contains(&scale) {
+        Ok(())
+    } else {
+        Err(format!("scale {scale}: expected a positive factor from {} to {MAX_SCALE}", 1.0 / MAX_SCALE))
+    }
+}
+
+/// The scale factor that makes a mesh whose largest extent is `largest_m` (read in its units,
+/// already times `scale`) about `target_m` across.
+fn scale_for(largest_m: f64, scale: f64, target_m: f64) -> String {
+    short_number(scale * target_m / largest_m)
+}
+
+/// `x` to three significant digits, without trailing zeros (`50`, `0.05`, `1000`, `1.27`).
+fn short_number(x: f64) -> String {
+    if !(x.is_finite() && x > 0.0) {
+        return x.to_string();
+    }
+    let digits = (2 - x.log10().floor() as i32).max(0) as usize;
+    let s = format!("{x:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// A hand-sized target for the scale hint, m.
+const HINT_SIZE_M: f64 = 0.05;
+
+/// Refuses sizes that only make sense in other units or at another scale, saying which
+/// sidecar field or flag fixes it.
+fn check_size(largest: f64, units: Units, scale: f64) -> std::result::Result<(), String> {
     let mm = largest * 1000.0;
+    let across = short_number(largest / (units.scale() * scale));
     let other = match units {
         Units::Mm => largest * 1000.0,
         Units::M => largest / 1000.0,
     };
     let plausible_other = (MIN_PLAUSIBLE_M..=MAX_PLAUSIBLE_M).contains(&other);
+    let scaled = if scale == 1.0 { String::new() } else { format!(" at scale {scale}") };
     let hint = |u: &str| {
+        let short = if u == "metres" { "m" } else { "mm" };
         if plausible_other {
             format!(
-                ": likely in {u} (that would be {:.0} mm), so say units = \"{}\"",
-                other * 1000.0,
-                if u == "metres" { "m" } else { "mm" }
+                "; likely in {u} (that would be {:.0} mm): say units = \"{short}\" in its sidecar (objects add: --units {short})",
+                other * 1000.0
             )
         } else {
-            String::new()
+            format!(
+                "; if it is unitless or in other units, pass --scale S (its coordinates times S are read as {}; \
+                 scale = S in a sidecar): --scale {} makes it about {:.0} mm across",
+                units.as_str(),
+                scale_for(largest, scale, HINT_SIZE_M),
+                HINT_SIZE_M * 1000.0
+            )
         }
     };
     if largest < MIN_PLAUSIBLE_M {
         return Err(format!(
-            "largest extent {mm:.3} mm read as {}: implausibly small for a 70 mm gripper{}",
+            "{across} units across, read as {}{scaled}: largest extent {mm:.3} mm, implausibly small for a 70 mm gripper{}",
             units.as_str(),
             hint("metres")
         ));
     }
     if largest > MAX_USABLE_M {
         return Err(format!(
-            "largest extent {:.4e} m read as {}: implausibly large (over 5 m){}",
-            largest,
+            "{across} units across, read as {}{scaled}: largest extent {:.4e} m, implausibly large (over 5 m){}",
             units.as_str(),
+            largest,
             hint("millimetres")
         ));
     }

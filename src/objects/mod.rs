@@ -25,7 +25,8 @@
 pub use catalog::{ObjectCatalog, PAPER_OBJECTS};
 pub use check::{check_file, check_path, mesh_files, CheckLine, Verdict};
 pub use decompose::{decompose, Decomposition, DecompositionReport, Hull};
-pub use mesh::{Mesh, MeshStats, Units, GRIPPER_MAX_OPENING_M};
+pub use embedded::{user_cache_dir, ObjectsDir, DEFAULT_OBJECTS, EMBEDDED_OBJECTS};
+pub use mesh::{check_scale, Mesh, MeshStats, Units, GRIPPER_MAX_OPENING_M};
 pub use read::{Format, RawMesh, ReadLimits};
 pub use resolve::{check_object_arg, resolve_object, ResolvedObject};
 pub use settle::{settle, settle_at, SettleReport};
@@ -34,6 +35,7 @@ pub use sidecar::{check_name, Sidecar, VhacdParams, DEFAULT_DENSITY_KG_PER_M3, D
 mod catalog;
 mod check;
 pub mod decompose;
+mod embedded;
 pub mod generate;
 mod mesh;
 mod read;
@@ -58,6 +60,9 @@ pub struct LoadOptions {
     pub cache_dir: Option<PathBuf>,
     /// Neither read nor write the cache.
     pub no_cache: bool,
+    /// Multiply every mesh's coordinates by this before reading them in its units, in place of
+    /// its sidecar's `scale` (the URDF `<mesh scale>` convention; `objects check --scale`).
+    pub scale: Option<f64>,
 }
 
 impl LoadOptions {
@@ -116,19 +121,28 @@ impl MeshObject {
             }
             (s, true)
         } else {
-            let units = guess_units(&raw);
+            let scale = options.scale.unwrap_or(1.0);
+            let units = guess_units(&raw, scale);
             if units == Units::M {
                 warnings.push("no sidecar, and in millimetres it would be under 5 mm across: read as metres".to_string());
             }
             notes.push(format!("no sidecar: read as {}, density {} kg/m³", units.as_str(), sidecar::DEFAULT_DENSITY_KG_PER_M3));
             (Sidecar::assumed(path, units), false)
         };
-        let mesh = Mesh::from_raw(raw, sidecar.units).map_err(fail)?;
+        let mut sidecar = sidecar;
+        if let Some(scale) = options.scale {
+            sidecar.scale = scale;
+        }
+        if sidecar.scale != 1.0 {
+            notes.push(format!("coordinates times {}", sidecar.scale));
+        }
+        let mesh = Mesh::from_raw_scaled(raw, sidecar.units, sidecar.scale).map_err(fail)?;
         if mesh.stats.polygons_split > 0 {
             notes.push(format!("{} quads or polygons split", mesh.stats.polygons_split));
         }
         if let Some(recorded) = sidecar.centroid_offset {
-            let moved = (0..3).map(|k| (recorded[k] - mesh.centroid_offset[k]).powi(2)).sum::<f64>().sqrt() * sidecar.units.scale();
+            let moved =
+                (0..3).map(|k| (recorded[k] - mesh.centroid_offset[k]).powi(2)).sum::<f64>().sqrt() * sidecar.units.scale() * sidecar.scale;
             if moved > 1e-4 {
                 warnings.push(format!(
                     "the centroid is {:.1} mm from the centroid_offset recorded in the sidecar: the mesh changed since it was added",
@@ -225,9 +239,9 @@ impl ObjectGeometry for MeshObject {
     }
 }
 
-/// The units of a mesh without a sidecar: millimetres, unless it would then be under 5 mm
-/// across and in metres it is a plausible size.
-pub fn guess_units(raw: &RawMesh) -> Units {
+/// The units of a mesh without a sidecar, whose coordinates are multiplied by `scale`:
+/// millimetres, unless it would then be under 5 mm across and in metres it is a plausible size.
+pub fn guess_units(raw: &RawMesh, scale: f64) -> Units {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in raw.positions.iter().filter(|p| p.iter().all(|c| c.is_finite())) {
         for k in 0..3 {
@@ -235,7 +249,7 @@ pub fn guess_units(raw: &RawMesh) -> Units {
             hi[k] = hi[k].max(p[k]);
         }
     }
-    let largest = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let largest = scale * (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
     if largest * 0.001 < mesh::MIN_PLAUSIBLE_M && (mesh::MIN_PLAUSIBLE_M..=mesh::MAX_PLAUSIBLE_M).contains(&largest) {
         Units::M
     } else {

@@ -88,14 +88,8 @@ pub fn read_raw(path: &Path, limits: &ReadLimits) -> Result<RawMesh> {
     }
     let scan = prescan(path, format, len)?;
     if scan.triangles > limits.max_triangles as u64 {
-        return Err(fail(
-            path,
-            format!(
-                "{} triangles is more than the {} graspbench loads: decimate the mesh first (e.g. MeshLab's Quadric Edge Collapse \
-                 or Blender's Decimate modifier), or raise --max-triangles",
-                scan.triangles, limits.max_triangles
-            ),
-        ));
+        let noun = if format == Format::Ply { "faces (so at least as many triangles)" } else { "triangles" };
+        return Err(fail(path, too_many_triangles(&format!("{} {noun}", scan.triangles), limits.max_triangles)));
     }
     if scan.vertices > 3 * limits.max_triangles as u64 {
         return Err(fail(path, format!("{} vertices is more than the {} graspbench loads", scan.vertices, 3 * limits.max_triangles)));
@@ -106,7 +100,7 @@ pub fn read_raw(path: &Path, limits: &ReadLimits) -> Result<RawMesh> {
         (Format::Obj, _) => read_obj(path, &bytes)?,
         (Format::Stl, true) => read_stl(path, bytes, true)?,
         (Format::Stl, false) => read_stl(path, bytes, false)?,
-        (Format::Ply, _) => read_ply(path, &bytes)?,
+        (Format::Ply, _) => read_ply(path, &bytes, limits.max_triangles)?,
     };
     let polygons_split = polygons_split.max(scan.polygons);
     if positions.is_empty() && triangles.is_empty() {
@@ -118,6 +112,14 @@ pub fn read_raw(path: &Path, limits: &ReadLimits) -> Result<RawMesh> {
         return Err(fail(path, format!("{} vertices but no faces (a point cloud?)", positions.len().max(scan.vertices as usize))));
     }
     Ok(RawMesh { positions, triangles, polygons_split, hash, kind })
+}
+
+/// The refusal of a mesh over the triangle limit, with what to do about it.
+fn too_many_triangles(count: &str, max: usize) -> String {
+    format!(
+        "{count} is more than the {max} graspbench loads: decimate the mesh first (e.g. MeshLab's Quadric Edge \
+         Collapse or Blender's Decimate modifier), or raise --max-triangles"
+    )
 }
 
 fn no_geometry(format: Format) -> String {
@@ -143,18 +145,28 @@ fn prescan(path: &Path, format: Format, len: u64) -> Result<Scan> {
     let mut reader = BufReader::with_capacity(1 << 16, file);
     let mut scan = Scan { triangles: 0, vertices: 0, polygons: 0, binary_stl: false };
     match format {
-        Format::Obj => for_each_line(path, &mut reader, |line| {
-            let mut words = line.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
-            match words.next() {
-                Some(b"v") => scan.vertices += 1,
-                Some(b"f") => {
-                    let n = words.count() as u64;
-                    scan.triangles += n.saturating_sub(2);
-                    scan.polygons += usize::from(n > 3);
+        Format::Obj => {
+            let (mut line_no, mut short_face) = (0usize, None);
+            for_each_line(path, &mut reader, |line| {
+                line_no += 1;
+                let mut words = line.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
+                match words.next() {
+                    Some(b"v") => scan.vertices += 1,
+                    Some(b"f") => {
+                        let n = words.count() as u64;
+                        if n < 3 && short_face.is_none() {
+                            short_face = Some((line_no, n, String::from_utf8_lossy(line).trim().chars().take(40).collect::<String>()));
+                        }
+                        scan.triangles += n.saturating_sub(2);
+                        scan.polygons += usize::from(n > 3);
+                    }
+                    _ => {}
                 }
-                _ => {}
+            })?;
+            if let Some((n, count, text)) = short_face {
+                return Err(fail(path, format!("line {n}: a face needs at least three vertex indices, this one has {count}: '{text}'")));
             }
-        })?,
+        }
         Format::Stl => {
             let mut head = Vec::with_capacity(1024);
             reader.by_ref().take(1024).read_to_end(&mut head).map_err(|e| Error::io(path, e))?;
@@ -326,7 +338,7 @@ fn read_stl(path: &Path, mut bytes: Vec<u8>, binary: bool) -> Result<Parsed> {
     Ok((positions, triangles, 0, kind))
 }
 
-fn read_ply(path: &Path, bytes: &[u8]) -> Result<Parsed> {
+fn read_ply(path: &Path, bytes: &[u8], max_triangles: usize) -> Result<Parsed> {
     use ply_rs_bw::ply::{DefaultElement, Property};
     let ply = ply_rs_bw::parser::Parser::<DefaultElement>::new()
         .read_ply(&mut Cursor::new(bytes))
@@ -365,14 +377,27 @@ fn read_ply(path: &Path, bytes: &[u8]) -> Result<Parsed> {
         }
     }
     let faces = ply.payload.get("face").map(Vec::as_slice).unwrap_or_default();
-    let mut triangles = Vec::with_capacity(faces.len());
+    let lists = faces
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            f.get("vertex_indices")
+                .or_else(|| f.get("vertex_index"))
+                .and_then(list)
+                .ok_or_else(|| fail(path, format!("PLY: face {i} has no integer vertex_indices list")))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    // The header counts faces; each of n corners becomes n − 2 triangles.
+    let expanded: usize = lists.iter().map(|idx| idx.len().saturating_sub(2)).sum();
+    if expanded > max_triangles {
+        return Err(fail(path, too_many_triangles(&format!("{expanded} triangles (from {} faces)", lists.len()), max_triangles)));
+    }
+    let mut triangles = Vec::with_capacity(expanded);
     let mut polygons = 0;
-    for (i, f) in faces.iter().enumerate() {
-        let idx = f
-            .get("vertex_indices")
-            .or_else(|| f.get("vertex_index"))
-            .and_then(list)
-            .ok_or_else(|| fail(path, format!("PLY: face {i} has no integer vertex_indices list")))?;
+    for (i, idx) in lists.into_iter().enumerate() {
+        if idx.len() < 3 {
+            return Err(fail(path, format!("PLY: face {i} has {} corners: a face needs at least three", idx.len())));
+        }
         if let Some(bad) = idx.iter().find(|&&k| k < 0 || k >= positions.len() as i64) {
             return Err(fail(path, format!("PLY: face {i} refers to vertex {bad} but there are {} vertices", positions.len())));
         }

@@ -20,8 +20,13 @@ pub struct Sidecar {
     pub name: String,
     /// The mesh file, beside the sidecar (`stapler.obj`).
     pub mesh: String,
-    /// Units of the mesh's coordinates.
+    /// Units of the mesh's coordinates (after `scale`).
     pub units: Units,
+    /// The factor the file's coordinates are multiplied by before they are read in `units`
+    /// (the URDF `<mesh scale>` convention: a unitless mesh meant 50 mm across has
+    /// `scale = 50` in mm); 1 when absent.
+    #[serde(default = "unit_scale", skip_serializing_if = "is_unit_scale")]
+    pub scale: f64,
     /// Mass, kg (give this or `density_kg_per_m3`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_kg: Option<f64>,
@@ -117,6 +122,7 @@ impl Sidecar {
             name: stem,
             mesh: file,
             units,
+            scale: 1.0,
             mass_kg: None,
             density_kg_per_m3: Some(DEFAULT_DENSITY_KG_PER_M3),
             friction: DEFAULT_FRICTION,
@@ -166,6 +172,9 @@ impl Sidecar {
             }
             _ => {}
         }
+        if let Err(r) = super::mesh::check_scale(self.scale) {
+            return err("scale", r);
+        }
         if !(self.friction.is_finite() && (0.0..=3.0).contains(&self.friction)) {
             return err("friction", format!("{}: expected 0 to 3", self.friction));
         }
@@ -187,6 +196,14 @@ impl Sidecar {
     pub fn write(&self, path: &Path) -> Result<()> {
         std::fs::write(path, self.to_toml()).map_err(|e| Error::io(path, e))
     }
+}
+
+fn unit_scale() -> f64 {
+    1.0
+}
+
+fn is_unit_scale(s: &f64) -> bool {
+    *s == 1.0
 }
 
 /// Object names: 1 to 40 of lowercase ASCII letters, digits, `_` and `-`, starting with a letter or digit.

@@ -9,6 +9,7 @@
 use super::records::{Manifest, RunDir};
 use crate::error::{Error, Result};
 use crate::experiment::{summarize_lab, LabJob, LabStudy, LabSummary, LabTrial};
+use crate::files::{write_atomic, OutputLock};
 use crate::oracle::TableObject;
 use crate::scene::SceneSpec;
 use rayon::prelude::*;
@@ -26,6 +27,8 @@ pub struct LabRunOptions {
     pub threads: usize,
     /// Continue from the checkpoint of an interrupted run with the same configuration.
     pub resume: bool,
+    /// Where the scene and objects came from, for the manifest.
+    pub inputs: super::InputSources,
 }
 
 /// What a finished run produced.
@@ -75,14 +78,6 @@ fn job_file(dir: &Path, job: &LabJob) -> PathBuf {
     dir.join(format!("o{}-c{}-r{}.json", job.object, job.condition, job.run))
 }
 
-/// Writes `text` to `path` through a temporary file and a rename, so a kill never leaves a
-/// half-written file under the final name.
-fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
-    fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
-}
-
 fn to_json<T: Serialize>(value: &T, path: &Path) -> Result<String> {
     serde_json::to_string(value).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })
 }
@@ -123,7 +118,7 @@ fn open_checkpoint(
         fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
     fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    write_atomic(&config_path, &to_json(config, &config_path)?)?;
+    write_atomic(&config_path, to_json(config, &config_path)?.as_bytes())?;
     Ok(Vec::new())
 }
 
@@ -138,6 +133,8 @@ pub fn run_lab(
     tick: &(dyn Fn() + Sync),
 ) -> Result<LabRunOutput> {
     validate(study, objects)?;
+    // Locked before the checkpoint is touched: a second run for this folder stops here.
+    let lock = OutputLock::acquire(&options.out)?;
     let started = Instant::now();
     let pool = super::run::thread_pool(options.threads)?;
     let threads = pool.current_num_threads();
@@ -165,7 +162,7 @@ pub fn run_lab(
             .map(|&job| {
                 let trials = study.run_job(&oracle, &objects[job.object], job, tick);
                 let path = job_file(&checkpoint, &job);
-                write_atomic(&path, &to_json(&trials, &path)?)?;
+                write_atomic(&path, to_json(&trials, &path)?.as_bytes())?;
                 Ok((job, trials))
             })
             .collect::<Result<Vec<_>>>()
@@ -181,14 +178,15 @@ pub fn run_lab(
     summary.trials_per_s = ran_trials as f64 / wall_s.max(1e-9);
     summary.resumed_jobs = resumed_jobs;
 
-    let run = RunDir::create(&options.out)?;
+    let run = RunDir::with_lock(lock)?;
     write_lab_trials_csv(&run.path().join("trials.csv"), &trials)?;
     run.write_json("summary.json", &summary)?;
     let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];
     files.extend(super::write_lab_figures(run.path(), &summary, &trials)?);
     run.write_text("REPORT.md", &super::lab_report(&summary, &trials, &files))?;
     files.extend(["REPORT.md".to_string(), "manifest.json".to_string()]);
-    let manifest = Manifest::new("lab", &config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone());
+    let manifest =
+        Manifest::new("lab", &config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone()).with_inputs(&options.inputs);
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
     fs::remove_dir_all(&checkpoint).map_err(|e| Error::io(&checkpoint, e))?;

@@ -3,7 +3,7 @@
 
 pub use lab_figures::{lab_figure_stem, paper_figure, write_lab_figures};
 pub use lab_markdown::lab_report;
-pub use records::{read_trials_scatter, scatter_from_results, write_trials_csv, Manifest, RunDir};
+pub use records::{build_dirty, read_trials_scatter, scatter_from_results, write_trials_csv, InputSources, Manifest, RunDir};
 
 pub mod figures;
 pub mod lab_figures;

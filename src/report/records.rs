@@ -3,34 +3,42 @@
 
 use crate::error::{Error, Result};
 use crate::experiment::{EpochResult, RecordKind};
+use crate::files::{output_name, parent_of, sync_dir, write_atomic, write_atomic_with, OutputLock};
 use crate::learn::LearnerKind;
 use crate::report::figures::ScatterPoint;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fs;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// A run folder under construction. Files are written into a hidden sibling
 /// `.<name>.partial-<pid>`; [`commit`](RunDir::commit) renames it into place, replacing any
 /// previous run of that name. Dropped uncommitted (an error, a panic), the partial folder
 /// is removed; killed outright, it stays hidden and is cleared by the next run of that
-/// name. Readers therefore never see a half-written run.
+/// name. Readers therefore never see a half-written run. The run holds the
+/// [`OutputLock`] on `target` until it is committed or dropped, so a second run for the same
+/// folder fails at once instead of clearing this one's partial folder as stale.
 #[derive(Debug)]
 pub struct RunDir {
     target: PathBuf,
     partial: PathBuf,
     committed: bool,
+    _lock: OutputLock,
 }
 
 impl RunDir {
-    /// Starts a run that will end up at `target`.
+    /// Starts a run that will end up at `target`, taking the lock on it.
     pub fn create(target: &Path) -> Result<Self> {
-        let name = target
-            .file_name()
-            .and_then(|n| n.to_str())
-            .ok_or_else(|| Error::Results { path: target.to_path_buf(), reason: "the output path must end in a folder name".into() })?;
-        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        RunDir::with_lock(OutputLock::acquire(target)?)
+    }
+
+    /// Starts a run under a lock taken earlier (a study that locks its output before it
+    /// starts computing, so a clash is reported at once rather than when it finishes).
+    pub fn with_lock(lock: OutputLock) -> Result<Self> {
+        let target = lock.target().to_path_buf();
+        let target = target.as_path();
+        let name = output_name(target)?;
+        let parent = parent_of(target);
         fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
         clear_stale_partials(parent, name);
         let partial = parent.join(format!(".{name}.partial-{}", std::process::id()));
@@ -38,7 +46,7 @@ impl RunDir {
             fs::remove_dir_all(&partial).map_err(|e| Error::io(&partial, e))?;
         }
         fs::create_dir_all(&partial).map_err(|e| Error::io(&partial, e))?;
-        Ok(RunDir { target: target.to_path_buf(), partial, committed: false })
+        Ok(RunDir { target: target.to_path_buf(), partial, committed: false, _lock: lock })
     }
 
     /// Where to write files now.
@@ -58,10 +66,9 @@ impl RunDir {
         self.write_text(name, &(text + "\n"))
     }
 
-    /// Writes `text` to `name` inside the run.
+    /// Writes `text` to `name` inside the run (atomically and fsynced, as every run file).
     pub fn write_text(&self, name: &str, text: &str) -> Result<()> {
-        let path = self.partial.join(name);
-        fs::write(&path, text).map_err(|e| Error::io(&path, e))
+        write_atomic(&self.partial.join(name), text.as_bytes())
     }
 
     /// Moves the finished run into place and returns its final path.
@@ -71,6 +78,7 @@ impl RunDir {
             self.target.file_name().and_then(|n| n.to_str()).unwrap_or("run"),
             std::process::id()
         ));
+        sync_dir(&self.partial);
         if self.target.exists() {
             fs::rename(&self.target, &old).map_err(|e| Error::io(&self.target, e))?;
         }
@@ -103,6 +111,14 @@ fn clear_stale_partials(parent: &Path, name: &str) {
     }
 }
 
+/// Where a run's inputs came from, by input (`scene`, `objects`): a path or `"embedded"`.
+pub type InputSources = BTreeMap<String, String>;
+
+/// Whether the build's working tree was dirty, as `build.rs` recorded it.
+pub fn build_dirty() -> Option<bool> {
+    option_env!("GRASPBENCH_GIT_DIRTY").and_then(|d| d.parse().ok())
+}
+
 /// How a run was made: enough to rerun it.
 #[derive(Debug, Clone, Serialize)]
 pub struct Manifest<C: Serialize> {
@@ -110,6 +126,12 @@ pub struct Manifest<C: Serialize> {
     pub crate_version: &'static str,
     /// The git commit graspbench was built from, when known.
     pub commit: Option<&'static str>,
+    /// Whether the working tree had uncommitted changes to tracked files when the binary was
+    /// built (so `commit` alone does not reproduce it); `null` when built outside git.
+    pub dirty: Option<bool>,
+    /// Where each input came from: `scene` and `objects` map to the path read or to
+    /// `"embedded"` (the copies built into the binary). Empty when the study reads no files.
+    pub inputs: InputSources,
     /// The command line.
     pub command: Vec<String>,
     /// Which study.
@@ -134,6 +156,8 @@ impl<C: Serialize> Manifest<C> {
         Manifest {
             crate_version: env!("CARGO_PKG_VERSION"),
             commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()),
+            dirty: build_dirty(),
+            inputs: InputSources::new(),
             command: std::env::args().collect(),
             study,
             config,
@@ -144,6 +168,12 @@ impl<C: Serialize> Manifest<C> {
             files,
         }
     }
+
+    /// The manifest with the sources of the run's inputs.
+    pub fn with_inputs(mut self, inputs: &InputSources) -> Self {
+        self.inputs = inputs.clone();
+        self
+    }
 }
 
 /// Writes every attempt of every epoch to `path` as CSV. Columns: `learner, epoch,
@@ -151,14 +181,21 @@ impl<C: Serialize> Manifest<C> {
 /// percept (`percept_names`), the action (`action_names`), `predicted_p, success,
 /// closing_extent_mm`. Reals are written with six decimals at most.
 pub fn write_trials_csv(path: &Path, results: &[EpochResult], percept_names: &[String], action_names: &[String]) -> Result<()> {
-    let file = fs::File::create(path).map_err(|e| Error::io(path, e))?;
-    let mut w = csv::Writer::from_writer(std::io::BufWriter::with_capacity(1 << 20, file));
-    let csv_err = |e: csv::Error| Error::Results { path: path.to_path_buf(), reason: e.to_string() };
+    write_atomic_with(path, |out| write_trials(out, results, percept_names, action_names).map_err(std::io::Error::other))
+}
+
+fn write_trials(
+    out: &mut dyn std::io::Write,
+    results: &[EpochResult],
+    percept_names: &[String],
+    action_names: &[String],
+) -> csv::Result<()> {
+    let mut w = csv::Writer::from_writer(out);
     let mut header: Vec<&str> = vec!["learner", "epoch", "interaction", "object", "role", "true_h_mm", "true_w_mm", "true_l_mm"];
     header.extend(percept_names.iter().map(String::as_str));
     header.extend(action_names.iter().map(String::as_str));
     header.extend(["predicted_p", "success", "closing_extent_mm"]);
-    w.write_record(&header).map_err(csv_err)?;
+    w.write_record(&header)?;
     let mut fields: Vec<String> = Vec::with_capacity(header.len());
     for r in results.iter().flat_map(|e| &e.records) {
         fields.clear();
@@ -171,10 +208,10 @@ pub fn write_trials_csv(path: &Path, results: &[EpochResult], percept_names: &[S
         ]);
         fields.extend([r.dims.h_mm, r.dims.w_mm, r.dims.l_mm].iter().chain(&r.percept.0).chain(&r.action.0).map(|&v| decimal(v, 6)));
         fields.extend([decimal(r.predicted, 6), u8::from(r.success).to_string(), decimal(r.closing_extent_mm, 6)]);
-        w.write_record(&fields).map_err(csv_err)?;
+        w.write_record(&fields)?;
     }
-    let mut inner = w.into_inner().map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
-    inner.flush().map_err(|e| Error::io(path, e))
+    w.flush()?;
+    Ok(())
 }
 
 /// `v` with at most `places` decimals and no trailing zeros: the log stays readable and about

@@ -5,6 +5,7 @@ use super::markdown::sim_report;
 use super::records::{scatter_from_results, write_trials_csv, Manifest, RunDir};
 use crate::error::{Error, Result};
 use crate::experiment::{summarize, SimStudy, SimSummary};
+use crate::files::OutputLock;
 use crate::learn::LearnerParams;
 use crate::oracle::{GraspOracle, KinematicOracle, ObjectSource, OracleReading, PhysicsOracle};
 use crate::seed::{Purpose, SeedStream};
@@ -24,6 +25,8 @@ pub struct SimRunOptions {
     pub scatter_epochs: u32,
     /// Run on the rapier trial instead of the study's kinematic oracle.
     pub physics: Option<PhysicsSim>,
+    /// Where the scene and objects came from, for the manifest.
+    pub inputs: super::InputSources,
 }
 
 /// The physics version of the simulation study: the oracle and the objects it grasps.
@@ -61,6 +64,8 @@ const RANDOM_RATE_SAMPLES: usize = 200_000;
 /// `REPORT.md` into `options.out`, atomically.
 pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() + Sync)) -> Result<SimRunOutput> {
     validate(study)?;
+    // Locked before the study runs: a second run for this folder stops here, not at the end.
+    let lock = OutputLock::acquire(&options.out)?;
     let started = Instant::now();
     let pool = thread_pool(options.threads)?;
     let threads = pool.current_num_threads();
@@ -88,7 +93,7 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
         }
     };
 
-    let run = RunDir::create(&options.out)?;
+    let run = RunDir::with_lock(lock)?;
     write_trials_csv(&run.path().join("trials.csv"), &results, &oracle.percept_names(), &oracle.action_space().names)?;
     run.write_json("summary.json", &summary)?;
     let scatter = scatter_from_results(&results, options.scatter_epochs);
@@ -104,7 +109,8 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
         });
         map.insert("physics".into(), physics);
     }
-    let manifest = Manifest::new("sim", config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone());
+    let manifest =
+        Manifest::new("sim", config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone()).with_inputs(&options.inputs);
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
     Ok(SimRunOutput { path, summary, files })

@@ -5,7 +5,7 @@
 pub use arm::{tool_transform, ArmRig};
 pub use gripper::Gripper;
 pub use object::{ObjectGeometry, Primitive};
-pub use spec::SceneSpec;
+pub use spec::{SceneSpec, DEFAULT_SCENE, EMBEDDED, EMBEDDED_SCENE};
 
 mod arm;
 mod gripper;

@@ -197,7 +197,32 @@ pub struct ActionSpaceSpec {
     pub phi_deg: [f64; 2],
 }
 
+/// The default scene's path, relative to the working directory (the repository root).
+pub const DEFAULT_SCENE: &str = "scenes/lab.toml";
+/// The text of `scenes/lab.toml`, built into the binary so that an installed `graspbench` runs
+/// anywhere; [`SceneSpec::locate`] falls back to it.
+pub const EMBEDDED_SCENE: &str = include_str!("../../scenes/lab.toml");
+/// The source recorded for the built-in scene (and objects) in manifests.
+pub const EMBEDDED: &str = "embedded";
+
 impl SceneSpec {
+    /// The scene a command runs on, and where it came from (for the manifest): the file
+    /// `given`; else [`DEFAULT_SCENE`] if the working directory has one; else the copy built
+    /// into the binary ([`EMBEDDED`]).
+    pub fn locate(given: Option<&Path>) -> Result<(SceneSpec, String)> {
+        let path = match given {
+            Some(p) => p,
+            None if Path::new(DEFAULT_SCENE).is_file() => Path::new(DEFAULT_SCENE),
+            None => return Ok((SceneSpec::embedded(), EMBEDDED.to_string())),
+        };
+        Ok((SceneSpec::load(path)?, path.display().to_string()))
+    }
+
+    /// The built-in default scene (`scenes/lab.toml` as it was when the binary was built).
+    pub fn embedded() -> SceneSpec {
+        SceneSpec::parse(EMBEDDED_SCENE, Path::new(DEFAULT_SCENE)).expect("invariant: the embedded scene is valid (a unit test parses it)")
+    }
+
     /// Reads and validates a scene file.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
@@ -219,65 +244,98 @@ impl SceneSpec {
         Ok(spec)
     }
 
-    /// Checks every value; the error names the field as it is spelled in the file.
+    /// Checks every value; the error names the field as it is spelled in the file. Every
+    /// numeric field (each element of an array) goes through one rule, so NaN is refused
+    /// everywhere; then the relations between fields.
     pub fn validate(&self) -> std::result::Result<(), (String, String)> {
-        let mut checks: Vec<(String, f64, Rule)> = [
-            ("table.friction", self.table.friction, Rule::NonNegative),
-            ("foam.mass_kg", self.foam.mass_kg, Rule::Positive),
-            ("foam.stiffness_n_per_m", self.foam.stiffness_n_per_m, Rule::Positive),
-            ("foam.damping_n_s_per_m", self.foam.damping_n_s_per_m, Rule::NonNegative),
-            ("foam.max_compression_m", self.foam.max_compression_m, Rule::Positive),
-            ("foam.friction", self.foam.friction, Rule::NonNegative),
-            ("object.mass_kg", self.object.mass_kg, Rule::Positive),
-            ("object.friction", self.object.friction, Rule::NonNegative),
-            ("object.yaw_deg", self.object.yaw_deg, Rule::Finite),
-            ("object.place_jitter_m", self.object.place_jitter_m, Rule::NonNegative),
-            ("object.place_jitter_yaw_deg", self.object.place_jitter_yaw_deg, Rule::NonNegative),
-            ("gripper.max_opening_mm", self.gripper.max_opening_mm, Rule::Positive),
-            ("gripper.min_opening_mm", self.gripper.min_opening_mm, Rule::Positive),
-            ("gripper.finger_length_mm", self.gripper.finger_length_mm, Rule::Positive),
-            ("gripper.finger_width_mm", self.gripper.finger_width_mm, Rule::Positive),
-            ("gripper.finger_thickness_mm", self.gripper.finger_thickness_mm, Rule::Positive),
-            ("gripper.finger_mass_kg", self.gripper.finger_mass_kg, Rule::Positive),
-            ("gripper.pad_friction", self.gripper.pad_friction, Rule::NonNegative),
-            ("gripper.flange_offset_mm", self.gripper.flange_offset_mm, Rule::NonNegative),
-            ("gripper.motor_force_limit_n", self.gripper.motor_force_limit_n, Rule::Positive),
-            ("gripper.grip_force_n", self.gripper.grip_force_n, Rule::Positive),
-            ("gripper.close_speed_m_s", self.gripper.close_speed_m_s, Rule::Positive),
-            ("guards.close_contact_n", self.guards.close_contact_n, Rule::Positive),
-            ("guards.approach_contact_n", self.guards.approach_contact_n, Rule::Positive),
-            ("guards.check_n", self.guards.check_n, Rule::Positive),
-            ("trial.settle_s", self.trial.settle_s, Rule::NonNegative),
-            ("trial.move_s", self.trial.move_s, Rule::Positive),
-            ("trial.standoff_m", self.trial.standoff_m, Rule::Positive),
-            ("trial.approach_speed_m_s", self.trial.approach_speed_m_s, Rule::Positive),
-            ("trial.grasp_depth_m", self.trial.grasp_depth_m, Rule::Finite),
-            ("trial.max_close_s", self.trial.max_close_s, Rule::Positive),
-            ("trial.lift_height_m", self.trial.lift_height_m, Rule::Positive),
-            ("trial.lift_speed_m_s", self.trial.lift_speed_m_s, Rule::Positive),
-            ("trial.hold_s", self.trial.hold_s, Rule::NonNegative),
-            ("trial.max_body_speed_m_s", self.trial.max_body_speed_m_s, Rule::Positive),
-            ("integration.dt_s", self.integration.dt_s, Rule::Positive),
-            ("integration.contact_frequency_hz", self.integration.contact_frequency_hz, Rule::Positive),
-            ("integration.contact_damping_ratio", self.integration.contact_damping_ratio, Rule::Positive),
-            ("integration.length_unit_m", self.integration.length_unit_m, Rule::Positive),
+        for (field, value, rule) in self.numeric_fields() {
+            check_field(&field, value, rule)?;
+        }
+        self.check_relations()
+    }
+
+    /// Every numeric field with its rule, named as in the file.
+    fn numeric_fields(&self) -> Vec<(String, f64, Rule)> {
+        use Rule::{Finite, NonNegative, Positive, Within};
+        let (t, f, o, g, gu, tr, i, sc) =
+            (&self.table, &self.foam, &self.object, &self.gripper, &self.guards, &self.trial, &self.integration, &self.scanner);
+        let mut fields: Vec<(String, f64, Rule)> = [
+            ("table.friction", t.friction, FRICTION),
+            ("foam.mass_kg", f.mass_kg, Positive),
+            ("foam.stiffness_n_per_m", f.stiffness_n_per_m, Positive),
+            ("foam.damping_n_s_per_m", f.damping_n_s_per_m, NonNegative),
+            ("foam.max_compression_m", f.max_compression_m, Positive),
+            ("foam.friction", f.friction, FRICTION),
+            ("foam.extra_substeps", f.extra_substeps as f64, Within(0.0, MAX_EXTRA_SUBSTEPS)),
+            ("object.mass_kg", o.mass_kg, Positive),
+            ("object.friction", o.friction, FRICTION),
+            ("object.yaw_deg", o.yaw_deg, Finite),
+            ("object.place_jitter_m", o.place_jitter_m, NonNegative),
+            ("object.place_jitter_yaw_deg", o.place_jitter_yaw_deg, NonNegative),
+            ("gripper.max_opening_mm", g.max_opening_mm, Positive),
+            ("gripper.min_opening_mm", g.min_opening_mm, Positive),
+            ("gripper.finger_length_mm", g.finger_length_mm, Positive),
+            ("gripper.finger_width_mm", g.finger_width_mm, Positive),
+            ("gripper.finger_thickness_mm", g.finger_thickness_mm, Positive),
+            ("gripper.finger_mass_kg", g.finger_mass_kg, Positive),
+            ("gripper.pad_friction", g.pad_friction, FRICTION),
+            ("gripper.flange_offset_mm", g.flange_offset_mm, NonNegative),
+            ("gripper.motor_force_limit_n", g.motor_force_limit_n, Positive),
+            ("gripper.grip_force_n", g.grip_force_n, Positive),
+            ("gripper.close_speed_m_s", g.close_speed_m_s, Positive),
+            ("guards.close_contact_n", gu.close_contact_n, Positive),
+            ("guards.approach_contact_n", gu.approach_contact_n, Positive),
+            ("guards.check_n", gu.check_n, Positive),
+            ("trial.settle_s", tr.settle_s, NonNegative),
+            ("trial.move_s", tr.move_s, Positive),
+            ("trial.standoff_m", tr.standoff_m, Positive),
+            ("trial.approach_speed_m_s", tr.approach_speed_m_s, Positive),
+            ("trial.grasp_depth_m", tr.grasp_depth_m, Finite),
+            ("trial.max_close_s", tr.max_close_s, Positive),
+            ("trial.lift_height_m", tr.lift_height_m, Positive),
+            ("trial.lift_speed_m_s", tr.lift_speed_m_s, Positive),
+            ("trial.hold_s", tr.hold_s, NonNegative),
+            ("trial.max_body_speed_m_s", tr.max_body_speed_m_s, Positive),
+            ("integration.dt_s", i.dt_s, Rule::AboveUpTo(0.0, MAX_DT_S)),
+            ("integration.substeps", i.substeps as f64, Within(1.0, MAX_SUBSTEPS)),
+            ("integration.contact_frequency_hz", i.contact_frequency_hz, Positive),
+            ("integration.contact_damping_ratio", i.contact_damping_ratio, Positive),
+            ("integration.length_unit_m", i.length_unit_m, Positive),
+            ("scanner.height_m", sc.height_m, Positive),
+            ("scanner.baseline_m", sc.baseline_m, Finite),
+            ("scanner.resolution_m", sc.resolution_m, Positive),
+            ("scanner.range_noise_m", sc.range_noise_m, NonNegative),
+            ("scanner.dropout", sc.dropout, Within(0.0, 1.0)),
+            ("scanner.outliers", sc.outliers, Within(0.0, 1.0)),
+            ("scanner.outlier_max_height_m", sc.outlier_max_height_m, Positive),
+            ("scanner.background_tolerance_m", sc.background_tolerance_m, NonNegative),
+            ("scanner.erosion_radius", sc.erosion_radius as f64, Within(0.0, MAX_EROSION_RADIUS)),
+            ("scanner.target_points", sc.target_points as f64, Within(crate::shape::MIN_POINTS as f64, MAX_TARGET_POINTS)),
         ]
         .into_iter()
         .map(|(n, v, r)| (n.to_string(), v, r))
         .collect();
-        for (name, v) in [("table.size_m", &self.table.size_m), ("foam.size_m", &self.foam.size_m)] {
-            checks.extend(v.iter().map(|&x| (name.to_string(), x, Rule::Positive)));
+        let arrays: [(&str, &[f64], Rule); 5] = [
+            ("table.size_m", &t.size_m, Positive),
+            ("foam.size_m", &f.size_m, Positive),
+            ("gripper.palm_size_mm", &g.palm_size_mm, Positive),
+            ("scanner.half_window_m", &sc.half_window_m, Positive),
+            ("action_space.theta_deg", &self.action_space.theta_deg, Finite),
+        ];
+        for (name, values, rule) in arrays.into_iter().chain([("action_space.phi_deg", &self.action_space.phi_deg[..], Finite)]) {
+            fields.extend(values.iter().map(|&x| (name.to_string(), x, rule)));
         }
-        checks.extend(self.gripper.palm_size_mm.iter().map(|&x| ("gripper.palm_size_mm".to_string(), x, Rule::Positive)));
         for (name, arm) in [("grasp_arm", &self.grasp_arm), ("scan_arm", &self.scan_arm)] {
-            checks.extend(arm.base_xyz_m.iter().map(|&x| (format!("{name}.base_xyz_m"), x, Rule::Finite)));
-            checks.extend(arm.home_deg.iter().map(|&x| (format!("{name}.home_deg"), x, Rule::Finite)));
-            checks.push((format!("{name}.base_yaw_deg"), arm.base_yaw_deg, Rule::Finite));
-            checks.push((format!("{name}.link_radius_m"), arm.link_radius_m, Rule::Positive));
+            fields.extend(arm.base_xyz_m.iter().map(|&x| (format!("{name}.base_xyz_m"), x, Finite)));
+            fields.extend(arm.home_deg.iter().map(|&x| (format!("{name}.home_deg"), x, Finite)));
+            fields.push((format!("{name}.base_yaw_deg"), arm.base_yaw_deg, Finite));
+            fields.push((format!("{name}.link_radius_m"), arm.link_radius_m, Positive));
         }
-        for (name, value, rule) in checks {
-            rule.check(value).map_err(|why| (name, format!("{value} {why}")))?;
-        }
+        fields
+    }
+
+    /// The checks that involve more than one field (each field is already finite).
+    fn check_relations(&self) -> std::result::Result<(), (String, String)> {
         let g = &self.gripper;
         if g.min_opening_mm >= g.max_opening_mm {
             return Err((
@@ -291,41 +349,37 @@ impl SceneSpec {
                 format!("{} exceeds motor_force_limit_n ({})", g.grip_force_n, g.motor_force_limit_n),
             ));
         }
-        if self.integration.substeps == 0 {
-            return Err(("integration.substeps".into(), "0 must be at least 1".into()));
-        }
-        if self.integration.dt_s > 0.01 {
-            return Err(("integration.dt_s".into(), format!("{} s is too coarse for contact (at most 0.01)", self.integration.dt_s)));
-        }
         for (name, r) in [("action_space.theta_deg", self.action_space.theta_deg), ("action_space.phi_deg", self.action_space.phi_deg)] {
-            if !(r[0].is_finite() && r[1].is_finite() && r[0] < r[1]) {
-                return Err((name.into(), format!("{r:?} must be an increasing pair of finite angles")));
+            if r[0] >= r[1] {
+                return Err((name.into(), format!("{r:?} must be an increasing pair of angles")));
             }
         }
         crate::objects::check_object_arg(&self.object.shape).map_err(|e| ("object.shape".to_string(), e))?;
         let sc = &self.scanner;
-        for (name, v, rule) in [
-            ("scanner.height_m", sc.height_m, Rule::Positive),
-            ("scanner.baseline_m", sc.baseline_m, Rule::Finite),
-            ("scanner.resolution_m", sc.resolution_m, Rule::Positive),
-            ("scanner.range_noise_m", sc.range_noise_m, Rule::NonNegative),
-            ("scanner.outlier_max_height_m", sc.outlier_max_height_m, Rule::Positive),
-            ("scanner.background_tolerance_m", sc.background_tolerance_m, Rule::NonNegative),
-            ("scanner.half_window_m", sc.half_window_m[0].min(sc.half_window_m[1]), Rule::Positive),
-        ] {
-            rule.check(v).map_err(|why| (name.to_string(), format!("{v} {why}")))?;
-        }
-        for (name, p) in [("scanner.dropout", sc.dropout), ("scanner.outliers", sc.outliers)] {
-            if !(0.0..=1.0).contains(&p) {
-                return Err((name.into(), format!("{p} must be a probability in [0, 1]")));
-            }
-        }
         let cells = (2.0 * sc.half_window_m[0] / sc.resolution_m) * (2.0 * sc.half_window_m[1] / sc.resolution_m);
         if cells > 4e6 {
             return Err(("scanner.resolution_m".into(), format!("{} m gives {cells:.0} samples: at most 4 million", sc.resolution_m)));
         }
         Ok(())
     }
+}
+
+/// Friction coefficients: 0 (ice) to 3 (far above rubber on rubber), as in object sidecars.
+const FRICTION: Rule = Rule::Within(0.0, 3.0);
+/// Coarsest time step that still resolves contact, s.
+const MAX_DT_S: f64 = 0.01;
+/// Most solver substeps per step (the cost of a step grows with them; 4 suffices).
+const MAX_SUBSTEPS: f64 = 64.0;
+/// Most extra substeps for the pad's island.
+const MAX_EXTRA_SUBSTEPS: f64 = 32.0;
+/// Largest erosion radius, cells: beyond it the opening removes whole hand-sized objects.
+const MAX_EROSION_RADIUS: f64 = 10.0;
+/// Most points the fit is given (its cost grows with them; the paper used about 2,000).
+const MAX_TARGET_POINTS: f64 = 100_000.0;
+
+/// Checks one numeric field against its rule: the error is (field, why) as the file spells it.
+fn check_field(field: &str, value: f64, rule: Rule) -> std::result::Result<(), (String, String)> {
+    rule.check(value).map_err(|why| (field.to_string(), format!("{value} {why}")))
 }
 
 /// The dotted key (`integration.dt_s`) of the line holding byte `offset`, found by reading
@@ -343,21 +397,77 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
     }
 }
 
-/// What a numeric field must satisfy.
+/// What a numeric field must satisfy. Every rule refuses NaN and infinities.
 #[derive(Debug, Clone, Copy)]
 enum Rule {
+    /// Any finite number.
     Finite,
+    /// More than 0.
     Positive,
+    /// 0 or more.
     NonNegative,
+    /// From the first to the second bound, both included.
+    Within(f64, f64),
+    /// More than the first bound, at most the second.
+    AboveUpTo(f64, f64),
 }
 
 impl Rule {
-    fn check(self, v: f64) -> std::result::Result<(), &'static str> {
+    fn check(self, v: f64) -> std::result::Result<(), String> {
         match self {
-            _ if !v.is_finite() => Err("is not a finite number"),
-            Rule::Positive if v <= 0.0 => Err("must be positive"),
-            Rule::NonNegative if v < 0.0 => Err("must not be negative"),
+            _ if !v.is_finite() => Err("is not a finite number".into()),
+            Rule::Positive if v <= 0.0 => Err("must be positive".into()),
+            Rule::NonNegative if v < 0.0 => Err("must not be negative".into()),
+            Rule::Within(lo, hi) if !(lo..=hi).contains(&v) => Err(format!("must be from {lo} to {hi}")),
+            Rule::AboveUpTo(lo, hi) if !(v > lo && v <= hi) => Err(format!("must be more than {lo} and at most {hi}")),
             _ => Ok(()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(edit: (&str, &str)) -> std::result::Result<SceneSpec, String> {
+        assert!(EMBEDDED_SCENE.contains(edit.0), "{}", edit.0);
+        SceneSpec::parse(&EMBEDDED_SCENE.replacen(edit.0, edit.1, 1), Path::new("scenes/bad.toml")).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn the_embedded_scene_is_the_committed_file_and_valid() {
+        let file = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml")).unwrap();
+        assert_eq!(file, EMBEDDED_SCENE);
+        assert_eq!(SceneSpec::embedded().integration.substeps, 4);
+    }
+
+    #[test]
+    fn every_field_is_checked_nan_and_bounds_included() {
+        let cases = [
+            (("half_window_m = [0.10, 0.10]", "half_window_m = [nan, 0.10]"), "field `scanner.half_window_m`: NaN is not a finite number"),
+            (("half_window_m = [0.10, 0.10]", "half_window_m = [0.10, -0.1]"), "field `scanner.half_window_m`: -0.1 must be positive"),
+            (("erosion_radius = 1 ", "erosion_radius = 1000 "), "field `scanner.erosion_radius`: 1000 must be from 0 to 10"),
+            (("target_points = 2000", "target_points = 0"), "field `scanner.target_points`: 0 must be from 11 to 100000"),
+            (("extra_substeps = 0", "extra_substeps = 1000"), "field `foam.extra_substeps`: 1000 must be from 0 to 32"),
+            (("substeps = 4", "substeps = 100000"), "field `integration.substeps`: 100000 must be from 1 to 64"),
+            (("substeps = 4", "substeps = 0"), "field `integration.substeps`: 0 must be from 1 to 64"),
+            (("dt_s = 0.002", "dt_s = 0.5"), "field `integration.dt_s`: 0.5 must be more than 0 and at most 0.01"),
+            (("dt_s = 0.002", "dt_s = nan"), "field `integration.dt_s`: NaN is not a finite number"),
+            (("pad_friction = 0.9", "pad_friction = 50.0"), "field `gripper.pad_friction`: 50 must be from 0 to 3"),
+            (("theta_deg = [0.0, 90.0]", "theta_deg = [nan, 90.0]"), "field `action_space.theta_deg`: NaN is not a finite number"),
+            (("dropout = 0.01", "dropout = nan"), "field `scanner.dropout`: NaN is not a finite number"),
+        ];
+        for (edit, expected) in cases {
+            let e = parse(edit).unwrap_err();
+            assert_eq!(e, format!("scenes/bad.toml: {expected}"), "{edit:?}");
+        }
+    }
+
+    #[test]
+    fn locate_names_its_source() {
+        let (_, source) = SceneSpec::locate(Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml")))).unwrap();
+        assert!(source.ends_with("scenes/lab.toml"), "{source}");
+        let e = SceneSpec::locate(Some(Path::new("no/such/scene.toml"))).unwrap_err().to_string();
+        assert_eq!(e, "no/such/scene.toml: No such file or directory (os error 2)");
     }
 }

@@ -1,5 +1,6 @@
 //! graspbench's integration tests: one test binary, one module per concern.
 
+mod anywhere;
 mod cli;
 mod determinism;
 mod lab;

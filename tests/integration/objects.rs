@@ -176,6 +176,7 @@ fn malformed_folder(name: &str) -> PathBuf {
     fs::write(dir.join("tiny.stl"), b"twenty bytes of junk").unwrap();
     fs::write(dir.join("solid_header_binary.stl"), binary_stl(&cube, b"solid exported by a CAD tool", 12)).unwrap();
     fs::write(dir.join("cube_binary.ply"), binary_ply()).unwrap();
+    fs::write(dir.join("short_face.obj"), "v 0 0 0\nv 50 0 0\nv 0 50 0\nv 0 0 50\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4\nf 1 4 3\n").unwrap();
     dir
 }
 
@@ -187,7 +188,11 @@ fn malformed_files_get_one_clear_line_each() {
         ("bad_relative.obj", "error", "line 6: relative index -9 reaches before the first of the 4 vertices"),
         ("bad_sidecar.obj", "error", "bad_sidecar.toml: line 8: unknown field `colour`"),
         ("block_m.obj", "warning", "no sidecar, and in millimetres it would be under 5 mm across: read as metres"),
-        ("block_m_as_mm.obj", "error", "largest extent 0.050 mm read as mm: implausibly small for a 70 mm gripper: likely in metres"),
+        (
+            "block_m_as_mm.obj",
+            "error",
+            "0.05 units across, read as mm: largest extent 0.050 mm, implausibly small for a 70 mm gripper; likely in metres (that would be 50 mm): say units = \"m\" in its sidecar (objects add: --units m)",
+        ),
         ("block_m_declared.obj", "ok", "block_m_declared: 50.0 x 50.0 x 50.0 mm"),
         ("block_mm.obj", "ok", "block_mm: 50.0 x 50.0 x 50.0 mm"),
         ("crlf_tabs.obj", "ok", "crlf_tabs: 50.0 x 50.0 x 50.0 mm"),
@@ -206,6 +211,7 @@ fn malformed_files_get_one_clear_line_each() {
         ("polygon.obj", "ok", "polygon: 40.0 x 50.0 x 43.3 mm"),
         ("quads.obj", "ok", "quads: 50.0 x 50.0 x 50.0 mm"),
         ("relative.obj", "ok", "relative: 50.0 x 50.0 x 50.0 mm"),
+        ("short_face.obj", "error", "line 8: a face needs at least three vertex indices, this one has 2: 'f 1 4'"),
         ("single_triangle.obj", "error", "flat: a surface 0.00 mm thick at most, not a solid (1 triangle)"),
         ("solid_header_binary.stl", "ok", "solid_header_binary: 50.0 x 50.0 x 50.0 mm"),
         ("tetra_ascii.stl", "ok", "tetra_ascii: 40.0 x 40.0 x 40.0 mm"),
@@ -603,4 +609,32 @@ fn every_committed_object_is_scanned_and_fitted() {
         assert!([h, w, l].iter().all(|v| v.is_finite() && *v > 5.0 && *v < 250.0), "{name}: {:?}", fit.hwl);
         assert!(h < truth[0] + 3.0, "{name}: h {h} above the true {}", truth[0]);
     }
+}
+
+#[test]
+fn ply_faces_are_limited_by_the_triangles_they_expand_to() {
+    // 10 faces of 255 corners: 10 faces pass a 1,000-triangle limit, their 2,530 triangles do not.
+    let dir = temp_dir("objects-ply-fan");
+    let path = dir.join("fan.ply");
+    let mut text = String::from("ply\nformat ascii 1.0\nelement vertex 255\nproperty float x\nproperty float y\nproperty float z\n");
+    text.push_str("element face 10\nproperty list uchar int vertex_indices\nend_header\n");
+    for k in 0..255 {
+        let a = f64::from(k) / 255.0 * std::f64::consts::TAU;
+        text.push_str(&format!("{} {} {}\n", 30.0 * a.cos(), 30.0 * a.sin(), f64::from(k % 2) * 20.0));
+    }
+    let corners: Vec<String> = (0..255).map(|k| k.to_string()).collect();
+    for _ in 0..10 {
+        text.push_str(&format!("255 {}\n", corners.join(" ")));
+    }
+    fs::write(&path, text).unwrap();
+    let limits = ReadLimits { max_triangles: 1000, ..ReadLimits::default() };
+    let e = Mesh::load(&path, Units::Mm, &limits).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}: 2530 triangles (from 10 faces) is more than the 1000 graspbench loads: decimate the mesh first (e.g. MeshLab's \
+             Quadric Edge Collapse or Blender's Decimate modifier), or raise --max-triangles",
+            path.display()
+        )
+    );
 }
