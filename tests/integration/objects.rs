@@ -435,7 +435,7 @@ fn add_validates_copies_records_and_refuses_cleanly() {
     let (_, err) = text(&wrong);
     assert_eq!(wrong.status.code(), Some(1));
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("likely in metres (that would be 50 mm), so say units = \"m\""), "{err}");
+    assert!(err.contains("likely in metres (that would be 50 mm): say units = \"m\" in its sidecar (objects add: --units m)"), "{err}");
     assert!(!dir.join("block-m.toml").exists() && !dir.join("block-m.obj").exists());
     let bad = run(&[block.to_str().unwrap(), "--name", "Block", "--units", "mm"]);
     assert!(text(&bad).1.contains("'Block' is not an object name"), "{:?}", text(&bad));
