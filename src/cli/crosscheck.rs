@@ -11,8 +11,9 @@ use std::path::PathBuf;
 #[derive(Debug, Args)]
 pub struct CrossCheckArgs {
     /// The scene file.
-    #[arg(long, default_value = "scenes/lab.toml")]
-    pub scene: PathBuf,
+    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
     /// Random boxes (section 3.4's distribution) per band of φ.
     #[arg(long, default_value_t = 500)]
     pub per_band: usize,
@@ -31,14 +32,14 @@ pub struct CrossCheckArgs {
 }
 
 pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
-    let spec = SceneSpec::load(&args.scene)?;
+    let (spec, scene_source) = SceneSpec::locate(args.scene.as_deref())?;
     let options = CrossCheckRunOptions {
         per_band: args.per_band,
         mount: args.mount,
         seed: args.seed,
         threads: args.threads,
         out: args.out.clone(),
-        scene_label: args.scene.display().to_string(),
+        scene_label: scene_source,
     };
     let bar = progress_bar((args.per_band * BANDS.len()) as u64, "cross-check", "trials");
     let out = run_crosscheck(&spec, &options, &|| bar.inc(1))?;
