@@ -6,6 +6,7 @@ mod lab;
 mod objects;
 mod paper_sim;
 mod properties;
+mod references;
 mod results;
 mod robot;
 mod scan;

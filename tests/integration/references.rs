@@ -1,0 +1,161 @@
+//! The committed reference results are what the code computes: each test reruns the
+//! configuration in a reference folder's `manifest.json` and compares with its committed
+//! `summary.json` (timings aside).
+//!
+//! The kinematic study reruns at full size. The physics references rerun at reduced size:
+//! the study on physics for its first few interactions of every epoch (each epoch's first
+//! k interactions do not depend on how many follow), the laboratory experiment for run 0 of
+//! one object, the cross-check at full size only on request. Set `GRASPBENCH_FULL_REFERENCES=1`
+//! to rerun every physics reference at full size (minutes).
+//!
+//! When a change moves the numbers on purpose, regenerate the references from a clean tree
+//! (`cargo run --release -- paper sim`, `paper sim --oracle physics --out results/paper/sim-physics`,
+//! `paper lab`, `crosscheck --per-band 500`), and commit only the files git already tracks.
+
+use super::util::temp_dir;
+use graspbench::experiment::{cross_check, summarize, summarize_cross_check, LabJob, LabStudy, SimStudy, SimSummary};
+use graspbench::objects::{LoadOptions, ObjectCatalog};
+use graspbench::oracle::{Perception, PhysicsOracle, TableObject};
+use graspbench::report::markdown::sim_report;
+use graspbench::report::{run_sim, SimRunOptions};
+use graspbench::scene::SceneSpec;
+use graspbench::trial::Mount;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn json(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn full_size() -> bool {
+    std::env::var_os("GRASPBENCH_FULL_REFERENCES").is_some_and(|v| v == "1")
+}
+
+/// `value` without the fields that measure the machine rather than the results.
+fn without_timings(mut value: Value) -> Value {
+    if let Some(map) = value.as_object_mut() {
+        for key in ["wall_s", "attempts_per_s", "trials_per_s", "threads"] {
+            map.remove(key);
+        }
+    }
+    value
+}
+
+fn regenerate_hint(folder: &str, command: &str) -> String {
+    format!("{folder} is not what the code computes; if the change is meant, regenerate it with `cargo run --release -- {command}`")
+}
+
+#[test]
+fn the_kinematic_sim_reference_is_reproduced() {
+    let folder = root().join("results/paper/sim");
+    let manifest = json(&folder.join("manifest.json"));
+    let study: SimStudy = serde_json::from_value(manifest["config"].clone()).unwrap();
+    let out = temp_dir("reference-sim").join("run");
+    let options = SimRunOptions { out: out.clone(), threads: 2, scatter_epochs: 20, physics: None };
+    let run = run_sim(&study, &options, &|| {}).unwrap();
+    let committed = without_timings(json(&folder.join("summary.json")));
+    let rerun = without_timings(serde_json::to_value(&run.summary).unwrap());
+    assert!(committed == rerun, "{}", regenerate_hint("results/paper/sim", "paper sim"));
+    // The committed report is the report of the committed summary.
+    let summary: SimSummary = serde_json::from_value(json(&folder.join("summary.json"))).unwrap();
+    let files: Vec<String> = serde_json::from_value(manifest["files"].clone()).unwrap();
+    let report = std::fs::read_to_string(folder.join("REPORT.md")).unwrap();
+    assert!(sim_report(&summary, &files) == report, "{}", regenerate_hint("results/paper/sim/REPORT.md", "paper sim"));
+}
+
+/// The first `k` entries of every per-interaction curve of every learner.
+fn curves(summary: &Value, k: usize) -> Vec<(String, Vec<f64>)> {
+    let mut out = Vec::new();
+    for learner in ["ie_id3", "open_loop", "random"] {
+        let l = &summary[learner];
+        let mut add = |name: String, curve: &Value| {
+            let values: Vec<f64> =
+                curve.as_array().unwrap_or_else(|| panic!("{name}")).iter().take(k).map(|v| v.as_f64().unwrap()).collect();
+            out.push((name, values));
+        };
+        for key in ["hit_rate", "cumulative_successes", "classification_rate", "classification_rate_independent"] {
+            add(format!("{learner}.{key}"), &l[key]);
+        }
+        for (role, curve) in l["streams"].as_object().unwrap() {
+            add(format!("{learner}.streams.{role}"), curve);
+        }
+    }
+    out
+}
+
+#[test]
+fn the_physics_sim_reference_is_reproduced_at_reduced_size() {
+    let folder = root().join("results/paper/sim-physics");
+    let config = json(&folder.join("manifest.json"))["config"].clone();
+    let full: SimStudy = serde_json::from_value(config.clone()).unwrap();
+    let physics = &config["physics"];
+    assert_eq!(physics["objects"], "random boxes of section 3.4", "the reference grasps random boxes");
+    let oracle = PhysicsOracle {
+        spec: serde_json::from_value::<SceneSpec>(physics["scene"].clone()).unwrap(),
+        mount: serde_json::from_value::<Mount>(physics["mount"].clone()).unwrap(),
+        perception: serde_json::from_value::<Perception>(physics["perception"].clone()).unwrap(),
+    };
+    let k = if full_size() { full.interactions } else { 4 };
+    let study = SimStudy { interactions: k, classification_window: full.classification_window.min(k), ..full.clone() };
+    let rerun = serde_json::to_value(summarize(&study, &study.run_on(&oracle, &full.objects, &|| {}))).unwrap();
+    let committed = json(&folder.join("summary.json"));
+    let hint = regenerate_hint("results/paper/sim-physics", "paper sim --oracle physics --out results/paper/sim-physics");
+    assert_eq!(curves(&rerun, k), curves(&committed, k), "{hint}");
+    if full_size() {
+        assert!(without_timings(rerun) == without_timings(committed), "{hint}");
+    }
+}
+
+fn lab_object(name: &str) -> TableObject {
+    let options = LoadOptions { cache_dir: Some(temp_dir("reference-lab-cache")), ..LoadOptions::default() };
+    let catalog = ObjectCatalog::paper(&root().join("objects"), &options).unwrap();
+    TableObject::shaped(name, catalog.get(name).unwrap_or_else(|| panic!("no {name} in objects/")).clone())
+}
+
+#[test]
+fn the_lab_reference_is_reproduced_at_reduced_size() {
+    let folder = root().join("results/paper/lab");
+    let config = json(&folder.join("manifest.json"))["config"].clone();
+    let study: LabStudy = serde_json::from_value(config["study"].clone()).unwrap();
+    let spec: SceneSpec = serde_json::from_value(config["scene"].clone()).unwrap();
+    let summary = json(&folder.join("summary.json"));
+    let oracle = study.oracle(&spec);
+    let names: Vec<String> = serde_json::from_value(config["objects"].clone()).unwrap();
+    let (objects, runs) = if full_size() { (names, study.runs as u32) } else { (vec!["balsa_block".to_string()], 1) };
+    for name in &objects {
+        let object = lab_object(name);
+        for (condition, key) in ["learning", "random"].into_iter().enumerate() {
+            for run in 0..runs {
+                let trials = study.run_job(&oracle, &object, LabJob { object: 0, condition, run }, &|| {});
+                let cumulative = trials.iter().filter(|t| t.success).count() as f64 / trials.len() as f64;
+                let committed = summary["objects"][name][key]["per_run"][run as usize].as_f64().unwrap();
+                assert_eq!(cumulative, committed, "{name} {key} run {run}: {}", regenerate_hint("results/paper/lab", "paper lab"));
+            }
+        }
+    }
+}
+
+#[test]
+fn the_crosscheck_reference_is_reproduced_on_request() {
+    // Its summary holds only per-band totals over every trial, so it reruns whole (about
+    // 1000 physics trials): only with GRASPBENCH_FULL_REFERENCES=1.
+    if !full_size() {
+        eprintln!("skipped: set GRASPBENCH_FULL_REFERENCES=1 to rerun the cross-check reference");
+        return;
+    }
+    let folder = root().join("results/crosscheck");
+    let committed = json(&folder.join("summary.json"));
+    let spec = SceneSpec::load(&root().join("scenes/lab.toml")).unwrap();
+    let mount: Mount = serde_json::from_value(Value::String(committed["mount"].as_str().unwrap().to_lowercase())).unwrap();
+    let bands: Vec<[f64; 2]> =
+        committed["bands"].as_array().unwrap().iter().map(|b| serde_json::from_value(b["band_deg"].clone()).unwrap()).collect();
+    let per_band = committed["per_band"].as_u64().unwrap() as usize;
+    let rows = cross_check(&spec, mount, per_band, &bands, committed["seed"].as_u64().unwrap(), &|| {});
+    let rerun = serde_json::to_value(summarize_cross_check(&rows, &bands)).unwrap();
+    assert!(rerun == committed["bands"], "{}", regenerate_hint("results/crosscheck", "crosscheck --per-band 500 --out results/crosscheck"));
+}
