@@ -26,17 +26,28 @@ pub fn z_two_sided(alpha: f64) -> f64 {
 
 /// The Wilson score interval `(P−, P+)` for `successes` out of `n` at deviate `z`.
 /// With no data (`n = 0`) the interval is the whole `[0, 1]`.
+///
+/// **Exact endpoints.** At `x = n` the upper bound is 1 and at `x = 0` the lower bound is 0
+/// exactly (the square root reduces to `z²/(2n)` and cancels the centre's offset), but the
+/// floating-point formula misses by one ulp for about a quarter of the counts (`1 − 2⁻⁵³`
+/// at n = 3, 6, 7, ... for the paper's z). Interval estimation breaks ties between leaves by
+/// comparing bounds with `==`, so these two cases are returned exactly: every pure-success
+/// leaf has upper bound exactly `1.0`, every pure-failure leaf lower bound exactly `0.0`,
+/// whatever its count. Every other bound is the formula's value, clamped to `[0, 1]`.
 pub fn wilson_interval(successes: u32, n: u32, z: f64) -> (f64, f64) {
     if n == 0 {
         return (0.0, 1.0);
     }
-    let n = f64::from(n);
-    let p = f64::from(successes) / n;
+    let pure_success = successes >= n;
+    let (x, n) = (f64::from(successes), f64::from(n));
+    let p = x / n;
     let z2 = z * z;
     let centre = p + z2 / (2.0 * n);
     let half = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
     let denom = 1.0 + z2 / n;
-    (((centre - half) / denom).max(0.0), ((centre + half) / denom).min(1.0))
+    let lower = if successes == 0 { 0.0 } else { ((centre - half) / denom).max(0.0) };
+    let upper = if pure_success { 1.0 } else { ((centre + half) / denom).min(1.0) };
+    (lower, upper)
 }
 
 /// The Wilson upper bound `P+` for `successes` out of `n` at deviate `z`.
@@ -45,8 +56,8 @@ pub fn wilson_interval(successes: u32, n: u32, z: f64) -> (f64, f64) {
 /// use graspbench::learn::wilson_upper;
 /// // No data: anything is possible.
 /// assert_eq!(wilson_upper(0, 0, 1.5), 1.0);
-/// // x = n: the bound is 1.
-/// assert!((wilson_upper(4, 4, 1.5) - 1.0).abs() < 1e-12);
+/// // x = n: the bound is exactly 1, whatever n.
+/// assert_eq!(wilson_upper(4, 4, 1.5), 1.0);
 /// ```
 pub fn wilson_upper(successes: u32, n: u32, z: f64) -> f64 {
     wilson_interval(successes, n, z).1
@@ -84,6 +95,30 @@ mod tests {
         assert!((lo - n / (n + z * z)).abs() < 1e-12);
         // Upper bound shrinks toward p̂ with more data at the same rate.
         assert!(wilson_upper(10, 20, z) < wilson_upper(1, 2, z));
-        assert!(wilson_upper(500, 1000, z) > 0.5);
+    }
+
+    #[test]
+    fn wilson_at_half_matches_the_closed_form() {
+        // p̂ = ½: the square root is sqrt(1/(4n) + z²/(4n²)) = sqrt(n + z²)/(2n), so
+        // P± = (n/2 + z²/2 ± z·sqrt(n + z²)/2) / (n + z²).
+        let z = 1.534_12;
+        for n in [2u32, 10, 1000] {
+            let nf = f64::from(n);
+            let exact = |sign: f64| (nf / 2.0 + z * z / 2.0 + sign * z * (nf + z * z).sqrt() / 2.0) / (nf + z * z);
+            let (lo, hi) = wilson_interval(n / 2, n, z);
+            assert!((lo - exact(-1.0)).abs() < 1e-12 && (hi - exact(1.0)).abs() < 1e-12, "n = {n}: ({lo}, {hi})");
+        }
+    }
+
+    #[test]
+    fn pure_leaves_have_exact_bounds_at_every_count() {
+        // Mathematically P+ = 1 at x = n and P− = 0 at x = 0 for every n; the plain formula
+        // gives 1 − 2⁻⁵³ for 249 of these 1000 counts at the paper's z, which made pure
+        // leaves lose interval-estimation ties to rounding.
+        let z = z_two_sided(0.125);
+        let off: Vec<u32> = (1..=1000u32).filter(|&n| wilson_upper(n, n, z) != 1.0).collect();
+        assert!(off.is_empty(), "P+ ≠ 1.0 at x = n for n = {off:?}");
+        let off: Vec<u32> = (1..=1000u32).filter(|&n| wilson_interval(0, n, z).0 != 0.0).collect();
+        assert!(off.is_empty(), "P− ≠ 0.0 at x = 0 for n = {off:?}");
     }
 }

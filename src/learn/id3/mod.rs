@@ -8,7 +8,13 @@
 //!   when a node is pure or no split has a gain above [`Id3Params::min_gain`].
 //! * **Tie-breaking rule:** a candidate replaces the best so far only if its gain is larger
 //!   by more than `1e-12` bits, so among (numerically) equal gains the lowest attribute index
-//!   wins, then the lowest threshold. The tree is therefore a pure function of the rows.
+//!   wins, then the lowest threshold. The tree is therefore a pure function of the rows, and
+//!   draws nothing from any random stream. Attributes are numbered percept first, then action
+//!   (in the studies: h, w, l, θ, φ), so a tie between two attributes that separate the rows
+//!   the same way always goes to the perceptual one, and to h before w and l, although h is
+//!   irrelevant under the default kinematic reading. Such ties are common early in an epoch:
+//!   each object is tried several times with the same extents, so at a node holding the rows
+//!   of a few objects h, w and l often order them identically and the cut goes to h.
 //! * Each leaf keeps its success/failure counts; its hyper-rectangle is the intersection of
 //!   the half-spaces on its path, each interval open below and closed above, `(lo, hi]`.
 
