@@ -20,8 +20,11 @@ pub enum Purpose {
     Probe,
     /// The independent uniform test stream of (object, action) cases.
     IndependentTest,
-    /// Noise inside an oracle (none for the kinematic oracle; physics perturbations later).
+    /// Noise inside an oracle (none for the kinematic oracle; the physics oracle's
+    /// re-placements and scans).
     Oracle,
+    /// Actions drawn by a study rather than a learner (the cross-check's random approaches).
+    Actions,
 }
 
 impl Purpose {
@@ -33,6 +36,7 @@ impl Purpose {
             Purpose::Probe => 3,
             Purpose::IndependentTest => 4,
             Purpose::Oracle => 5,
+            Purpose::Actions => 6,
         }
     }
 }

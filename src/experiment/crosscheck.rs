@@ -101,15 +101,18 @@ pub fn cross_check(
         bands.iter().flat_map(|&b| (0..per_band).map(move |i| (i, b))).enumerate().map(|(k, (_, b))| (k, b)).collect();
     jobs.par_iter()
         .map(|&(index, band)| {
-            let mut rng = seeds.stream(index as u64, Purpose::Oracle);
-            let object = boxes.next_object(&mut rng);
+            // One stream per purpose: changing how the object, the approach or the perception
+            // is drawn never shifts the others.
+            let stream = |purpose| seeds.stream(index as u64, purpose);
+            let (mut objects, mut actions, mut oracle) = (stream(Purpose::Objects), stream(Purpose::Actions), stream(Purpose::Oracle));
+            let object = boxes.next_object(&mut objects);
             let dims = object.dims;
-            let theta = rng.random_range(0.0..90.0);
-            let phi = rng.random_range(band[0]..band[1]);
+            let theta = actions.random_range(0.0..90.0);
+            let phi = actions.random_range(band[0]..band[1]);
             let action = Action(vec![theta, phi]);
-            let sight = physics.perceive(&object, &mut rng);
+            let sight = physics.perceive(&object, &mut oracle);
             let report = physics.trial(&object, &sight, &action);
-            let k = kinematic.attempt(&object, &sight, &action, &mut rng);
+            let k = kinematic.attempt(&object, &sight, &action, &mut oracle);
             // The gripper frame in the object frame (yaw 0): x closes, y is the band axis.
             let r = approach_rotation(0.0, theta, phi);
             let closing: Vector3<f64> = r * Vector3::x();

@@ -118,6 +118,10 @@ pub struct EpochResult {
     pub classified: Vec<bool>,
     /// Per interaction, whether the independent uniform case was classified correctly.
     pub classified_independent: Vec<bool>,
+    /// Per interaction, whether the greedy grasp succeeded: the learner's test action where
+    /// its schedule has one (open loop), else the classification probe (empty when neither
+    /// ran). The paper's 250-interaction counts are counts of these successes.
+    pub greedy: Vec<bool>,
     /// Every attempt, in order.
     pub records: Vec<TrialRecord>,
 }
@@ -180,6 +184,7 @@ pub fn run_epoch_with(
         role_hits: schedule.iter().map(|&r| (r, Vec::with_capacity(n))).collect(),
         classified: Vec::with_capacity(n),
         classified_independent: Vec::with_capacity(n),
+        greedy: Vec::with_capacity(n),
         records: Vec::new(),
     };
     let mut current = Presentation { index: 0, object: objects.next_object(&mut rng.objects), attempts: 0, run: 0 };
@@ -235,6 +240,7 @@ pub fn run_epoch_with(
             }
             if role == Role::Test {
                 test_case = Some(predicts_success(predicted) == success);
+                out.greedy.push(success);
             }
             successes += usize::from(success);
             out.role_hits[slot].1.push(success);
@@ -245,11 +251,14 @@ pub fn run_epoch_with(
         match test_case {
             Some(correct) => out.classified.push(correct),
             None if protocol.classification_probe => {
-                let sight = oracle.perceive(&current.object, &mut rng.oracle);
+                // Every draw of the probe, its placement and scan included, comes from the
+                // probe stream, so probing never shifts the learner's own attempts.
+                let sight = oracle.perceive(&current.object, &mut rng.probe);
                 let action = learner.exploit(&sight.percept, &space, &mut rng.probe);
                 let predicted = learner.predict(&sight.percept, &action);
-                let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.oracle);
+                let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.probe);
                 out.classified.push(predicts_success(predicted) == attempt.outcome.is_success());
+                out.greedy.push(attempt.outcome.is_success());
                 out.records.push(record(current.index, RecordKind::Probe, &current.object, &sight, action, predicted, attempt));
             }
             None => {}

@@ -13,6 +13,7 @@ use crate::seed::ExpRng;
 use crate::trial::Mount;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
+use statrs::statistics::{Data, OrderStatistics};
 use std::collections::BTreeMap;
 
 /// The paper's cumulative success probabilities (learning, random) of section 3.3. The eraser
@@ -218,9 +219,13 @@ pub struct LabConditionSummary {
     pub cumulative: f64,
     /// 95% Student-t interval of `cumulative` over runs.
     pub ci95: [f64; 2],
-    /// 95% prediction interval for one more run's cumulative probability (the paper reports
-    /// one run per object, so its values are compared with this, not with `ci95`).
+    /// 95% Student-t prediction interval for one more run's cumulative probability. It
+    /// assumes normal runs and can pass 0 or 1; the report uses `run_range95` instead.
     pub run_pi95: [f64; 2],
+    /// The 2.5 and 97.5 percentiles of `per_run`: where the middle 95% of our single runs
+    /// lie (the paper reports one run per object, so its values are set against this).
+    #[serde(default)]
+    pub run_range95: [f64; 2],
     /// Each run's cumulative success probability.
     pub per_run: Vec<f64>,
     /// The windowed hit rate averaged over runs: entry k covers trials k..k+window (1-based
@@ -310,6 +315,34 @@ pub fn prediction_interval95(x: &[f64]) -> [f64; 2] {
     t_interval95(x, |n| 1.0 + 1.0 / n)
 }
 
+/// The 2.5 and 97.5 percentiles of `x` (statrs' median-unbiased quantiles): the middle 95%
+/// of the samples, always inside their range. NaN where `x` is empty.
+///
+/// ```
+/// use graspbench::experiment::run_range95;
+/// let runs: Vec<f64> = (0..=40).map(|k| f64::from(k) / 40.0).collect();
+/// let [lo, hi] = run_range95(&runs);
+/// assert!(lo >= 0.0 && lo < 0.05 && hi > 0.95 && hi <= 1.0);
+/// ```
+pub fn run_range95(x: &[f64]) -> [f64; 2] {
+    let mut data = Data::new(x.to_vec());
+    [data.quantile(0.025), data.quantile(0.975)]
+}
+
+/// The percentile rank of `value` among `x`: the percentage of samples below it, ties
+/// counting half. NaN where `x` is empty.
+///
+/// ```
+/// use graspbench::experiment::percentile_rank;
+/// assert_eq!(percentile_rank(0.5, &[0.2, 0.5, 0.7, 0.9]), 37.5);
+/// assert_eq!(percentile_rank(1.0, &[0.2, 0.5]), 100.0);
+/// ```
+pub fn percentile_rank(value: f64, x: &[f64]) -> f64 {
+    let below = x.iter().filter(|&&v| v < value).count() as f64;
+    let ties = x.iter().filter(|&&v| v == value).count() as f64;
+    100.0 * (below + ties / 2.0) / x.len() as f64
+}
+
 fn median(mut x: Vec<f64>) -> Option<f64> {
     if x.is_empty() {
         return None;
@@ -339,6 +372,7 @@ fn summarize_condition(learner: &str, runs: &[Vec<&LabTrial>], window: usize) ->
         cumulative,
         ci95: mean_ci95(&per_run),
         run_pi95: prediction_interval95(&per_run),
+        run_range95: run_range95(&per_run),
         per_run,
         hit_rate,
         hit_rate_ci95,
@@ -469,8 +503,10 @@ mod tests {
 
     #[test]
     fn epochs_depend_on_the_name_and_run_only() {
-        assert_eq!(LabStudy::epoch_of("spool", 3), LabStudy::epoch_of("spool", 3));
+        // The run fills the low 16 bits; the name alone the high ones.
         assert_eq!(LabStudy::epoch_of("spool", 3) & 0xFFFF, 3);
+        assert_eq!(LabStudy::epoch_of("spool", 3) >> 16, LabStudy::epoch_of("spool", 0) >> 16);
+        assert_ne!(LabStudy::epoch_of("spool", 3), LabStudy::epoch_of("spool", 4));
         let names = crate::objects::PAPER_OBJECTS;
         let high: std::collections::BTreeSet<u32> = names.iter().map(|n| LabStudy::epoch_of(n, 0) >> 16).collect();
         assert_eq!(high.len(), names.len(), "the six objects' streams are distinct");

@@ -28,14 +28,19 @@ pub struct LearnerSummary {
     pub classification_correct: Vec<u32>,
     /// Per epoch, correct independent cases among the first `classification_window`.
     pub classification_correct_independent: Vec<u32>,
+    /// Per epoch, successful greedy grasps (the test action, else the classification probe)
+    /// among the first `classification_window` interactions.
+    #[serde(default)]
+    pub greedy_successes: Vec<u32>,
 }
 
-/// IE-ID3 against open loop on classification counts.
+/// IE-ID3 against open loop on per-epoch counts over the first `window` interactions
+/// (correct classifications, or successful greedy grasps).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClassificationComparison {
-    /// Mean correct cases per epoch for IE-ID3.
+    /// Mean count per epoch for IE-ID3.
     pub mean_ie_id3: f64,
-    /// Mean correct cases per epoch for open loop.
+    /// Mean count per epoch for open loop.
     pub mean_open_loop: f64,
     /// 99% Student-t interval of `mean_ie_id3 − mean_open_loop` (pooled variance).
     pub ci99: [f64; 2],
@@ -53,6 +58,11 @@ pub struct SimSummary {
     pub classification: Option<ClassificationComparison>,
     /// Classification on the independent uniform cases.
     pub classification_independent: Option<ClassificationComparison>,
+    /// Successful greedy grasps in the first `window` interactions (IE-ID3's greedy probe,
+    /// open loop's test action): the quantity whose means the paper reports as 175.12 and
+    /// 151.121 (absent unless both IE-ID3 and open loop ran).
+    #[serde(default)]
+    pub greedy_successes: Option<ClassificationComparison>,
     /// The oracle reading used.
     pub oracle_reading: String,
     /// Success rate of uniformly random (object, action) pairs under each reading.
@@ -127,6 +137,7 @@ fn summarize_learner(epochs: &[&EpochResult], study: &SimStudy) -> LearnerSummar
             .iter()
             .map(|e| count_true(&e.classified_independent, study.classification_window))
             .collect(),
+        greedy_successes: epochs.iter().map(|e| count_true(&e.greedy, study.classification_window)).collect(),
     }
 }
 
@@ -187,17 +198,18 @@ pub fn summarize(study: &SimStudy, results: &[EpochResult]) -> SimSummary {
     }
     let ie = learners.get(LearnerKind::IeId3.key());
     let ol = learners.get(LearnerKind::OpenLoop.key());
-    let (classification, classification_independent) = match (ie, ol) {
-        (Some(ie), Some(ol)) => (
-            Some(compare(&ie.classification_correct, &ol.classification_correct, study.classification_window)),
-            Some(compare(&ie.classification_correct_independent, &ol.classification_correct_independent, study.classification_window)),
-        ),
-        _ => (None, None),
+    let both = |count: fn(&LearnerSummary) -> &[u32]| match (ie, ol) {
+        (Some(ie), Some(ol)) => Some(compare(count(ie), count(ol), study.classification_window)),
+        _ => None,
     };
+    let classification = both(|l| &l.classification_correct);
+    let classification_independent = both(|l| &l.classification_correct_independent);
+    let greedy_successes = both(|l| &l.greedy_successes);
     SimSummary {
         learners,
         classification,
         classification_independent,
+        greedy_successes,
         oracle_reading: study.oracle.reading.key().to_string(),
         random_action_success_rate: BTreeMap::new(),
         epochs: study.epochs,
@@ -205,5 +217,64 @@ pub fn summarize(study: &SimStudy, results: &[EpochResult]) -> SimSummary {
         seed: study.seed,
         wall_s: 0.0,
         attempts_per_s: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An epoch whose only content is its classification and greedy vectors.
+    fn epoch(learner: LearnerKind, index: u32, classified: &[bool], greedy: &[bool]) -> EpochResult {
+        EpochResult {
+            learner,
+            epoch: index,
+            hit: vec![0.0; classified.len()],
+            role_hits: Vec::new(),
+            classified: classified.to_vec(),
+            classified_independent: Vec::new(),
+            greedy: greedy.to_vec(),
+            records: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn counts_cover_the_first_window_only_and_compare_ie_with_open_loop() {
+        let (t, f) = (true, false);
+        let study = SimStudy {
+            epochs: 2,
+            interactions: 5,
+            classification_window: 3,
+            learners: vec![LearnerKind::IeId3, LearnerKind::OpenLoop],
+            ..SimStudy::default()
+        };
+        // The last two interactions lie outside the window and must not count.
+        let results = [
+            epoch(LearnerKind::IeId3, 0, &[t, t, f, t, t], &[t, f, t, t, t]),
+            epoch(LearnerKind::IeId3, 1, &[t, t, t, f, f], &[t, t, t, f, f]),
+            epoch(LearnerKind::OpenLoop, 0, &[f, t, f, t, t], &[f, f, t, t, t]),
+            epoch(LearnerKind::OpenLoop, 1, &[f, f, f, t, t], &[t, f, f, t, t]),
+        ];
+        let s = summarize(&study, &results);
+        assert_eq!(s.learners["ie_id3"].classification_correct, [2, 3]);
+        assert_eq!(s.learners["open_loop"].classification_correct, [1, 0]);
+        assert_eq!(s.learners["ie_id3"].greedy_successes, [2, 3]);
+        assert_eq!(s.learners["open_loop"].greedy_successes, [1, 1]);
+        let c = s.classification.unwrap();
+        assert_eq!((c.mean_ie_id3, c.mean_open_loop, c.window), (2.5, 0.5, 3));
+        let g = s.greedy_successes.unwrap();
+        assert_eq!((g.mean_ie_id3, g.mean_open_loop, g.window), (2.5, 1.0, 3));
+        // Differences 2.5 − 1 = 1.5, pooled s² = (0.5 + 0) / 2 = 0.25, se = 0.5,
+        // t(0.995, 2) = 9.9248: 1.5 ± 4.9624.
+        assert!((g.ci99[0] - (1.5 - 4.962_4)).abs() < 1e-3 && (g.ci99[1] - (1.5 + 4.962_4)).abs() < 1e-3, "{:?}", g.ci99);
+    }
+
+    #[test]
+    fn without_open_loop_there_is_no_comparison() {
+        let study =
+            SimStudy { epochs: 1, interactions: 2, classification_window: 2, learners: vec![LearnerKind::IeId3], ..SimStudy::default() };
+        let s = summarize(&study, &[epoch(LearnerKind::IeId3, 0, &[true, false], &[true, true])]);
+        assert!(s.classification.is_none() && s.greedy_successes.is_none());
+        assert_eq!(s.learners["ie_id3"].greedy_successes, [2]);
     }
 }

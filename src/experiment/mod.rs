@@ -5,13 +5,15 @@
 pub use crosscheck::{cross_check, summarize_cross_check, Agreement, BandSummary, CrossCheckRow};
 pub use epoch::{run_epoch, run_epoch_with, EpochResult, Protocol, RecordKind, TrialRecord};
 pub use lab::{
-    mean_ci95, prediction_interval95, summarize_lab, LabConditionSummary, LabJob, LabObjectSummary, LabStudy, LabSummary, LabTrial,
-    PAPER_CUMULATIVE,
+    mean_ci95, percentile_rank, prediction_interval95, run_range95, summarize_lab, LabConditionSummary, LabJob, LabObjectSummary, LabStudy,
+    LabSummary, LabTrial, PAPER_CUMULATIVE,
 };
 pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
 
 mod crosscheck;
 mod epoch;
+#[cfg(test)]
+mod epoch_tests;
 mod lab;
 mod metrics;
 

@@ -383,9 +383,18 @@ fn fig16_classification(summary: &SimSummary) -> Figure {
             c.window, c.mean_ie_id3, c.mean_open_loop, c.ci99[0], c.ci99[1]
         )
     });
+    // The paper's 250-interaction counts are successful greedy grasps: set them beside ours.
+    let greedy = summary.greedy_successes.as_ref().map(|g| {
+        let p = super::markdown::PAPER_CLASSIFICATION;
+        format!(
+            "\nsuccessful greedy grasps, first {}: IE-ID3 {:.1} vs open loop {:.1}, 99% CI [{:.1}, {:.1}]; paper, first {}: {:.2} vs {:.2}, [{:.2}, {:.2}]",
+            g.window, g.mean_ie_id3, g.mean_open_loop, g.ci99[0], g.ci99[1], p.window, p.mean_ie_id3, p.mean_open_loop, p.ci99[0], p.ci99[1]
+        )
+    });
     Figure::Lines(LineFigure {
         title: "Fig. 16 — classification rate per interaction".into(),
-        note: join_notes(&[&epochs_note(summary), &format!("{MA_WINDOW}-interaction moving average"), ci.as_deref().unwrap_or("")]),
+        note: join_notes(&[&epochs_note(summary), &format!("{MA_WINDOW}-interaction moving average"), ci.as_deref().unwrap_or("")])
+            + greedy.as_deref().unwrap_or(""),
         x_label: "interaction".into(),
         y_label: "fraction classified correctly".into(),
         y_range: Some(0.0..1.0),
@@ -720,6 +729,7 @@ mod tests {
             hit_rate,
             classification_correct: vec![200, 210],
             classification_correct_independent: vec![190, 195],
+            greedy_successes: vec![170, 180],
         }
     }
 
@@ -728,6 +738,7 @@ mod tests {
             learners,
             classification: Some(ClassificationComparison { mean_ie_id3: 205.0, mean_open_loop: 180.0, ci99: [12.0, 38.0], window: 250 }),
             classification_independent: None,
+            greedy_successes: Some(ClassificationComparison { mean_ie_id3: 175.0, mean_open_loop: 150.0, ci99: [18.0, 32.0], window: 250 }),
             oracle_reading: "test".into(),
             random_action_success_rate: BTreeMap::new(),
             epochs: 3,

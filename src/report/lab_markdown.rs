@@ -4,7 +4,7 @@
 //! trials, so it can be regenerated from a run folder without re-running the trials.
 
 use super::lab_figures::{display_name, lab_figure_stem, paper_figure};
-use crate::experiment::{prediction_interval95, LabConditionSummary, LabObjectSummary, LabSummary, LabTrial};
+use crate::experiment::{percentile_rank, run_range95, LabConditionSummary, LabObjectSummary, LabSummary, LabTrial};
 use crate::oracle::Perception;
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
@@ -107,8 +107,8 @@ fn write_cumulative(md: &mut String, objects: &[(&str, &LabObjectSummary)], summ
     let _ = writeln!(md, "## Cumulative success probability\n");
     let _ = writeln!(
         md,
-        "Successes over the {} trials of a run, mean over {} runs, with 95% Student-t intervals over runs; the difference's interval treats the runs as independent samples.\n",
-        summary.trials, summary.runs
+        "Successes over the {} trials of a run, mean over {} runs, with 95% Student-t intervals over runs. The difference's interval is paired: run i of both conditions meets the same placements and scans, so it is the Student-t interval of the {} per-run differences.\n",
+        summary.trials, summary.runs, summary.runs
     );
     let _ = writeln!(md, "| object | paper figure | learning (IE-ID3) | random | learning − random | paper: learning / random |");
     let _ = writeln!(md, "|---|---|---|---|---|---|");
@@ -219,16 +219,22 @@ fn write_figures(md: &mut String, objects: &[(&str, &LabObjectSummary)], files: 
     }
 }
 
-/// Where the paper's single-run `value` lies relative to `pi`, the 95% prediction interval
-/// of one of our runs: "inside", "above" or "below" it.
-fn placed(value: f64, pi: [f64; 2]) -> &'static str {
-    if value > pi[1] {
-        "above the range of 95% of our runs"
-    } else if value < pi[0] {
-        "below the range of 95% of our runs"
-    } else {
-        "within the range of 95% of our runs"
+/// Where the paper's single-run `value` lies among our single runs `runs`: its percentile
+/// rank, and whether it falls inside the middle 95% of them (their 2.5–97.5 percentiles).
+fn placed(value: f64, runs: &[f64]) -> String {
+    let [lo, hi] = run_range95(runs);
+    if runs.is_empty() || !(lo.is_finite() && hi.is_finite()) {
+        return "no runs to compare with".into();
     }
+    let rank = percentile_rank(value, runs);
+    let place = if value > hi {
+        "above the middle 95% of our runs"
+    } else if value < lo {
+        "below the middle 95% of our runs"
+    } else {
+        "within the middle 95% of our runs"
+    };
+    format!("{place}, [{lo:.2}, {hi:.2}]; {rank:.0}% of our runs lie below it")
 }
 
 fn write_agreement(md: &mut String, objects: &[(&str, &LabObjectSummary)], summary: &LabSummary) {
@@ -243,7 +249,7 @@ fn write_agreement(md: &mut String, objects: &[(&str, &LabObjectSummary)], summa
     }
     let _ = writeln!(
         md,
-        "The paper reports one run per object, so its values are set against the spread of our single runs (a 95% prediction interval over runs), not against the interval of our mean.\n"
+        "The paper reports one run per object, so its values are set against the spread of our single runs (the 2.5–97.5 percentiles of the per-run values, and the paper's percentile among them), not against the interval of our mean.\n"
     );
     let stapler = summary.objects.get("stapler");
     for &(name, o) in objects {
@@ -254,11 +260,11 @@ fn write_agreement(md: &mut String, objects: &[(&str, &LabObjectSummary)], summa
                 format!(
                     "learning {:.2} against the paper's {pl:.2} ({}); random {:.2} against {pr:.2} ({}); the gap {:+.2} against the paper's {gap:+.2} ({}).",
                     o.learning.cumulative,
-                    placed(pl, o.learning.run_pi95),
+                    placed(pl, &o.learning.per_run),
                     o.random.cumulative,
-                    placed(pr, o.random.run_pi95),
+                    placed(pr, &o.random.per_run),
                     o.difference,
-                    placed(gap, prediction_interval95(&diffs))
+                    placed(gap, &diffs)
                 )
             }
             (None, Some(s)) if LIKE_THE_STAPLER.contains(&name) => {
@@ -513,5 +519,38 @@ mod tests {
         let summary = synthetic_summary(&SIX, &trials, 6, 30, 10);
         let md = lab_report(&summary, &[], &[]);
         assert!(md.contains("the split by φ is not computed"));
+    }
+
+    fn agreement_line(md: &str, name: &str) -> String {
+        md.lines().find(|l| l.starts_with(&format!("- **{name}**: "))).unwrap_or_else(|| panic!("no agreement line for {name}")).to_string()
+    }
+
+    #[test]
+    fn the_papers_single_run_is_placed_among_our_runs() {
+        let (mut summary, _) = report_of(1.0);
+        let set = |s: &mut LabSummary, runs: &[f64]| s.objects.get_mut("balsa_block").unwrap().learning.per_run = runs.to_vec();
+        set(&mut summary, &[0.5, 0.6, 0.7, 0.7, 0.8, 0.9]);
+        let line = agreement_line(&lab_report(&summary, &[], &[]), "balsa block");
+        assert!(
+            line.contains("against the paper's 0.83 (within the middle 95% of our runs, [0.50, 0.90]; 83% of our runs lie below it)"),
+            "{line}"
+        );
+        set(&mut summary, &[0.3, 0.4, 0.4, 0.5, 0.5, 0.6]);
+        let line = agreement_line(&lab_report(&summary, &[], &[]), "balsa block");
+        assert!(
+            line.contains("against the paper's 0.83 (above the middle 95% of our runs, [0.30, 0.60]; 100% of our runs lie below it)"),
+            "{line}"
+        );
+        // Never a range past [0, 1], whatever the spread (a t interval of these runs is).
+        set(&mut summary, &[0.0, 0.0, 1.0, 1.0, 0.0, 1.0]);
+        let line = agreement_line(&lab_report(&summary, &[], &[]), "balsa block");
+        assert!(line.contains("(within the middle 95% of our runs, [0.00, 1.00]; 50% of our runs lie below it)"), "{line}");
+    }
+
+    #[test]
+    fn the_difference_interval_is_called_paired() {
+        let (summary, md) = report_of(1.0);
+        assert!(md.contains(&format!("the Student-t interval of the {} per-run differences", summary.runs)), "{md}");
+        assert!(!md.contains("independent samples"));
     }
 }
