@@ -407,9 +407,16 @@ fn print_sim_summary(s: &SimSummary, path: &Path) {
     if let (Some(ie), Some(ol)) = (s.learners.get("ie_id3"), s.learners.get("open_loop")) {
         println!("IE-ID3 / open loop mean hit rate: {:.2}× (paper: \"almost twice\")", ie.mean_hit_rate / ol.mean_hit_rate);
     }
+    if let Some(c) = &s.greedy_successes {
+        let p = report::markdown::PAPER_CLASSIFICATION;
+        println!(
+            "successful greedy grasps, first {} interactions: IE-ID3 {:.2}, open loop {:.2}, 99% CI of the difference [{:.2}, {:.2}] (paper, first {}: {:.2}, {:.2}, [{:.2}, {:.2}])",
+            c.window, c.mean_ie_id3, c.mean_open_loop, c.ci99[0], c.ci99[1], p.window, p.mean_ie_id3, p.mean_open_loop, p.ci99[0], p.ci99[1]
+        );
+    }
     if let Some(c) = &s.classification {
         println!(
-            "classification, first {} interactions: IE-ID3 {:.2}, open loop {:.2}, 99% CI of the difference [{:.2}, {:.2}] (paper: 175.12, 151.12, [18.35, 29.47])",
+            "correct classifications, first {} interactions: IE-ID3 {:.2}, open loop {:.2}, 99% CI of the difference [{:.2}, {:.2}]",
             c.window, c.mean_ie_id3, c.mean_open_loop, c.ci99[0], c.ci99[1]
         );
     }

@@ -163,8 +163,11 @@ fn greedy_against_paper(g: &ClassificationComparison) -> String {
         off(g.mean_open_loop, p.mean_open_loop),
         if inside { "inside" } else { "outside" },
         if g.ci99[0] > 0.0 || g.ci99[1] < 0.0 { "excludes" } else { "includes" }
-    )
+    ) + GREEDY_DIFFERENCES
 }
+
+/// Why our greedy counts need not equal the paper's, whatever the run.
+const GREEDY_DIFFERENCES: &str = "Where they differ, the paper leaves open what moves these counts: the reading of its rotations (the task's difficulty, see below), how an object's attempts are retired and replaced, how a greedy action is drawn inside its leaf and how ties between leaves are broken; and its counts are one sample of 200 epochs, as ours are.\n\n";
 
 fn write_random_rates(md: &mut String, s: &SimSummary) {
     if s.random_action_success_rate.is_empty() {
