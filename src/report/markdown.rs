@@ -167,7 +167,7 @@ fn greedy_against_paper(g: &ClassificationComparison) -> String {
 }
 
 /// Why our greedy counts need not equal the paper's, whatever the run.
-const GREEDY_DIFFERENCES: &str = "Where they differ, the paper leaves open what moves these counts: the reading of its rotations (the task's difficulty, see below), how an object's attempts are retired and replaced, how a greedy action is drawn inside its leaf and how ties between leaves are broken; and its counts are one sample of 200 epochs, as ours are.\n\n";
+const GREEDY_DIFFERENCES: &str = "Where they differ, the paper leaves open what moves these counts: the reading of its rotations (the task's difficulty, see below), how an object's attempts are retired and replaced, how a greedy action is drawn inside its leaf and how ties between leaves are broken; and its counts, like ours, are the means of one sample of epochs.\n\n";
 
 fn write_random_rates(md: &mut String, s: &SimSummary) {
     if s.random_action_success_rate.is_empty() {

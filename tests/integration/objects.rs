@@ -598,9 +598,33 @@ fn every_committed_object_is_scanned_and_fitted() {
         let [h, w, l] = fit.hwl.map(|v| v * 1e3);
         let truth = o.extents().map(|v| v * 1e3);
         eprintln!("{name}: fitted h, w, l = {h:.1}, {w:.1}, {l:.1} mm; true {truth:.1?}");
-        // Every extent finite, positive and within the scanned window; the height never
-        // above the object's (the scanner sees it from above, resting on the pad).
-        assert!([h, w, l].iter().all(|v| v.is_finite() && *v > 5.0 && *v < 250.0), "{name}: {:?}", fit.hwl);
+        // The height never above the object's (the scanner sees it from above, resting on
+        // the pad), and each extent within the object's tolerance of the truth.
         assert!(h < truth[0] + 3.0, "{name}: h {h} above the true {}", truth[0]);
+        let (low, high) = fit_bounds(name, truth);
+        for (k, v) in [h, w, l].into_iter().enumerate() {
+            assert!(v >= low[k] && v <= high[k], "{name}: fitted {:?} mm, extent {k} outside [{:.1}, {:.1}]", [h, w, l], low[k], high[k]);
+        }
     }
+}
+
+/// Where each committed object's fitted (h, w, l) must lie, mm, given its true extents: the
+/// largest error seen today with about half again as margin. Today's fits (yaw 0.3 rad,
+/// seed 1) against the truth: balsa block 39.9 / 61.1 / 101.6 (40 / 60 / 100), eraser
+/// 34.7 / 45.0 / 119.4 (35 / 50 / 125), flashlight 29.2 / 26.5 / 143.2 (31.4 / 31.4 / 150),
+/// screwdriver 29.6 / 29.1 / 199.7 (29.9 / 29.9 / 200), stapler 37.5 / 38.2 / 159.8
+/// (40 / 40 / 150). The spool's convex fit follows its core rather than its end caps
+/// (51.1 / 30.1 / 51.8 against 59.9 / 59.9 / 70), so it is held only to lie between 40% and
+/// 100% of each true extent.
+fn fit_bounds(name: &str, truth: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let tolerance: [f64; 3] = match name {
+        "balsa_block" => [2.0, 2.0, 3.0],
+        "eraser" => [1.0, 8.0, 9.0],
+        "flashlight" => [4.0, 8.0, 10.0],
+        "screwdriver" => [1.0, 2.0, 2.0],
+        "stapler" => [4.0, 3.0, 15.0],
+        "spool" => return (truth.map(|t| 0.4 * t), truth),
+        other => panic!("{other}: no tolerance stated for this committed object"),
+    };
+    (std::array::from_fn(|k| truth[k] - tolerance[k]), std::array::from_fn(|k| truth[k] + tolerance[k]))
 }

@@ -24,8 +24,12 @@ proptest! {
         // add training errors; and the root leaf alone already gets the majority right.
         let d = dataset(&rows);
         let pairs = || rows.iter().map(|(r, l)| (r.as_slice(), *l));
-        let full = Id3Params { prune_confidence: None, ..Id3Params::default() }.fit(&d).accuracy(pairs());
-        let pruned = Id3Params::default().fit(&d).accuracy(pairs());
+        let full_tree = Id3Params { prune_confidence: None, ..Id3Params::default() }.fit(&d);
+        // An unsplit tree has nothing to prune: the property says nothing there.
+        prop_assume!(full_tree.nodes().len() > 1);
+        let pruned_tree = Id3Params::default().fit(&d);
+        prop_assert!(pruned_tree.nodes().len() <= full_tree.nodes().len());
+        let (full, pruned) = (full_tree.accuracy(pairs()), pruned_tree.accuracy(pairs()));
         let positives = rows.iter().filter(|r| r.1).count() as f64 / rows.len() as f64;
         let majority = positives.max(1.0 - positives);
         prop_assert!(full >= pruned - 1e-12, "full {full} pruned {pruned}");
@@ -58,6 +62,12 @@ proptest! {
             let row = [p, a.0[0], a.0[1]];
             let landed = tree.leaf_for(&row).unwrap();
             prop_assert_eq!(landed, &tree.nodes()[leaf.node]);
+        }
+        // No leaf is missing: any action, with this percept, lands in one of the listed leaves.
+        for _ in 0..32 {
+            let a = space.sample(&mut rng);
+            let landed = tree.leaf_for(&[p, a.0[0], a.0[1]]).unwrap();
+            prop_assert!(leaves.iter().any(|l| std::ptr::eq(&tree.nodes()[l.node], landed)), "{:?} lands in no listed leaf", a.0);
         }
     }
 
