@@ -105,7 +105,9 @@ fn the_physics_sim_reference_is_reproduced_at_reduced_size() {
     let rerun = serde_json::to_value(summarize(&study, &study.run_on(&oracle, &full.objects, &|| {}))).unwrap();
     let committed = json(&folder.join("summary.json"));
     let hint = regenerate_hint("results/paper/sim-physics", "paper sim --oracle physics --out results/paper/sim-physics");
-    assert_eq!(curves(&rerun, k), curves(&committed, k), "{hint}");
+    let (ours, theirs) = (curves(&rerun, k), curves(&committed, k));
+    let moved: Vec<&str> = ours.iter().zip(&theirs).filter(|(a, b)| a != b).map(|(a, _)| a.0.as_str()).collect();
+    assert!(ours.len() == theirs.len() && moved.is_empty(), "{hint}: the first {k} interactions of {moved:?} moved");
     if full_size() {
         assert!(without_timings(rerun) == without_timings(committed), "{hint}");
     }
