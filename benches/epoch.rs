@@ -3,18 +3,18 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use graspbench::experiment::{run_epoch, SimStudy};
-use graspbench::learn::LearnerKind;
+use graspbench::learn::LearnerSpec;
 
 fn epoch(c: &mut Criterion) {
     let study = SimStudy::default();
     let mut group = c.benchmark_group("epoch");
     group.sample_size(20);
-    for kind in LearnerKind::ALL {
-        group.bench_with_input(BenchmarkId::from_parameter(kind.key()), &kind, |b, &k| {
+    for kind in LearnerSpec::paper() {
+        group.bench_with_input(BenchmarkId::from_parameter(kind.key()), &kind, |b, k| {
             let mut e = 0u32;
             b.iter(|| {
                 e = e.wrapping_add(1);
-                run_epoch(&study.protocol(), k, e % 200, &study.oracle, &study.objects)
+                run_epoch(&study.protocol(), k, e % 200, &study.oracle, &study.objects).expect("built-in learners do not fail")
             })
         });
     }

@@ -73,6 +73,17 @@ pub enum Error {
         /// What was tried, and why each failed.
         reason: String,
     },
+    /// A learner failed during an epoch: it could not be built, answered nonsense, crashed
+    /// or did not answer in time. Only that learner's epoch is lost.
+    #[error("learner {learner}, epoch {epoch}: {cause}")]
+    Learner {
+        /// The learner's key (its spec).
+        learner: String,
+        /// The epoch.
+        epoch: u32,
+        /// What went wrong, naming the op and quoting the offending text.
+        cause: crate::learn::LearnerError,
+    },
     /// A results folder is unusable (e.g. `--resume` on a folder from another configuration).
     #[error("{}: {reason}", path.display())]
     Results {

@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use graspbench::experiment::{LabStudy, LabSummary, LabTrial, SimStudy, SimSummary};
-use graspbench::learn::{Id3Params, LearnerKind, LearnerParams};
+use graspbench::learn::{Id3Params, LearnerParams, LearnerSpec, RunSettings};
 use graspbench::objects::{LoadOptions, ObjectCatalog, PAPER_OBJECTS};
 use graspbench::oracle::{KinematicOracle, OracleReading};
 use graspbench::oracle::{ObjectSource, Perception, PhysicsOracle, TableObject};
@@ -208,9 +208,17 @@ pub struct SimArgs {
     /// What carries the gripper (physics oracle).
     #[arg(long, value_enum, default_value_t = Mount::Arm)]
     pub mount: Mount,
-    /// Learners to compare.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = LearnerKind::ALL.to_vec())]
-    pub learners: Vec<LearnerKind>,
+    /// Learners to compare, by built-in name (ie_id3, open_loop, random, thompson_tree,
+    /// ucb_grid, kernel_beta, clairvoyant), separated by commas.
+    #[arg(long, value_delimiter = ',', default_values_t = LearnerSpec::paper(), value_parser = LearnerSpec::parse)]
+    pub learners: Vec<LearnerSpec>,
+    /// A learner spec, repeatable, replacing --learners: a built-in with parameters
+    /// (`ie_id3:alpha=0.05,prune=0.1`) or a child process (`exec:python3 my_learner.py`).
+    #[arg(long = "learner", value_parser = LearnerSpec::parse)]
+    pub learner: Vec<LearnerSpec>,
+    /// Longest wait for one answer of an exec: learner, seconds.
+    #[arg(long, default_value_t = 30.0, value_parser = positive_seconds)]
+    pub learner_timeout: f64,
     /// Interval-estimation α (the paper: 0.125).
     #[arg(long, default_value_t = 0.125)]
     pub ie_alpha: f64,
@@ -269,7 +277,7 @@ impl SimArgs {
             epochs,
             interactions,
             classification_window,
-            learners: self.learners.clone(),
+            learners: self.learner_specs(),
             learner_params: LearnerParams {
                 ie_alpha: self.ie_alpha,
                 tree: Id3Params { prune_confidence: (!self.no_prune).then_some(self.prune_alpha), ..Id3Params::default() },
@@ -277,6 +285,13 @@ impl SimArgs {
             oracle: KinematicOracle { reading: self.reading, ..KinematicOracle::default() },
             ..SimStudy::default()
         }
+    }
+
+    /// The learners, hosted with --learner-timeout.
+    fn learner_specs(&self) -> Vec<LearnerSpec> {
+        let specs = if self.learner.is_empty() { &self.learners } else { &self.learner };
+        let settings = RunSettings { timeout: std::time::Duration::from_secs_f64(self.learner_timeout), ..RunSettings::default() };
+        specs.iter().map(|s| s.clone().with_settings(settings.clone())).collect()
     }
 
     /// The physics oracle and its objects, with --oracle physics.
@@ -298,6 +313,14 @@ impl SimArgs {
             }
         };
         Ok(Some(PhysicsSim { oracle, objects, objects_label }))
+    }
+}
+
+/// A positive, finite number of seconds.
+pub(super) fn positive_seconds(text: &str) -> std::result::Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v < 1e9 => Ok(v),
+        _ => Err(format!("'{text}' is not a positive number of seconds")),
     }
 }
 

@@ -1,7 +1,8 @@
 //! THE protocol loop, written once: a fresh learner meets a stream of objects, makes the
 //! attempts its schedule asks for, and every attempt is recorded.
 
-use crate::learn::{predicts_success, Action, LearnerKind, LearnerParams, Percept, Role};
+use crate::error::{Error, Result};
+use crate::learn::{predicts_success, Action, LearnerContext, LearnerError, LearnerParams, LearnerSpec, Percept, Role};
 use crate::oracle::{Attempt, GraspOracle, ObjectDims, ObjectSource, Sight, TableObject};
 use crate::seed::{ExpRng, Purpose, SeedStream};
 use serde::{Deserialize, Serialize};
@@ -69,7 +70,7 @@ impl RecordKind {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialRecord {
     /// Which learner.
-    pub learner: LearnerKind,
+    pub learner: LearnerSpec,
     /// Epoch index.
     pub epoch: u32,
     /// Interaction index within the epoch (0-based).
@@ -88,6 +89,9 @@ pub struct TrialRecord {
     pub action: Action,
     /// The learner's predicted success probability for this action, before the attempt.
     pub predicted: f64,
+    /// The density with which the policy that chose the action drew it (the learner's, or the
+    /// uniform stream's for independent cases), where known: for off-policy evaluation.
+    pub propensity: Option<f64>,
     /// Whether the grasp succeeded.
     pub success: bool,
     /// How the attempt ended (`Success` or the oracle's failure mode).
@@ -106,7 +110,7 @@ pub struct TrialRecord {
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpochResult {
     /// Which learner.
-    pub learner: LearnerKind,
+    pub learner: LearnerSpec,
     /// Epoch index.
     pub epoch: u32,
     /// Per interaction, the mean success of its scheduled attempts (open loop: the mean of
@@ -154,27 +158,46 @@ struct Presentation {
 }
 
 /// Runs one epoch of `kind` under `protocol`. Deterministic in (seed, epoch, kind): every
-/// learner meets the same object sequence in a given epoch.
-pub fn run_epoch(protocol: &Protocol, kind: LearnerKind, epoch: u32, oracle: &dyn GraspOracle, objects: &dyn ObjectSource) -> EpochResult {
+/// learner meets the same object sequence in a given epoch. A learner that fails (cannot be
+/// built, answers nonsense, crashes) fails the epoch with an error naming the learner, the
+/// epoch and the op.
+pub fn run_epoch(
+    protocol: &Protocol,
+    kind: &LearnerSpec,
+    epoch: u32,
+    oracle: &dyn GraspOracle,
+    objects: &dyn ObjectSource,
+) -> Result<EpochResult> {
     run_epoch_with(protocol, kind, epoch, oracle, objects, &|| {})
 }
 
 /// [`run_epoch`], calling `tick` after every interaction (for progress bars).
 pub fn run_epoch_with(
     protocol: &Protocol,
-    kind: LearnerKind,
+    kind: &LearnerSpec,
     epoch: u32,
     oracle: &dyn GraspOracle,
     objects: &dyn ObjectSource,
     tick: &(dyn Fn() + Sync),
-) -> EpochResult {
+) -> Result<EpochResult> {
     let space = oracle.action_space();
-    let mut learner = kind.build(&protocol.learner_params, &oracle.percept_names(), &space);
+    let fail = |cause: LearnerError| Error::Learner { learner: kind.key().to_string(), epoch, cause };
+    let percept_names = oracle.percept_names();
+    let context = LearnerContext {
+        percept_names: &percept_names,
+        space: &space,
+        seed: protocol.seed,
+        epoch,
+        task: kind.settings().task.as_deref(),
+        params: &protocol.learner_params,
+        success_rule: oracle.success_rule(),
+    };
+    let mut learner = kind.build(&context).map_err(fail)?;
     let mut rng = Streams::new(protocol.seed, epoch);
-    let schedule = learner.schedule();
+    let schedule = learner.schedule().to_vec();
     let n = protocol.interactions;
     let mut out = EpochResult {
-        learner: kind,
+        learner: kind.clone(),
         epoch,
         hit: Vec::with_capacity(n),
         role_hits: schedule.iter().map(|&r| (r, Vec::with_capacity(n))).collect(),
@@ -184,7 +207,7 @@ pub fn run_epoch_with(
     };
     let mut current = Presentation { index: 0, object: objects.next_object(&mut rng.objects), attempts: 0, run: 0 };
     for interaction in 0..n as u32 {
-        let record = |object: u32, what, table: &TableObject, sight: &Sight, action, predicted, attempt: Attempt| {
+        let record = |object: u32, what, table: &TableObject, sight: &Sight, (action, propensity), predicted, attempt: Attempt| {
             let (centroid_error_mm, yaw_error_deg) = match (sight.frame, sight.true_frame) {
                 (Some(seen), Some(truth)) => {
                     // A fitted frame is canonical (w the shorter horizontal extent).
@@ -195,7 +218,7 @@ pub fn run_epoch_with(
                 _ => (None, None),
             };
             TrialRecord {
-                learner: kind,
+                learner: kind.clone(),
                 epoch,
                 interaction,
                 object,
@@ -205,6 +228,7 @@ pub fn run_epoch_with(
                 percept: sight.percept.clone(),
                 action,
                 predicted,
+                propensity,
                 success: attempt.outcome.is_success(),
                 mode: attempt.mode,
                 closing_extent_mm: attempt.closing_extent_mm,
@@ -223,12 +247,14 @@ pub fn run_epoch_with(
             let action = match role {
                 Role::Test => learner.exploit(percept, &space, &mut rng.learner),
                 Role::Learn | Role::Explore => learner.select(percept, &space, &mut rng.learner),
-            };
-            let predicted = learner.predict(percept, &action);
+            }
+            .map_err(fail)?;
+            let propensity = learner.propensity();
+            let predicted = learner.predict(percept, &action).map_err(fail)?;
             let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.oracle);
             let success = attempt.outcome.is_success();
             if role.learns() {
-                learner.observe(percept, &action, attempt.outcome);
+                learner.observe(percept, &action, attempt.outcome).map_err(fail)?;
             }
             if role.counts_for_run() {
                 current.run = if success { current.run + 1 } else { 0 };
@@ -238,7 +264,15 @@ pub fn run_epoch_with(
             }
             successes += usize::from(success);
             out.role_hits[slot].1.push(success);
-            out.records.push(record(current.index, RecordKind::Attempt(role), &current.object, &sight, action, predicted, attempt));
+            out.records.push(record(
+                current.index,
+                RecordKind::Attempt(role),
+                &current.object,
+                &sight,
+                (action, propensity),
+                predicted,
+                attempt,
+            ));
         }
         out.hit.push(successes as f64 / schedule.len() as f64);
 
@@ -246,11 +280,20 @@ pub fn run_epoch_with(
             Some(correct) => out.classified.push(correct),
             None if protocol.classification_probe => {
                 let sight = oracle.perceive(&current.object, &mut rng.oracle);
-                let action = learner.exploit(&sight.percept, &space, &mut rng.probe);
-                let predicted = learner.predict(&sight.percept, &action);
+                let action = learner.exploit(&sight.percept, &space, &mut rng.probe).map_err(fail)?;
+                let propensity = learner.propensity();
+                let predicted = learner.predict(&sight.percept, &action).map_err(fail)?;
                 let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.oracle);
                 out.classified.push(predicts_success(predicted) == attempt.outcome.is_success());
-                out.records.push(record(current.index, RecordKind::Probe, &current.object, &sight, action, predicted, attempt));
+                out.records.push(record(
+                    current.index,
+                    RecordKind::Probe,
+                    &current.object,
+                    &sight,
+                    (action, propensity),
+                    predicted,
+                    attempt,
+                ));
             }
             None => {}
         }
@@ -259,10 +302,11 @@ pub fn run_epoch_with(
             let table = objects.next_object(&mut rng.independent);
             let sight = oracle.perceive(&table, &mut rng.independent);
             let action = space.sample(&mut rng.independent);
-            let predicted = learner.predict(&sight.percept, &action);
+            let predicted = learner.predict(&sight.percept, &action).map_err(fail)?;
             let attempt = oracle.attempt(&table, &sight, &action, &mut rng.independent);
             out.classified_independent.push(predicts_success(predicted) == attempt.outcome.is_success());
-            out.records.push(record(interaction, RecordKind::Independent, &table, &sight, action, predicted, attempt));
+            let uniform = space.uniform_density_in(&space.low, &space.high);
+            out.records.push(record(interaction, RecordKind::Independent, &table, &sight, (action, uniform), predicted, attempt));
         }
 
         current.attempts += 1;
@@ -271,5 +315,6 @@ pub fn run_epoch_with(
         }
         tick();
     }
-    out
+    learner.end().map_err(fail)?;
+    Ok(out)
 }

@@ -6,7 +6,8 @@
 
 use super::epoch::{run_epoch_with, Protocol, TrialRecord};
 use super::metrics::mean_var;
-use crate::learn::{LearnerKind, LearnerParams};
+use crate::error::Result;
+use crate::learn::{LearnerParams, LearnerSpec};
 use crate::oracle::{ObjectSource, Perception, PhysicsOracle, TableObject};
 use crate::scene::SceneSpec;
 use crate::seed::ExpRng;
@@ -33,7 +34,7 @@ pub struct LabStudy {
     /// Width of the sliding hit-rate window (the paper: 10).
     pub window: usize,
     /// The learning condition and the baseline, in that order.
-    pub conditions: Vec<LearnerKind>,
+    pub conditions: Vec<LearnerSpec>,
     /// The learners' settings (the paper: IE α = 0.125, pruning α = 0.025).
     pub learner_params: LearnerParams,
     /// Standard deviation of the re-placement offset in x and y, m.
@@ -56,7 +57,10 @@ impl Default for LabStudy {
             runs: 20,
             trials: 30,
             window: 10,
-            conditions: vec![LearnerKind::IeId3, LearnerKind::Random],
+            conditions: vec![
+                LearnerSpec::parse(LearnerSpec::IE_ID3).expect("invariant: a built-in"),
+                LearnerSpec::parse(LearnerSpec::RANDOM).expect("invariant: a built-in"),
+            ],
             learner_params: LearnerParams::default(),
             place_jitter_m: 0.005,
             place_jitter_yaw_deg: 5.0,
@@ -121,7 +125,7 @@ pub struct LabTrial {
 }
 
 impl LabTrial {
-    fn of(record: &TrialRecord, condition: LearnerKind, run: u32) -> Self {
+    fn of(record: &TrialRecord, condition: &LearnerSpec, run: u32) -> Self {
         let p = &record.percept.0;
         LabTrial {
             object: record.object_name.to_string(),
@@ -201,11 +205,11 @@ impl LabStudy {
 
     /// Runs `job` on `object`, calling `tick` after each trial (see [`epoch_of`](Self::epoch_of)
     /// for its streams).
-    pub fn run_job(&self, oracle: &PhysicsOracle, object: &TableObject, job: LabJob, tick: &(dyn Fn() + Sync)) -> Vec<LabTrial> {
-        let kind = self.conditions[job.condition];
+    pub fn run_job(&self, oracle: &PhysicsOracle, object: &TableObject, job: LabJob, tick: &(dyn Fn() + Sync)) -> Result<Vec<LabTrial>> {
+        let kind = &self.conditions[job.condition];
         let epoch = Self::epoch_of(&object.name, job.run);
-        let result = run_epoch_with(&self.protocol(), kind, epoch, oracle, &SameObject(object.clone()), tick);
-        result.records.iter().map(|r| LabTrial::of(r, kind, job.run)).collect()
+        let result = run_epoch_with(&self.protocol(), kind, epoch, oracle, &SameObject(object.clone()), tick)?;
+        Ok(result.records.iter().map(|r| LabTrial::of(r, kind, job.run)).collect())
     }
 }
 

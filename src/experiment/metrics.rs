@@ -2,7 +2,7 @@
 //! classification counts and the Student-t interval of their difference.
 
 use super::{EpochResult, SimStudy};
-use crate::learn::{LearnerKind, Role};
+use crate::learn::{LearnerSpec, Role};
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::collections::BTreeMap;
@@ -181,12 +181,12 @@ fn compare(ie: &[u32], ol: &[u32], window: usize) -> ClassificationComparison {
 /// the run; `random_action_success_rate` likewise.
 pub fn summarize(study: &SimStudy, results: &[EpochResult]) -> SimSummary {
     let mut learners = BTreeMap::new();
-    for &kind in &study.learners {
-        let mine: Vec<&EpochResult> = results.iter().filter(|r| r.learner == kind).collect();
+    for kind in &study.learners {
+        let mine: Vec<&EpochResult> = results.iter().filter(|r| r.learner == *kind).collect();
         learners.insert(kind.key().to_string(), summarize_learner(&mine, study));
     }
-    let ie = learners.get(LearnerKind::IeId3.key());
-    let ol = learners.get(LearnerKind::OpenLoop.key());
+    let ie = learners.get(LearnerSpec::IE_ID3);
+    let ol = learners.get(LearnerSpec::OPEN_LOOP);
     let (classification, classification_independent) = match (ie, ol) {
         (Some(ie), Some(ol)) => (
             Some(compare(&ie.classification_correct, &ol.classification_correct, study.classification_window)),

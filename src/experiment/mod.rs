@@ -15,7 +15,8 @@ mod epoch;
 mod lab;
 mod metrics;
 
-use crate::learn::{LearnerKind, LearnerParams};
+use crate::error::Result;
+use crate::learn::{LearnerParams, LearnerSpec};
 use crate::oracle::{GraspOracle, KinematicOracle, ObjectSource, RandomBoxes};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -37,7 +38,7 @@ pub struct SimStudy {
     /// Interactions counted in the classification test (250 in the paper).
     pub classification_window: usize,
     /// Learners compared.
-    pub learners: Vec<LearnerKind>,
+    pub learners: Vec<LearnerSpec>,
     /// Their shared settings.
     pub learner_params: LearnerParams,
     /// The gripper model.
@@ -55,7 +56,7 @@ impl Default for SimStudy {
             max_attempts_per_object: 10,
             successes_to_retire: 5,
             classification_window: 250,
-            learners: LearnerKind::ALL.to_vec(),
+            learners: LearnerSpec::paper(),
             learner_params: LearnerParams::default(),
             oracle: KinematicOracle::default(),
             objects: RandomBoxes::default(),
@@ -78,15 +79,22 @@ impl SimStudy {
     }
 
     /// Runs every (learner, epoch) pair in parallel on the current rayon pool, calling
-    /// `progress` once per finished interaction. Results are ordered by learner, then epoch.
-    pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Vec<EpochResult> {
+    /// `progress` once per finished interaction. Results are ordered by learner, then epoch;
+    /// the first failed epoch is the error.
+    pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<Vec<EpochResult>> {
         self.run_on(&self.oracle, &self.objects, progress)
     }
 
     /// [`run`](Self::run) with another oracle and object source than the study's own
     /// kinematic model and random boxes (the physics version of the study).
-    pub fn run_on(&self, oracle: &dyn GraspOracle, objects: &dyn ObjectSource, progress: &(dyn Fn() + Sync)) -> Vec<EpochResult> {
-        let jobs: Vec<(LearnerKind, u32)> = self.learners.iter().flat_map(|&k| (0..self.epochs as u32).map(move |e| (k, e))).collect();
+    pub fn run_on(&self, oracle: &dyn GraspOracle, objects: &dyn ObjectSource, progress: &(dyn Fn() + Sync)) -> Result<Vec<EpochResult>> {
+        self.run_each(oracle, objects, progress).into_iter().collect()
+    }
+
+    /// Every (learner, epoch) pair's own result, failed epochs included: a learner that fails
+    /// loses its epoch and nothing else. Ordered by learner, then epoch.
+    pub fn run_each(&self, oracle: &dyn GraspOracle, objects: &dyn ObjectSource, progress: &(dyn Fn() + Sync)) -> Vec<Result<EpochResult>> {
+        let jobs: Vec<(&LearnerSpec, u32)> = self.learners.iter().flat_map(|k| (0..self.epochs as u32).map(move |e| (k, e))).collect();
         let protocol = self.protocol();
         jobs.par_iter().map(|&(kind, epoch)| run_epoch_with(&protocol, kind, epoch, oracle, objects, progress)).collect()
     }

@@ -3,21 +3,32 @@
 //! A learner sees a percept `P` (named real attributes, e.g. the object's h, w, l), chooses
 //! an action `A` inside an [`ActionSpace`] (e.g. approach angles θ, φ), and is told the
 //! binary [`Outcome`]. Every learner implements [`Learner`]; protocols only call its
-//! methods and never ask which kind it is. Adding a learner means one new type and one
-//! line in [`LearnerKind::build`].
+//! methods and never ask which kind it is. Learners are chosen by a [`LearnerSpec`]: a
+//! built-in name with parameters (`ie_id3:alpha=0.05`), a child process speaking the
+//! JSON-lines protocol (`exec:CMD ARGS…`, see [`exec`]), or a library user's own factory
+//! ([`LearnerSpec::custom`]); no enum needs editing to add one.
+//!
+//! A learner may fail (a child process can crash or answer nonsense), so its methods return
+//! [`LearnerError`]; the protocol turns that into a failed epoch, never a corrupt result.
 
+pub use checks::{check_action, check_probability, excerpt, LearnerError};
 pub use dataset::Dataset;
 pub use id3::{prune, Id3Params, Tree, TreeNode};
 pub use interval::{wilson_interval, wilson_upper, z_two_sided};
-pub use registry::{LearnerKind, LearnerParams};
+pub use spec::{BuiltinInfo, Factory, KeyInfo, LearnerContext, LearnerParams, LearnerSpec, RunSettings, SuccessRule};
 
+pub mod bandits;
 pub mod baselines;
+mod checks;
+pub mod clairvoyant;
 pub mod csv_data;
 mod dataset;
+pub mod exec;
 pub mod id3;
 pub mod ie_id3;
 pub mod interval;
-mod registry;
+pub mod kernel_beta;
+mod spec;
 
 use crate::seed::ExpRng;
 use rand::Rng;
@@ -121,6 +132,21 @@ impl ActionSpace {
         Action(values)
     }
 
+    /// The probability density of a uniform draw from the box `[low, high]` clipped to the
+    /// space (per unit of every action attribute), as [`sample_in`](Self::sample_in) makes it;
+    /// `None` where the clipped box is flat in some attribute (a point mass has no density).
+    pub fn uniform_density_in(&self, low: &[f64], high: &[f64]) -> Option<f64> {
+        let mut volume = 1.0;
+        for i in 0..self.dim() {
+            let width = high[i].min(self.high[i]) - low[i].max(self.low[i]);
+            if width.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                return None;
+            }
+            volume *= width;
+        }
+        Some(1.0 / volume)
+    }
+
     /// `true` when `action` lies inside the space.
     pub fn contains(&self, action: &Action) -> bool {
         action.0.len() == self.dim() && action.0.iter().enumerate().all(|(i, &a)| a >= self.low[i] && a <= self.high[i])
@@ -158,34 +184,49 @@ impl Role {
 ///
 /// The protocol calls, per interaction: for each role in [`schedule`](Learner::schedule),
 /// [`select`](Learner::select) (or [`exploit`](Learner::exploit) for [`Role::Test`]), runs
-/// the attempt, and calls [`observe`](Learner::observe) for the roles that learn.
-/// All randomness comes in through `rng`, so a learner is deterministic given its stream.
+/// the attempt, and calls [`observe`](Learner::observe) for the roles that learn; at the end
+/// of the epoch, [`end`](Learner::end). All randomness comes in through `rng`, so a learner is
+/// deterministic given its stream. Every method may fail (a learner in another process can
+/// crash or lie); a failure ends that learner's epoch and nothing else.
 pub trait Learner: Send {
-    /// The learner's key in results files (e.g. `ie_id3`).
-    fn name(&self) -> &'static str;
+    /// The learner's own name (e.g. `ie_id3`; a child process says its name in `hello`).
+    fn name(&self) -> &str;
 
     /// The attempts of one interaction, in order. Most learners make one [`Role::Learn`]
     /// attempt; open loop makes an exploration and a test attempt.
-    fn schedule(&self) -> &'static [Role] {
+    fn schedule(&self) -> &[Role] {
         &[Role::Learn]
     }
 
     /// The action to try next on an object perceived as `percept`.
-    fn select(&mut self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Action;
+    fn select(&mut self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Result<Action, LearnerError>;
 
     /// Records the outcome of an attempt (for the roles that learn).
-    fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome);
+    fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome) -> Result<(), LearnerError>;
 
     /// The learner's estimate of the probability that `action` succeeds on `percept`.
-    fn predict(&self, percept: &Percept, action: &Action) -> f64;
+    fn predict(&mut self, percept: &Percept, action: &Action) -> Result<f64, LearnerError>;
 
     /// The learner's best guess without exploration: for tree learners, an action drawn
     /// in the feasible leaf with the highest raw success rate. Used for test actions and
     /// the classification probe.
-    fn exploit(&self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Action;
+    fn exploit(&mut self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Result<Action, LearnerError>;
+
+    /// The propensity of the last [`select`](Learner::select) or
+    /// [`exploit`](Learner::exploit): the probability density (per unit of every action
+    /// attribute) with which the learner's policy drew that action, for off-policy estimators
+    /// replaying a log; `None` where the learner does not know it.
+    fn propensity(&self) -> Option<f64> {
+        None
+    }
 
     /// Number of exemplars learned so far.
     fn n_observed(&self) -> usize;
+
+    /// The epoch is over: release what the learner holds (a child process exits).
+    fn end(&mut self) -> Result<(), LearnerError> {
+        Ok(())
+    }
 }
 
 /// The decision rule for classification: a learner predicts success when its estimated

@@ -19,7 +19,7 @@
 //! succeeds when it is strictly below the span.
 
 use super::{Attempt, GraspOracle, ObjectDims, ObjectSource, Sight, TableObject};
-use crate::learn::{Action, ActionSpace, Outcome, Percept};
+use crate::learn::{Action, ActionSpace, Outcome, Percept, SuccessRule};
 use crate::seed::ExpRng;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -129,6 +129,19 @@ impl GraspOracle for KinematicOracle {
             closing_extent_mm: extent,
             wall_ms: 0.0,
         }
+    }
+
+    fn success_rule(&self) -> Option<std::sync::Arc<dyn SuccessRule>> {
+        Some(std::sync::Arc::new(*self))
+    }
+}
+
+/// The kinematic study perceives the true (h, w, l), so its rule of success is a function of
+/// the percept and the action.
+impl SuccessRule for KinematicOracle {
+    fn success_probability(&self, percept: &Percept, action: &Action) -> f64 {
+        let dims = ObjectDims { h_mm: percept.0[0], w_mm: percept.0[1], l_mm: percept.0[2] };
+        f64::from(u8::from(self.closing_extent_mm(&dims, action.0[0], action.0[1]) < self.span_mm))
     }
 }
 

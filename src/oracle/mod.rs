@@ -9,7 +9,7 @@ mod clearance;
 mod kinematic;
 mod physics;
 
-use crate::learn::{Action, ActionSpace, Outcome, Percept};
+use crate::learn::{Action, ActionSpace, Outcome, Percept, SuccessRule};
 use crate::scene::{ObjectGeometry, Placement};
 use crate::seed::ExpRng;
 use crate::trial::ActionFrame;
@@ -114,4 +114,9 @@ pub trait GraspOracle: Send + Sync {
     fn perceive(&self, object: &TableObject, rng: &mut ExpRng) -> Sight;
     /// Tries `action` on `object`, placed and seen as `sight` says.
     fn attempt(&self, object: &TableObject, sight: &Sight, action: &Action, rng: &mut ExpRng) -> Attempt;
+    /// The rule of success as a function of what the learner perceives, where one exists
+    /// (for the clairvoyant ceiling); `None` for oracles whose outcome the percept does not fix.
+    fn success_rule(&self) -> Option<Arc<dyn SuccessRule>> {
+        None
+    }
 }

@@ -163,7 +163,7 @@ pub fn run_lab(
     let ran: Vec<(LabJob, Vec<LabTrial>)> = pool.install(|| {
         todo.par_iter()
             .map(|&job| {
-                let trials = study.run_job(&oracle, &objects[job.object], job, tick);
+                let trials = study.run_job(&oracle, &objects[job.object], job, tick)?;
                 let path = job_file(&checkpoint, &job);
                 write_atomic(&path, &to_json(&trials, &path)?)?;
                 Ok((job, trials))

@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::experiment::{EpochResult, RecordKind};
-use crate::learn::LearnerKind;
+use crate::learn::LearnerSpec;
 use crate::report::figures::ScatterPoint;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -149,7 +149,9 @@ impl<C: Serialize> Manifest<C> {
 /// Writes every attempt of every epoch to `path` as CSV. Columns: `learner, epoch,
 /// interaction, object, role`, the true extents (`true_h_mm, true_w_mm, true_l_mm`), the
 /// percept (`percept_names`), the action (`action_names`), `predicted_p, success,
-/// closing_extent_mm`. Reals are written with six decimals at most.
+/// closing_extent_mm, propensity` (the last empty where the learner does not know it; it is
+/// last so readers of older logs keep working). Reals are written with six decimals at most,
+/// the propensity (a density that can be small) with seven significant digits.
 pub fn write_trials_csv(path: &Path, results: &[EpochResult], percept_names: &[String], action_names: &[String]) -> Result<()> {
     let file = fs::File::create(path).map_err(|e| Error::io(path, e))?;
     let mut w = csv::Writer::from_writer(std::io::BufWriter::with_capacity(1 << 20, file));
@@ -157,7 +159,7 @@ pub fn write_trials_csv(path: &Path, results: &[EpochResult], percept_names: &[S
     let mut header: Vec<&str> = vec!["learner", "epoch", "interaction", "object", "role", "true_h_mm", "true_w_mm", "true_l_mm"];
     header.extend(percept_names.iter().map(String::as_str));
     header.extend(action_names.iter().map(String::as_str));
-    header.extend(["predicted_p", "success", "closing_extent_mm"]);
+    header.extend(["predicted_p", "success", "closing_extent_mm", "propensity"]);
     w.write_record(&header).map_err(csv_err)?;
     let mut fields: Vec<String> = Vec::with_capacity(header.len());
     for r in results.iter().flat_map(|e| &e.records) {
@@ -171,6 +173,7 @@ pub fn write_trials_csv(path: &Path, results: &[EpochResult], percept_names: &[S
         ]);
         fields.extend([r.dims.h_mm, r.dims.w_mm, r.dims.l_mm].iter().chain(&r.percept.0).chain(&r.action.0).map(|&v| decimal(v, 6)));
         fields.extend([decimal(r.predicted, 6), u8::from(r.success).to_string(), decimal(r.closing_extent_mm, 6)]);
+        fields.push(r.propensity.map_or_else(String::new, |p| format!("{p:.6e}")));
         w.write_record(&fields).map_err(csv_err)?;
     }
     let mut inner = w.into_inner().map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })?;
@@ -196,7 +199,7 @@ fn decimal(v: f64, places: usize) -> String {
 /// as (x = θ, y = l) points for figure 15, from the first `epochs` epochs.
 pub fn scatter_from_results(results: &[EpochResult], epochs: u32) -> BTreeMap<String, Vec<ScatterPoint>> {
     let mut out: BTreeMap<String, Vec<ScatterPoint>> = BTreeMap::new();
-    for r in results.iter().filter(|e| e.epoch < epochs && e.learner != LearnerKind::Random).flat_map(|e| &e.records) {
+    for r in results.iter().filter(|e| e.epoch < epochs && e.learner.key() != LearnerSpec::RANDOM).flat_map(|e| &e.records) {
         if let RecordKind::Attempt(role) = r.kind {
             if role.learns() {
                 out.entry(r.learner.key().to_string()).or_default().push(ScatterPoint {

@@ -72,6 +72,7 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
         };
         (r, t.elapsed().as_secs_f64())
     });
+    let results = results?;
     let mut summary = summarize(study, &results);
     summary.wall_s = sim_s;
     let attempts: usize = results.iter().map(|e| e.records.len()).sum();

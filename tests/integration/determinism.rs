@@ -7,7 +7,7 @@ fn small() -> SimStudy {
 }
 
 fn run_on(threads: usize, study: &SimStudy) -> Vec<graspbench::experiment::EpochResult> {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| study.run(&|| {}))
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| study.run(&|| {}).unwrap())
 }
 
 /// Every float of every record, as bits.

@@ -3,6 +3,7 @@
 mod cli;
 mod determinism;
 mod lab;
+mod learners;
 mod objects;
 mod paper_sim;
 mod properties;

@@ -8,7 +8,7 @@ fn paper_scale() -> &'static SimSummary {
     static SUMMARY: OnceLock<SimSummary> = OnceLock::new();
     SUMMARY.get_or_init(|| {
         let study = SimStudy::default();
-        summarize(&study, &study.run(&|| {}))
+        summarize(&study, &study.run(&|| {}).unwrap())
     })
 }
 

@@ -118,13 +118,14 @@ fn bad_scene_files_name_the_file_and_field() {
 #[test]
 fn the_protocol_loop_runs_on_the_physics_oracle() {
     use graspbench::experiment::{run_epoch, SimStudy};
-    use graspbench::learn::LearnerKind;
+    use graspbench::learn::LearnerSpec;
     use graspbench::oracle::{GraspOracle, KinematicOracle, Perception, PhysicsOracle, RandomBoxes};
     let study = SimStudy { interactions: 6, classification_window: 6, ..SimStudy::default() }.protocol();
     let physics = PhysicsOracle { spec: lab(), mount: Mount::Free, perception: Perception::Truth };
     let boxes = RandomBoxes::default();
-    let on_physics = run_epoch(&study, LearnerKind::IeId3, 0, &physics, &boxes);
-    let on_kinematic = run_epoch(&study, LearnerKind::IeId3, 0, &KinematicOracle::default(), &boxes);
+    let ie_id3 = LearnerSpec::parse("ie_id3").unwrap();
+    let on_physics = run_epoch(&study, &ie_id3, 0, &physics, &boxes).unwrap();
+    let on_kinematic = run_epoch(&study, &ie_id3, 0, &KinematicOracle::default(), &boxes).unwrap();
     assert_eq!(on_physics.hit.len(), 6);
     assert_eq!(on_physics.records.len(), on_kinematic.records.len());
     // The same first object and first (uninformed) action on either oracle.
@@ -133,7 +134,7 @@ fn the_protocol_loop_runs_on_the_physics_oracle() {
     assert_eq!(physics.percept_names(), KinematicOracle::default().percept_names());
     // With scanned perception the record keeps the true extents beside the fitted ones.
     let scanned = PhysicsOracle { perception: Perception::Scan, ..physics };
-    let epoch = run_epoch(&study, LearnerKind::IeId3, 0, &scanned, &boxes);
+    let epoch = run_epoch(&study, &ie_id3, 0, &scanned, &boxes).unwrap();
     // Every attempt grasped the object exactly as it was scanned (the rebuilt scene settled
     // bit for bit where the scanned one did), and the fitted frame was close to the truth.
     for r in &epoch.records {
