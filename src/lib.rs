@@ -17,6 +17,7 @@
 //!
 //! | module | role |
 //! |---|---|
+//! | [`bench`] | versioned tasks, the benchmark run of any learners with its canonical scores, the leaderboard |
 //! | [`learn`] | the learner interface, ID3 with real-valued splits, C4.5 pruning, Wilson bounds, IE-ID3 and the baselines |
 //! | [`objects`] | object meshes (OBJ, STL, PLY) with TOML sidecars: validation, VHACD decomposition cached on disk, the paper's six objects, catalogs and the settle test |
 //! | [`oracle`] | grasp outcome models: the section 3.4 kinematic clearance oracle and its object distribution |
@@ -36,6 +37,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod error;
 pub mod experiment;
 pub mod learn;

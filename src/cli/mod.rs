@@ -2,6 +2,7 @@
 //! One file per command; this one holds the top level.
 
 mod arm;
+mod bench;
 mod crosscheck;
 mod fit;
 mod objects;
@@ -28,6 +29,10 @@ pub struct Cli {
 pub enum Command {
     /// Reproduce the paper's studies (every study with defaults, or one of them).
     Paper(paper::PaperArgs),
+    /// Benchmark any learners (built-in or exec:CMD) on a versioned task; --list shows the tasks.
+    Bench(bench::BenchArgs),
+    /// Rank benchmark runs of one task, with paired intervals against IE-ID3.
+    Leaderboard(bench::LeaderboardArgs),
     /// Fit an ID3 tree to a CSV of exemplars, optionally score a test CSV, and print it.
     Tree(tree::TreeArgs),
     /// Run one rapier grasp trial (PUMA arm, parallel-jaw gripper, guarded close, lift and
@@ -67,6 +72,8 @@ pub fn run(cli: Cli) -> Result<()> {
             Some(paper::PaperStudy::Lab(lab)) => paper::paper_lab(&lab),
             None => paper::paper_all(&args),
         },
+        Command::Bench(args) => bench::bench(&args),
+        Command::Leaderboard(args) => bench::leaderboard_cmd(&args),
         Command::Tree(args) => tree::tree(&args),
         Command::Figures(args) => paper::figures(&args),
         Command::Arm(args) => arm::arm(&args),

@@ -1,0 +1,118 @@
+//! `graspbench bench` and `graspbench leaderboard`: any learners on a versioned task, and the
+//! ranking of finished runs.
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use graspbench::bench::{leaderboard, run_bench, BenchOptions, BenchSummary, Task};
+use graspbench::learn::LearnerSpec;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// `graspbench bench`.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  graspbench bench --list\n  graspbench bench --task sim-kinematic-v1 --learner ie_id3 --learner open_loop --learner random\n  graspbench bench --task sim-kinematic-v1 --learner \"exec:python3 examples/learners/python_tree.py\" --epochs 20\n\nSPEC is a built-in name with optional :key=value,... (ie_id3:alpha=0.05) or exec:CMD ARGS...\n(see docs/PROTOCOL.md). --epochs and --seed change the task's definition and so its hash."
+)]
+pub struct BenchArgs {
+    /// The task's id (see --list).
+    #[arg(long, required_unless_present = "list")]
+    pub task: Option<String>,
+    /// A learner spec; repeat for several.
+    #[arg(long = "learner", value_parser = LearnerSpec::parse, required_unless_present = "list")]
+    pub learners: Vec<LearnerSpec>,
+    /// Epochs per learner (default: the task's).
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Master seed (default: the task's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (0: one per core). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// The run folder (default: results/bench/<task>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Longest wait for one answer of an exec: learner, seconds.
+    #[arg(long, default_value_t = 30.0, value_parser = super::paper::positive_seconds)]
+    pub learner_timeout: f64,
+    /// Print the tasks and the built-in learners, and exit.
+    #[arg(long)]
+    pub list: bool,
+}
+
+/// `graspbench leaderboard`.
+#[derive(Debug, Args)]
+pub struct LeaderboardArgs {
+    /// Benchmark run folders of one task.
+    #[arg(required = true)]
+    pub runs: Vec<PathBuf>,
+    /// Write the Markdown table here instead of printing it.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+pub(super) fn bench(args: &BenchArgs) -> Result<()> {
+    if args.list {
+        list();
+        return Ok(());
+    }
+    let id = args.task.as_deref().context("--task is required")?;
+    let mut task = Task::find(id).map_err(anyhow::Error::msg)?;
+    task.epochs = args.epochs.unwrap_or(task.epochs);
+    task.seed = args.seed.unwrap_or(task.seed);
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("results/bench").join(&task.id));
+    let options = BenchOptions { out: out.clone(), threads: args.threads, learner_timeout: Duration::from_secs_f64(args.learner_timeout) };
+    let bar =
+        super::paper::progress_bar((task.epochs * task.protocol.interactions * args.learners.len()) as u64, "benchmark", "interactions");
+    let summary = run_bench(&task, &args.learners, &options, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    print_summary(&summary, &out);
+    if summary.failed_epochs() > 0 {
+        bail!(
+            "{} epochs failed (the first: {}); the other results are in {}",
+            summary.failed_epochs(),
+            first_failure(&summary),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn first_failure(summary: &BenchSummary) -> String {
+    summary.learners.values().flat_map(|l| &l.failures).map(|f| f.error.clone()).next().unwrap_or_default()
+}
+
+fn list() {
+    println!("tasks:");
+    for t in Task::all() {
+        println!("  {:<18} {} (hash {})", t.id, t.description, &t.hash()[..12]);
+    }
+    println!("built-in learners (SPEC = name or name:key=value,...; or exec:CMD ARGS...):");
+    for b in LearnerSpec::builtins() {
+        println!("  {:<14} {}", b.name, b.doc);
+        for k in b.keys {
+            println!("  {:<14}   {}: {}", "", k.name, k.doc);
+        }
+    }
+}
+
+fn print_summary(s: &BenchSummary, out: &std::path::Path) {
+    println!("{} ({} epochs, seed {}, hash {})", s.task, s.epochs, s.seed, &s.task_hash[..12]);
+    println!("{:<40} {:>14} {:>20} {:>11} {:>7}", "learner", "mean hit rate", "95% CI", "normalised", "failed");
+    for (k, l) in &s.learners {
+        let normalized = l.normalized_score.map_or("—".to_string(), |v| format!("{v:.3}"));
+        let ci = format!("[{:.3}, {:.3}]", l.hit_rate_ci95[0], l.hit_rate_ci95[1]);
+        println!("{k:<40} {:>14.3} {ci:>20} {normalized:>11} {:>7}", l.mean_hit_rate, l.failed_epochs);
+    }
+    println!("{:.2} s wall ({:.0} attempts/s); results in {}", s.wall_s, s.attempts_per_s, out.display());
+}
+
+pub(super) fn leaderboard_cmd(args: &LeaderboardArgs) -> Result<()> {
+    let board = leaderboard(&args.runs)?;
+    let text = board.markdown();
+    match &args.out {
+        Some(path) => std::fs::write(path, &text).with_context(|| format!("{}: cannot write", path.display()))?,
+        None => print!("{text}"),
+    }
+    Ok(())
+}
