@@ -3,7 +3,7 @@
 //! vectors count.
 
 use super::epoch::{run_epoch, EpochResult, Protocol, RecordKind};
-use crate::learn::{predicts_success, Action, ActionSpace, LearnerKind, LearnerParams, Outcome, Percept, Role};
+use crate::learn::{predicts_success, Action, ActionSpace, LearnerParams, LearnerSpec, Outcome, Percept, Role};
 use crate::objects::{RandomBoxes, TableObject};
 use crate::oracle::{Attempt, GraspOracle, KinematicOracle, Sight};
 use crate::seed::ExpRng;
@@ -90,14 +90,14 @@ fn objects_per_interaction(result: &EpochResult) -> Vec<u32> {
     seen
 }
 
-fn run_scripted(kind: LearnerKind, script: &[bool], interactions: usize) -> Vec<u32> {
-    let result = run_epoch(&protocol(interactions, false), kind, 0, &Scripted::new(script), &RandomBoxes::default());
+fn run_scripted(kind: LearnerSpec, script: &[bool], interactions: usize) -> Vec<u32> {
+    let result = run_epoch(&protocol(interactions, false), &kind, 0, &Scripted::new(script), &RandomBoxes::default()).unwrap();
     objects_per_interaction(&result)
 }
 
 #[test]
 fn an_object_is_retired_after_ten_attempts() {
-    let objects = run_scripted(LearnerKind::Random, &[false], 25);
+    let objects = run_scripted(spec("random"), &[false], 25);
     let expected: Vec<u32> = (0..25).map(|i| i / 10).collect();
     assert_eq!(objects, expected);
 }
@@ -105,11 +105,11 @@ fn an_object_is_retired_after_ten_attempts() {
 #[test]
 fn an_object_is_retired_after_five_successes_in_a_row() {
     // One failure, then five successes: the object leaves after its sixth interaction.
-    let objects = run_scripted(LearnerKind::Random, &[false, true, true, true, true, true], 12);
+    let objects = run_scripted(spec("random"), &[false, true, true, true, true, true], 12);
     assert_eq!(objects, [0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1]);
     // Four successes, a failure, four more: the run restarts, so ten attempts retire it.
     let script = [true, true, true, true, false, true, true, true, true, false];
-    let objects = run_scripted(LearnerKind::Random, &script, 11);
+    let objects = run_scripted(spec("random"), &script, 11);
     assert_eq!(objects, [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1]);
 }
 
@@ -117,10 +117,10 @@ fn an_object_is_retired_after_five_successes_in_a_row() {
 fn exploration_attempts_do_not_count_toward_the_run() {
     // Open loop alternates exploration and test. Successful explorations with failed tests
     // never build a run: ten interactions per object.
-    let objects = run_scripted(LearnerKind::OpenLoop, &[true, false], 12);
+    let objects = run_scripted(spec("open_loop"), &[true, false], 12);
     assert_eq!(objects, [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1]);
     // Failed explorations with successful tests: five interactions retire the object.
-    let objects = run_scripted(LearnerKind::OpenLoop, &[false, true], 12);
+    let objects = run_scripted(spec("open_loop"), &[false, true], 12);
     assert_eq!(objects, [0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 2, 2]);
 }
 
@@ -131,7 +131,7 @@ fn the_probe_never_shifts_the_learners_own_attempts() {
     // stream.
     let oracle = NoisyPerception(KinematicOracle::default());
     let own = |probe: bool| {
-        let result = run_epoch(&protocol(60, probe), LearnerKind::IeId3, 1, &oracle, &RandomBoxes::default());
+        let result = run_epoch(&protocol(60, probe), &spec("ie_id3"), 1, &oracle, &RandomBoxes::default()).unwrap();
         let attempts: Vec<_> = result
             .records
             .iter()
@@ -151,8 +151,8 @@ fn the_probe_never_shifts_the_learners_own_attempts() {
 fn classification_and_greedy_vectors_score_the_greedy_attempt() {
     // A script with successes and failures, under IE-ID3 (probe) and open loop (test action).
     let script = [true, false, false, true, true, false, true];
-    for (kind, greedy_kind) in [(LearnerKind::IeId3, RecordKind::Probe), (LearnerKind::OpenLoop, RecordKind::Attempt(Role::Test))] {
-        let result = run_epoch(&protocol(40, true), kind, 0, &Scripted::new(&script), &RandomBoxes::default());
+    for (kind, greedy_kind) in [(spec("ie_id3"), RecordKind::Probe), (spec("open_loop"), RecordKind::Attempt(Role::Test))] {
+        let result = run_epoch(&protocol(40, true), &kind, 0, &Scripted::new(&script), &RandomBoxes::default()).unwrap();
         let greedy: Vec<_> = result.records.iter().filter(|r| r.kind == greedy_kind).collect();
         assert_eq!(greedy.len(), 40, "{kind:?}");
         let classified: Vec<bool> = greedy.iter().map(|r| predicts_success(r.predicted) == r.success).collect();
@@ -162,6 +162,10 @@ fn classification_and_greedy_vectors_score_the_greedy_attempt() {
         assert!(succeeded.contains(&true) && succeeded.contains(&false), "{kind:?}: the script mixes outcomes");
     }
     // Random has no greedy attempt of its own without a probe.
-    let result = run_epoch(&protocol(5, false), LearnerKind::Random, 0, &Scripted::new(&script), &RandomBoxes::default());
+    let result = run_epoch(&protocol(5, false), &spec("random"), 0, &Scripted::new(&script), &RandomBoxes::default()).unwrap();
     assert!(result.classified.is_empty() && result.greedy.is_empty());
+}
+
+fn spec(name: &str) -> LearnerSpec {
+    LearnerSpec::parse(name).unwrap()
 }

@@ -2,7 +2,7 @@
 //! classification counts and the Student-t interval of their difference.
 
 use super::{EpochResult, SimStudy};
-use crate::learn::{LearnerKind, Role};
+use crate::learn::{LearnerSpec, Role};
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::collections::BTreeMap;
@@ -192,12 +192,12 @@ fn compare(ie: &[u32], ol: &[u32], window: usize) -> ClassificationComparison {
 /// the run; `random_action_success_rate` likewise.
 pub fn summarize(study: &SimStudy, results: &[EpochResult]) -> SimSummary {
     let mut learners = BTreeMap::new();
-    for &kind in &study.learners {
-        let mine: Vec<&EpochResult> = results.iter().filter(|r| r.learner == kind).collect();
+    for kind in &study.learners {
+        let mine: Vec<&EpochResult> = results.iter().filter(|r| r.learner == *kind).collect();
         learners.insert(kind.key().to_string(), summarize_learner(&mine, study));
     }
-    let ie = learners.get(LearnerKind::IeId3.key());
-    let ol = learners.get(LearnerKind::OpenLoop.key());
+    let ie = learners.get(LearnerSpec::IE_ID3);
+    let ol = learners.get(LearnerSpec::OPEN_LOOP);
     let both = |count: fn(&LearnerSummary) -> &[u32]| match (ie, ol) {
         (Some(ie), Some(ol)) => Some(compare(count(ie), count(ol), study.classification_window)),
         _ => None,
@@ -225,7 +225,7 @@ mod tests {
     use super::*;
 
     /// An epoch whose only content is its classification and greedy vectors.
-    fn epoch(learner: LearnerKind, index: u32, classified: &[bool], greedy: &[bool]) -> EpochResult {
+    fn epoch(learner: LearnerSpec, index: u32, classified: &[bool], greedy: &[bool]) -> EpochResult {
         EpochResult {
             learner,
             epoch: index,
@@ -245,15 +245,15 @@ mod tests {
             epochs: 2,
             interactions: 5,
             classification_window: 3,
-            learners: vec![LearnerKind::IeId3, LearnerKind::OpenLoop],
+            learners: vec![LearnerSpec::parse("ie_id3").unwrap(), LearnerSpec::parse("open_loop").unwrap()],
             ..SimStudy::default()
         };
         // The last two interactions lie outside the window and must not count.
         let results = [
-            epoch(LearnerKind::IeId3, 0, &[t, t, f, t, t], &[t, f, t, t, t]),
-            epoch(LearnerKind::IeId3, 1, &[t, t, t, f, f], &[t, t, t, f, f]),
-            epoch(LearnerKind::OpenLoop, 0, &[f, t, f, t, t], &[f, f, t, t, t]),
-            epoch(LearnerKind::OpenLoop, 1, &[f, f, f, t, t], &[t, f, f, t, t]),
+            epoch(LearnerSpec::parse("ie_id3").unwrap(), 0, &[t, t, f, t, t], &[t, f, t, t, t]),
+            epoch(LearnerSpec::parse("ie_id3").unwrap(), 1, &[t, t, t, f, f], &[t, t, t, f, f]),
+            epoch(LearnerSpec::parse("open_loop").unwrap(), 0, &[f, t, f, t, t], &[f, f, t, t, t]),
+            epoch(LearnerSpec::parse("open_loop").unwrap(), 1, &[f, f, f, t, t], &[t, f, f, t, t]),
         ];
         let s = summarize(&study, &results);
         assert_eq!(s.learners["ie_id3"].classification_correct, [2, 3]);
@@ -271,9 +271,14 @@ mod tests {
 
     #[test]
     fn without_open_loop_there_is_no_comparison() {
-        let study =
-            SimStudy { epochs: 1, interactions: 2, classification_window: 2, learners: vec![LearnerKind::IeId3], ..SimStudy::default() };
-        let s = summarize(&study, &[epoch(LearnerKind::IeId3, 0, &[true, false], &[true, true])]);
+        let study = SimStudy {
+            epochs: 1,
+            interactions: 2,
+            classification_window: 2,
+            learners: vec![LearnerSpec::parse("ie_id3").unwrap()],
+            ..SimStudy::default()
+        };
+        let s = summarize(&study, &[epoch(LearnerSpec::parse("ie_id3").unwrap(), 0, &[true, false], &[true, true])]);
         assert!(s.classification.is_none() && s.greedy_successes.is_none());
         assert_eq!(s.learners["ie_id3"].greedy_successes, [2]);
     }

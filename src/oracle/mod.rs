@@ -9,12 +9,13 @@ mod clearance;
 mod kinematic;
 mod physics;
 
-use crate::learn::{Action, ActionSpace, Outcome, Percept};
+use crate::learn::{Action, ActionSpace, Outcome, Percept, SuccessRule};
 use crate::objects::TableObject;
 use crate::scene::Placement;
 use crate::seed::ExpRng;
 use crate::shape::ActionFrame;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// The result of one grasp attempt.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -88,4 +89,9 @@ pub trait GraspOracle: Send + Sync {
     fn perceive(&self, object: &TableObject, rng: &mut ExpRng) -> Sight;
     /// Tries `action` on `object`, placed and seen as `sight` says.
     fn attempt(&self, object: &TableObject, sight: &Sight, action: &Action, rng: &mut ExpRng) -> Attempt;
+    /// The rule of success as a function of what the learner perceives, where one exists
+    /// (for the clairvoyant ceiling); `None` for oracles whose outcome the percept does not fix.
+    fn success_rule(&self) -> Option<Arc<dyn SuccessRule>> {
+        None
+    }
 }

@@ -7,7 +7,7 @@ fn small() -> SimStudy {
 }
 
 fn run_on(threads: usize, study: &SimStudy) -> Vec<graspbench::experiment::EpochResult> {
-    graspbench::run::thread_pool(threads).unwrap().install(|| study.run(&|| {}))
+    graspbench::run::thread_pool(threads).unwrap().install(|| study.run(&|| {}).unwrap())
 }
 
 /// Every float of every record, as bits.

@@ -4,6 +4,7 @@ mod anywhere;
 mod cli;
 mod determinism;
 mod lab;
+mod learners;
 mod objects;
 mod paper_sim;
 mod properties;

@@ -103,7 +103,7 @@ fn the_physics_sim_reference_is_reproduced_at_reduced_size() {
     };
     let k = if full_size() { full.interactions } else { 4 };
     let study = SimStudy { interactions: k, classification_window: full.classification_window.min(k), ..full.clone() };
-    let rerun = serde_json::to_value(summarize(&study, &study.run_on(&oracle, &full.objects, &|| {}))).unwrap();
+    let rerun = serde_json::to_value(summarize(&study, &study.run_on(&oracle, &full.objects, &|| {}).unwrap())).unwrap();
     let committed = json(&folder.join("summary.json"));
     let hint = regenerate_hint("results/paper/sim-physics", "paper sim --oracle physics --out results/paper/sim-physics");
     let (ours, theirs) = (curves(&rerun, k), curves(&committed, k));
@@ -134,7 +134,7 @@ fn the_lab_reference_is_reproduced_at_reduced_size() {
         let object = lab_object(name);
         for (condition, key) in ["learning", "random"].into_iter().enumerate() {
             for run in 0..runs {
-                let trials = study.run_job(&oracle, &object, LabJob { object: 0, condition, run }, &|| {});
+                let trials = study.run_job(&oracle, &object, LabJob { object: 0, condition, run }, &|| {}).unwrap();
                 let cumulative = trials.iter().filter(|t| t.success).count() as f64 / trials.len() as f64;
                 let committed = summary["objects"][name][key]["per_run"][run as usize].as_f64().unwrap();
                 assert_eq!(cumulative, committed, "{name} {key} run {run}: {}", regenerate_hint("results/paper/lab", "paper lab"));
