@@ -92,8 +92,9 @@ pub enum Error {
         learner: String,
         /// The epoch.
         epoch: u32,
-        /// What went wrong, naming the op and quoting the offending text.
-        cause: crate::learn::LearnerError,
+        /// What went wrong, naming the op and quoting the offending text (a
+        /// `learn::LearnerError`, boxed so that this bottom layer names no layer above it).
+        cause: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A results folder is unusable (e.g. `--resume` on a folder from another configuration).
     #[error("{}: {reason}", path.display())]

@@ -202,7 +202,7 @@ pub struct SimArgs {
     /// How to read the paper's "rotation(θ, z) followed by rotation(φ, x)" (kinematic oracle).
     #[arg(long, value_enum, default_value_t = OracleReading::RzRxW)]
     pub reading: OracleReading,
-    /// The scene file (physics oracle).
+    /// The scene file: the physics oracle's world, and the gripper span (`gripper.max_opening_mm`) of the kinematic oracle.
     /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
     #[arg(long)]
     pub scene: Option<PathBuf>,
@@ -277,7 +277,8 @@ impl SimArgs {
         })
     }
 
-    fn study(&self) -> SimStudy {
+    /// The study in `scene`, whose gripper span the kinematic oracle uses.
+    fn study(&self, scene: &SceneSpec) -> SimStudy {
         let (epochs, interactions, classification_window) = self.size();
         SimStudy {
             seed: self.seed,
@@ -289,7 +290,7 @@ impl SimArgs {
                 ie_alpha: self.ie_alpha,
                 tree: Id3Params { prune_confidence: (!self.no_prune).then_some(self.prune_alpha), ..Id3Params::default() },
             },
-            oracle: KinematicOracle { reading: self.reading, ..KinematicOracle::default() },
+            oracle: KinematicOracle::from_scene(scene, self.reading),
             ..SimStudy::default()
         }
     }
@@ -302,12 +303,10 @@ impl SimArgs {
     }
 
     /// The physics oracle and its objects, with --oracle physics, and where its inputs came from.
-    fn physics(&self, study: &SimStudy, inputs: &mut InputSources) -> Result<Option<PhysicsSim>> {
+    fn physics(&self, study: &SimStudy, spec: SceneSpec, inputs: &mut InputSources) -> Result<Option<PhysicsSim>> {
         if self.oracle == OracleChoice::Kinematic {
             return Ok(None);
         }
-        let (spec, scene_source) = SceneSpec::locate(self.scene.as_deref())?;
-        inputs.insert("scene".into(), scene_source);
         let oracle = PhysicsOracle { spec, mount: self.mount, perception: self.perception };
         let (objects, objects_label): (Arc<dyn ObjectSource>, String) = match &self.objects {
             None => (Arc::new(study.objects), "random boxes of section 3.4".to_string()),
@@ -364,9 +363,11 @@ pub(super) fn progress_bar(len: u64, what: &str, unit: &str) -> ProgressBar {
 }
 
 pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
-    let study = args.study();
-    let mut inputs = InputSources::new();
-    let physics = args.physics(&study, &mut inputs)?;
+    // One scene for both oracles: the kinematic one takes its gripper span from it.
+    let (scene, scene_source) = SceneSpec::locate(args.scene.as_deref())?;
+    let study = args.study(&scene);
+    let mut inputs = InputSources::from([("scene".to_string(), scene_source)]);
+    let physics = args.physics(&study, scene, &mut inputs)?;
     let what = if physics.is_some() { "simulation study (physics)" } else { "simulation study" };
     let bar = progress_bar(study.total_interactions(), what, "interactions");
     let options = SimRunOptions { out: args.out(), threads: args.threads, scatter_epochs: args.scatter_epochs, physics, inputs };

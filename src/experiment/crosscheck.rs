@@ -4,7 +4,7 @@
 
 use crate::learn::Action;
 use crate::objects::{ObjectSource, RandomBoxes};
-use crate::oracle::{band_extent, GraspOracle, KinematicOracle, Perception, PhysicsOracle};
+use crate::oracle::{band_extent, GraspOracle, KinematicOracle, OracleReading, Perception, PhysicsOracle};
 use crate::scene::Mount;
 use crate::scene::SceneSpec;
 use crate::seed::{Purpose, SeedStream};
@@ -95,7 +95,7 @@ pub fn cross_check(
     progress: &(dyn Fn() + Sync),
 ) -> Vec<CrossCheckRow> {
     let physics = PhysicsOracle { spec: spec.clone(), mount, perception: Perception::Truth };
-    let kinematic = KinematicOracle { span_mm: spec.gripper.max_opening_mm, ..KinematicOracle::default() };
+    let kinematic = KinematicOracle::from_scene(spec, OracleReading::default());
     let boxes = RandomBoxes::default();
     let seeds = SeedStream::new(seed);
     let half_band_mm = spec.gripper.finger_width_mm / 2.0;

@@ -186,7 +186,7 @@ pub fn run_epoch_with(
     tick: &(dyn Fn() + Sync),
 ) -> Result<EpochResult> {
     let space = oracle.action_space();
-    let fail = |cause: LearnerError| Error::Learner { learner: kind.key().to_string(), epoch, cause };
+    let fail = |cause: LearnerError| Error::Learner { learner: kind.key().to_string(), epoch, cause: Box::new(cause) };
     let percept_names = oracle.percept_names();
     let context = LearnerContext {
         percept_names: &percept_names,

@@ -21,6 +21,7 @@
 use super::{Attempt, GraspOracle, Sight};
 use crate::learn::{Action, ActionSpace, Outcome, Percept, SuccessRule};
 use crate::objects::{ObjectDims, ObjectSource, TableObject};
+use crate::scene::SceneSpec;
 use crate::seed::ExpRng;
 use serde::{Deserialize, Serialize};
 
@@ -78,12 +79,21 @@ pub struct KinematicOracle {
 }
 
 impl Default for KinematicOracle {
+    /// The default reading with the built-in scene's gripper ([`KinematicOracle::from_scene`]).
     fn default() -> Self {
-        KinematicOracle { reading: OracleReading::default(), span_mm: 70.0, theta_max_deg: 90.0, phi_max_deg: 90.0 }
+        KinematicOracle::from_scene(&SceneSpec::embedded(), OracleReading::default())
     }
 }
 
 impl KinematicOracle {
+    /// The section 3.4 model of the gripper in `scene`: its span is the scene file's
+    /// `gripper.max_opening_mm`, the one source of that number, so a scene with another
+    /// gripper changes the kinematic study as it changes the physics. θ and φ range over the
+    /// paper's [0°, 90°].
+    pub fn from_scene(scene: &SceneSpec, reading: OracleReading) -> Self {
+        KinematicOracle { reading, span_mm: scene.gripper.max_opening_mm, theta_max_deg: 90.0, phi_max_deg: 90.0 }
+    }
+
     /// The object's extent along the closing axis, mm.
     pub fn closing_extent_mm(&self, object: &ObjectDims, theta_deg: f64, phi_deg: f64) -> f64 {
         let c = self.reading.closing_axis(theta_deg, phi_deg);

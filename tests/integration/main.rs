@@ -1,6 +1,7 @@
 //! graspbench's integration tests: one test binary, one module per concern.
 
 mod anywhere;
+mod architecture;
 mod cli;
 mod determinism;
 mod lab;
