@@ -1,11 +1,12 @@
 //! The laboratory experiment's figures (the paper's figures 8–11): per object, the windowed
 //! hit rate of the learning and the random condition with their 95% bands, and the (θ, φ)
-//! scatter of the chosen actions. Drawn with the machinery of [`super::figures`], so they look
+//! scatter of the chosen actions. Drawn with the machinery of [`super::plot`], so they look
 //! like the simulation figures and come out as SVG and PNG from the same code.
 
-use super::figures::{
-    band_fill, join_notes, label, outcome_legend, write_both, Band, Curve, Figure, LegendEntry, LineFigure, Mark, ScatterFigure,
-    ScatterPanel, ScatterPoint, INK, LINE_SIZE, VERMILLION,
+use super::plot::draw::{band_fill, write_both};
+use super::plot::model::{
+    join_notes, label, outcome_legend, Band, Curve, Figure, LegendEntry, LineFigure, Mark, ScatterFigure, ScatterPanel, ScatterPoint, INK,
+    LINE_SIZE, VERMILLION,
 };
 use crate::error::{Error, Result};
 use crate::experiment::{LabConditionSummary, LabObjectSummary, LabSummary, LabTrial};

@@ -9,11 +9,17 @@ pub use records::{
 pub use redraw::redraw;
 
 pub mod crosscheck;
-pub mod figures;
+/// The paper's figures 12–16 and the plot point type, at their earlier path.
+pub mod figures {
+    pub use super::plot::model::ScatterPoint;
+    pub use super::sim_figures::write_sim_figures;
+}
 pub mod lab_figures;
 pub mod lab_markdown;
 pub mod markdown;
+pub mod plot;
 mod records;
 mod redraw;
 pub mod replay_svg;
 pub mod scan_figure;
+pub mod sim_figures;

@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 use crate::experiment::{EpochResult, RecordKind};
 use crate::files::{output_name, parent_of, sync_dir, write_atomic, write_atomic_with, OutputLock};
 use crate::learn::LearnerSpec;
-use crate::report::figures::ScatterPoint;
+use crate::report::plot::model::ScatterPoint;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fs;

@@ -2,8 +2,8 @@
 //! `summary.json` and `trials.csv` alone (figures are pure functions of results files, so
 //! nothing is simulated again).
 
-use super::figures::write_sim_figures;
 use super::markdown::sim_report;
+use super::sim_figures::write_sim_figures;
 use super::{lab_report, read_trials_scatter, write_lab_figures};
 use crate::error::{Error, Result};
 use crate::experiment::{LabSummary, LabTrial, SimSummary};

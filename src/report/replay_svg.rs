@@ -14,7 +14,7 @@ const PANELS: usize = 6;
 /// Writes `frames` as an SVG strip of [`PANELS`] side views to `path`.
 pub fn write_strip(path: &Path, spec: &SceneSpec, object: &dyn ObjectGeometry, frames: &[ReplayFrame]) -> Result<()> {
     let fig_err = |e: String| Error::Figure { path: path.to_path_buf(), reason: e };
-    super::figures::ensure_font().map_err(fig_err)?;
+    super::plot::draw::ensure_font().map_err(fig_err)?;
     let root = SVGBackend::new(path, (PANELS as u32 * 260, 300)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fig_err(e.to_string()))?;
     if frames.is_empty() {

@@ -19,7 +19,7 @@ fn oblique(p: &Point3<f64>) -> (f64, f64) {
 /// Writes the three panels to `path` (SVG).
 pub fn write_figure5(path: &Path, raw: &[Point3<f64>], used: &[Point3<f64>], surface: &[Point3<f64>], title: &str) -> Result<()> {
     let err = |e: String| Error::Figure { path: path.to_path_buf(), reason: e };
-    super::figures::ensure_font().map_err(err)?;
+    super::plot::draw::ensure_font().map_err(err)?;
     let root = SVGBackend::new(path, (1200, 460)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let (head, body) = root.split_vertically(40);
