@@ -5,7 +5,7 @@
 //! (object, condition, run) is an independent job, deterministic from the seed.
 
 use super::epoch::{run_epoch_with, Protocol, TrialRecord};
-use super::metrics::mean_var;
+use super::metrics::{mean_var, t_quantile};
 use crate::error::Result;
 use crate::learn::{LearnerParams, LearnerSpec};
 use crate::objects::{ObjectSource, TableObject};
@@ -14,7 +14,6 @@ use crate::scene::Mount;
 use crate::scene::SceneSpec;
 use crate::seed::ExpRng;
 use serde::{Deserialize, Serialize};
-use statrs::distribution::{ContinuousCDF, StudentsT};
 use statrs::statistics::{Data, OrderStatistics};
 use std::collections::BTreeMap;
 
@@ -334,7 +333,7 @@ fn t_interval95(x: &[f64], scale: fn(f64) -> f64) -> [f64; 2] {
         return [mean, mean];
     }
     let n = x.len() as f64;
-    let t = StudentsT::new(0.0, 1.0, n - 1.0).expect("invariant: n >= 2").inverse_cdf(0.975);
+    let t = t_quantile(n - 1.0, 0.975);
     let half = t * (var * scale(n)).sqrt();
     [mean - half, mean + half]
 }

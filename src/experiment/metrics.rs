@@ -157,6 +157,13 @@ pub(crate) fn mean_var(x: &[f64]) -> (f64, f64) {
     (mean, var)
 }
 
+/// The `p` quantile of Student's t with `df` degrees of freedom (`df >= 1`): the one place
+/// the interval helpers of the experiments (this two-sample interval, the laboratory
+/// experiment's one-sample intervals) take their critical value from.
+pub(crate) fn t_quantile(df: f64, p: f64) -> f64 {
+    StudentsT::new(0.0, 1.0, df).expect("invariant: df >= 1").inverse_cdf(p)
+}
+
 /// The two-sample Student-t confidence interval (pooled variance, `n₁ + n₂ − 2` degrees of
 /// freedom) for `mean(a) − mean(b)` at confidence `1 − alpha`.
 ///
@@ -176,7 +183,7 @@ pub fn student_t_interval(a: &[f64], b: &[f64], alpha: f64) -> (f64, f64) {
     }
     let pooled = ((na - 1.0) * va + (nb - 1.0) * vb) / df;
     let se = (pooled * (1.0 / na + 1.0 / nb)).sqrt();
-    let t = StudentsT::new(0.0, 1.0, df).expect("invariant: df >= 1").inverse_cdf(1.0 - alpha / 2.0);
+    let t = t_quantile(df, 1.0 - alpha / 2.0);
     let diff = ma - mb;
     (diff - t * se, diff + t * se)
 }

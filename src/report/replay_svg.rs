@@ -3,6 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::scene::{ObjectGeometry, SceneSpec};
+use crate::shape::convex_hull_2d;
 use crate::trial::ReplayFrame;
 use nalgebra::{Point3, Quaternion, UnitQuaternion, Vector3};
 use plotters::prelude::*;
@@ -67,26 +68,7 @@ fn projected_box(pose: &[f64; 7], half: &Vector3<f64>) -> Vec<(f64, f64)> {
             (p.x, p.z)
         })
         .collect();
-    convex_hull(corners)
-}
-
-/// Andrew's monotone chain.
-fn convex_hull(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
-    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
-    let mut hull: Vec<(f64, f64)> = Vec::new();
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
-        for &p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(p);
-        }
-        hull.pop();
-    }
-    hull
+    convex_hull_2d(corners.iter().map(|&(x, z)| [x, z]).collect()).into_iter().map(|[x, z]| (x, z)).collect()
 }
 
 #[cfg(test)]
@@ -95,7 +77,7 @@ mod tests {
 
     #[test]
     fn hull_of_a_square_with_an_inner_point() {
-        let h = convex_hull(vec![(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.5, 0.5)]);
+        let h = convex_hull_2d(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]]);
         assert_eq!(h.len(), 4);
     }
 }

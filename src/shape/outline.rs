@@ -21,8 +21,9 @@ pub(crate) struct Outline {
     pub perimeter: f64,
 }
 
-/// The convex hull of 2-D points (Andrew's monotone chain), counter-clockwise.
-fn convex_hull(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+/// The convex hull of 2-D points (Andrew's monotone chain), counter-clockwise, duplicates
+/// removed: the crate's one 2-D hull, used by the top view's outline and the replay figure.
+pub fn convex_hull_2d(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     p.dedup();
     if p.len() < 3 {
@@ -47,7 +48,7 @@ fn convex_hull(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
 impl Outline {
     /// The outline of `points` (at least one).
     pub fn of(points: &[Point3<f64>]) -> Self {
-        let hull = convex_hull(points.iter().map(|p| [p.x, p.y]).collect());
+        let hull = convex_hull_2d(points.iter().map(|p| [p.x, p.y]).collect());
         let n = hull.len();
         let area = 0.5 * (0..n).map(|i| hull[i][0] * hull[(i + 1) % n][1] - hull[(i + 1) % n][0] * hull[i][1]).sum::<f64>();
         let spacing = (area.abs() / points.len().max(1) as f64).sqrt();
@@ -148,7 +149,7 @@ mod tests {
     fn hull_of_a_ring_with_interior_points() {
         let mut pts: Vec<[f64; 2]> = (0..12).map(|k| f64::from(k) * PI / 6.0).map(|t| [t.cos(), t.sin()]).collect();
         pts.extend([[0.0, 0.0], [0.5, 0.1], [-0.3, 0.4]]);
-        let hull = convex_hull(pts);
+        let hull = convex_hull_2d(pts);
         assert_eq!(hull.len(), 12);
     }
 
