@@ -6,29 +6,39 @@
 //! ## The pipeline
 //!
 //! ```text
-//! ObjectSource ──► object ──► GraspOracle::perceive ──► percept P
+//! ObjectSource ──► object ──► GraspOracle::perceive ──► Sight (percept P, where it lies)
+//!     (physics: PreparedTrial settles the object, scan::perceive sweeps, processes, fits)
 //!                                   │
 //!        Learner::select(P, space, rng) ──► action A ──► GraspOracle::attempt ──► outcome O
+//!     (physics: PreparedTrial::grasp: transit, guarded approach, guarded close, lift, hold, check)
 //!                                   │
-//!        Learner::observe(P, A, O); TrialRecord ──► results/<run>/ ──► figures, REPORT.md
+//!        Learner::observe(P, A, O); TrialRecord ──► run:: ──► report:: ──► results/<run>/
 //! ```
 //!
-//! ## Module map
+//! ## Module map, by layer
 //!
-//! | module | role |
-//! |---|---|
-//! | [`bench`] | versioned tasks, the benchmark run of any learners with its canonical scores, the leaderboard |
-//! | [`learn`] | the learner interface, ID3 with real-valued splits, C4.5 pruning, Wilson bounds, IE-ID3 and the baselines |
-//! | [`objects`] | object meshes (OBJ, STL, PLY) with TOML sidecars: validation, VHACD decomposition cached on disk, the paper's six objects, catalogs and the settle test |
-//! | [`oracle`] | grasp outcome models: the section 3.4 kinematic clearance oracle and its object distribution |
-//! | [`experiment`] | the one protocol loop, parallel epochs, and the paper's statistics |
-//! | [`report`] | results files (atomic run folders, CSV, JSON, manifest), figures and `REPORT.md` |
-//! | [`robot`] | the PUMA 560 arm (Corke's `mdl_puma560`): forward and closed-form inverse kinematics, joint and Cartesian moves |
-//! | [`scan`] | the laser-stripe scanner on the perceptual arm: ray-cast range images, shadows, noise, erosion and subsampling |
-//! | [`seed`] | the (seed, epoch, purpose) random streams |
-//! | [`shape`] | superquadrics: the inside–outside function, top views, the Solina–Bajcsy fit to a point cloud and the canonical (h, w, l) percept |
-//! | [`error`] | the crate's error type |
-//! | [`files`] | atomic writes and the output lock, for every layer |
+//! Each module imports only from the layers below it (the full picture, and where a new
+//! learner, oracle, object source or study goes, is in `docs/ARCHITECTURE.md`; the test
+//! `architecture::layers_import_downwards_only` holds the code to it).
+//!
+//! | layer | module | role |
+//! |---|---|---|
+//! | 0 | [`error`] | the crate's error type, every variant naming the file, field, learner or epoch |
+//! | 1 | [`math`], [`seed`], [`files`] | frames and conversions; the (seed, job, purpose) random streams; atomic writes and the output lock |
+//! | 2 | [`learn`] | the learner interface and its open registry (`LearnerSpec`), ID3 with real-valued splits, C4.5 pruning, Wilson bounds, IE-ID3, the baselines, learners in other languages over JSON lines (`exec:`) |
+//! | 3 | [`robot`] | the PUMA 560 (Corke's `mdl_puma560`): forward and closed-form inverse kinematics, joint and Cartesian moves |
+//! | 3 | [`shape`] | superquadrics, the Solina–Bajcsy fit, the canonical (h, w, l) percept and the object-centred action frame |
+//! | 4 | [`scene`] | the scene file (every physical constant, the gripper's span included), the rapier world: table, foam pad, object, gripper, the carriers (arm or free gripper) |
+//! | 5 | [`objects`] | object meshes with sidecars: validation, VHACD decomposition cached on disk, the paper's six (built in), catalogs, object sources, the settle test |
+//! | 5 | [`scan`] | the laser-stripe scanner and the one perception chain ([`scan::perceive`]: sweep, range processing, fit) |
+//! | 6 | [`trial`] | the grasp trial, staged: settle, perceive, then grasp by phases, ending in an outcome |
+//! | 7 | [`oracle`] | [`oracle::GraspOracle`]: the section 3.4 kinematic model or the rapier trial, perceiving by truth or scan |
+//! | 8 | [`experiment`] | the one protocol loop, the simulation and laboratory studies as data, the cross-check, statistics |
+//! | 9 | [`report`] | pure functions of results: run folders, CSV, JSON, manifests, figures, `REPORT.md` |
+//! | 10 | [`run`], [`bench`] | a whole configuration checked, the one thread pool, jobs run and checkpointed, run folders written; versioned tasks, scores and the leaderboard |
+//!
+//! The command line (`src/cli`, in the binary) parses arguments into the run layer's options
+//! and prints what comes back; `main.rs` turns errors into messages and exit codes.
 //!
 //! ## Determinism
 //!
