@@ -152,3 +152,35 @@ fn the_protocol_loop_runs_on_the_physics_oracle() {
         assert!((p - t).abs() < 6.0, "fitted {:?} vs true (h, w ≤ l) {canonical:?}", first.percept.0);
     }
 }
+
+/// An object the scanner cannot see (a 2 mm bead under a 1.5 mm stripe, erased by the mask's
+/// opening): no percept, no grasp aimed at the true pose, nothing learned from it.
+#[test]
+fn an_object_the_scanner_cannot_see_is_a_perception_failure_never_the_truth() {
+    use graspbench::experiment::{run_epoch, SimStudy};
+    use graspbench::learn::LearnerSpec;
+    use graspbench::objects::{ObjectSource, TableObject};
+    use graspbench::oracle::{GraspOracle, Perception, PhysicsOracle, PERCEPTION_FAILED};
+    use graspbench::seed::{ExpRng, Purpose, SeedStream};
+    use std::sync::Arc;
+    struct Bead;
+    impl ObjectSource for Bead {
+        fn next_object(&self, _rng: &mut ExpRng) -> TableObject {
+            TableObject::shaped("bead", Arc::new(Primitive::parse("sphere:2").unwrap()))
+        }
+    }
+    let oracle = PhysicsOracle { spec: lab(), mount: Mount::Free, perception: Perception::Scan };
+    let mut rng = SeedStream::new(1).stream(0, Purpose::Oracle);
+    let sight = oracle.perceive(&Bead.next_object(&mut rng), &mut rng);
+    let why = sight.failure.clone().expect("a 2 mm bead is not seen");
+    assert!(why.contains("no object points"), "{why}");
+    assert!(sight.percept.0.iter().all(|v| v.is_nan()) && sight.frame.is_none(), "{sight:?}");
+    let protocol = SimStudy { interactions: 3, classification_window: 3, ..SimStudy::default() }.protocol();
+    let epoch = run_epoch(&protocol, &LearnerSpec::parse("ie_id3").unwrap(), 0, &oracle, &Bead).unwrap();
+    assert!(!epoch.records.is_empty());
+    for r in &epoch.records {
+        assert_eq!(r.mode, PERCEPTION_FAILED, "{r:?}");
+        assert!(!r.success && r.action.0.iter().all(|v| v.is_nan()) && r.predicted.is_nan(), "{r:?}");
+    }
+    assert!(epoch.hit.iter().all(|&h| h == 0.0));
+}
