@@ -3,7 +3,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use graspbench::bench::{leaderboard, run_bench, BenchOptions, BenchSummary, Task};
+use graspbench::bench::{leaderboard, run_bench, write_leaderboard, BenchOptions, BenchSummary, Task};
 use graspbench::learn::LearnerSpec;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -26,6 +26,10 @@ pub struct BenchArgs {
     /// Master seed (default: the task's).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Interactions per epoch (laboratory tasks: trials per run; default: the task's), for
+    /// quick checks. Like --epochs it changes the task's definition and so its hash.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub interactions: Option<u64>,
     /// Worker threads (0: one per core). Results do not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -35,6 +39,10 @@ pub struct BenchArgs {
     /// Longest wait for one answer of an exec: learner, seconds.
     #[arg(long, default_value_t = 30.0, value_parser = super::paper::positive_seconds)]
     pub learner_timeout: f64,
+    /// Finish an earlier run of the same task and learners from its checkpoint: only the
+    /// epochs that failed or never finished run again.
+    #[arg(long)]
+    pub resume: bool,
     /// Print the tasks and the built-in learners, and exit.
     #[arg(long)]
     pub list: bool,
@@ -46,7 +54,8 @@ pub struct LeaderboardArgs {
     /// Benchmark run folders of one task.
     #[arg(required = true)]
     pub runs: Vec<PathBuf>,
-    /// Write the Markdown table here instead of printing it.
+    /// Write the Markdown table here instead of printing it, with the same table as JSON and
+    /// the ranking as a figure (SVG and PNG) beside it under the same name.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -58,18 +67,29 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
     }
     let id = args.task.as_deref().context("--task is required")?;
     let mut task = Task::find(id).map_err(anyhow::Error::msg)?;
-    task.epochs = args.epochs.unwrap_or(task.epochs);
-    task.seed = args.seed.unwrap_or(task.seed);
+    if let Some(n) = args.epochs {
+        task = task.with_epochs(n);
+    }
+    if let Some(s) = args.seed {
+        task = task.with_seed(s);
+    }
+    if let Some(n) = args.interactions {
+        task = task.with_interactions(n as usize);
+    }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("results/bench").join(&task.id));
-    let options = BenchOptions { out: out.clone(), threads: args.threads, learner_timeout: Duration::from_secs_f64(args.learner_timeout) };
-    let bar =
-        super::paper::progress_bar((task.epochs * task.protocol.interactions * args.learners.len()) as u64, "benchmark", "interactions");
+    let options = BenchOptions {
+        out: out.clone(),
+        threads: args.threads,
+        learner_timeout: Duration::from_secs_f64(args.learner_timeout),
+        resume: args.resume,
+    };
+    let bar = super::paper::progress_bar((task.epochs() * task.interactions() * args.learners.len()) as u64, "benchmark", "interactions");
     let summary = run_bench(&task, &args.learners, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_summary(&summary, &out);
     if summary.failed_epochs() > 0 {
         bail!(
-            "{} epochs failed (the first: {}); the other results are in {}",
+            "{} epochs failed (the first: {}); the other results are in {}; rerun the same command with --resume to run only those",
             summary.failed_epochs(),
             first_failure(&summary),
             out.display()
@@ -97,22 +117,26 @@ fn list() {
 }
 
 fn print_summary(s: &BenchSummary, out: &std::path::Path) {
-    println!("{} ({} epochs, seed {}, hash {})", s.task, s.epochs, s.seed, &s.task_hash[..12]);
+    println!("{} ({} epochs, seed {}, hash {})", s.task, s.epochs, s.seed, &s.task_hash[..12.min(s.task_hash.len())]);
     println!("{:<40} {:>14} {:>20} {:>11} {:>7}", "learner", "mean hit rate", "95% CI", "normalised", "failed");
     for (k, l) in &s.learners {
         let normalized = l.normalized_score.map_or("—".to_string(), |v| format!("{v:.3}"));
         let ci = format!("[{:.3}, {:.3}]", l.hit_rate_ci95[0], l.hit_rate_ci95[1]);
         println!("{k:<40} {:>14.3} {ci:>20} {normalized:>11} {:>7}", l.mean_hit_rate, l.failed_epochs);
     }
-    println!("{:.2} s wall ({:.0} attempts/s); results in {}", s.wall_s, s.attempts_per_s, out.display());
+    let resumed = if s.resumed_epochs > 0 { format!(", {} epochs resumed from the checkpoint", s.resumed_epochs) } else { String::new() };
+    println!("{:.2} s wall ({:.0} attempts/s{resumed}); results in {}", s.wall_s, s.attempts_per_s, out.display());
 }
 
 pub(super) fn leaderboard_cmd(args: &LeaderboardArgs) -> Result<()> {
     let board = leaderboard(&args.runs)?;
-    let text = board.markdown();
     match &args.out {
-        Some(path) => std::fs::write(path, &text).with_context(|| format!("{}: cannot write", path.display()))?,
-        None => print!("{text}"),
+        Some(path) => {
+            for written in write_leaderboard(&board, path)? {
+                println!("wrote {}", written.display());
+            }
+        }
+        None => print!("{}", board.markdown()),
     }
     Ok(())
 }

@@ -68,7 +68,7 @@ impl RecordKind {
 }
 
 /// One row of `trials.csv`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrialRecord {
     /// Which learner.
     pub learner: LearnerSpec,
@@ -96,7 +96,7 @@ pub struct TrialRecord {
     /// Whether the grasp succeeded.
     pub success: bool,
     /// How the attempt ended (`Success` or the oracle's failure mode).
-    pub mode: &'static str,
+    pub mode: std::sync::Arc<str>,
     /// The oracle's extent along the closing axis, mm.
     pub closing_extent_mm: f64,
     /// Distance of the perceived centroid from the true one, mm (oracles with a scene).
@@ -107,8 +107,8 @@ pub struct TrialRecord {
     pub fitted: Option<bool>,
 }
 
-/// Everything one epoch of one learner produced.
-#[derive(Debug, Clone, PartialEq)]
+/// Everything one epoch of one learner produced (serialisable, so a run can checkpoint it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpochResult {
     /// Which learner.
     pub learner: LearnerSpec,
@@ -236,7 +236,7 @@ pub fn run_epoch_with(
                 predicted,
                 propensity,
                 success: attempt.outcome.is_success(),
-                mode: attempt.mode,
+                mode: attempt.mode.into(),
                 closing_extent_mm: attempt.closing_extent_mm,
                 centroid_error_mm,
                 yaw_error_deg,

@@ -163,6 +163,19 @@ impl ObjectSource for SameObject {
 impl LabStudy {
     /// Rejects parameters that cannot run, naming the field.
     pub fn check(&self) -> crate::Result<()> {
+        if self.conditions.len() != 2 {
+            return Err(crate::Error::InvalidParam {
+                name: "conditions".into(),
+                value: format!("{:?}", self.conditions),
+                expected: "a learning condition and a baseline".into(),
+            });
+        }
+        self.check_protocol()
+    }
+
+    /// [`check`](Self::check) without the conditions: what a benchmark of any learners on
+    /// this protocol needs.
+    pub fn check_protocol(&self) -> crate::Result<()> {
         let bad = |name: &str, value: String, expected: &str| {
             Err(crate::Error::InvalidParam { name: name.into(), value, expected: expected.into() })
         };
@@ -175,9 +188,6 @@ impl LabStudy {
                 self.trials.to_string(),
                 &format!("at least the hit-rate window ({}), which must be positive", self.window),
             );
-        }
-        if self.conditions.len() != 2 {
-            return bad("conditions", format!("{:?}", self.conditions), "a learning condition and a baseline");
         }
         self.learner_params.check()?;
         if !(self.phi_max_deg.is_finite() && self.phi_max_deg > 0.0) {
@@ -237,10 +247,22 @@ impl LabStudy {
     /// Runs `job` on `object`, calling `tick` after each trial (see [`epoch_of`](Self::epoch_of)
     /// for its streams).
     pub fn run_job(&self, oracle: &PhysicsOracle, object: &TableObject, job: LabJob, tick: &(dyn Fn() + Sync)) -> Result<Vec<LabTrial>> {
-        let kind = &self.conditions[job.condition];
-        let epoch = Self::epoch_of(&object.name, job.run);
-        let result = run_epoch_with(&self.protocol(), kind, epoch, oracle, &SameObject(object.clone()), tick)?;
-        Ok(result.records.iter().map(|r| LabTrial::of(r, kind, job.run)).collect())
+        self.run_learner(oracle, object, &self.conditions[job.condition], job.run, tick)
+    }
+
+    /// Run `run` of `learner` on `object` (any learner, not only the study's conditions: the
+    /// laboratory benchmark task), on the same streams as [`run_job`](Self::run_job).
+    pub fn run_learner(
+        &self,
+        oracle: &PhysicsOracle,
+        object: &TableObject,
+        learner: &LearnerSpec,
+        run: u32,
+        tick: &(dyn Fn() + Sync),
+    ) -> Result<Vec<LabTrial>> {
+        let epoch = Self::epoch_of(&object.name, run);
+        let result = run_epoch_with(&self.protocol(), learner, epoch, oracle, &SameObject(object.clone()), tick)?;
+        Ok(result.records.iter().map(|r| LabTrial::of(r, learner, run)).collect())
     }
 }
 

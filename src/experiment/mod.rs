@@ -9,6 +9,8 @@ pub use lab::{
     LabSummary, LabTrial, PAPER_CUMULATIVE,
 };
 pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
+pub use score::{bench_summary, score_lab, score_sim, BenchSummary, Checkpoint, FailedEpoch, LearnerScore};
+pub use task::{Task, TaskProtocol, TaskStudy};
 
 mod crosscheck;
 mod epoch;
@@ -16,6 +18,8 @@ mod epoch;
 mod epoch_tests;
 mod lab;
 mod metrics;
+mod score;
+mod task;
 
 use crate::error::Result;
 use crate::learn::{LearnerParams, LearnerSpec};

@@ -4,10 +4,12 @@
 pub use clearance::band_extent;
 pub use kinematic::{KinematicOracle, OracleReading};
 pub use physics::{Perception, PhysicsOracle, ScanPercept};
+pub use spec::OracleSpec;
 
 mod clearance;
 mod kinematic;
 mod physics;
+mod spec;
 
 use crate::learn::{Action, ActionSpace, Outcome, Percept, SuccessRule};
 use crate::objects::TableObject;

@@ -1,22 +1,20 @@
 //! One laboratory-experiment run from configuration to a committed run folder, resumable.
 //!
-//! Finished jobs (one condition's run on one object) are checkpointed one file each in a
-//! hidden folder beside the run, `.<name>.resume/`, written atomically. A run that is killed
-//! leaves no run folder (only the hidden checkpoint); `--resume` loads the finished jobs,
-//! runs the rest and writes the same results an uninterrupted run writes, because every job
-//! is deterministic from (seed, object, run).
+//! Finished jobs (one condition's run on one object) are checkpointed ([`CheckpointDir`]); a
+//! killed run leaves only the hidden checkpoint, and `--resume` finishes it with the results
+//! an uninterrupted run writes, because every job is deterministic from (seed, object, run).
 
+use super::checkpoint::CheckpointDir;
 use super::thread_pool;
 use crate::error::{Error, Result};
 use crate::experiment::{summarize_lab, LabJob, LabStudy, LabSummary, LabTrial};
-use crate::files::{write_atomic, OutputLock};
+use crate::files::OutputLock;
 use crate::objects::TableObject;
 use crate::report::{lab_report, write_lab_figures, write_lab_trials_csv, InputSources, Manifest, RunDir};
 use crate::scene::SceneSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Where and how to run.
@@ -65,62 +63,8 @@ fn fingerprint(o: &TableObject) -> String {
     format!("{} {:?} {:?} {:?} {:?}", o.name, d.h_mm, d.w_mm, d.l_mm, material)
 }
 
-/// The hidden checkpoint folder of the run at `out`.
-fn checkpoint_dir(out: &Path) -> Result<PathBuf> {
-    let name = out
-        .file_name()
-        .and_then(|n| n.to_str())
-        .ok_or_else(|| Error::Results { path: out.to_path_buf(), reason: "the output path must end in a folder name".into() })?;
-    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    Ok(parent.join(format!(".{name}.resume")))
-}
-
-fn job_file(dir: &Path, job: &LabJob) -> PathBuf {
-    dir.join(format!("o{}-c{}-r{}.json", job.object, job.condition, job.run))
-}
-
-fn to_json<T: Serialize>(value: &T, path: &Path) -> Result<String> {
-    serde_json::to_string(value).map_err(|e| Error::Results { path: path.to_path_buf(), reason: e.to_string() })
-}
-
-/// Prepares the checkpoint folder: fresh (any old one removed) unless resuming, in which
-/// case its configuration must be this one. Returns the jobs already finished.
-fn open_checkpoint(
-    dir: &Path,
-    config: &CheckpointConfig,
-    jobs: &[LabJob],
-    expected_trials: usize,
-    resume: bool,
-) -> Result<Vec<(LabJob, Vec<LabTrial>)>> {
-    let config_path = dir.join("config.json");
-    if resume && dir.exists() {
-        let text = fs::read_to_string(&config_path).map_err(|e| Error::io(&config_path, e))?;
-        let old: CheckpointConfig = serde_json::from_str(&text)
-            .map_err(|e| Error::Results { path: config_path.clone(), reason: format!("not a laboratory checkpoint: {e}") })?;
-        if &old != config {
-            return Err(Error::Results {
-                path: dir.to_path_buf(),
-                reason: "the checkpoint was made with another configuration (seed, runs, trials, scene or objects); run without --resume to start over".into(),
-            });
-        }
-        // A job file that does not read back whole (it cannot be half-written, but it may
-        // have been damaged) is simply run again.
-        let done = jobs
-            .iter()
-            .filter_map(|job| {
-                let text = fs::read_to_string(job_file(dir, job)).ok()?;
-                let trials: Vec<LabTrial> = serde_json::from_str(&text).ok()?;
-                (trials.len() == expected_trials && trials.iter().all(|t| t.run == job.run)).then_some((*job, trials))
-            })
-            .collect();
-        return Ok(done);
-    }
-    if dir.exists() {
-        fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    }
-    fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    write_atomic(&config_path, to_json(config, &config_path)?.as_bytes())?;
-    Ok(Vec::new())
+fn job_name(job: &LabJob) -> String {
+    format!("o{}-c{}-r{}", job.object, job.condition, job.run)
 }
 
 /// Runs the study on `objects` in scene `spec`, checkpointing each job, then writes
@@ -141,7 +85,6 @@ pub fn run_lab(
     let threads = pool.current_num_threads();
     let names: Vec<String> = objects.iter().map(|o| o.name.to_string()).collect();
     let jobs = study.jobs(objects.len());
-    let checkpoint = checkpoint_dir(&options.out)?;
     let config = CheckpointConfig {
         study: study.clone(),
         scene: spec.clone(),
@@ -150,7 +93,14 @@ pub fn run_lab(
         crate_version: env!("CARGO_PKG_VERSION").to_string(),
         commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()).map(String::from),
     };
-    let done = open_checkpoint(&checkpoint, &config, &jobs, study.trials, options.resume)?;
+    let checkpoint = CheckpointDir::open(&options.out, &config, options.resume, "seed, runs, trials, scene or objects")?;
+    let done: Vec<(LabJob, Vec<LabTrial>)> = jobs
+        .iter()
+        .filter_map(|job| {
+            let valid = |t: &Vec<LabTrial>| t.len() == study.trials && t.iter().all(|t| t.run == job.run);
+            checkpoint.load(&job_name(job), valid).map(|t| (*job, t))
+        })
+        .collect();
     let resumed_jobs = done.len();
     for _ in 0..done.iter().map(|(_, t)| t.len()).sum::<usize>() {
         tick();
@@ -162,8 +112,7 @@ pub fn run_lab(
         todo.par_iter()
             .map(|&job| {
                 let trials = study.run_job(&oracle, &objects[job.object], job, tick)?;
-                let path = job_file(&checkpoint, &job);
-                write_atomic(&path, to_json(&trials, &path)?.as_bytes())?;
+                checkpoint.save(&job_name(&job), &trials)?;
                 Ok((job, trials))
             })
             .collect::<Result<Vec<_>>>()
@@ -190,7 +139,7 @@ pub fn run_lab(
         Manifest::new("lab", &config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone()).with_inputs(&options.inputs);
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
-    fs::remove_dir_all(&checkpoint).map_err(|e| Error::io(&checkpoint, e))?;
+    checkpoint.remove()?;
     Ok(LabRunOutput { path, summary, files, resumed_jobs })
 }
 

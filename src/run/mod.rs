@@ -7,10 +7,14 @@
 //! The command line only parses arguments into these options and prints what comes back;
 //! the studies in [`crate::experiment`] only compute.
 
+pub use bench::{run_bench, BenchOptions};
+pub use checkpoint::CheckpointDir;
 pub use crosscheck::{run_crosscheck, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
 pub use lab::{run_lab, LabRunOptions, LabRunOutput};
 pub use sim::{run_sim, PhysicsSim, SimRunOptions, SimRunOutput};
 
+mod bench;
+mod checkpoint;
 mod crosscheck;
 mod lab;
 mod sim;

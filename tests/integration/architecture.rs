@@ -24,11 +24,11 @@ const LAYERS: [(&str, u8); 19] = [
     ("oracle", 7),
     ("experiment", 8),
     ("report", 9),
-    ("bench", 10),
+    ("bench", 11),
     ("run", 10),
-    ("cli", 11),
-    ("lib", 12),
-    ("main", 12),
+    ("cli", 12),
+    ("lib", 13),
+    ("main", 13),
 ];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {

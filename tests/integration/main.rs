@@ -2,6 +2,7 @@
 
 mod anywhere;
 mod architecture;
+mod bench;
 mod cli;
 mod determinism;
 mod lab;

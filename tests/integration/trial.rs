@@ -140,7 +140,7 @@ fn the_protocol_loop_runs_on_the_physics_oracle() {
     // Every attempt grasped the object exactly as it was scanned (the rebuilt scene settled
     // bit for bit where the scanned one did), and the fitted frame was close to the truth.
     for r in &epoch.records {
-        assert_ne!(r.mode, "PhysicsInvalid", "{r:?}");
+        assert_ne!(&*r.mode, "PhysicsInvalid", "{r:?}");
         assert!(r.centroid_error_mm.unwrap() < 5.0 && r.yaw_error_deg.unwrap() < 3.0, "{r:?}");
     }
     let first = &epoch.records[0];
@@ -179,7 +179,7 @@ fn an_object_the_scanner_cannot_see_is_a_perception_failure_never_the_truth() {
     let epoch = run_epoch(&protocol, &LearnerSpec::parse("ie_id3").unwrap(), 0, &oracle, &Bead).unwrap();
     assert!(!epoch.records.is_empty());
     for r in &epoch.records {
-        assert_eq!(r.mode, PERCEPTION_FAILED, "{r:?}");
+        assert_eq!(&*r.mode, PERCEPTION_FAILED, "{r:?}");
         assert!(!r.success && r.action.0.iter().all(|v| v.is_nan()) && r.predicted.is_nan(), "{r:?}");
     }
     assert!(epoch.hit.iter().all(|&h| h == 0.0));

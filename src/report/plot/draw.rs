@@ -6,8 +6,9 @@
 //! Data problems never panic: empty curves and non-finite values are skipped (curves are
 //! broken at NaN), and a panel with nothing to show says "no data".
 
-use super::model::{Figure, LegendEntry, LineFigure, Mark, ScatterFigure, FAILURE_CROSS, INK, MID_GRAY, SUCCESS_DOT};
+use super::model::{Figure, IntervalFigure, LegendEntry, LineFigure, Mark, ScatterFigure, FAILURE_CROSS, INK, MID_GRAY, SUCCESS_DOT};
 use crate::error::{Error, Result};
+use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -83,6 +84,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, figure: &Figure) -> Dr
     let (title, note, legend) = match figure {
         Figure::Lines(f) => (&f.title, &f.note, &f.legend),
         Figure::Scatter(f) => (&f.title, &f.note, &f.legend),
+        Figure::Intervals(f) => (&f.title, &f.note, &f.legend),
     };
     let extra_lines = note.split('\n').count().saturating_sub(1) as u32;
     let (header, rest) = root.split_vertically(HEADER_H + NOTE_LINE_H * extra_lines);
@@ -93,6 +95,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, figure: &Figure) -> Dr
     match figure {
         Figure::Lines(f) => draw_lines(&body, f)?,
         Figure::Scatter(f) => draw_scatter(&body, f)?,
+        Figure::Intervals(f) => draw_intervals(&body, f)?,
     }
     root.present().msg()
 }
@@ -210,26 +213,13 @@ fn draw_lines<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &LineFigur
         let max = fig.curves.iter().flat_map(|c| c.points.iter().copied()).filter(|v| v.is_finite()).fold(0.0_f64, f64::max);
         0.0..if max > 0.0 { max * 1.05 } else { 1.0 }
     });
-    let mut chart = ChartBuilder::on(body)
-        .margin_left(12)
-        .margin_right(28)
-        .margin_top(6)
-        .margin_bottom(10)
-        .x_label_area_size(52)
-        .y_label_area_size(72)
-        .build_cartesian_2d(1..len, y_range)
-        .msg()?;
+    let mut chart = chart_builder(body, 72).build_cartesian_2d(1..len, y_range).msg()?;
     chart
         .configure_mesh()
-        .bold_line_style(MESH_BOLD)
-        .light_line_style(MESH_LIGHT)
-        .max_light_lines(4)
-        .axis_style(INK)
+        .house_style()
         .x_desc(fig.x_label.as_str())
         .y_desc(fig.y_label.as_str())
         .y_label_formatter(&|y| format!("{y:.*}", fig.y_decimals))
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
         .draw()
         .msg()?;
     if !has_data {
@@ -256,6 +246,58 @@ fn draw_lines<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &LineFigur
         }
     }
     Ok(())
+}
+
+/// The rows of an interval figure, the first at the top; rows with a non-finite value are
+/// labelled but not drawn.
+fn draw_intervals<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &IntervalFigure) -> Drawn {
+    let n = fig.rows.len().max(1);
+    let top = n as f64 - 0.5;
+    // Row i sits at y = n − 1 − i, so the first row is drawn at the top.
+    let label_of = |y: &f64| {
+        let i = (top - 0.5 - y).round();
+        if (y - y.round()).abs() < 1e-6 && i >= 0.0 {
+            fig.rows.get(i as usize).map_or(String::new(), |r| r.label.clone())
+        } else {
+            String::new()
+        }
+    };
+    let mut chart = chart_builder(body, 260).build_cartesian_2d(fig.x_range.clone(), -0.5..top).msg()?;
+    chart.configure_mesh().house_style().x_desc(fig.x_label.as_str()).y_labels(n * 2 + 1).y_label_formatter(&label_of).draw().msg()?;
+    if let Some(x) = fig.reference.filter(|x| x.is_finite()) {
+        chart.draw_series(DashedLineSeries::new([(x, -0.5), (x, top)], 7, 5, ShapeStyle::from(MID_GRAY).stroke_width(1))).msg()?;
+    }
+    for (i, r) in fig.rows.iter().enumerate().filter(|(_, r)| r.value.is_finite()) {
+        let y = top - 0.5 - i as f64;
+        if r.lo.is_finite() && r.hi.is_finite() {
+            chart.draw_series(LineSeries::new([(r.lo, y), (r.hi, y)], ShapeStyle::from(r.color).stroke_width(3))).msg()?;
+        }
+        chart.draw_series(std::iter::once(Circle::new((r.value, y), 6, ShapeStyle::from(r.color).filled()))).msg()?;
+    }
+    Ok(())
+}
+
+/// A chart builder with the figures' margins and a y label area `y_label_area` wide.
+fn chart_builder<'a, 'b, DB: DrawingBackend>(area: &'a DrawingArea<DB, Shift>, y_label_area: u32) -> ChartBuilder<'a, 'b, DB> {
+    let mut builder = ChartBuilder::on(area);
+    builder.margin_left(12).margin_right(28).margin_top(6).margin_bottom(10).x_label_area_size(52).y_label_area_size(y_label_area);
+    builder
+}
+
+/// The figures' grid, axis and label styles on a chart's mesh.
+trait HouseStyle {
+    fn house_style(&mut self) -> &mut Self;
+}
+
+impl<X: Ranged, Y: Ranged, DB: DrawingBackend> HouseStyle for MeshStyle<'_, '_, X, Y, DB> {
+    fn house_style(&mut self) -> &mut Self {
+        self.bold_line_style(MESH_BOLD)
+            .light_line_style(MESH_LIGHT)
+            .max_light_lines(4)
+            .axis_style(INK)
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+    }
 }
 
 /// Splits a band into runs of two or more positions where both edges are finite, as
@@ -298,16 +340,11 @@ fn draw_scatter<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &Scatter
             .msg()?;
         chart
             .configure_mesh()
-            .bold_line_style(MESH_BOLD)
-            .light_line_style(MESH_LIGHT)
-            .max_light_lines(4)
-            .axis_style(INK)
+            .house_style()
             .x_desc(fig.x_label.as_str())
             .y_desc(fig.y_label.as_str())
             .x_label_formatter(&|x| format!("{x:.0}"))
             .y_label_formatter(&|y| format!("{y:.0}"))
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 17))
             .draw()
             .msg()?;
         if panel.points.is_empty() {

@@ -54,6 +54,8 @@ pub(crate) enum Figure {
     Lines(LineFigure),
     /// Side-by-side scatter panels.
     Scatter(ScatterFigure),
+    /// One labelled row per entry, a value with its interval (a leaderboard).
+    Intervals(IntervalFigure),
 }
 
 /// What a legend entry shows next to its label.
@@ -162,6 +164,31 @@ pub(crate) struct ScatterFigure {
     /// The axes' ranges shared by every panel, widened if any point lies outside them.
     pub(crate) x_range: Range<f64>,
     pub(crate) y_range: Range<f64>,
+}
+
+/// One row of an interval figure: a value and its interval.
+#[derive(Debug, Clone)]
+pub(crate) struct IntervalRow {
+    pub(crate) label: String,
+    pub(crate) value: f64,
+    pub(crate) lo: f64,
+    pub(crate) hi: f64,
+    pub(crate) color: RGBColor,
+}
+
+/// Labelled rows top to bottom, each a dot at its value and a bar over its interval, with an
+/// optional vertical reference line.
+#[derive(Debug, Clone)]
+pub(crate) struct IntervalFigure {
+    pub(crate) title: String,
+    /// One line of the header per `\n`-separated part.
+    pub(crate) note: String,
+    pub(crate) legend: Vec<LegendEntry>,
+    pub(crate) x_label: String,
+    pub(crate) x_range: Range<f64>,
+    pub(crate) rows: Vec<IntervalRow>,
+    /// A dashed vertical line at this value.
+    pub(crate) reference: Option<f64>,
 }
 
 /// The success-dot and failure-cross legend of a scatter figure.

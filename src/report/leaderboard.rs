@@ -2,15 +2,16 @@
 //! learner with the paired 95% interval of its per-epoch difference from IE-ID3 (learners in
 //! a run meet the same objects epoch by epoch, so the difference pairs).
 
-use super::BenchSummary;
+use super::plot::draw::write_both;
+use super::plot::model::{label, Figure, IntervalFigure, IntervalRow, INK, LINE_SIZE, MID_GRAY, VERMILLION};
 use crate::error::{Error, Result};
-use crate::experiment::mean_ci95;
+use crate::experiment::{mean_ci95, BenchSummary};
 use crate::learn::LearnerSpec;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// One row of the leaderboard.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Row {
     /// The learner's key.
     pub learner: String,
@@ -29,7 +30,7 @@ pub struct Row {
 }
 
 /// A ranked table of learners on one task.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Leaderboard {
     /// The task's id.
     pub task: String,
@@ -132,5 +133,53 @@ impl Leaderboard {
             }
         }
         out
+    }
+}
+
+/// Writes the leaderboard as `md` (Markdown) and, beside it with the same stem, `.json` and
+/// the figure as `.svg` and `.png`, each atomically. Returns the paths written.
+pub fn write_leaderboard(board: &Leaderboard, md: &Path) -> Result<Vec<PathBuf>> {
+    let dir = md.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    crate::files::write_atomic(md, board.markdown().as_bytes())?;
+    let json_path = md.with_extension("json");
+    let json = serde_json::to_string_pretty(board).map_err(|e| Error::Results { path: json_path.clone(), reason: e.to_string() })?;
+    crate::files::write_atomic(&json_path, (json + "\n").as_bytes())?;
+    let stem = md.file_stem().and_then(|s| s.to_str()).unwrap_or("leaderboard");
+    let [svg, png] = write_both(dir, stem, LINE_SIZE, &board.figure())?;
+    Ok(vec![md.to_path_buf(), json_path, dir.join(svg), dir.join(png)])
+}
+
+impl Leaderboard {
+    /// The ranking as a figure: per learner its mean hit rate and 95% interval over epochs,
+    /// best first, with IE-ID3's mean as a dashed reference line.
+    fn figure(&self) -> Figure {
+        let color = |key: &str| match key {
+            LearnerSpec::IE_ID3 => INK,
+            LearnerSpec::RANDOM => VERMILLION,
+            _ => MID_GRAY,
+        };
+        let rows = self
+            .rows
+            .iter()
+            .map(|r| IntervalRow {
+                label: label(&r.learner).to_string(),
+                value: r.mean_hit_rate,
+                lo: r.hit_rate_ci95[0],
+                hi: r.hit_rate_ci95[1],
+                color: color(&r.learner),
+            })
+            .collect();
+        let ie = self.rows.iter().find(|r| r.learner == LearnerSpec::IE_ID3).map(|r| r.mean_hit_rate);
+        let hash = &self.task_hash[..self.task_hash.len().min(12)];
+        Figure::Intervals(IntervalFigure {
+            title: format!("Leaderboard: {}", self.task),
+            note: format!("mean hit rate over epochs with its 95% interval; dashed: IE-ID3 · task hash {hash}"),
+            legend: Vec::new(),
+            x_label: "mean hit rate".into(),
+            x_range: 0.0..1.02,
+            rows,
+            reference: ie,
+        })
     }
 }

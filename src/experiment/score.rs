@@ -1,0 +1,229 @@
+//! The benchmark's canonical scores: per learner, the mean hit rate with a 95% interval over
+//! epochs, cumulative successes at the task's checkpoints, the normalised score and the
+//! epochs that failed. Computed from results only; the run layer writes them.
+
+use super::{mean_ci95, summarize, EpochResult, LabTrial, SimStudy, Task};
+use crate::learn::LearnerSpec;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Cumulative successes at one checkpoint, mean over epochs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Interactions so far.
+    pub interaction: usize,
+    /// Mean successes so far.
+    pub mean: f64,
+}
+
+/// One epoch that failed, with its one-line reason.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailedEpoch {
+    /// The epoch.
+    pub epoch: u32,
+    /// What went wrong.
+    pub error: String,
+}
+
+/// One learner's canonical score.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearnerScore {
+    /// Mean hit rate over interactions and the completed epochs.
+    pub mean_hit_rate: f64,
+    /// 95% Student-t interval of the mean over epochs.
+    pub hit_rate_ci95: [f64; 2],
+    /// Cumulative successes at the task's checkpoints.
+    pub cumulative_successes: Vec<Checkpoint>,
+    /// `(learner − random) / (clairvoyant − random)` when both references ran; else `null`.
+    pub normalized_score: Option<f64>,
+    /// Epochs that failed (their results are left out).
+    pub failed_epochs: usize,
+    /// Why they failed.
+    pub failures: Vec<FailedEpoch>,
+    /// Per epoch, its mean hit rate (`null` where it failed): what paired intervals use.
+    pub per_epoch_hit_rate: Vec<Option<f64>>,
+}
+
+/// `summary.json` of a benchmark run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BenchSummary {
+    /// The task's id.
+    pub task: String,
+    /// The hash of its definition.
+    pub task_hash: String,
+    /// The graspbench version.
+    pub crate_version: String,
+    /// The commit graspbench was built from, when known.
+    pub commit: Option<String>,
+    /// Epochs run per learner (laboratory tasks: objects × runs).
+    pub epochs: usize,
+    /// Master seed.
+    pub seed: u64,
+    /// Per learner key.
+    pub learners: BTreeMap<String, LearnerScore>,
+    /// Wall time of the learners' epochs run in this session, seconds.
+    pub wall_s: f64,
+    /// Attempts per second of that wall time.
+    pub attempts_per_s: f64,
+    /// Epochs loaded from a checkpoint (`--resume`) rather than run.
+    #[serde(default)]
+    pub resumed_epochs: usize,
+}
+
+impl BenchSummary {
+    /// The number of failed epochs over all learners.
+    pub fn failed_epochs(&self) -> usize {
+        self.learners.values().map(|l| l.failed_epochs).sum()
+    }
+}
+
+/// Scores of a simulation task's completed epochs (`study` carries the learners); the hit
+/// rates and curves are the simulation study's own ([`summarize`]), so a benchmark of the
+/// paper's learners reproduces `paper sim` to the last digit.
+pub fn score_sim(
+    study: &SimStudy,
+    done: &[EpochResult],
+    mut failures: BTreeMap<String, Vec<FailedEpoch>>,
+    checkpoints: &[usize],
+) -> BTreeMap<String, LearnerScore> {
+    let sim = summarize(study, done);
+    let mut learners = BTreeMap::new();
+    for spec in &study.learners {
+        let key = spec.key();
+        let mut per_epoch = vec![None; study.epochs];
+        for e in done.iter().filter(|e| e.learner == *spec) {
+            per_epoch[e.epoch as usize] = Some(e.hit.iter().sum::<f64>() / e.hit.len().max(1) as f64);
+        }
+        let curve = sim.learners.get(key).map(|l| l.cumulative_successes.clone()).unwrap_or_default();
+        let mean = sim.learners.get(key).map_or(f64::NAN, |l| l.mean_hit_rate);
+        learners.insert(key.to_string(), learner_score(mean, &curve, checkpoints, per_epoch, failures.remove(key).unwrap_or_default()));
+    }
+    normalize(&mut learners);
+    learners
+}
+
+/// Scores of a laboratory task: `jobs[l][e]` is learner `l`'s epoch `e` (object-major:
+/// object × runs + run), its trials where it completed.
+pub fn score_lab(
+    learners: &[LearnerSpec],
+    jobs: &[Vec<Option<Vec<LabTrial>>>],
+    mut failures: BTreeMap<String, Vec<FailedEpoch>>,
+    checkpoints: &[usize],
+) -> BTreeMap<String, LearnerScore> {
+    let mut scores = BTreeMap::new();
+    for (spec, epochs) in learners.iter().zip(jobs) {
+        let hits: Vec<Vec<f64>> = epochs.iter().flatten().map(|t| t.iter().map(|t| f64::from(u8::from(t.success))).collect()).collect();
+        let per_epoch =
+            epochs.iter().map(|e| e.as_ref().map(|t| t.iter().filter(|t| t.success).count() as f64 / t.len().max(1) as f64)).collect();
+        let n_trials = hits.iter().map(Vec::len).max().unwrap_or(0);
+        let curve: Vec<f64> =
+            (1..=n_trials).map(|c| hits.iter().map(|h| h.iter().take(c).sum::<f64>()).sum::<f64>() / hits.len().max(1) as f64).collect();
+        let all: f64 = hits.iter().flatten().sum();
+        let count = hits.iter().map(Vec::len).sum::<usize>();
+        let mean = if count == 0 { f64::NAN } else { all / count as f64 };
+        let key = spec.key();
+        scores.insert(key.to_string(), learner_score(mean, &curve, checkpoints, per_epoch, failures.remove(key).unwrap_or_default()));
+    }
+    normalize(&mut scores);
+    scores
+}
+
+fn learner_score(mean: f64, curve: &[f64], checkpoints: &[usize], per_epoch: Vec<Option<f64>>, failed: Vec<FailedEpoch>) -> LearnerScore {
+    let completed: Vec<f64> = per_epoch.iter().flatten().copied().collect();
+    LearnerScore {
+        mean_hit_rate: mean,
+        hit_rate_ci95: mean_ci95(&completed),
+        cumulative_successes: checkpoints
+            .iter()
+            .filter(|&&c| c >= 1 && c <= curve.len())
+            .map(|&c| Checkpoint { interaction: c, mean: curve[c - 1] })
+            .collect(),
+        normalized_score: None,
+        failed_epochs: failed.len(),
+        failures: failed,
+        per_epoch_hit_rate: per_epoch,
+    }
+}
+
+/// `(learner − random) / (clairvoyant − random)` for every learner, when both references ran
+/// without a failure and the ceiling lies above random.
+fn normalize(learners: &mut BTreeMap<String, LearnerScore>) {
+    let reference = |k: &str| learners.get(k).filter(|l: &&LearnerScore| l.failed_epochs == 0).map(|l| l.mean_hit_rate);
+    if let (Some(random), Some(ceiling)) = (reference(LearnerSpec::RANDOM), reference("clairvoyant")) {
+        for l in learners.values_mut() {
+            l.normalized_score = (ceiling > random).then(|| (l.mean_hit_rate - random) / (ceiling - random));
+        }
+    }
+}
+
+/// The summary of a benchmark run of `task` from its learners' scores.
+pub fn bench_summary(
+    task: &Task,
+    learners: BTreeMap<String, LearnerScore>,
+    attempts: usize,
+    wall_s: f64,
+    resumed_epochs: usize,
+) -> BenchSummary {
+    BenchSummary {
+        task: task.id.clone(),
+        task_hash: task.hash(),
+        crate_version: env!("CARGO_PKG_VERSION").to_string(),
+        commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()).map(String::from),
+        epochs: task.epochs(),
+        seed: task.seed(),
+        learners,
+        wall_s,
+        attempts_per_s: attempts as f64 / wall_s.max(1e-9),
+        resumed_epochs,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trial(success: bool) -> LabTrial {
+        LabTrial {
+            object: "spool".into(),
+            condition: "random".into(),
+            run: 0,
+            trial: 0,
+            true_h_mm: 1.0,
+            true_w_mm: 1.0,
+            true_l_mm: 1.0,
+            seen_h_mm: 1.0,
+            seen_w_mm: 1.0,
+            seen_l_mm: 1.0,
+            centroid_error_mm: None,
+            yaw_error_deg: None,
+            fitted: None,
+            theta_deg: 0.0,
+            phi_deg: 0.0,
+            predicted: 0.5,
+            success,
+            outcome: "Success".into(),
+        }
+    }
+
+    #[test]
+    fn laboratory_scores_count_completed_runs_and_their_cumulative_successes() {
+        let learners = [LearnerSpec::parse("random").unwrap(), LearnerSpec::parse("clairvoyant").unwrap()];
+        let (t, f) = (trial(true), trial(false));
+        let jobs = vec![
+            vec![Some(vec![t.clone(), f.clone()]), Some(vec![f.clone(), f.clone()]), None],
+            vec![Some(vec![t.clone(), t.clone()]), Some(vec![t.clone(), f.clone()]), Some(vec![t.clone(), t.clone()])],
+        ];
+        let failures = BTreeMap::from([("random".to_string(), vec![FailedEpoch { epoch: 2, error: "boom".into() }])]);
+        let s = score_lab(&learners, &jobs, failures, &[1, 2, 3]);
+        let random = &s["random"];
+        assert_eq!(random.mean_hit_rate, 0.25);
+        assert_eq!(random.per_epoch_hit_rate, vec![Some(0.5), Some(0.0), None]);
+        assert_eq!(random.cumulative_successes, vec![Checkpoint { interaction: 1, mean: 0.5 }, Checkpoint { interaction: 2, mean: 0.5 }]);
+        assert_eq!((random.failed_epochs, random.failures[0].error.as_str()), (1, "boom"));
+        // A failed reference leaves every normalised score undefined.
+        assert!(s.values().all(|l| l.normalized_score.is_none()));
+        let s = score_lab(&learners, &jobs, BTreeMap::new(), &[2]);
+        assert_eq!(s["clairvoyant"].normalized_score, Some(1.0));
+        assert_eq!(s["random"].normalized_score, Some(0.0));
+    }
+}

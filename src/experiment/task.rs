@@ -1,0 +1,252 @@
+//! Versioned tasks as data: everything but the learner is fixed (oracle and scene, objects,
+//! perception, protocol, epochs, seed), and a hash over the definition's canonical JSON
+//! tells scores from different definitions apart. Anything that changes what a task
+//! measures makes a new version of its id. Physics tasks embed the whole scene (the copy
+//! built into graspbench), so the hash covers the gripper, the pad and the scanner too.
+
+use super::{LabStudy, SimStudy};
+use crate::learn::LearnerParams;
+use crate::objects::{RandomBoxes, PAPER_OBJECTS};
+use crate::oracle::{KinematicOracle, OracleSpec, Perception};
+use crate::scene::{Mount, SceneSpec};
+use serde::{Deserialize, Serialize};
+
+/// The rules of a section 3.4 epoch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TaskProtocol {
+    /// Interactions per epoch.
+    pub interactions: usize,
+    /// An object is replaced after this many interactions...
+    pub max_attempts_per_object: usize,
+    /// ...or after this many consecutive successes of the counted attempts.
+    pub successes_to_retire: usize,
+    /// Interactions counted in the classification test.
+    pub classification_window: usize,
+}
+
+/// What a task runs: the section 3.4 protocol on a stream of objects, or the laboratory
+/// protocol (one object grasped again and again per run).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum TaskStudy {
+    /// Epochs of the section 3.4 protocol: a fresh learner per epoch, random boxes.
+    Sim {
+        /// The grader.
+        oracle: OracleSpec,
+        /// The object stream (the random boxes of section 3.4).
+        objects: RandomBoxes,
+        /// The epoch's rules.
+        protocol: TaskProtocol,
+        /// Epochs per learner.
+        epochs: usize,
+        /// Master seed.
+        seed: u64,
+        /// The shared learner settings (the paper's α values).
+        learner_params: LearnerParams,
+    },
+    /// The laboratory experiment: per object, `runs` runs of `trials` grasps, each run a
+    /// fresh learner; the learners take the place of the study's conditions.
+    Lab {
+        /// The scene.
+        scene: Box<SceneSpec>,
+        /// The objects, by name among the ones built into graspbench.
+        objects: Vec<String>,
+        /// The protocol (its `conditions` are empty: the benchmark's learners run instead).
+        study: LabStudy,
+    },
+}
+
+/// A versioned benchmark task.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Task {
+    /// The id with its version (`sim-kinematic-v1`).
+    pub id: String,
+    /// One sentence on what it measures.
+    pub description: String,
+    /// Interactions (laboratory: trials) at which cumulative successes are reported.
+    pub checkpoints: Vec<usize>,
+    /// What runs.
+    pub study: TaskStudy,
+}
+
+impl Task {
+    /// Every task graspbench ships.
+    pub fn all() -> Vec<Task> {
+        let sim = SimStudy::default();
+        let protocol = TaskProtocol {
+            interactions: sim.interactions,
+            max_attempts_per_object: sim.max_attempts_per_object,
+            successes_to_retire: sim.successes_to_retire,
+            classification_window: sim.classification_window,
+        };
+        let sim_study = |oracle, protocol, epochs| TaskStudy::Sim {
+            oracle,
+            objects: sim.objects,
+            protocol,
+            epochs,
+            seed: sim.seed,
+            learner_params: sim.learner_params,
+        };
+        let physics = OracleSpec::Physics { scene: Box::new(SceneSpec::embedded()), mount: Mount::Arm, perception: Perception::Truth };
+        vec![
+            Task {
+                id: "sim-kinematic-v1".into(),
+                description: "the section 3.4 study: random boxes, the kinematic oracle, 200 epochs × 300 interactions".into(),
+                checkpoints: vec![50, 100, 200, 300],
+                study: sim_study(OracleSpec::Kinematic(sim.oracle), protocol.clone(), sim.epochs),
+            },
+            Task {
+                id: "sim-physics-v1".into(),
+                description: "the section 3.4 protocol graded by the rapier trial (arm, true perception) on random boxes, 12 epochs × 200 interactions".into(),
+                checkpoints: vec![50, 100, 200],
+                study: sim_study(physics, TaskProtocol { interactions: 200, classification_window: 150, ..protocol }, 12),
+            },
+            Task {
+                id: "lab-v1".into(),
+                description: "the laboratory experiment: the paper's six objects, scanned, 20 runs × 30 trials per object".into(),
+                checkpoints: vec![10, 20, 30],
+                study: TaskStudy::Lab {
+                    scene: Box::new(SceneSpec::embedded()),
+                    objects: PAPER_OBJECTS.iter().map(|s| s.to_string()).collect(),
+                    study: LabStudy { conditions: Vec::new(), ..LabStudy::default() },
+                },
+            },
+        ]
+    }
+
+    /// The task called `id`; the error lists the known ids.
+    pub fn find(id: &str) -> Result<Task, String> {
+        let all = Task::all();
+        let known: Vec<String> = all.iter().map(|t| t.id.clone()).collect();
+        all.into_iter().find(|t| t.id == id).ok_or_else(|| format!("unknown task '{id}'; the tasks are: {}", known.join(", ")))
+    }
+
+    /// blake3 of the definition's canonical JSON (fields in declaration order, no spaces).
+    pub fn hash(&self) -> String {
+        let json = serde_json::to_string(self).expect("invariant: a task serialises");
+        blake3::hash(json.as_bytes()).to_hex().to_string()
+    }
+
+    /// Fresh learners per learner: epochs of a simulation task, objects × runs of a
+    /// laboratory task.
+    pub fn epochs(&self) -> usize {
+        match &self.study {
+            TaskStudy::Sim { epochs, .. } => *epochs,
+            TaskStudy::Lab { objects, study, .. } => objects.len() * study.runs,
+        }
+    }
+
+    /// Interactions per epoch (laboratory: trials per run).
+    pub fn interactions(&self) -> usize {
+        match &self.study {
+            TaskStudy::Sim { protocol, .. } => protocol.interactions,
+            TaskStudy::Lab { study, .. } => study.trials,
+        }
+    }
+
+    /// The master seed.
+    pub fn seed(&self) -> u64 {
+        match &self.study {
+            TaskStudy::Sim { seed, .. } => *seed,
+            TaskStudy::Lab { study, .. } => study.seed,
+        }
+    }
+
+    /// The same task with `epochs` epochs (laboratory: runs per object). It changes the
+    /// definition, so the hash.
+    pub fn with_epochs(mut self, n: usize) -> Task {
+        match &mut self.study {
+            TaskStudy::Sim { epochs, .. } => *epochs = n,
+            TaskStudy::Lab { study, .. } => study.runs = n,
+        }
+        self
+    }
+
+    /// The same task with another master seed.
+    pub fn with_seed(mut self, s: u64) -> Task {
+        match &mut self.study {
+            TaskStudy::Sim { seed, .. } => *seed = s,
+            TaskStudy::Lab { study, .. } => study.seed = s,
+        }
+        self
+    }
+
+    /// The same task with `n` interactions per epoch (laboratory: trials per run), for quick
+    /// checks; windows shrink to fit and checkpoints beyond `n` are dropped.
+    pub fn with_interactions(mut self, n: usize) -> Task {
+        match &mut self.study {
+            TaskStudy::Sim { protocol, .. } => {
+                protocol.interactions = n;
+                protocol.classification_window = protocol.classification_window.min(n);
+            }
+            TaskStudy::Lab { study, .. } => {
+                study.trials = n;
+                study.window = study.window.min(n);
+            }
+        }
+        self.checkpoints.retain(|&c| c <= n);
+        self
+    }
+
+    /// The simulation study a simulation task runs (without learners), with the kinematic
+    /// model it grades by (a physics task's study carries the default model, unused).
+    pub fn sim_study(&self) -> Option<SimStudy> {
+        let TaskStudy::Sim { oracle, objects, protocol, epochs, seed, learner_params } = &self.study else {
+            return None;
+        };
+        let kinematic = match oracle {
+            OracleSpec::Kinematic(k) => *k,
+            OracleSpec::Physics { .. } => KinematicOracle::default(),
+        };
+        Some(SimStudy {
+            seed: *seed,
+            epochs: *epochs,
+            interactions: protocol.interactions,
+            max_attempts_per_object: protocol.max_attempts_per_object,
+            successes_to_retire: protocol.successes_to_retire,
+            classification_window: protocol.classification_window,
+            learners: Vec::new(),
+            learner_params: *learner_params,
+            oracle: kinematic,
+            objects: *objects,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tasks_are_found_by_id_and_hashed_by_definition() {
+        let t = Task::find("sim-kinematic-v1").unwrap();
+        assert_eq!(t.sim_study().unwrap(), SimStudy { learners: Vec::new(), ..SimStudy::default() });
+        assert_eq!(t.hash(), Task::find("sim-kinematic-v1").unwrap().hash());
+        assert_ne!(t.clone().with_epochs(100).hash(), t.hash());
+        assert_ne!(t.clone().with_seed(2).hash(), t.hash());
+        assert_eq!(Task::find("nope").unwrap_err(), "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-physics-v1, lab-v1");
+    }
+
+    #[test]
+    fn the_laboratory_task_is_the_paper_lab_study_without_its_conditions() {
+        let lab = Task::find("lab-v1").unwrap();
+        assert_eq!(lab.epochs(), 6 * 20);
+        assert_eq!(lab.interactions(), 30);
+        assert!(lab.sim_study().is_none());
+        let quick = lab.clone().with_epochs(2).with_interactions(12);
+        assert_eq!((quick.epochs(), quick.interactions()), (12, 12));
+        assert_eq!(quick.checkpoints, vec![10]);
+        let TaskStudy::Lab { study, .. } = &quick.study else { unreachable!() };
+        assert_eq!(study.window, 10);
+    }
+
+    #[test]
+    fn a_different_scene_is_a_different_physics_task() {
+        let t = Task::find("sim-physics-v1").unwrap();
+        let mut wider = t.clone();
+        if let TaskStudy::Sim { oracle: OracleSpec::Physics { scene, .. }, .. } = &mut wider.study {
+            scene.gripper.max_opening_mm += 1.0;
+        }
+        assert_ne!(wider.hash(), t.hash());
+    }
+}

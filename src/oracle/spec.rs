@@ -1,0 +1,64 @@
+//! An oracle chosen by data: a task or a configuration file names which oracle grades the
+//! grasps and with what parameters, and [`OracleSpec::build`] makes the trait object. A new
+//! oracle is a new variant here and its own type beside it; no study matches on it.
+
+use super::{GraspOracle, KinematicOracle, Perception, PhysicsOracle};
+use crate::scene::{Mount, SceneSpec};
+use serde::{Deserialize, Serialize};
+
+/// Which oracle grades a study's grasps, with everything it needs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum OracleSpec {
+    /// The section 3.4 clearance model (its span read from a scene: [`KinematicOracle::from_scene`]).
+    Kinematic(KinematicOracle),
+    /// The rapier grasp trial in a scene.
+    Physics {
+        /// The whole scene, so a definition that embeds it is hashed with it.
+        scene: Box<SceneSpec>,
+        /// What carries the gripper.
+        mount: Mount,
+        /// What the learner perceives.
+        perception: Perception,
+    },
+}
+
+impl OracleSpec {
+    /// The oracle this spec describes.
+    pub fn build(&self) -> Box<dyn GraspOracle> {
+        match self {
+            OracleSpec::Kinematic(k) => Box::new(*k),
+            OracleSpec::Physics { scene, mount, perception } => {
+                Box::new(PhysicsOracle { spec: (**scene).clone(), mount: *mount, perception: *perception })
+            }
+        }
+    }
+
+    /// A short label for reports: `kinematic` or `physics`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            OracleSpec::Kinematic(_) => "kinematic",
+            OracleSpec::Physics { .. } => "physics",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_build_the_oracle_they_name_and_round_trip_as_json() {
+        let kinematic = OracleSpec::Kinematic(KinematicOracle::default());
+        assert_eq!(kinematic.build().percept_names(), KinematicOracle::default().percept_names());
+        let physics = OracleSpec::Physics { scene: Box::new(SceneSpec::embedded()), mount: Mount::Free, perception: Perception::Truth };
+        assert_eq!(
+            physics.build().action_space(),
+            PhysicsOracle { spec: SceneSpec::embedded(), mount: Mount::Free, perception: Perception::Truth }.action_space()
+        );
+        for spec in [kinematic, physics] {
+            let json = serde_json::to_string(&spec).unwrap();
+            assert_eq!(serde_json::from_str::<OracleSpec>(&json).unwrap(), spec);
+        }
+    }
+}

@@ -1,0 +1,206 @@
+//! `graspbench bench` and `graspbench leaderboard` through the binary: the canonical score
+//! file, a crashing learner that leaves the others complete, the refusal to rank different
+//! task definitions, `--list`, and the paper's numbers unchanged through the benchmark path.
+
+use super::util::{graspbench, temp_dir, text};
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+/// The fixture learner that misbehaves on cue (see its docstring).
+fn misbehave(args: &str) -> String {
+    format!("exec:python3 {}/tests/fixtures/learners/misbehave.py {args}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs `bench --task sim-kinematic-v1 --epochs 2 --interactions 40` with `learners` into `out`.
+fn bench(out: &Path, epochs: &str, learners: &[&str]) -> std::process::Output {
+    let mut args = vec!["bench", "--task", "sim-kinematic-v1", "--epochs", epochs, "--interactions", "40", "--out", out.to_str().unwrap()];
+    for l in learners {
+        args.extend(["--learner", l]);
+    }
+    graspbench(&args)
+}
+
+fn summary(dir: &Path) -> Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+#[test]
+fn bench_writes_the_canonical_score_of_every_learner() {
+    let dir = temp_dir("bench-scores");
+    let o = bench(&dir.join("run"), "2", &["ie_id3", "random", "clairvoyant"]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let s = summary(&dir.join("run"));
+    assert_eq!(s["task"], "sim-kinematic-v1");
+    assert_eq!(s["task_hash"].as_str().unwrap().len(), 64);
+    for name in ["ie_id3", "random", "clairvoyant"] {
+        let l = &s["learners"][name];
+        let mean = l["mean_hit_rate"].as_f64().unwrap();
+        let ci: Vec<f64> = l["hit_rate_ci95"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        assert!(ci[0] <= mean && mean <= ci[1], "{name}: {mean} outside {ci:?}");
+        // Checkpoints at or below 40 interactions are reported; the task's others are not.
+        assert!(l["cumulative_successes"].as_array().unwrap().is_empty(), "{name}: {}", l["cumulative_successes"]);
+        assert!(l["normalized_score"].is_number(), "{name}");
+        assert_eq!(l["failed_epochs"], 0, "{name}");
+    }
+    assert_eq!(s["learners"]["random"]["normalized_score"].as_f64().unwrap(), 0.0);
+    assert_eq!(s["learners"]["clairvoyant"]["normalized_score"].as_f64().unwrap(), 1.0);
+}
+
+#[test]
+fn a_crashing_exec_learner_fails_the_run_and_leaves_the_others_complete() {
+    let dir = temp_dir("bench-crash");
+    let crashing = misbehave("crash 2 1");
+    let o = bench(&dir.join("run"), "2", &["random", &crashing]);
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    let line = format!("learner {crashing}, epoch 1: op select: the learner crashed (exit status: 1)");
+    assert!(err.contains(&format!("1 epochs failed (the first: {line})")), "{err}");
+    let s = summary(&dir.join("run"));
+    assert_eq!(s["learners"]["random"]["failed_epochs"], 0);
+    assert!(s["learners"]["random"]["per_epoch_hit_rate"].as_array().unwrap().iter().all(Value::is_number));
+    let failed = &s["learners"][crashing.as_str()];
+    assert_eq!(failed["failed_epochs"], 1);
+    assert_eq!(failed["failures"][0]["error"], line.as_str());
+    assert!(failed["per_epoch_hit_rate"][0].is_number() && failed["per_epoch_hit_rate"][1].is_null());
+}
+
+#[test]
+fn leaderboard_refuses_runs_of_different_task_definitions() {
+    let dir = temp_dir("bench-hashes");
+    assert!(bench(&dir.join("a"), "2", &["random"]).status.success());
+    assert!(bench(&dir.join("b"), "3", &["random"]).status.success());
+    let (a, b) = (summary(&dir.join("a")), summary(&dir.join("b")));
+    assert_ne!(a["task_hash"], b["task_hash"]);
+    let o = graspbench(&["leaderboard", dir.join("a").to_str().unwrap(), dir.join("b").to_str().unwrap()]);
+    assert!(!o.status.success());
+    let (_, err) = text(&o);
+    let expected = format!(
+        "task sim-kinematic-v1 (hash {}) is not the task of the first run, sim-kinematic-v1 (hash {}); scores of different definitions are never ranked together",
+        b["task_hash"].as_str().unwrap(),
+        a["task_hash"].as_str().unwrap()
+    );
+    assert!(err.contains(&expected), "{err}");
+    // One definition ranks fine.
+    let o = graspbench(&["leaderboard", dir.join("a").to_str().unwrap()]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    assert!(text(&o).0.contains("| 1 | `random` |"), "{:?}", text(&o));
+}
+
+#[test]
+fn bench_list_prints_the_tasks_and_the_built_ins() {
+    let o = graspbench(&["bench", "--list"]);
+    assert!(o.status.success());
+    let (out, _) = text(&o);
+    for name in ["sim-kinematic-v1", "sim-physics-v1", "lab-v1", "ie_id3", "thompson_tree", "clairvoyant"] {
+        assert!(out.contains(name), "{name} missing from:\n{out}");
+    }
+}
+
+#[test]
+fn bench_reproduces_paper_sim_hit_rates_exactly() {
+    let dir = temp_dir("bench-paper");
+    let o = graspbench(&["paper", "sim", "--epochs", "3", "--out", dir.join("paper").to_str().unwrap()]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let out = dir.join("bench");
+    let args = ["bench", "--task", "sim-kinematic-v1", "--epochs", "3", "--out", out.to_str().unwrap()];
+    let o = graspbench(&[&args[..], &["--learner", "ie_id3", "--learner", "open_loop", "--learner", "random"]].concat());
+    assert!(o.status.success(), "{:?}", text(&o));
+    let (paper, bench) = (summary(&dir.join("paper")), summary(&out));
+    for name in ["ie_id3", "open_loop", "random"] {
+        let p = paper[name]["mean_hit_rate"].as_f64().unwrap();
+        let b = bench["learners"][name]["mean_hit_rate"].as_f64().unwrap();
+        assert_eq!(p.to_bits(), b.to_bits(), "{name}: paper sim {p}, bench {b}");
+    }
+}
+
+#[test]
+fn lab_v1_runs_any_learner_on_the_six_objects() {
+    let dir = temp_dir("bench-lab");
+    let out = dir.join("run");
+    let args = ["bench", "--task", "lab-v1", "--epochs", "1", "--interactions", "3", "--learner", "random", "--out", out.to_str().unwrap()];
+    let o = graspbench(&args);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let s = summary(&out);
+    assert_eq!((s["task"].as_str(), s["epochs"].as_u64()), (Some("lab-v1"), Some(6)));
+    let random = &s["learners"]["random"];
+    assert_eq!(random["per_epoch_hit_rate"].as_array().unwrap().len(), 6);
+    assert_eq!(random["failed_epochs"], 0);
+    // One row per trial: 6 objects × 1 run × 3 trials, each object's name in its rows.
+    let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    assert_eq!(trials.lines().count(), 1 + 18, "{trials}");
+    for name in ["balsa_block", "eraser", "flashlight", "spool", "screwdriver", "stapler"] {
+        assert_eq!(trials.lines().filter(|l| l.starts_with(&format!("{name},"))).count(), 3, "{name}");
+    }
+}
+
+#[test]
+fn resume_reruns_only_the_epochs_that_failed() {
+    let dir = temp_dir("bench-resume");
+    let out = dir.join("run");
+    let marker = dir.join("crashed-once");
+    let flaky = misbehave("crash_once 2 1");
+    let args = ["bench", "--task", "sim-kinematic-v1", "--epochs", "2", "--interactions", "40", "--out", out.to_str().unwrap()];
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_graspbench"))
+            .args(args)
+            .args(["--learner", "random", "--learner", &flaky])
+            .args(extra)
+            .env("MISBEHAVE_MARKER", &marker)
+            .output()
+            .unwrap()
+    };
+    let first = run(&[]);
+    assert!(!first.status.success());
+    assert!(text(&first).1.contains("rerun the same command with --resume to run only those"), "{:?}", text(&first));
+    let before = summary(&out);
+    assert_eq!(before["learners"][flaky.as_str()]["failed_epochs"], 1);
+
+    let second = run(&["--resume"]);
+    assert!(second.status.success(), "{:?}", text(&second));
+    assert!(text(&second).0.contains("3 epochs resumed from the checkpoint"), "{:?}", text(&second));
+    let after = summary(&out);
+    assert_eq!(after["resumed_epochs"], 3);
+    assert_eq!(after["learners"][flaky.as_str()]["failed_epochs"], 0);
+    assert_eq!(after["learners"]["random"], before["learners"]["random"]);
+    // The completed run leaves no checkpoint behind; a changed configuration is refused.
+    assert!(!dir.join(".run.resume").exists());
+    let fresh = graspbench(&[&args[..], &["--learner", "random", "--resume"]].concat());
+    assert!(fresh.status.success(), "{:?}", text(&fresh));
+}
+
+#[test]
+fn resume_refuses_a_checkpoint_of_another_configuration() {
+    let dir = temp_dir("bench-resume-other");
+    let out = dir.join("run");
+    let o = bench(&out, "2", &["random", &misbehave("crash 2 1")]);
+    assert!(!o.status.success());
+    let mut args = vec!["bench", "--task", "sim-kinematic-v1", "--epochs", "3", "--interactions", "40", "--out", out.to_str().unwrap()];
+    args.extend(["--learner", "random", "--resume"]);
+    let o = graspbench(&args);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).1.contains("the checkpoint was made with another configuration (task definition, learners or graspbench version); run without --resume to start over"),
+        "{:?}",
+        text(&o)
+    );
+}
+
+#[test]
+fn leaderboard_writes_markdown_json_and_a_figure() {
+    let dir = temp_dir("bench-board");
+    assert!(bench(&dir.join("run"), "3", &["ie_id3", "open_loop", "random"]).status.success());
+    let md = dir.join("board").join("LEADERBOARD.md");
+    let o = graspbench(&["leaderboard", dir.join("run").to_str().unwrap(), "--out", md.to_str().unwrap()]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let table = std::fs::read_to_string(&md).unwrap();
+    assert!(table.starts_with("# Leaderboard: sim-kinematic-v1"), "{table}");
+    let json: Value = serde_json::from_str(&std::fs::read_to_string(md.with_extension("json")).unwrap()).unwrap();
+    assert_eq!(json["task"], "sim-kinematic-v1");
+    assert_eq!(json["rows"].as_array().unwrap().len(), 3);
+    assert!(json["rows"][1]["versus_ie_id3"].is_array() || json["rows"][0]["versus_ie_id3"].is_array());
+    for ext in ["svg", "png"] {
+        assert!(std::fs::metadata(md.with_extension(ext)).unwrap().len() > 1000, "{ext}");
+    }
+}
