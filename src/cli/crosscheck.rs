@@ -1,5 +1,6 @@
 //! `graspbench crosscheck`: physics against the kinematic model on random boxes.
 
+use super::flags::{RunFlags, SceneFlag};
 use super::paper::progress_bar;
 use anyhow::Result;
 use clap::Args;
@@ -10,34 +11,30 @@ use std::path::PathBuf;
 /// `graspbench crosscheck`.
 #[derive(Debug, Args)]
 pub struct CrossCheckArgs {
-    /// The scene file.
-    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
-    #[arg(long)]
-    pub scene: Option<PathBuf>,
+    /// The scene.
+    #[command(flatten)]
+    pub scene: SceneFlag,
     /// Random boxes (section 3.4's distribution) per band of φ.
     #[arg(long, default_value_t = 500)]
     pub per_band: usize,
     /// What carries the gripper: the arm (reach and link collisions count) or a free gripper.
     #[arg(long, value_enum, default_value_t = Mount::Arm)]
     pub mount: Mount,
-    /// Master seed.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Worker threads (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// Seed and threads.
+    #[command(flatten)]
+    pub run: RunFlags,
     /// The run folder to write (replaced if it exists).
     #[arg(long, default_value = "results/crosscheck")]
     pub out: PathBuf,
 }
 
 pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
-    let (spec, scene_source) = SceneSpec::locate(args.scene.as_deref())?;
+    let (spec, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
     let options = CrossCheckRunOptions {
         per_band: args.per_band,
         mount: args.mount,
-        seed: args.seed,
-        threads: args.threads,
+        seed: args.run.seed,
+        threads: args.run.threads,
         out: args.out.clone(),
         scene_label: scene_source,
     };

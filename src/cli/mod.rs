@@ -5,6 +5,7 @@ mod arm;
 mod bench;
 mod crosscheck;
 mod fit;
+mod flags;
 mod objects;
 mod paper;
 mod scan;

@@ -1,5 +1,6 @@
 //! `graspbench paper` and `graspbench figures`: the paper's studies and redrawing their figures.
 
+use super::flags::{RunFlags, SceneFlag};
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use graspbench::experiment::{LabStudy, LabSummary, SimStudy, SimSummary};
@@ -25,12 +26,9 @@ pub struct PaperArgs {
     /// Folder that receives one run folder per study.
     #[arg(long, default_value = "results/paper")]
     pub out: PathBuf,
-    /// Master seed of every random stream.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Worker threads (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// Seed and threads.
+    #[command(flatten)]
+    pub run: RunFlags,
 }
 
 /// The paper's studies.
@@ -57,22 +55,18 @@ pub struct LabArgs {
     /// Trials per run (the paper: 30).
     #[arg(long, default_value_t = 30)]
     pub trials: usize,
-    /// Master seed of every random stream.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Worker threads (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// Seed and threads.
+    #[command(flatten)]
+    pub run: RunFlags,
     /// The run folder to write (replaced if it exists).
     #[arg(long, default_value = "results/paper/lab")]
     pub out: PathBuf,
     /// Finish an interrupted run from its checkpoint (the same options are required).
     #[arg(long)]
     pub resume: bool,
-    /// The scene file.
-    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
-    #[arg(long)]
-    pub scene: Option<PathBuf>,
+    /// The scene.
+    #[command(flatten)]
+    pub scene: SceneFlag,
     /// The folder with the objects' meshes and sidecars. Default: objects/ in the working
     /// directory, else the paper's six built into graspbench.
     #[arg(long)]
@@ -112,15 +106,14 @@ impl LabArgs {
             lab: LabArgs,
         }
         let mut args = Wrapper::parse_from(["lab"]).lab;
-        args.seed = seed;
-        args.threads = threads;
+        args.run = RunFlags { seed, threads };
         args.out = out;
         args
     }
 
     fn study(&self) -> LabStudy {
         LabStudy {
-            seed: self.seed,
+            seed: self.run.seed,
             runs: self.runs,
             trials: self.trials,
             learner_params: LearnerParams {
@@ -186,12 +179,9 @@ pub struct SimArgs {
     /// The paper's full size (200 × 300, window 250) whatever the oracle.
     #[arg(long, conflicts_with_all = ["epochs", "interactions", "classification_window"])]
     pub full: bool,
-    /// Master seed of every random stream.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Worker threads (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// Seed and threads.
+    #[command(flatten)]
+    pub run: RunFlags,
     /// The run folder to write (replaced if it exists). Default: results/paper/sim, or
     /// results/paper/sim-physics with --oracle physics.
     #[arg(long)]
@@ -202,10 +192,9 @@ pub struct SimArgs {
     /// How to read the paper's "rotation(θ, z) followed by rotation(φ, x)" (kinematic oracle).
     #[arg(long, value_enum, default_value_t = OracleReading::RzRxW)]
     pub reading: OracleReading,
-    /// The scene file: the physics oracle's world, and the gripper span (`gripper.max_opening_mm`) of the kinematic oracle.
-    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
-    #[arg(long)]
-    pub scene: Option<PathBuf>,
+    /// The scene.
+    #[command(flatten)]
+    pub scene: SceneFlag,
     /// Grasp random draws from the meshes in this folder instead of random boxes (physics oracle).
     #[arg(long)]
     pub objects: Option<PathBuf>,
@@ -246,8 +235,7 @@ pub struct SimArgs {
 impl SimArgs {
     fn defaults_with(seed: u64, threads: usize, out: PathBuf) -> Self {
         let mut args = SimArgs::parse_from_defaults();
-        args.seed = seed;
-        args.threads = threads;
+        args.run = RunFlags { seed, threads };
         args.out = Some(out);
         args
     }
@@ -281,7 +269,7 @@ impl SimArgs {
     fn study(&self, scene: &SceneSpec) -> SimStudy {
         let (epochs, interactions, classification_window) = self.size();
         SimStudy {
-            seed: self.seed,
+            seed: self.run.seed,
             epochs,
             interactions,
             classification_window,
@@ -343,10 +331,10 @@ pub struct FiguresArgs {
 }
 
 pub(super) fn paper_all(args: &PaperArgs) -> Result<()> {
-    let sim = SimArgs::defaults_with(args.seed, args.threads, args.out.join("sim"));
+    let sim = SimArgs::defaults_with(args.run.seed, args.run.threads, args.out.join("sim"));
     paper_sim(&sim)?;
     println!();
-    let lab = LabArgs::defaults_with(args.seed, args.threads, args.out.join("lab"));
+    let lab = LabArgs::defaults_with(args.run.seed, args.run.threads, args.out.join("lab"));
     paper_lab(&lab)?;
     eprintln!("\nAll paper studies are in {}.", args.out.display());
     Ok(())
@@ -364,13 +352,13 @@ pub(super) fn progress_bar(len: u64, what: &str, unit: &str) -> ProgressBar {
 
 pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     // One scene for both oracles: the kinematic one takes its gripper span from it.
-    let (scene, scene_source) = SceneSpec::locate(args.scene.as_deref())?;
+    let (scene, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
     let study = args.study(&scene);
     let mut inputs = InputSources::from([("scene".to_string(), scene_source)]);
     let physics = args.physics(&study, scene, &mut inputs)?;
     let what = if physics.is_some() { "simulation study (physics)" } else { "simulation study" };
     let bar = progress_bar(study.total_interactions(), what, "interactions");
-    let options = SimRunOptions { out: args.out(), threads: args.threads, scatter_epochs: args.scatter_epochs, physics, inputs };
+    let options = SimRunOptions { out: args.out(), threads: args.run.threads, scatter_epochs: args.scatter_epochs, physics, inputs };
     let output = run::run_sim(&study, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_sim_summary(&output.summary, &output.path);
@@ -379,12 +367,12 @@ pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
 
 pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
     let study = args.study();
-    let (spec, scene_source) = SceneSpec::locate(args.scene.as_deref())?;
+    let (spec, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
     let (objects, objects_source) = args.load_objects()?;
     let inputs = InputSources::from([("scene".to_string(), scene_source), ("objects".to_string(), objects_source)]);
     let total = (objects.len() * study.conditions.len() * study.runs * study.trials) as u64;
     let bar = progress_bar(total, "laboratory experiment", "trials");
-    let options = LabRunOptions { out: args.out.clone(), threads: args.threads, resume: args.resume, inputs };
+    let options = LabRunOptions { out: args.out.clone(), threads: args.run.threads, resume: args.resume, inputs };
     let output = run::run_lab(&study, &spec, &objects, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_lab_summary(&output.summary, &output.path, output.resumed_jobs);

@@ -1,7 +1,8 @@
 //! `graspbench scan`: sweep the laser-stripe scanner over an object, process the range
 //! image and fit a superquadric.
 
-use super::objects::{object_arg, LoadArgs};
+use super::flags::{ObjectFlags, SceneFlag};
+use super::objects::object_arg;
 use anyhow::{Context, Result};
 use clap::Args;
 use graspbench::report::scan_figure::write_figure5;
@@ -19,22 +20,12 @@ use std::path::PathBuf;
     after_help = "Examples:\n  graspbench scan --object box:40x60x100 --yaw 30 --out results/scan-box\n  graspbench scan --object spool --out results/scan-spool     # objects/spool.toml: the scanner sees its triangle mesh\n\nWrites range.png and range.csv (the range image, heights in mm), points_raw.xyz and\npoints_used.xyz (x y z in metres), fit.json and figure5.svg."
 )]
 pub struct ScanArgs {
-    /// The scene file (its [scanner] table sets the sweep, noise and processing).
-    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
-    #[arg(long)]
-    pub scene: Option<PathBuf>,
-    /// The object: a primitive box:HxWxL, cylinder:DxL (lying) or sphere:D in mm, the name of
-    /// an object in --objects (`spool`), or a mesh file. Default: the scene's. The scanner sees
-    /// a mesh object's triangle mesh, not the convex hulls it collides with.
-    #[arg(long)]
-    pub object: Option<String>,
-    /// The objects folder that object names are looked up in.
-    /// Default: objects/ in the working directory, else the paper's six built into graspbench.
-    #[arg(long, value_name = "DIR")]
-    pub objects: Option<PathBuf>,
-    /// How mesh objects are loaded.
+    /// The scene (its [scanner] table sets the sweep, noise and processing).
     #[command(flatten)]
-    pub load: LoadArgs,
+    pub scene: SceneFlag,
+    /// The object.
+    #[command(flatten)]
+    pub object: ObjectFlags,
     /// The object's yaw on the pad, degrees.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub yaw: f64,
@@ -47,8 +38,8 @@ pub struct ScanArgs {
 }
 
 pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
-    let (spec, _) = SceneSpec::locate(args.scene.as_deref())?;
-    let object = object_arg(args.object.as_deref(), &spec, args.objects.as_deref(), &args.load)?;
+    let (spec, _) = SceneSpec::locate(args.scene.scene.as_deref())?;
+    let object = object_arg(args.object.object.as_deref(), &spec, args.object.objects.as_deref(), &args.object.load)?;
     anyhow::ensure!(args.yaw.is_finite(), "--yaw {} is not a finite angle", args.yaw);
     // Settled as a trial settles it, so this is the scan a protocol would take.
     let prepared = PreparedTrial::new(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });

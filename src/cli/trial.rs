@@ -1,6 +1,7 @@
 //! `graspbench trial`: one rapier grasp trial, or the same trial repeated for profiling.
 
-use super::objects::{object_arg, LoadArgs};
+use super::flags::{ObjectFlags, SceneFlag};
+use super::objects::object_arg;
 use anyhow::{Context, Result};
 use clap::Args;
 use graspbench::scene::Mount;
@@ -14,22 +15,12 @@ use std::path::PathBuf;
     after_help = "Examples:\n  graspbench trial --object box:40x60x100 --theta 0 --phi 0      # fingers close across w: Success\n  graspbench trial --object stapler --theta 0 --phi 0           # objects/stapler.toml and its mesh\n  graspbench trial --object box:40x60x100 --theta 90 --phi 0 --json\n  graspbench trial --object sphere:50 --repeat 50                  # median wall time and trials/s on one core\n\nAt θ = 0, φ = 0 the gripper comes from above and its fingers close across w; θ turns the\napproach about the vertical, φ tilts it from the vertical."
 )]
 pub struct TrialArgs {
-    /// The scene file.
-    /// Default: scenes/lab.toml in the working directory, else the copy built into graspbench.
-    #[arg(long)]
-    pub scene: Option<PathBuf>,
-    /// The object: a primitive box:HxWxL, cylinder:DxL (lying, axis along l) or sphere:D in mm
-    /// (h is vertical; the scene's mass and friction), the name of an object in --objects
-    /// (`stapler`), or a mesh file (its sidecar beside it). Default: the scene's object.
-    #[arg(long)]
-    pub object: Option<String>,
-    /// The objects folder that object names are looked up in.
-    /// Default: objects/ in the working directory, else the paper's six built into graspbench.
-    #[arg(long, value_name = "DIR")]
-    pub objects: Option<PathBuf>,
-    /// How mesh objects are loaded.
+    /// The scene.
     #[command(flatten)]
-    pub load: LoadArgs,
+    pub scene: SceneFlag,
+    /// The object.
+    #[command(flatten)]
+    pub object: ObjectFlags,
     /// Azimuth of the approach from the object's w axis, degrees.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub theta: f64,
@@ -55,8 +46,8 @@ pub struct TrialArgs {
 }
 
 pub(super) fn trial(args: &TrialArgs) -> Result<()> {
-    let (spec, _) = SceneSpec::locate(args.scene.as_deref())?;
-    let object = object_arg(args.object.as_deref(), &spec, args.objects.as_deref(), &args.load)?;
+    let (spec, _) = SceneSpec::locate(args.scene.scene.as_deref())?;
+    let object = object_arg(args.object.object.as_deref(), &spec, args.object.objects.as_deref(), &args.object.load)?;
     for (name, v) in [("--theta", args.theta), ("--phi", args.phi), ("--yaw", args.yaw.unwrap_or(0.0))] {
         anyhow::ensure!(v.is_finite(), "{name} {v} is not a finite angle");
     }

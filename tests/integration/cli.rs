@@ -185,3 +185,32 @@ fn trial_bad_input_is_one_clear_line() {
         assert!(err.contains(expected), "{args:?}: {err}");
     }
 }
+
+/// The shared flag groups (src/cli/flags.rs) appear in every command that takes them, with
+/// one name, one default and one help text.
+#[test]
+fn shared_flag_groups_read_the_same_in_every_command() {
+    let help = |args: &[&str]| {
+        let o = graspbench(&[args, &["--help"]].concat());
+        assert!(o.status.success(), "{args:?}");
+        text(&o).0
+    };
+    for cmd in [&["paper"][..], &["paper", "sim"], &["paper", "lab"], &["crosscheck"]] {
+        let h = help(cmd);
+        for flag in
+            ["--seed <SEED>", "Master seed of every random stream", "[default: 1]", "--threads <THREADS>", "Results do not depend on it"]
+        {
+            assert!(h.contains(flag), "{cmd:?} lacks {flag}:\n{h}");
+        }
+    }
+    for cmd in [&["paper", "sim"][..], &["paper", "lab"], &["crosscheck"], &["trial"], &["scan"]] {
+        let h = help(cmd);
+        assert!(h.contains("--scene <SCENE>") && h.contains("else the copy built into graspbench"), "{cmd:?}:\n{h}");
+    }
+    for cmd in [&["trial"][..], &["scan"]] {
+        let h = help(cmd);
+        for flag in ["--object <OBJECT>", "--objects <DIR>", "a primitive box:HxWxL"] {
+            assert!(h.contains(flag), "{cmd:?} lacks {flag}:\n{h}");
+        }
+    }
+}
