@@ -19,11 +19,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// files too large to build in memory first, such as a run's `trials.csv`).
 pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
     let dir = parent_of(path);
-    let temp = tempfile::Builder::new()
-        .prefix(&format!(".{}.", path.file_name().map_or("file".into(), |n| n.to_string_lossy())))
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| Error::io(dir, e))?;
+    let prefix = format!(".{}.", path.file_name().map_or("file".into(), |n| n.to_string_lossy()));
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // Results are for reading by others too (a cluster's shared folder): rw-r--r--, as a
+    // plain file create gives, not the temporary file's private rw-------.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    let temp = builder.tempfile_in(dir).map_err(|e| Error::io(dir, e))?;
     let mut writer = BufWriter::with_capacity(1 << 16, temp);
     fill(&mut writer).map_err(|e| Error::io(path, e))?;
     let temp = writer.into_inner().map_err(|e| Error::io(path, e.into_error()))?;
@@ -128,6 +131,11 @@ mod tests {
         write_atomic(&path, b"second").unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), "second");
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            assert_eq!(fs::metadata(&path).unwrap().permissions().mode() & 0o777, 0o644, "readable by others, as results are shared");
+        }
         let e = write_atomic(&dir.path().join("missing/a.json"), b"x").unwrap_err().to_string();
         assert!(e.contains("missing"), "{e}");
     }

@@ -298,8 +298,8 @@ fn add(args: &AddArgs) -> Result<()> {
                 let _ = std::fs::remove_file(&dest);
             }
             if let (Some(sidecar), Some(mesh)) = previous {
-                let _ = std::fs::write(&sidecar_path, sidecar);
-                let _ = std::fs::write(&dest, mesh);
+                let _ = graspbench::files::write_atomic(&sidecar_path, &sidecar);
+                let _ = graspbench::files::write_atomic(&dest, &mesh);
             }
             return Err(e.into());
         }

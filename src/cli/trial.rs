@@ -131,7 +131,7 @@ fn write_replay(path: &std::path::Path, spec: &SceneSpec, object: &dyn ObjectGeo
         "frames": frames,
     });
     let text = serde_json::to_string(&value).context("serialising the replay")?;
-    std::fs::write(path, text).with_context(|| format!("{}: cannot write the replay", path.display()))?;
+    graspbench::files::write_atomic(path, text.as_bytes())?;
     let svg = path.with_extension("svg");
     graspbench::report::replay_svg::write_strip(&svg, spec, object, frames)
         .with_context(|| format!("{}: cannot draw the replay", svg.display()))?;

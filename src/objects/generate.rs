@@ -181,7 +181,7 @@ pub fn write_paper_objects(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for mut g in paper_objects() {
         let mesh_path = dir.join(&g.sidecar.mesh);
-        std::fs::write(&mesh_path, obj_text(&g)).map_err(|e| Error::io(&mesh_path, e))?;
+        crate::files::write_atomic(&mesh_path, obj_text(&g).as_bytes())?;
         let mesh = Mesh::load(&mesh_path, Units::Mm, &ReadLimits::default())?;
         g.sidecar.centroid_offset = Some(mesh.centroid_offset.map(|c| (c * 1e4).round() / 1e4));
         g.sidecar.write(&Sidecar::path_for(&mesh_path))?;

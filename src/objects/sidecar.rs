@@ -195,7 +195,7 @@ impl Sidecar {
 
     /// Writes the sidecar to `path`.
     pub fn write(&self, path: &Path) -> Result<()> {
-        std::fs::write(path, self.to_toml()).map_err(|e| Error::io(path, e))
+        crate::files::write_atomic(path, self.to_toml().as_bytes())
     }
 }
 

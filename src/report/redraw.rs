@@ -53,5 +53,5 @@ fn read_lab_trials(path: &Path) -> Result<Vec<LabTrial>> {
 
 fn write_report(run: &Path, text: &str) -> Result<()> {
     let path = run.join("REPORT.md");
-    fs::write(&path, text).map_err(|e| Error::io(&path, e))
+    crate::files::write_atomic(&path, text.as_bytes())
 }
