@@ -35,6 +35,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Rank benchmark runs of one task, with paired intervals against IE-ID3.
     Leaderboard(bench::LeaderboardArgs),
+    /// Merge the shard folders of one sharded run (`bench --shard I/N`) into its run folder.
+    Merge(bench::MergeArgs),
     /// Fit an ID3 tree to a CSV of exemplars, optionally score a test CSV, and print it.
     Tree(tree::TreeArgs),
     /// Run one rapier grasp trial (PUMA arm, parallel-jaw gripper, guarded close, lift and
@@ -78,6 +80,7 @@ pub fn run(cli: Cli) -> Result<()> {
         },
         Command::Bench(args) => bench::bench(&args),
         Command::Leaderboard(args) => bench::leaderboard_cmd(&args),
+        Command::Merge(args) => bench::merge_cmd(&args),
         Command::Tree(args) => tree::tree(&args),
         Command::Figures(args) => paper::figures(&args),
         Command::Arm(args) => arm::arm(&args),

@@ -2,24 +2,28 @@
 //! run folder with one canonical score per learner. Learners in one run meet the same object
 //! stream per epoch (common random numbers), so their differences pair.
 //!
-//! Every (learner, epoch) job is checkpointed ([`CheckpointDir`]) as it finishes. A job that
-//! fails (a learner that crashes, hangs or lies) is recorded in the summary, never fatal to
-//! the others; the checkpoint is kept while any job failed, so `--resume` reruns exactly the
-//! failed and the unfinished jobs and writes what an uninterrupted, successful run writes.
+//! A run is a fixed list of (learner, epoch) jobs that depends only on the configuration.
+//! Every job is checkpointed ([`CheckpointDir`]) as it finishes. A job that fails (a learner
+//! that crashes, hangs or lies) is recorded in the summary, never fatal to the others; the
+//! checkpoint is kept while any job failed, so `--resume` reruns exactly the failed and the
+//! unfinished jobs and writes what an uninterrupted, successful run writes.
+//!
+//! Across machines, shard `I/N` ([`run_bench_shard`]) runs the jobs `k` with `k mod N = I`
+//! and writes a shard folder; [`merge_bench`] checks that shards of one configuration cover
+//! every job exactly once and writes the run folder the unsharded run writes.
 
 use super::checkpoint::CheckpointDir;
 use super::thread_pool;
 use crate::error::{Error, Result};
 use crate::experiment::{
     bench_summary, run_epoch_with, score_lab, score_sim, BenchSummary, EpochResult, FailedEpoch, LabStudy, LabTrial, LearnerScore,
-    SimStudy, Task, TaskStudy,
+    Protocol, SimStudy, Task, TaskStudy,
 };
 use crate::files::OutputLock;
 use crate::learn::{LearnerSpec, RunSettings};
 use crate::objects::{LoadOptions, ObjectCatalog, ObjectsDir, RandomBoxes, TableObject};
-use crate::oracle::{GraspOracle, OracleSpec};
+use crate::oracle::{GraspOracle, PhysicsOracle};
 use crate::report::{write_lab_trials_csv, write_trials_csv, Manifest, RunDir};
-use crate::scene::SceneSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -30,7 +34,7 @@ use std::time::{Duration, Instant};
 /// How to run a benchmark.
 #[derive(Debug, Clone)]
 pub struct BenchOptions {
-    /// The run folder to create (replaced if it exists).
+    /// The run folder to create (replaced if it exists); a shard's folder for a shard.
     pub out: PathBuf,
     /// Worker threads (0: one per core).
     pub threads: usize,
@@ -41,7 +45,65 @@ pub struct BenchOptions {
     pub resume: bool,
 }
 
-/// What a checkpoint was made with: a resume must match it exactly.
+/// One part of a run split across machines: shard `index` of `count` (0-based) runs the jobs
+/// whose position in the run's job list is `index` modulo `count`, so shards are balanced and
+/// their jobs depend only on the configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// This shard, from 0.
+    pub index: usize,
+    /// How many shards the run is split into.
+    pub count: usize,
+}
+
+impl Shard {
+    /// Parses `I/N` (0 ≤ I < N).
+    ///
+    /// ```
+    /// use graspbench::run::Shard;
+    /// assert_eq!(Shard::parse("2/4").unwrap(), Shard { index: 2, count: 4 });
+    /// assert_eq!(Shard::parse("4/4").unwrap_err(), "shard '4/4': the index must be below the count (0/4 … 3/4)");
+    /// ```
+    pub fn parse(text: &str) -> std::result::Result<Shard, String> {
+        let bad = |why: &str| format!("shard '{text}': {why}");
+        let (i, n) = text.split_once('/').ok_or_else(|| bad("expected I/N, e.g. 0/4"))?;
+        let index: usize = i.trim().parse().map_err(|_| bad("I is not a whole number"))?;
+        let count: usize = n.trim().parse().map_err(|_| bad("N is not a whole number"))?;
+        if count == 0 {
+            return Err(bad("N must be at least 1"));
+        }
+        if index >= count {
+            return Err(bad(&format!("the index must be below the count (0/{count} … {}/{count})", count - 1)));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether the job at position `k` of the run's job list is this shard's.
+    pub fn owns(&self, k: usize) -> bool {
+        k % self.count == self.index
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// What a finished shard holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShardReport {
+    /// The committed shard folder.
+    pub path: PathBuf,
+    /// Which shard.
+    pub shard: Shard,
+    /// Jobs it completed.
+    pub done: usize,
+    /// Jobs that failed, with their reasons.
+    pub failed: Vec<String>,
+}
+
+/// What a run is made with: a resume or a merge must match it exactly.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct BenchConfig {
     task: Task,
@@ -50,52 +112,233 @@ struct BenchConfig {
     commit: Option<String>,
 }
 
+/// `shard.json`, the index of a shard folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct ShardFile {
+    config: BenchConfig,
+    shard: Shard,
+    /// Completed jobs, by name; each is `jobs/<name>.toml`.
+    done: Vec<String>,
+    /// Failed jobs, by name, with their reasons.
+    failed: BTreeMap<String, String>,
+}
+
 /// One (learner, epoch) job's result: what it produced, or why it failed.
-type JobResult<T> = std::result::Result<T, String>;
+type JobResult = std::result::Result<JobOut, String>;
+
+/// What one job produces, by kind of task.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum JobOut {
+    /// An epoch of the section 3.4 protocol.
+    Sim(EpochResult),
+    /// A laboratory run's trials.
+    Lab(Vec<LabTrial>),
+}
+
+/// How a task's jobs run and score.
+enum Kind {
+    Sim { study: SimStudy, protocol: Protocol, grader: Box<dyn GraspOracle>, objects: RandomBoxes },
+    Lab { study: LabStudy, oracle: Box<PhysicsOracle>, objects: Vec<TableObject> },
+}
+
+/// Everything a run of `task` needs before its jobs start.
+struct Plan {
+    task: Task,
+    config: BenchConfig,
+    learners: Vec<LearnerSpec>,
+    jobs: Vec<(usize, u32)>,
+    kind: Kind,
+}
+
+const CONFIG_FIELDS: &str = "task definition, learners or graspbench version";
 
 /// Runs `learners` on `task` and writes `summary.json`, `trials.csv` (completed epochs),
 /// `task.json`, `manifest.json` and each child learner's stderr under `logs/` into the run
 /// folder, atomically. `progress` is called once per interaction (laboratory: per trial). A
 /// failed epoch is recorded, never fatal: check [`BenchSummary::failed_epochs`].
 pub fn run_bench(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, progress: &(dyn Fn() + Sync)) -> Result<BenchSummary> {
-    check(task, learners)?;
     let lock = OutputLock::acquire(&options.out)?;
     let pool = thread_pool(options.threads)?;
-    let keys: Vec<String> = learners.iter().map(|l| l.key().to_string()).collect();
-    let config = BenchConfig {
-        task: task.clone(),
-        learners: keys.clone(),
-        crate_version: env!("CARGO_PKG_VERSION").to_string(),
-        commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()).map(String::from),
-    };
-    let checkpoint = CheckpointDir::open(&options.out, &config, options.resume, "task definition, learners or graspbench version")?;
-    let logs = checkpoint.dir().join("logs");
-    let settings = RunSettings { task: Some(task.id.clone()), timeout: options.learner_timeout, stderr_dir: Some(logs.clone()) };
-    let learners: Vec<LearnerSpec> = learners.iter().map(|l| l.clone().with_settings(settings.clone())).collect();
-    let jobs: Vec<(usize, u32)> = (0..learners.len()).flat_map(|l| (0..task.epochs() as u32).map(move |e| (l, e))).collect();
+    let (plan, checkpoint) = prepare(task, learners, options, true)?;
     let run = RunDir::with_lock(lock)?;
     let started = Instant::now();
-    let ctx = Jobs { learners: &learners, jobs: &jobs, checkpoint: &checkpoint, run: &run, progress };
-    let ran = pool.install(|| match (&task.study, task.sim_study()) {
-        (TaskStudy::Sim { oracle, objects, .. }, Some(study)) => run_sim_jobs(task, study, oracle, objects, &ctx),
-        (TaskStudy::Lab { scene, objects, study }, _) => run_lab_jobs(task, scene, objects, study, &ctx),
-        (TaskStudy::Sim { .. }, None) => {
-            Err(Error::InvalidParam { name: "task".into(), value: task.id.clone(), expected: "a runnable study".into() })
-        }
-    })?;
+    let (results, resumed) = pool.install(|| execute(&plan, &checkpoint, None, progress))?;
+    let results: Vec<JobResult> = results.into_iter().flatten().collect();
     let wall_s = started.elapsed().as_secs_f64();
-    let summary = bench_summary(task, ran.scores, ran.attempts, wall_s, ran.resumed);
-    run.write_json("summary.json", &summary)?;
-    run.write_json("task.json", task)?;
-    copy_logs(&logs, &run.path().join("logs"))?;
-    let files = ["summary.json", "trials.csv", "task.json", "manifest.json", "logs/"].map(String::from).to_vec();
-    let manifest = Manifest::new("bench", &config, task.seed(), pool.current_num_threads(), wall_s, files);
-    run.write_json("manifest.json", &manifest)?;
+    let summary = write_run(&plan, results, &run, wall_s, resumed, pool.current_num_threads())?;
+    copy_logs(&checkpoint.dir().join("logs"), &run.path().join("logs"))?;
     run.commit()?;
     if summary.failed_epochs() == 0 {
         checkpoint.remove()?;
     }
     Ok(summary)
+}
+
+/// Runs shard `shard` of the run [`run_bench`] would make and writes its shard folder
+/// (`shard.json`, `jobs/`, `logs/`, `manifest.json`) at `options.out`, atomically. Resumable
+/// like a whole run. [`merge_bench`] turns a complete set of shards into the run folder.
+pub fn run_bench_shard(
+    task: &Task,
+    learners: &[LearnerSpec],
+    options: &BenchOptions,
+    shard: Shard,
+    progress: &(dyn Fn() + Sync),
+) -> Result<ShardReport> {
+    let lock = OutputLock::acquire(&options.out)?;
+    let pool = thread_pool(options.threads)?;
+    let (plan, checkpoint) = prepare(task, learners, options, true)?;
+    let run = RunDir::with_lock(lock)?;
+    let started = Instant::now();
+    let (results, _) = pool.install(|| execute(&plan, &checkpoint, Some(shard), progress))?;
+    let store = CheckpointDir::at(run.path().join("jobs"))?;
+    let mut file = ShardFile { config: plan.config.clone(), shard, done: Vec::new(), failed: BTreeMap::new() };
+    for (&(l, e), result) in plan.jobs.iter().zip(results) {
+        match result {
+            Some(Ok(out)) => {
+                store.save(&job_name(l, e), &out)?;
+                file.done.push(job_name(l, e));
+            }
+            Some(Err(why)) => {
+                file.failed.insert(job_name(l, e), why);
+            }
+            None => {}
+        }
+    }
+    run.write_json("shard.json", &file)?;
+    copy_logs(&checkpoint.dir().join("logs"), &run.path().join("logs"))?;
+    let files = ["shard.json", "jobs/", "logs/", "manifest.json"].map(String::from).to_vec();
+    let manifest =
+        Manifest::new("bench-shard", &file.config, task.seed(), pool.current_num_threads(), started.elapsed().as_secs_f64(), files);
+    run.write_json("manifest.json", &manifest)?;
+    let path = run.commit()?;
+    if file.failed.is_empty() {
+        checkpoint.remove()?;
+    }
+    Ok(ShardReport { path, shard, done: file.done.len(), failed: file.failed.into_values().collect() })
+}
+
+/// Merges shard folders of one benchmark run into the run folder at `out`: the same
+/// `summary.json` (timing aside), `trials.csv`, `task.json` and logs the unsharded run
+/// writes. A shard of another configuration, a shard given twice, a missing shard or a shard
+/// that lacks one of its jobs is an error naming it.
+pub fn merge_bench(shards: &[PathBuf], out: &Path) -> Result<BenchSummary> {
+    let files = read_shards(shards)?;
+    let config = files[0].1.config.clone();
+    let learners = config
+        .learners
+        .iter()
+        .map(|key| LearnerSpec::parse(key).map_err(|e| Error::Results { path: files[0].0.clone(), reason: e.to_string() }))
+        .collect::<Result<Vec<_>>>()?;
+    let lock = OutputLock::acquire(out)?;
+    let plan = plan(&config.task, &learners, false)?;
+    if plan.config != config {
+        return Err(Error::Results {
+            path: files[0].0.clone(),
+            reason: "the shards were made by another graspbench version or commit than this merge".into(),
+        });
+    }
+    let results = plan
+        .jobs
+        .iter()
+        .enumerate()
+        .map(|(k, &(l, e))| {
+            let (dir, file) = &files[k % files.len()];
+            let name = job_name(l, e);
+            if let Some(why) = file.failed.get(&name) {
+                return Ok(Err(why.clone()));
+            }
+            let store = CheckpointDir::at(dir.join("jobs"))?;
+            let valid = |out: &JobOut| plan.kind.valid(out, &plan.learners, l, e);
+            store.load(&name, valid).map(Ok).ok_or_else(|| Error::Results {
+                path: dir.clone(),
+                reason: format!("shard {} lacks job {name} (learner {}, epoch {e}), or its file is damaged", file.shard, learners[l].key()),
+            })
+        })
+        .collect::<Result<Vec<JobResult>>>()?;
+    let run = RunDir::with_lock(lock)?;
+    let summary = write_run(&plan, results, &run, 0.0, 0, 1)?;
+    for (dir, _) in &files {
+        copy_logs(&dir.join("logs"), &run.path().join("logs"))?;
+    }
+    run.commit()?;
+    Ok(summary)
+}
+
+/// Reads the shards' `shard.json`, ordered by index, and checks that they are one
+/// configuration's complete set.
+fn read_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, ShardFile)>> {
+    let mut files: Vec<(PathBuf, ShardFile)> = Vec::new();
+    for dir in dirs {
+        let path = dir.join("shard.json");
+        let text = fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        let file: ShardFile = serde_json::from_str(&text)
+            .map_err(|e| Error::Results { path: path.clone(), reason: format!("not a benchmark shard: {e}") })?;
+        if let Some((first, f)) = files.first() {
+            if f.config != file.config || f.shard.count != file.shard.count {
+                return Err(Error::Results {
+                    path: dir.clone(),
+                    reason: format!(
+                        "shard {} is of another run than {} (task, learners, version or shard count differ)",
+                        file.shard,
+                        first.display()
+                    ),
+                });
+            }
+        }
+        if let Some((other, _)) = files.iter().find(|(_, f)| f.shard == file.shard) {
+            return Err(Error::Results {
+                path: dir.clone(),
+                reason: format!("shard {} is given twice (also {})", file.shard, other.display()),
+            });
+        }
+        files.push((dir.clone(), file));
+    }
+    let Some(count) = files.first().map(|(_, f)| f.shard.count) else {
+        return Err(Error::InvalidParam { name: "shards".into(), value: "none".into(), expected: "at least one shard folder".into() });
+    };
+    files.sort_by_key(|(_, f)| f.shard.index);
+    if let Some(missing) = (0..count).find(|&i| files.iter().all(|(_, f)| f.shard.index != i)) {
+        return Err(Error::Results { path: files[0].0.clone(), reason: format!("shard {missing}/{count} is missing from the merge") });
+    }
+    Ok(files)
+}
+
+/// Checks the configuration, opens the checkpoint and plans the jobs.
+fn prepare(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, load_objects: bool) -> Result<(Plan, CheckpointDir)> {
+    let mut plan = plan(task, learners, load_objects)?;
+    let checkpoint = CheckpointDir::open(&options.out, &plan.config, options.resume, CONFIG_FIELDS)?;
+    let settings =
+        RunSettings { task: Some(task.id.clone()), timeout: options.learner_timeout, stderr_dir: Some(checkpoint.dir().join("logs")) };
+    plan.learners = plan.learners.into_iter().map(|l| l.with_settings(settings.clone())).collect();
+    Ok((plan, checkpoint))
+}
+
+/// The run's configuration, its job list (learner-major) and how its jobs run.
+fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Plan> {
+    check(task, learners)?;
+    let config = BenchConfig {
+        task: task.clone(),
+        learners: learners.iter().map(|l| l.key().to_string()).collect(),
+        crate_version: env!("CARGO_PKG_VERSION").to_string(),
+        commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()).map(String::from),
+    };
+    let jobs = (0..learners.len()).flat_map(|l| (0..task.epochs() as u32).map(move |e| (l, e))).collect();
+    let kind = match (&task.study, task.sim_study()) {
+        (TaskStudy::Sim { oracle, objects, .. }, Some(mut study)) => {
+            study.learners = learners.to_vec();
+            Kind::Sim { protocol: study.protocol(), study, grader: oracle.build(), objects: *objects }
+        }
+        (TaskStudy::Lab { scene, objects, study }, _) => Kind::Lab {
+            study: study.clone(),
+            oracle: Box::new(study.oracle(scene)),
+            objects: if load_objects { embedded_objects(objects)? } else { Vec::new() },
+        },
+        (TaskStudy::Sim { .. }, None) => {
+            return Err(Error::InvalidParam { name: "task".into(), value: task.id.clone(), expected: "a runnable study".into() })
+        }
+    };
+    Ok(Plan { task: task.clone(), config, learners: learners.to_vec(), jobs, kind })
 }
 
 /// Rejects a run that cannot start: no learner, a learner twice, no epoch.
@@ -118,102 +361,133 @@ fn check(task: &Task, learners: &[LearnerSpec]) -> Result<()> {
     Ok(())
 }
 
-/// The jobs of a run and where they go.
-struct Jobs<'a> {
-    learners: &'a [LearnerSpec],
-    jobs: &'a [(usize, u32)],
-    checkpoint: &'a CheckpointDir,
-    run: &'a RunDir,
-    progress: &'a (dyn Fn() + Sync),
+fn job_name(l: usize, e: u32) -> String {
+    format!("l{l}-e{e}")
 }
 
-/// What the jobs of a run produced.
-struct Ran {
-    scores: BTreeMap<String, LearnerScore>,
-    attempts: usize,
-    resumed: usize,
-}
-
-/// Runs (or loads from the checkpoint) every job, in job order, recording failures by
-/// learner key.
-fn run_jobs<T: Serialize + serde::de::DeserializeOwned + Send>(
-    ctx: &Jobs,
-    ticks_per_job: usize,
-    valid: impl Fn(&T, usize, u32) -> bool + Sync,
-    job: impl Fn(usize, u32) -> Result<T> + Sync,
-) -> Result<(Vec<JobResult<T>>, usize)> {
-    let name = |l: usize, e: u32| format!("l{l}-e{e}");
-    let loaded: Vec<Option<T>> = ctx.jobs.iter().map(|&(l, e)| ctx.checkpoint.load(&name(l, e), |t| valid(t, l, e))).collect();
+/// Runs (or loads from the checkpoint) every job of `shard` (all without one), in job
+/// order; `None` for the jobs of other shards. Also returns how many were loaded.
+fn execute(
+    plan: &Plan,
+    checkpoint: &CheckpointDir,
+    shard: Option<Shard>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<(Vec<Option<JobResult>>, usize)> {
+    let mine = |k: usize| shard.is_none_or(|s| s.owns(k));
+    let loaded: Vec<Option<JobOut>> = plan
+        .jobs
+        .iter()
+        .enumerate()
+        .map(|(k, &(l, e))| mine(k).then(|| checkpoint.load(&job_name(l, e), |o| plan.kind.valid(o, &plan.learners, l, e))).flatten())
+        .collect();
     let resumed = loaded.iter().flatten().count();
-    for _ in 0..resumed * ticks_per_job {
-        (ctx.progress)();
+    for _ in 0..resumed * plan.kind.ticks() {
+        progress();
     }
-    let results = ctx
+    let results = plan
         .jobs
         .par_iter()
+        .enumerate()
         .zip(loaded)
-        .map(|(&(l, e), loaded)| match loaded {
-            Some(done) => Ok(Ok(done)),
-            None => match job(l, e) {
+        .map(|((k, &(l, e)), loaded)| match loaded {
+            Some(done) => Ok(Some(Ok(done))),
+            None if !mine(k) => Ok(None),
+            None => match plan.kind.run(&plan.learners[l], e, progress) {
                 Ok(done) => {
-                    ctx.checkpoint.save(&name(l, e), &done)?;
-                    Ok(Ok(done))
+                    checkpoint.save(&job_name(l, e), &done)?;
+                    Ok(Some(Ok(done)))
                 }
                 // The job fails, not the run (a failure to save it, a full disk, stops the run).
-                Err(e) => Ok(Err(e.to_string())),
+                Err(e) => Ok(Some(Err(e.to_string()))),
             },
         })
         .collect::<Result<Vec<_>>>()?;
     Ok((results, resumed))
 }
 
-/// Failures by learner key, with each failed epoch's index.
-fn failures_of<T>(learners: &[LearnerSpec], jobs: &[(usize, u32)], results: &[JobResult<T>]) -> BTreeMap<String, Vec<FailedEpoch>> {
-    let mut failures: BTreeMap<String, Vec<FailedEpoch>> = BTreeMap::new();
-    for (&(l, epoch), r) in jobs.iter().zip(results) {
-        if let Err(error) = r {
-            failures.entry(learners[l].key().to_string()).or_default().push(FailedEpoch { epoch, error: error.clone() });
+impl Kind {
+    /// Progress ticks per job.
+    fn ticks(&self) -> usize {
+        match self {
+            Kind::Sim { study, .. } => study.interactions,
+            Kind::Lab { study, .. } => study.trials,
         }
     }
-    failures
-}
 
-/// The jobs of a simulation task: epochs of the section 3.4 protocol.
-fn run_sim_jobs(task: &Task, mut study: SimStudy, oracle: &OracleSpec, objects: &RandomBoxes, ctx: &Jobs) -> Result<Ran> {
-    let learners = ctx.learners;
-    study.learners = learners.to_vec();
-    let protocol = study.protocol();
-    let grader: Box<dyn GraspOracle> = oracle.build();
-    let valid =
-        |r: &EpochResult, l: usize, e: u32| r.epoch == e && r.learner.key() == learners[l].key() && r.hit.len() == study.interactions;
-    let (results, resumed) = run_jobs(ctx, study.interactions, valid, |l, e| {
-        run_epoch_with(&protocol, &learners[l], e, grader.as_ref(), objects, ctx.progress)
-    })?;
-    let failures = failures_of(learners, ctx.jobs, &results);
-    let done: Vec<EpochResult> = results.into_iter().flatten().collect();
-    write_trials_csv(&ctx.run.path().join("trials.csv"), &done, &grader.percept_names(), &grader.action_space().names)?;
-    let attempts = done.iter().map(|e| e.records.len()).sum();
-    Ok(Ran { scores: score_sim(&study, &done, failures, &task.checkpoints), attempts, resumed })
-}
-
-/// The jobs of a laboratory task: epoch `e` is run `e % runs` on object `e / runs`.
-fn run_lab_jobs(task: &Task, scene: &SceneSpec, names: &[String], study: &LabStudy, ctx: &Jobs) -> Result<Ran> {
-    let learners = ctx.learners;
-    let objects = embedded_objects(names)?;
-    let oracle = study.oracle(scene);
-    let runs = study.runs as u32;
-    let valid = |t: &Vec<LabTrial>, _: usize, e: u32| t.len() == study.trials && t.iter().all(|t| t.run == e % runs);
-    let (results, resumed) = run_jobs(ctx, study.trials, valid, |l, e| {
-        study.run_learner(&oracle, &objects[(e / runs) as usize], &learners[l], e % runs, ctx.progress)
-    })?;
-    let failures = failures_of(learners, ctx.jobs, &results);
-    let mut per_learner: Vec<Vec<Option<Vec<LabTrial>>>> = vec![Vec::new(); learners.len()];
-    for (&(l, _), r) in ctx.jobs.iter().zip(results) {
-        per_learner[l].push(r.ok());
+    /// Runs `learner`'s epoch `e` (laboratory: run `e % runs` on object `e / runs`).
+    fn run(&self, learner: &LearnerSpec, e: u32, progress: &(dyn Fn() + Sync)) -> Result<JobOut> {
+        match self {
+            Kind::Sim { protocol, grader, objects, .. } => {
+                run_epoch_with(protocol, learner, e, grader.as_ref(), objects, progress).map(JobOut::Sim)
+            }
+            Kind::Lab { study, oracle, objects } => {
+                let runs = study.runs as u32;
+                let object = objects.get((e / runs) as usize).ok_or_else(|| Error::InvalidParam {
+                    name: "objects".into(),
+                    value: format!("epoch {e}"),
+                    expected: "an object for every epoch (objects were not loaded)".into(),
+                })?;
+                study.run_learner(oracle, object, learner, e % runs, progress).map(JobOut::Lab)
+            }
+        }
     }
-    let trials: Vec<LabTrial> = per_learner.iter().flatten().flatten().flatten().cloned().collect();
-    write_lab_trials_csv(&ctx.run.path().join("trials.csv"), &trials)?;
-    Ok(Ran { scores: score_lab(learners, &per_learner, failures, &task.checkpoints), attempts: trials.len(), resumed })
+
+    /// Whether a stored job result is the one job (`l`, `e`) of this run would produce.
+    fn valid(&self, out: &JobOut, learners: &[LearnerSpec], l: usize, e: u32) -> bool {
+        match (self, out) {
+            (Kind::Sim { study, .. }, JobOut::Sim(r)) => {
+                r.epoch == e && r.learner.key() == learners[l].key() && r.hit.len() == study.interactions
+            }
+            (Kind::Lab { study, .. }, JobOut::Lab(t)) => {
+                t.len() == study.trials && t.iter().all(|t| t.run == e % study.runs as u32 && t.condition == learners[l].key())
+            }
+            _ => false,
+        }
+    }
+}
+
+/// Scores the jobs' results and writes `trials.csv`, `summary.json`, `task.json` and
+/// `manifest.json` into `run`.
+fn write_run(plan: &Plan, results: Vec<JobResult>, run: &RunDir, wall_s: f64, resumed: usize, threads: usize) -> Result<BenchSummary> {
+    let mut failures: BTreeMap<String, Vec<FailedEpoch>> = BTreeMap::new();
+    for (&(l, epoch), r) in plan.jobs.iter().zip(&results) {
+        if let Err(error) = r {
+            failures.entry(plan.learners[l].key().to_string()).or_default().push(FailedEpoch { epoch, error: error.clone() });
+        }
+    }
+    let csv = run.path().join("trials.csv");
+    let (scores, attempts): (BTreeMap<String, LearnerScore>, usize) = match &plan.kind {
+        Kind::Sim { study, grader, .. } => {
+            let done: Vec<EpochResult> = results
+                .into_iter()
+                .filter_map(|r| match r {
+                    Ok(JobOut::Sim(e)) => Some(e),
+                    _ => None,
+                })
+                .collect();
+            write_trials_csv(&csv, &done, &grader.percept_names(), &grader.action_space().names)?;
+            (score_sim(study, &done, failures, &plan.task.checkpoints), done.iter().map(|e| e.records.len()).sum())
+        }
+        Kind::Lab { .. } => {
+            let mut per_learner: Vec<Vec<Option<Vec<LabTrial>>>> = vec![Vec::new(); plan.learners.len()];
+            for (&(l, _), r) in plan.jobs.iter().zip(results) {
+                per_learner[l].push(match r {
+                    Ok(JobOut::Lab(t)) => Some(t),
+                    _ => None,
+                });
+            }
+            let trials: Vec<LabTrial> = per_learner.iter().flatten().flatten().flatten().cloned().collect();
+            write_lab_trials_csv(&csv, &trials)?;
+            (score_lab(&plan.learners, &per_learner, failures, &plan.task.checkpoints), trials.len())
+        }
+    };
+    let summary = bench_summary(&plan.task, scores, attempts, wall_s, resumed);
+    run.write_json("summary.json", &summary)?;
+    run.write_json("task.json", &plan.task)?;
+    let files = ["summary.json", "trials.csv", "task.json", "manifest.json", "logs/"].map(String::from).to_vec();
+    let manifest = Manifest::new("bench", &plan.config, plan.task.seed(), threads, wall_s, files);
+    run.write_json("manifest.json", &manifest)?;
+    Ok(summary)
 }
 
 /// The objects called `names` among the ones built into graspbench (a task's objects never

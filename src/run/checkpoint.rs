@@ -64,6 +64,13 @@ impl CheckpointDir {
         Ok(CheckpointDir { dir })
     }
 
+    /// A folder of job files without a configuration of its own (a shard's `jobs/`), created
+    /// if missing.
+    pub fn at(dir: PathBuf) -> Result<CheckpointDir> {
+        fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+        Ok(CheckpointDir { dir })
+    }
+
     /// The finished job `name`, if its file reads back whole and `valid` accepts it. A file
     /// that does not (it cannot be half-written, but it may have been damaged) means the job
     /// runs again.

@@ -7,7 +7,7 @@
 //! The command line only parses arguments into these options and prints what comes back;
 //! the studies in [`crate::experiment`] only compute.
 
-pub use bench::{run_bench, BenchOptions};
+pub use bench::{merge_bench, run_bench, run_bench_shard, BenchOptions, Shard, ShardReport};
 pub use checkpoint::CheckpointDir;
 pub use crosscheck::{run_crosscheck, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
 pub use lab::{run_lab, LabRunOptions, LabRunOutput};

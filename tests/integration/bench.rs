@@ -204,3 +204,60 @@ fn leaderboard_writes_markdown_json_and_a_figure() {
         assert!(std::fs::metadata(md.with_extension(ext)).unwrap().len() > 1000, "{ext}");
     }
 }
+
+/// A summary without its timing fields, which no two runs share.
+fn untimed(mut s: Value) -> Value {
+    for k in ["wall_s", "attempts_per_s", "resumed_epochs"] {
+        s.as_object_mut().unwrap().remove(k);
+    }
+    s
+}
+
+#[test]
+fn shards_merge_into_exactly_the_unsharded_run() {
+    let dir = temp_dir("bench-shards");
+    let learners = ["ie_id3", "random"];
+    assert!(bench(&dir.join("whole"), "3", &learners).status.success());
+    let shard = |i: usize, out: &str| {
+        let mut args = vec!["bench", "--task", "sim-kinematic-v1", "--epochs", "3", "--interactions", "40", "--threads", "1"];
+        let (spec, path) = (format!("{i}/4"), dir.join(out));
+        args.extend(["--shard", &spec, "--out", path.to_str().unwrap(), "--learner", "ie_id3", "--learner", "random"]);
+        let o = graspbench(&args);
+        assert!(o.status.success(), "{:?}", text(&o));
+        path
+    };
+    let shards: Vec<_> = (0..4).map(|i| shard(i, &format!("s{i}"))).collect();
+    let merged = dir.join("merged");
+    let mut args = vec!["merge".to_string()];
+    args.extend(shards.iter().rev().map(|p| p.to_str().unwrap().to_string()));
+    args.extend(["--out".into(), merged.to_str().unwrap().into()]);
+    let o = graspbench(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{:?}", text(&o));
+    assert_eq!(untimed(summary(&merged)), untimed(summary(&dir.join("whole"))));
+    let csv = |d: &Path| std::fs::read_to_string(d.join("trials.csv")).unwrap();
+    assert_eq!(csv(&merged), csv(&dir.join("whole")));
+
+    let merge = |dirs: &[&Path]| {
+        let mut args: Vec<&str> = vec!["merge"];
+        args.extend(dirs.iter().map(|d| d.to_str().unwrap()));
+        let out = dir.join("bad");
+        args.extend(["--out", out.to_str().unwrap()]);
+        let o = graspbench(&args);
+        assert!(!o.status.success());
+        text(&o).1
+    };
+    let err = merge(&[&shards[0], &shards[1], &shards[3]]);
+    assert!(err.contains("shard 2/4 is missing from the merge"), "{err}");
+    let err = merge(&[&shards[0], &shards[1], &shards[1], &shards[2], &shards[3]]);
+    assert!(err.contains("shard 1/4 is given twice"), "{err}");
+    let foreign = dir.join("foreign");
+    let mut args = vec!["bench", "--task", "sim-kinematic-v1", "--epochs", "2", "--interactions", "40", "--shard", "3/4"];
+    args.extend(["--out", foreign.to_str().unwrap(), "--learner", "ie_id3", "--learner", "random"]);
+    assert!(graspbench(&args).status.success());
+    let err = merge(&[&shards[0], &shards[1], &shards[2], &foreign]);
+    assert!(err.contains("is of another run than"), "{err}");
+    // Job l1-e2 is the sixth of the list (learner-major), so shard 5 mod 4 = 1 holds it.
+    std::fs::remove_file(shards[1].join("jobs").join("l1-e2.toml")).unwrap();
+    let err = merge(&[&shards[0], &shards[1], &shards[2], &shards[3]]);
+    assert!(err.contains("shard 1/4 lacks job l1-e2 (learner random, epoch 2)"), "{err}");
+}
