@@ -162,3 +162,16 @@ fn the_crosscheck_reference_is_reproduced_on_request() {
     let rerun = serde_json::to_value(summarize_cross_check(&rows, &bands)).unwrap();
     assert!(rerun == committed["bands"], "{}", regenerate_hint("results/crosscheck", "crosscheck --per-band 500 --out results/crosscheck"));
 }
+
+/// The committed reference leaderboards were scored on today's task definitions: a change to
+/// what a task measures must come with a new task version (and new references), never
+/// silently under the old id.
+#[test]
+fn the_reference_leaderboards_match_todays_task_definitions() {
+    for id in ["sim-kinematic-v1", "sim-physics-v1"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results/bench").join(id).join("summary.json");
+        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let task = graspbench::bench::Task::find(id).unwrap();
+        assert_eq!(summary["task_hash"].as_str(), Some(task.hash().as_str()), "{id}: the definition changed; make {id} a new version");
+    }
+}
