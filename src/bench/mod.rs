@@ -11,9 +11,8 @@ mod task;
 use crate::error::{Error, Result};
 use crate::experiment::{mean_ci95, summarize, EpochResult};
 use crate::learn::{LearnerSpec, RunSettings};
-use crate::oracle::{GraspOracle, PhysicsOracle};
+use crate::oracle::GraspOracle;
 use crate::report::{write_trials_csv, Manifest, RunDir};
-use crate::scene::SceneSpec;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -112,13 +111,8 @@ pub fn run_bench(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, 
     let settings = RunSettings { task: Some(task.id.clone()), timeout: options.learner_timeout, stderr_dir: Some(run.path().join("logs")) };
     let mut study = task.study();
     study.learners = learners.iter().map(|l| l.clone().with_settings(settings.clone())).collect();
-    let physics = match &task.oracle {
-        TaskOracle::Kinematic(_) => None,
-        TaskOracle::Physics { scene, mount, perception } => {
-            Some(PhysicsOracle { spec: SceneSpec::load(scene)?, mount: *mount, perception: *perception })
-        }
-    };
-    let oracle: &dyn GraspOracle = physics.as_ref().map_or(&study.oracle as &dyn GraspOracle, |p| p as &dyn GraspOracle);
+    let grader = task.grader()?;
+    let oracle: &dyn GraspOracle = grader.as_ref();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(options.threads).build().map_err(|e| Error::InvalidParam {
         name: "threads".into(),
         value: options.threads.to_string(),

@@ -3,13 +3,14 @@
 //! tells scores from different definitions apart. Anything that changes what a task
 //! measures makes a new version of its id.
 
-use crate::experiment::SimStudy;
+use crate::experiment::{GraspSession, Retirement, SimStudy};
 use crate::learn::LearnerParams;
 use crate::objects::RandomBoxes;
-use crate::oracle::{KinematicOracle, Perception};
-use crate::scene::Mount;
+use crate::oracle::{GraspOracle, KinematicOracle, Perception, PhysicsOracle};
+use crate::scene::{Mount, SceneSpec, DEFAULT_SCENE};
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Which oracle grades a task's grasps.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -109,6 +110,32 @@ impl Task {
     pub fn hash(&self) -> String {
         let json = serde_json::to_string(self).expect("invariant: a task serialises");
         blake3::hash(json.as_bytes()).to_hex().to_string()
+    }
+
+    /// The oracle that grades this task's grasps. A physics task's scene file is read
+    /// relative to the working directory; the default scene (`scenes/lab.toml`) falls back
+    /// to the copy built into graspbench (the same bytes) where the working directory has
+    /// none, so a task runs from any folder.
+    pub fn grader(&self) -> crate::Result<Arc<dyn GraspOracle>> {
+        Ok(match &self.oracle {
+            TaskOracle::Kinematic(k) => Arc::new(*k),
+            TaskOracle::Physics { scene, mount, perception } => {
+                let spec = if scene == Path::new(DEFAULT_SCENE) { SceneSpec::locate(None)?.0 } else { SceneSpec::load(scene)? };
+                Arc::new(PhysicsOracle { spec, mount: *mount, perception: *perception })
+            }
+        })
+    }
+
+    /// When this task replaces an object.
+    pub fn retirement(&self) -> Retirement {
+        Retirement { max_attempts: self.protocol.max_attempts_per_object, successes_to_retire: self.protocol.successes_to_retire }
+    }
+
+    /// This task's grasps one at a time, from the start of epoch `epoch` of master seed
+    /// `seed` (the Python environment's core): the task's oracle, object stream and
+    /// retirement rule.
+    pub fn session(&self, seed: u64, epoch: u32) -> crate::Result<GraspSession> {
+        Ok(GraspSession::new(self.grader()?, Arc::new(self.objects), self.retirement(), seed, epoch))
     }
 
     /// The simulation study this task runs (without learners).

@@ -1,6 +1,7 @@
 //! THE protocol loop, written once: a fresh learner meets a stream of objects, makes the
 //! attempts its schedule asks for, and every attempt is recorded.
 
+use super::stream::{ObjectStream, Retirement};
 use crate::error::{Error, Result};
 use crate::learn::{predicts_success, Action, ActionSpace, LearnerContext, LearnerError, LearnerParams, LearnerSpec, Percept, Role};
 use crate::objects::{ObjectDims, ObjectSource, TableObject};
@@ -30,6 +31,13 @@ pub struct Protocol {
     pub learner_params: LearnerParams,
 }
 
+impl Protocol {
+    /// When an object is replaced.
+    pub fn retirement(&self) -> Retirement {
+        Retirement { max_attempts: self.max_attempts_per_object, successes_to_retire: self.successes_to_retire }
+    }
+}
+
 /// What a recorded attempt was for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -46,9 +54,7 @@ impl RecordKind {
     /// The name written in the `role` column of `trials.csv`.
     pub fn key(self) -> &'static str {
         match self {
-            RecordKind::Attempt(Role::Learn) => "learn",
-            RecordKind::Attempt(Role::Explore) => "explore",
-            RecordKind::Attempt(Role::Test) => "test",
+            RecordKind::Attempt(role) => role.key(),
             RecordKind::Probe => "probe",
             RecordKind::Independent => "independent",
         }
@@ -57,12 +63,9 @@ impl RecordKind {
     /// Inverse of [`key`](Self::key).
     pub fn from_key(key: &str) -> Option<Self> {
         Some(match key {
-            "learn" => RecordKind::Attempt(Role::Learn),
-            "explore" => RecordKind::Attempt(Role::Explore),
-            "test" => RecordKind::Attempt(Role::Test),
             "probe" => RecordKind::Probe,
             "independent" => RecordKind::Independent,
-            _ => return None,
+            _ => RecordKind::Attempt(Role::from_key(key)?),
         })
     }
 }
@@ -131,9 +134,9 @@ pub struct EpochResult {
     pub records: Vec<TrialRecord>,
 }
 
-/// The random streams of one epoch, one per purpose.
+/// The random streams of one epoch, one per purpose (the objects' stream is the
+/// [`ObjectStream`]'s own).
 struct Streams {
-    objects: ExpRng,
     learner: ExpRng,
     probe: ExpRng,
     independent: ExpRng,
@@ -145,21 +148,12 @@ impl Streams {
         let s = SeedStream::new(seed);
         let e = u64::from(epoch);
         Streams {
-            objects: s.stream(e, Purpose::Objects),
             learner: s.stream(e, Purpose::Learner),
             probe: s.stream(e, Purpose::Probe),
             independent: s.stream(e, Purpose::IndependentTest),
             oracle: s.stream(e, Purpose::Oracle),
         }
     }
-}
-
-/// The object currently on the table and how it has gone so far.
-struct Presentation {
-    index: u32,
-    object: TableObject,
-    attempts: usize,
-    run: usize,
 }
 
 /// Runs one epoch of `kind` under `protocol`. Deterministic in (seed, epoch, kind): every
@@ -211,7 +205,8 @@ pub fn run_epoch_with(
         greedy: Vec::with_capacity(n),
         records: Vec::new(),
     };
-    let mut current = Presentation { index: 0, object: objects.next_object(&mut rng.objects), attempts: 0, run: 0 };
+    let mut current =
+        ObjectStream::new(objects, SeedStream::new(protocol.seed).stream(u64::from(epoch), Purpose::Objects), protocol.retirement());
     for interaction in 0..n as u32 {
         let record = |object: u32, what, table: &TableObject, sight: &Sight, (action, propensity), predicted, attempt: Attempt| {
             let (centroid_error_mm, yaw_error_deg) = match (sight.frame, sight.true_frame) {
@@ -248,11 +243,11 @@ pub fn run_epoch_with(
         for (slot, &role) in schedule.iter().enumerate() {
             // Each attempt finds the object put back on the table and scans it again (the
             // paper's protocol, step 1).
-            let sight = oracle.perceive(&current.object, &mut rng.oracle);
+            let sight = oracle.perceive(current.object(), &mut rng.oracle);
             if sight.failure.is_some() {
                 // Nothing perceived, nothing tried and nothing learned: a failed attempt.
                 if role.counts_for_run() {
-                    current.run = 0;
+                    current.counted(false);
                 }
                 if role == Role::Test {
                     test_case = Some(false);
@@ -260,9 +255,9 @@ pub fn run_epoch_with(
                 }
                 out.role_hits[slot].1.push(false);
                 out.records.push(record(
-                    current.index,
+                    current.index(),
                     RecordKind::Attempt(role),
-                    &current.object,
+                    current.object(),
                     &sight,
                     (unseen(&space), None),
                     f64::NAN,
@@ -278,13 +273,13 @@ pub fn run_epoch_with(
             .map_err(fail)?;
             let propensity = learner.propensity();
             let predicted = learner.predict(percept, &action).map_err(fail)?;
-            let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.oracle);
+            let attempt = oracle.attempt(current.object(), &sight, &action, &mut rng.oracle);
             let success = attempt.outcome.is_success();
             if role.learns() {
                 learner.observe(percept, &action, attempt.outcome).map_err(fail)?;
             }
             if role.counts_for_run() {
-                current.run = if success { current.run + 1 } else { 0 };
+                current.counted(success);
             }
             if role == Role::Test {
                 test_case = Some(predicts_success(predicted) == success);
@@ -293,9 +288,9 @@ pub fn run_epoch_with(
             successes += usize::from(success);
             out.role_hits[slot].1.push(success);
             out.records.push(record(
-                current.index,
+                current.index(),
                 RecordKind::Attempt(role),
-                &current.object,
+                current.object(),
                 &sight,
                 (action, propensity),
                 predicted,
@@ -309,14 +304,14 @@ pub fn run_epoch_with(
             None if protocol.classification_probe => {
                 // Every draw of the probe, its placement and scan included, comes from the
                 // probe stream, so probing never shifts the learner's own attempts.
-                let sight = oracle.perceive(&current.object, &mut rng.probe);
+                let sight = oracle.perceive(current.object(), &mut rng.probe);
                 if sight.failure.is_some() {
                     out.classified.push(false);
                     out.greedy.push(false);
                     out.records.push(record(
-                        current.index,
+                        current.index(),
                         RecordKind::Probe,
-                        &current.object,
+                        current.object(),
                         &sight,
                         (unseen(&space), None),
                         f64::NAN,
@@ -326,13 +321,13 @@ pub fn run_epoch_with(
                     let action = learner.exploit(&sight.percept, &space, &mut rng.probe).map_err(fail)?;
                     let propensity = learner.propensity();
                     let predicted = learner.predict(&sight.percept, &action).map_err(fail)?;
-                    let attempt = oracle.attempt(&current.object, &sight, &action, &mut rng.probe);
+                    let attempt = oracle.attempt(current.object(), &sight, &action, &mut rng.probe);
                     out.classified.push(predicts_success(predicted) == attempt.outcome.is_success());
                     out.greedy.push(attempt.outcome.is_success());
                     out.records.push(record(
-                        current.index,
+                        current.index(),
                         RecordKind::Probe,
-                        &current.object,
+                        current.object(),
                         &sight,
                         (action, propensity),
                         predicted,
@@ -367,10 +362,7 @@ pub fn run_epoch_with(
             }
         }
 
-        current.attempts += 1;
-        if current.attempts >= protocol.max_attempts_per_object || current.run >= protocol.successes_to_retire {
-            current = Presentation { index: current.index + 1, object: objects.next_object(&mut rng.objects), attempts: 0, run: 0 };
-        }
+        current.end_interaction(objects);
         tick();
     }
     learner.end().map_err(fail)?;

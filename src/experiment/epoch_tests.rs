@@ -54,6 +54,7 @@ impl GraspOracle for Scripted {
             mode: if success { "Success" } else { "Failure" },
             closing_extent_mm: 0.0,
             wall_ms: 0.0,
+            detail: None,
         }
     }
 }

@@ -9,6 +9,8 @@ pub use lab::{
     LabSummary, LabTrial, PAPER_CUMULATIVE,
 };
 pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
+pub use session::{Episode, GraspSession};
+pub use stream::{ObjectStream, Retirement};
 
 mod crosscheck;
 mod epoch;
@@ -16,6 +18,8 @@ mod epoch;
 mod epoch_tests;
 mod lab;
 mod metrics;
+mod session;
+mod stream;
 
 use crate::error::Result;
 use crate::learn::{LearnerParams, LearnerSpec};

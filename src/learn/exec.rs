@@ -12,7 +12,7 @@
 
 use super::checks::{check_action, check_probability, LearnerError};
 use super::spec::{LearnerContext, RunSettings};
-use super::{Action, ActionSpace, Learner, Outcome, Percept, Role};
+use super::{Action, ActionSpace, HostedSchedule, Learner, Outcome, Percept, Role};
 use crate::seed::ExpRng;
 use serde_json::{json, Map, Value};
 use std::fs::File;
@@ -31,7 +31,7 @@ const EXIT_GRACE: Duration = Duration::from_secs(5);
 /// A learner in a child process.
 pub struct ExecLearner {
     name: String,
-    schedule: Vec<Role>,
+    schedule: HostedSchedule,
     child: Child,
     stdin: Option<ChildStdin>,
     lines: Receiver<Vec<String>>,
@@ -40,8 +40,6 @@ pub struct ExecLearner {
     /// The op whose answer was read last (an extra line is blamed on it).
     last_op: &'static str,
     observed: usize,
-    /// Select calls so far (the role of the next one follows from it).
-    selects: usize,
     propensity: Option<f64>,
 }
 
@@ -66,7 +64,7 @@ impl ExecLearner {
         let lines = read_lines(stdout);
         let mut learner = ExecLearner {
             name: String::new(),
-            schedule: vec![Role::Learn],
+            schedule: HostedSchedule::new(vec![Role::Learn]),
             child,
             stdin,
             lines,
@@ -74,7 +72,6 @@ impl ExecLearner {
             space: ctx.space.clone(),
             last_op: "hello",
             observed: 0,
-            selects: 0,
             propensity: None,
         };
         learner.hello(ctx)?;
@@ -95,7 +92,8 @@ impl ExecLearner {
             None => return Err(LearnerError::call_with_text("hello", "missing field `name`", &line)),
         };
         if let Some(schedule) = answer.get("schedule") {
-            self.schedule = parse_schedule(schedule).map_err(|reason| LearnerError::call_with_text("hello", reason, &line))?;
+            self.schedule =
+                HostedSchedule::new(parse_schedule(schedule).map_err(|reason| LearnerError::call_with_text("hello", reason, &line))?);
         }
         Ok(())
     }
@@ -234,11 +232,10 @@ fn parse_schedule(value: &Value) -> Result<Vec<Role>, String> {
     let Value::Array(items) = value else { return Err("`schedule` is not an array of roles".into()) };
     let roles = items
         .iter()
-        .map(|item| match item.as_str() {
-            Some("learn") => Ok(Role::Learn),
-            Some("explore") => Ok(Role::Explore),
-            Some("test") => Ok(Role::Test),
-            _ => Err(format!("`schedule` holds {item}, not one of \"learn\", \"explore\", \"test\"")),
+        .map(|item| {
+            item.as_str()
+                .and_then(Role::from_key)
+                .ok_or_else(|| format!("`schedule` holds {item}, not one of \"learn\", \"explore\", \"test\""))
         })
         .collect::<Result<Vec<Role>, String>>()?;
     if roles.is_empty() {
@@ -280,17 +277,11 @@ impl Learner for ExecLearner {
     }
 
     fn schedule(&self) -> &[Role] {
-        &self.schedule
+        self.schedule.roles()
     }
 
     fn select(&mut self, percept: &Percept, _space: &ActionSpace, _rng: &mut ExpRng) -> Result<Action, LearnerError> {
-        // The protocol calls select once per non-test slot of the schedule, in order.
-        let selecting: Vec<Role> = self.schedule.iter().copied().filter(|r| *r != Role::Test).collect();
-        let role = match selecting.get(self.selects % selecting.len().max(1)) {
-            Some(Role::Explore) => "explore",
-            _ => "learn",
-        };
-        self.selects += 1;
+        let role = self.schedule.next_select().key();
         self.ask_action("select", &json!({"op": "select", "role": role, "percept": percept.0}))
     }
 

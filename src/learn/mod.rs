@@ -170,6 +170,20 @@ pub enum Role {
 }
 
 impl Role {
+    /// The role's name in schedules, the protocol's messages and results (`learn`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Role::Learn => "learn",
+            Role::Explore => "explore",
+            Role::Test => "test",
+        }
+    }
+
+    /// Inverse of [`key`](Self::key).
+    pub fn from_key(key: &str) -> Option<Role> {
+        [Role::Learn, Role::Explore, Role::Test].into_iter().find(|r| r.key() == key)
+    }
+
     /// Whether the outcome of an attempt in this role is fed back to the learner.
     pub fn learns(self) -> bool {
         matches!(self, Role::Learn | Role::Explore)
@@ -177,6 +191,38 @@ impl Role {
     /// Whether the attempt counts toward the run of successes that retires an object.
     pub fn counts_for_run(self) -> bool {
         matches!(self, Role::Learn | Role::Test)
+    }
+}
+
+/// The schedule of a learner hosted elsewhere (a child process, a Python object), and which
+/// slot its next [`Learner::select`] fills: the protocol calls select once per non-test slot,
+/// in order, so the host can tell the learner its role.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HostedSchedule {
+    roles: Vec<Role>,
+    selects: usize,
+}
+
+impl HostedSchedule {
+    /// A schedule of `roles` (non-empty), before the first select.
+    pub fn new(roles: Vec<Role>) -> Self {
+        HostedSchedule { roles, selects: 0 }
+    }
+
+    /// The attempts of one interaction, in order.
+    pub fn roles(&self) -> &[Role] {
+        &self.roles
+    }
+
+    /// The role of the next select (`Learn` or `Explore`), counting it.
+    pub fn next_select(&mut self) -> Role {
+        let selecting: Vec<Role> = self.roles.iter().copied().filter(|r| *r != Role::Test).collect();
+        let role = match selecting.get(self.selects % selecting.len().max(1)) {
+            Some(Role::Explore) => Role::Explore,
+            _ => Role::Learn,
+        };
+        self.selects += 1;
+        role
     }
 }
 

@@ -138,6 +138,7 @@ impl GraspOracle for KinematicOracle {
             mode: if success { "Success" } else { "TooWide" },
             closing_extent_mm: extent,
             wall_ms: 0.0,
+            detail: None,
         }
     }
 

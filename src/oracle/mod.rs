@@ -14,11 +14,12 @@ use crate::objects::TableObject;
 use crate::scene::Placement;
 use crate::seed::ExpRng;
 use crate::shape::ActionFrame;
+use crate::trial::TrialReport;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// The result of one grasp attempt.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Attempt {
     /// Success or failure.
     pub outcome: Outcome,
@@ -29,12 +30,17 @@ pub struct Attempt {
     pub closing_extent_mm: f64,
     /// Wall time of the attempt, ms (0 for the kinematic oracle).
     pub wall_ms: f64,
+    /// Everything the physics trial measured (finger forces, lift, slip, where the object
+    /// settled), for callers that show one trial in detail (the Python environment's `info`);
+    /// `None` for oracles without a trial and for attempts never made.
+    #[serde(skip)]
+    pub detail: Option<Arc<TrialReport>>,
 }
 
 impl Attempt {
     /// The attempt that was never made because the object was not perceived.
     pub fn perception_failed() -> Self {
-        Attempt { outcome: Outcome::Failure, mode: PERCEPTION_FAILED, closing_extent_mm: f64::NAN, wall_ms: 0.0 }
+        Attempt { outcome: Outcome::Failure, mode: PERCEPTION_FAILED, closing_extent_mm: f64::NAN, wall_ms: 0.0, detail: None }
     }
 }
 

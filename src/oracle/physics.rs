@@ -184,6 +184,7 @@ impl GraspOracle for PhysicsOracle {
             mode: report.outcome.name(),
             closing_extent_mm: f64::NAN,
             wall_ms: report.wall_ms,
+            detail: Some(Arc::new(report)),
         }
     }
 }

@@ -49,6 +49,17 @@ impl TrialOutcome {
             TrialOutcome::PhysicsInvalid { .. } => "PhysicsInvalid",
         }
     }
+    /// Why the trial stopped, for the outcomes that carry a reason (`Unreachable`,
+    /// `ArmCollision`, `PhysicsInvalid`).
+    pub fn reason(&self) -> Option<&str> {
+        match self {
+            TrialOutcome::Unreachable { reason } | TrialOutcome::ArmCollision { reason } | TrialOutcome::PhysicsInvalid { reason } => {
+                Some(reason)
+            }
+            _ => None,
+        }
+    }
+
     /// `true` for a successful grasp.
     pub fn is_success(&self) -> bool {
         *self == TrialOutcome::Success

@@ -1,0 +1,166 @@
+"""The grasp trial as a Gymnasium environment: one grasp is one episode (a contextual
+bandit step). ``reset`` puts the task's next object on the table (its object stream and
+retirement rule, as in ``graspbench bench``) and returns the percept; ``step`` tries an
+approach (theta, phi) in degrees and ends the episode with reward 1.0 or 0.0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import gymnasium
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from graspbench import _native
+
+#: Bounds of the observation space, mm: a percept is the extents of an object on the table.
+PERCEPT_RANGE_MM = (0.0, 1000.0)
+
+
+def _spaces(task: str):
+    """The (observation, action) spaces of ``task`` and its task definition."""
+    definition = _native.task_definition(task)
+    session = _native.Session(task, definition["seed"])
+    names, low, high = session.action_space
+    percept_names = session.percept_names
+    observation = spaces.Box(*PERCEPT_RANGE_MM, shape=(len(percept_names),), dtype=np.float32)
+    action = spaces.Box(np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32)
+    return observation, action, definition, list(names), list(percept_names)
+
+
+def _action_values(action, n: int) -> list[float]:
+    """``action`` as a list of ``n`` floats (float64 kept exact); a ValueError otherwise."""
+    values = np.asarray(action, dtype=np.float64).reshape(-1)
+    if values.shape != (n,):
+        raise ValueError(f"the action has {values.size} values, the action space has {n}")
+    return values.tolist()
+
+
+def _observation(percept) -> np.ndarray:
+    return np.asarray(percept, dtype=np.float32)
+
+
+class GraspEnv(gymnasium.Env):
+    """One grasp per episode on a graspbench task.
+
+    Args:
+        task: a task id from :func:`graspbench.tasks` (``sim-kinematic-v1``, ``sim-physics-v1``).
+        epoch: the epoch of the task's streams to follow (default 0).
+        invalid: what a trial whose simulation broke down (``PhysicsInvalid``) does:
+            ``"raise"`` (default) raises :class:`graspbench.InvalidTrial` carrying the info,
+            ``"fail"`` returns it as a failed grasp.
+        render_mode: only ``None``; rendering (``rgb_array``) is not implemented yet.
+
+    ``reset(seed=S)`` starts epoch ``epoch`` of master seed S afresh; ``reset()`` moves on to
+    the next interaction of the same stream (the first unseeded reset uses the task's seed).
+    For seed S the episodes are the ``learn`` attempts of ``graspbench bench --seed S`` epoch
+    ``epoch`` for a learner that chose the same actions. The observation is the percept
+    (``info["percept_names"]``, mm, float32; ``info["percept"]`` holds it in float64). The
+    step's info has ``mode`` (``"Success"`` or the failure mode), ``finger_forces_n``,
+    ``lift_m``, ``slip_m`` (physics tasks; ``None`` on the kinematic one), ``true_dims_mm``,
+    ``perceived_dims_mm``, ``closing_extent_mm`` (kinematic task), the placement, the
+    object's name and index and whether it was retired.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, task: str = "sim-kinematic-v1", epoch: int = 0, invalid: str = "raise", render_mode=None):
+        if render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r} is not supported (only None)")
+        if invalid not in ("raise", "fail"):
+            raise ValueError(f"invalid must be 'raise' or 'fail', not {invalid!r}")
+        self.observation_space, self.action_space, self.task_definition, self.action_names, self.percept_names = _spaces(task)
+        self.task = task
+        self.epoch = int(epoch)
+        self.invalid = invalid
+        self.render_mode = None
+        self._session = _native.Session(task, self.task_definition["seed"], self.epoch)
+        self._presented = None
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Presents the next object (or, with ``seed``, the first of a fresh stream)."""
+        super().reset(seed=seed)
+        if options and "epoch" in options:
+            self.epoch = int(options["epoch"])
+        if seed is not None:
+            self._session.restart(int(seed), self.epoch)
+        shown = self._session.present()
+        self._presented = shown["percept"]
+        return _observation(shown["percept"]), shown
+
+    def step(self, action):
+        """Tries ``action`` = (theta_deg, phi_deg) on the presented object."""
+        if self._presented is None:
+            raise gymnasium.error.ResetNeeded("call reset() before step()")
+        info = self._session.grasp(_action_values(action, len(self.action_names)))
+        observation = _observation(self._presented)
+        self._presented = None
+        if info["mode"] == "PhysicsInvalid" and self.invalid == "raise":
+            raise _native.InvalidTrial(f"the trial's simulation broke down: {info['reason']}", info)
+        return observation, 1.0 if info["success"] else 0.0, True, False, info
+
+
+class GraspVecEnv(VectorEnv):
+    """``num_envs`` grasp environments of one task stepped together: the N trials run on a
+    thread pool of their own (``threads`` workers, 0: one per core) with the GIL released.
+
+    Sub-environment i seeded with S + i is exactly :class:`GraspEnv` reset with seed S + i:
+    the batch is bit-identical to stepping them one by one. Every step ends every episode, so
+    the autoreset mode is ``SAME_STEP``: ``step`` returns the next objects' percepts, and
+    ``infos["final_obs"]`` the percepts the actions were taken on. The step infos are batched
+    as Gymnasium does (``infos[key]`` an array over the sub-environments).
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
+
+    def __init__(self, num_envs: int = 1, task: str = "sim-kinematic-v1", epoch: int = 0, threads: int = 0, **_ignored):
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be at least 1, not {num_envs}")
+        single_obs, single_action, self.task_definition, self.action_names, self.percept_names = _spaces(task)
+        self.num_envs = int(num_envs)
+        self.single_observation_space = single_obs
+        self.single_action_space = single_action
+        self.observation_space = gymnasium.vector.utils.batch_space(single_obs, self.num_envs)
+        self.action_space = gymnasium.vector.utils.batch_space(single_action, self.num_envs)
+        self.task = task
+        self.epoch = int(epoch)
+        seed = self.task_definition["seed"]
+        self._sessions = _native.VecSession(task, [seed + i for i in range(self.num_envs)], self.epoch, threads)
+        self._presented = None
+
+    def reset(self, *, seed=None, options=None):
+        """Presents every sub-environment's object; ``seed`` (an int S: S + i; or a list)
+        restarts their streams."""
+        super().reset(seed=seed)
+        if seed is not None:
+            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"{len(seeds)} seeds for {self.num_envs} environments")
+            for i, s in enumerate(seeds):
+                self._sessions.restart(i, int(s), self.epoch)
+        return self._present()
+
+    def _present(self):
+        shown = self._sessions.present()
+        self._presented = np.stack([_observation(s["percept"]) for s in shown])
+        infos = {}
+        for i, s in enumerate(shown):
+            infos = self._add_info(infos, s, i)
+        return self._presented.copy(), infos
+
+    def step(self, actions):
+        """Tries ``actions[i]`` in sub-environment i, all in parallel."""
+        if self._presented is None:
+            raise gymnasium.error.ResetNeeded("call reset() before step()")
+        actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        results = self._sessions.grasp([_action_values(a, len(self.action_names)) for a in actions])
+        final_obs = self._presented
+        rewards = np.array([1.0 if r["success"] else 0.0 for r in results])
+        infos = {}
+        for i, r in enumerate(results):
+            infos = self._add_info(infos, r, i)
+        observation, _ = self._present()
+        infos["final_obs"] = final_obs
+        terminations = np.ones(self.num_envs, dtype=bool)
+        truncations = np.zeros(self.num_envs, dtype=bool)
+        return observation, rewards, terminations, truncations, infos

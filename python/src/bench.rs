@@ -1,0 +1,74 @@
+//! The task list and the benchmark run from Python: built-in specs and Python learners on a
+//! versioned task, the run folder and score files exactly as `graspbench bench` writes them.
+
+use crate::errors::{guard, to_py};
+use crate::learner::python_spec;
+use crate::session::to_dict;
+use graspbench::bench::{run_bench, BenchOptions, Task};
+use graspbench::learn::{Learner, LearnerContext, LearnerSpec};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// The ids of the versioned tasks.
+#[pyfunction]
+pub fn tasks() -> Vec<String> {
+    Task::all().into_iter().map(|t| t.id).collect()
+}
+
+/// A task's definition as a dict (as in a run's `task.json`), with its `hash`.
+#[pyfunction]
+pub fn task_definition(py: Python<'_>, task: &str) -> PyResult<Py<PyAny>> {
+    let task = Task::find(task).map_err(PyValueError::new_err)?;
+    let mut value = serde_json::to_value(&task).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    value["hash"] = task.hash().into();
+    to_dict(py, &value)
+}
+
+/// The spec of one `(name, learner)` pair: a spec string keyed by its own text when `name`
+/// is that text, else keyed `name`; a callable is a Python learner's factory.
+fn spec_of(py: Python<'_>, name: &str, learner: Py<PyAny>) -> PyResult<LearnerSpec> {
+    let Ok(text) = learner.extract::<String>(py) else {
+        if !learner.bind(py).is_callable() {
+            return Err(PyValueError::new_err(format!("learner '{name}': expected a spec string or a factory callable")));
+        }
+        return Ok(python_spec(name, learner));
+    };
+    let spec = LearnerSpec::parse(&text).map_err(|e| PyValueError::new_err(format!("learner '{name}': {e}")))?;
+    if spec.key() == name {
+        return Ok(spec);
+    }
+    Ok(LearnerSpec::custom(name, Arc::new(move |ctx: &LearnerContext| spec.build(ctx).map(|l| l as Box<dyn Learner>))))
+}
+
+/// Runs `learners` (`(name, spec or factory)` pairs) on `task` with the GIL released and
+/// returns the summary as a dict. `epochs` and `seed` override the task's (and so change its
+/// hash, as on the command line).
+#[pyfunction]
+#[pyo3(signature = (task, learners, epochs = None, seed = None, out = None, threads = 0, learner_timeout = 30.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn bench(
+    py: Python<'_>,
+    task: &str,
+    learners: Vec<(String, Py<PyAny>)>,
+    epochs: Option<usize>,
+    seed: Option<u64>,
+    out: Option<PathBuf>,
+    threads: usize,
+    learner_timeout: f64,
+) -> PyResult<Py<PyAny>> {
+    let mut task = Task::find(task).map_err(PyValueError::new_err)?;
+    task.epochs = epochs.unwrap_or(task.epochs);
+    task.seed = seed.unwrap_or(task.seed);
+    let timeout = Duration::try_from_secs_f64(learner_timeout)
+        .ok()
+        .filter(|t| !t.is_zero())
+        .ok_or_else(|| PyValueError::new_err(format!("learner_timeout = {learner_timeout}: expected a positive number of seconds")))?;
+    let specs = learners.into_iter().map(|(name, l)| spec_of(py, &name, l)).collect::<PyResult<Vec<_>>>()?;
+    let out = out.unwrap_or_else(|| PathBuf::from("results/bench").join(&task.id));
+    let options = BenchOptions { out, threads, learner_timeout: timeout };
+    let summary = py.detach(|| guard(|| run_bench(&task, &specs, &options, &|| {}).map_err(to_py)))?;
+    to_dict(py, &summary)
+}

@@ -1,0 +1,101 @@
+"""The Gymnasium environment: the checker, the spaces, errors, and that its episodes are the
+benchmark's own attempts for the same seed."""
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import graspbench
+from conftest import Recorder
+
+TASKS = ["sim-kinematic-v1", "sim-physics-v1"]
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_check_env_passes(task):
+    env = gymnasium.make("graspbench/Grasp-v0", task=task)
+    check_env(env.unwrapped)
+    env.close()
+
+
+def test_the_interface_of_the_issue():
+    env = gymnasium.make("graspbench/Grasp-v0", task="sim-kinematic-v1")
+    obs, info = env.reset(seed=1)
+    assert obs.dtype == np.float32 and obs.shape == (3,)
+    assert info["percept_names"] == ["h_mm", "w_mm", "l_mm"]
+    assert env.observation_space.contains(obs)
+    obs2, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0], dtype=np.float32))
+    assert terminated and not truncated and reward in (0.0, 1.0)
+    assert info["mode"] in ("Success", "TooWide")
+    assert (reward == 1.0) == (info["mode"] == "Success")
+    assert info["true_dims_mm"] == pytest.approx(info["perceived_dims_mm"])
+    # The kinematic oracle: the extent across the fingers at theta = 0 is w.
+    assert info["closing_extent_mm"] == pytest.approx(info["true_dims_mm"][1])
+    assert info["finger_forces_n"] is None
+    assert graspbench.tasks() == ["sim-kinematic-v1", "sim-physics-v1"]
+
+
+def test_a_physics_step_reports_what_the_trial_measured():
+    env = gymnasium.make("graspbench/Grasp-v0", task="sim-physics-v1")
+    env.reset(seed=3)
+    _, reward, _, _, info = env.step(np.array([0.0, 0.0]))
+    for key in ("finger_forces_n", "lift_m", "slip_m", "true_dims_mm", "perceived_dims_mm", "mode"):
+        assert info[key] is not None, key
+    assert len(info["finger_forces_n"]) == 2
+    if reward == 1.0:
+        assert min(info["finger_forces_n"]) > 0 and info["lift_m"] > 0.05
+
+
+def test_bad_input_raises_value_error():
+    with pytest.raises(ValueError, match="unknown task 'nope'"):
+        graspbench.GraspEnv(task="nope")
+    env = graspbench.GraspEnv()
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="theta_deg = 120 is outside"):
+        env.step([120.0, 0.0])
+    with pytest.raises(ValueError, match="3 values"):
+        env.step([1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="not a finite number"):
+        env.step([float("nan"), 0.0])
+    # A rejected action changes nothing: the episode still waits for its action.
+    _, _, terminated, _, info = env.step([10.0, 10.0])
+    assert terminated and info["interaction"] == 0
+    with pytest.raises(gymnasium.error.ResetNeeded):
+        env.step([10.0, 10.0])
+
+
+def test_reset_with_a_seed_restarts_the_stream_and_without_one_moves_on():
+    env = graspbench.GraspEnv()
+    first, _ = env.reset(seed=5)
+    env.step([45.0, 0.0])
+    second, info = env.reset()
+    again, _ = env.reset(seed=5)
+    assert np.array_equal(first, again)
+    assert info["object_name"] == "box"
+    _, _, _, _, step = env.step([45.0, 0.0])
+    assert step["interaction"] == 0
+
+
+def _bench_attempts(task, out, seed):
+    log = []
+    summary = graspbench.bench(task, {"recorder": lambda **hello: Recorder(log, **hello)}, epochs=1, seed=seed, out=out, threads=1)
+    assert summary["learners"]["recorder"]["failed_epochs"] == 0
+    return log
+
+
+@pytest.mark.parametrize("task,episodes", [("sim-kinematic-v1", 300), ("sim-physics-v1", 25)])
+def test_episodes_for_a_seed_are_the_benchmarks_learn_attempts(task, episodes, out):
+    log = _bench_attempts(task, out, seed=11)
+    env = graspbench.GraspEnv(task=task)
+    env.reset(seed=11)
+    for i, (percept, action, success) in enumerate(log[:episodes]):
+        if i:
+            env.reset()
+        _, reward, _, _, info = env.step(np.array(action))
+        assert info["perceived_dims_mm"] == percept, i
+        assert (reward == 1.0) == success, i
+    trials = graspbench.load_run(out, frame=False).trials
+    learn = trials[trials["role"] == "learn"]
+    assert len(learn) == len(log)
+    assert [bool(s) for s in learn["success"]] == [s for _, _, s in log]
