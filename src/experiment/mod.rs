@@ -10,6 +10,8 @@ pub use lab::{
 };
 pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
 pub use score::{bench_summary, score_lab, score_sim, BenchSummary, Checkpoint, FailedEpoch, LearnerScore};
+pub use session::{Episode, GraspSession};
+pub use stream::{ObjectStream, Retirement};
 pub use task::{Task, TaskProtocol, TaskStudy};
 
 mod crosscheck;
@@ -19,6 +21,8 @@ mod epoch_tests;
 mod lab;
 mod metrics;
 mod score;
+mod session;
+mod stream;
 mod task;
 
 use crate::error::Result;

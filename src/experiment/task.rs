@@ -4,12 +4,13 @@
 //! measures makes a new version of its id. Physics tasks embed the whole scene (the copy
 //! built into graspbench), so the hash covers the gripper, the pad and the scanner too.
 
-use super::{LabStudy, SimStudy};
+use super::{GraspSession, LabStudy, Retirement, SimStudy};
 use crate::learn::LearnerParams;
 use crate::objects::{RandomBoxes, PAPER_OBJECTS};
-use crate::oracle::{KinematicOracle, OracleSpec, Perception};
+use crate::oracle::{GraspOracle, KinematicOracle, OracleSpec, Perception};
 use crate::scene::{Mount, SceneSpec};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// The rules of a section 3.4 epoch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -186,6 +187,39 @@ impl Task {
         }
         self.checkpoints.retain(|&c| c <= n);
         self
+    }
+
+    /// The oracle that grades this task's grasps (a laboratory task's: its scene with the
+    /// study's jitter and φ cap).
+    pub fn grader(&self) -> Arc<dyn GraspOracle> {
+        match &self.study {
+            TaskStudy::Sim { oracle, .. } => Arc::from(oracle.build()),
+            TaskStudy::Lab { scene, study, .. } => Arc::new(study.oracle(scene)),
+        }
+    }
+
+    /// When this task replaces an object (a laboratory run never does).
+    pub fn retirement(&self) -> Retirement {
+        match &self.study {
+            TaskStudy::Sim { protocol, .. } => {
+                Retirement { max_attempts: protocol.max_attempts_per_object, successes_to_retire: protocol.successes_to_retire }
+            }
+            TaskStudy::Lab { .. } => Retirement { max_attempts: usize::MAX, successes_to_retire: usize::MAX },
+        }
+    }
+
+    /// This task's grasps one at a time, from the start of epoch `epoch` of master seed
+    /// `seed` (the Python environment's core): the task's oracle, object stream and
+    /// retirement rule. Simulation tasks only: a laboratory task's objects are its runs'.
+    pub fn session(&self, seed: u64, epoch: u32) -> crate::Result<GraspSession> {
+        let TaskStudy::Sim { objects, .. } = &self.study else {
+            return Err(crate::Error::InvalidParam {
+                name: "task".into(),
+                value: self.id.clone(),
+                expected: "a simulation task (sim-kinematic-v1, sim-physics-v1) for one grasp at a time".into(),
+            });
+        };
+        Ok(GraspSession::new(self.grader(), Arc::new(*objects), self.retirement(), seed, epoch))
     }
 
     /// The simulation study a simulation task runs (without learners), with the kinematic
