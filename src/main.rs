@@ -6,6 +6,7 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = cli::Cli::parse();
     match cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -13,6 +14,17 @@ fn main() -> ExitCode {
             eprintln!("error: {}", format_chain(&e));
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Restores the default action of SIGPIPE (Rust ignores it, so a write to a closed pipe such
+/// as `graspbench bench --list | head` would panic): the process ends quietly, as a Unix
+/// tool does.
+fn quiet_broken_pipe() {
+    #[cfg(unix)]
+    // SAFETY: called first in main, before any thread exists; SIG_DFL is a valid handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

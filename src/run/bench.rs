@@ -121,6 +121,9 @@ struct ShardFile {
     done: Vec<String>,
     /// Failed jobs, by name, with their reasons.
     failed: BTreeMap<String, String>,
+    /// Wall time of this shard's jobs, seconds.
+    #[serde(default)]
+    wall_s: f64,
 }
 
 /// One (learner, epoch) job's result: what it produced, or why it failed.
@@ -192,7 +195,8 @@ pub fn run_bench_shard(
     let started = Instant::now();
     let (results, _) = pool.install(|| execute(&plan, &checkpoint, Some(shard), progress))?;
     let store = CheckpointDir::at(run.path().join("jobs"))?;
-    let mut file = ShardFile { config: plan.config.clone(), shard, done: Vec::new(), failed: BTreeMap::new() };
+    let wall_s = started.elapsed().as_secs_f64();
+    let mut file = ShardFile { config: plan.config.clone(), shard, done: Vec::new(), failed: BTreeMap::new(), wall_s };
     for (&(l, e), result) in plan.jobs.iter().zip(results) {
         match result {
             Some(Ok(out)) => {
@@ -257,7 +261,9 @@ pub fn merge_bench(shards: &[PathBuf], out: &Path) -> Result<BenchSummary> {
         })
         .collect::<Result<Vec<JobResult>>>()?;
     let run = RunDir::with_lock(lock)?;
-    let summary = write_run(&plan, results, &run, 0.0, 0, 1)?;
+    // The shards' summed wall time: attempts per second of one shard's worth of machine.
+    let wall_s = files.iter().map(|(_, f)| f.wall_s).sum();
+    let summary = write_run(&plan, results, &run, wall_s, 0, 1)?;
     for (dir, _) in &files {
         copy_logs(&dir.join("logs"), &run.path().join("logs"))?;
     }
