@@ -2,7 +2,7 @@
 //! rebuilt from all exemplars after every trial, and Interval Estimation over the leaves
 //! that the current percept can reach.
 
-use super::id3::{FeasibleLeaf, Id3Params, Tree};
+use super::id3::{FeasibleLeaf, GrowingTree, Id3Params, Tree};
 use super::interval::{wilson_upper, z_two_sided};
 use super::{Action, ActionSpace, Dataset, Learner, LearnerError, Outcome, Percept, Role};
 use crate::seed::ExpRng;
@@ -14,6 +14,8 @@ pub struct TreeModel {
     params: Id3Params,
     n_percept: usize,
     data: Dataset,
+    /// The unpruned tree with its nodes' rows, updated along each new exemplar's path.
+    grown: GrowingTree,
     tree: Tree,
 }
 
@@ -23,15 +25,17 @@ impl TreeModel {
         let names: Vec<String> = percept_names.iter().chain(&space.names).cloned().collect();
         let data = Dataset::new(names);
         let tree = params.fit(&data);
-        TreeModel { params, n_percept: percept_names.len(), data, tree }
+        TreeModel { params, n_percept: percept_names.len(), data, grown: params.growing(), tree }
     }
 
-    /// Adds (P, A, O) and rebuilds the tree from all exemplars, as in the paper.
-    /// Non-finite values are refused by the dataset; protocols validate before calling.
+    /// Adds (P, A, O) and rebuilds the tree from all exemplars, as in the paper: the tree
+    /// is the full rebuild's, node for node, but only the nodes on the new exemplar's path
+    /// are searched again ([`Id3Params::refit`]). Non-finite values are refused by the
+    /// dataset; protocols validate before calling.
     pub fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome) {
         let row: Vec<f64> = percept.0.iter().chain(&action.0).copied().collect();
         if self.data.push(&row, outcome.is_success()).is_ok() {
-            self.tree = self.params.fit(&self.data);
+            self.tree = self.params.refit(&mut self.grown, &self.data);
         }
     }
 

@@ -7,10 +7,25 @@ use crate::learn::Dataset;
 const TIE_MARGIN: f64 = 1e-12;
 
 /// The best split found at a node.
-struct Candidate {
-    attribute: usize,
-    threshold: f64,
-    gain: f64,
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Candidate {
+    pub(super) attribute: usize,
+    pub(super) threshold: f64,
+    pub(super) gain: f64,
+}
+
+/// `c·ln c` for every count `c` up to `n` (0 for 0), so no logarithm is taken while searching.
+pub(super) fn xlnx_table(n: usize) -> Vec<f64> {
+    let mut table = Vec::with_capacity(n + 1);
+    extend_xlnx(&mut table, n);
+    table
+}
+
+/// Extends an `xlnx_table` to cover counts up to `n`.
+pub(super) fn extend_xlnx(table: &mut Vec<f64>, n: usize) {
+    for c in table.len()..=n {
+        table.push(if c == 0 { 0.0 } else { c as f64 * (c as f64).ln() });
+    }
 }
 
 /// Grows an unpruned tree on all rows of `data`.
@@ -21,8 +36,7 @@ pub(super) fn grow(data: &Dataset, min_gain: f64) -> Tree {
     if n == 0 {
         return tree;
     }
-    // x·ln x for every count the builder can meet, so no logarithm is taken while searching.
-    let xlnx: Vec<f64> = (0..=n).map(|c| if c == 0 { 0.0 } else { c as f64 * (c as f64).ln() }).collect();
+    let xlnx = xlnx_table(n);
     let mut orders: Vec<Vec<u32>> = (0..k).map(|a| data.order(a).to_vec()).collect();
     let mut goes_left = vec![false; n];
     let mut scratch = vec![0u32; n];
@@ -37,7 +51,8 @@ pub(super) fn grow(data: &Dataset, min_gain: f64) -> Tree {
         if positives == 0 || positives == count {
             continue;
         }
-        let Some(best) = best_split(data, &orders, start, end, positives, &xlnx) else { continue };
+        let rows: Vec<&[u32]> = orders.iter().map(|o| &o[start..end]).collect();
+        let Some(best) = best_split(data, &rows, positives, &xlnx) else { continue };
         if best.gain <= min_gain {
             continue;
         }
@@ -58,40 +73,135 @@ pub(super) fn grow(data: &Dataset, min_gain: f64) -> Tree {
 }
 
 /// The split with the highest gain over all attributes, or `None` when every attribute is
-/// constant on the node's rows.
-fn best_split(data: &Dataset, orders: &[Vec<u32>], start: usize, end: usize, positives: usize, xlnx: &[f64]) -> Option<Candidate> {
+/// constant on the node's rows. `orders[a]` holds the node's rows sorted by (value of
+/// attribute `a`, row index); the result depends on nothing else, so a subtree is a pure
+/// function of its rows (what the incremental builder relies on).
+///
+/// Only *boundary points* are scored (Fayyad and Irani 1992, "On the handling of
+/// continuous-valued attributes in decision tree generation"): a cut between two runs of
+/// equal values that are both of one and the same class lies inside a run of that class,
+/// where the children's entropy is strictly concave in the cut's position, so such a cut
+/// is strictly worse than one end of its run and can never be the best, nor (its gain
+/// being far more than [`TIE_MARGIN`] below the best) change which cut the scan keeps.
+/// The cuts that are scored are scored in the same order as in an exhaustive scan, so the
+/// result is the exhaustive scan's, split for split (a unit test compares the two).
+pub(super) fn best_split(data: &Dataset, orders: &[&[u32]], positives: usize, xlnx: &[f64]) -> Option<Candidate> {
     let labels = data.labels();
-    let count = end - start;
-    let entropy_term = |n: usize, p: usize| xlnx[n] - xlnx[p] - xlnx[n - p];
-    let parent = entropy_term(count, positives);
-    let to_bits = 1.0 / (count as f64 * std::f64::consts::LN_2);
-    let mut best: Option<Candidate> = None;
-    for (attribute, order) in orders.iter().enumerate() {
+    let mut search = Search::new(orders[0].len(), positives, xlnx);
+    for (attribute, rows) in orders.iter().enumerate() {
         let column = data.column(attribute);
-        let rows = &order[start..end];
         let mut left_pos = 0usize;
-        for i in 0..count - 1 {
+        // The run of equal values being read, and the cut before it (waiting to learn
+        // whether this run's class makes it a boundary point) with the run before that.
+        let (mut run_start, mut run_pos) = (0usize, 0usize);
+        let mut pending: Option<(Cut, RunClass)> = None;
+        for i in 0..rows.len() {
             let row = rows[i] as usize;
-            left_pos += usize::from(labels[row]);
+            let positive = usize::from(labels[row]);
+            left_pos += positive;
+            run_pos += positive;
             let v = column[row];
-            let next = column[rows[i + 1] as usize];
-            if v >= next {
+            let next = rows.get(i + 1).map(|&r| column[r as usize]);
+            if next.is_some_and(|next| v >= next) {
                 continue;
             }
-            let n_left = i + 1;
-            let children = entropy_term(n_left, left_pos) + entropy_term(count - n_left, positives - left_pos);
-            let gain = (parent - children) * to_bits;
-            if best.as_ref().is_none_or(|b| gain > b.gain + TIE_MARGIN) {
-                best = Some(Candidate { attribute, threshold: midpoint(v, next), gain });
+            let class = RunClass::of(run_pos, i + 1 - run_start);
+            if let Some((cut, before)) = pending.take() {
+                if class == RunClass::Mixed || class != before {
+                    search.offer(attribute, &cut);
+                }
+            }
+            if let Some(next) = next {
+                pending = Some((Cut { n_left: i + 1, left_pos, below: v, above: next }, class));
+            }
+            (run_start, run_pos) = (i + 1, 0);
+        }
+    }
+    search.best
+}
+
+/// The best cut so far of one node's search, with the node's parent entropy.
+struct Search<'a> {
+    count: usize,
+    positives: usize,
+    parent: f64,
+    to_bits: f64,
+    xlnx: &'a [f64],
+    best: Option<Candidate>,
+}
+
+impl<'a> Search<'a> {
+    fn new(count: usize, positives: usize, xlnx: &'a [f64]) -> Self {
+        let mut s = Search { count, positives, parent: 0.0, to_bits: 1.0 / (count as f64 * std::f64::consts::LN_2), xlnx, best: None };
+        s.parent = s.entropy_term(count, positives);
+        s
+    }
+
+    /// `n·H(p/n)` in nats.
+    fn entropy_term(&self, n: usize, p: usize) -> f64 {
+        self.xlnx[n] - self.xlnx[p] - self.xlnx[n - p]
+    }
+
+    /// Keeps `cut` of `attribute` if its gain beats the best so far by the tie margin.
+    fn offer(&mut self, attribute: usize, cut: &Cut) {
+        let children =
+            self.entropy_term(cut.n_left, cut.left_pos) + self.entropy_term(self.count - cut.n_left, self.positives - cut.left_pos);
+        let gain = (self.parent - children) * self.to_bits;
+        if self.best.as_ref().is_none_or(|b| gain > b.gain + TIE_MARGIN) {
+            self.best = Some(Candidate { attribute, threshold: midpoint(cut.below, cut.above), gain });
+        }
+    }
+}
+
+/// A candidate cut: the rows below it and their successes, and the values either side.
+struct Cut {
+    n_left: usize,
+    left_pos: usize,
+    below: f64,
+    above: f64,
+}
+
+/// The classes in a run of equal values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum RunClass {
+    Positive,
+    Negative,
+    Mixed,
+}
+
+impl RunClass {
+    fn of(positives: usize, n: usize) -> Self {
+        match positives {
+            0 => RunClass::Negative,
+            p if p == n => RunClass::Positive,
+            _ => RunClass::Mixed,
+        }
+    }
+}
+
+/// [`best_split`] scoring every cut between distinct values: the reference it is tested
+/// against.
+#[cfg(test)]
+pub(super) fn best_split_every_cut(data: &Dataset, orders: &[&[u32]], positives: usize, xlnx: &[f64]) -> Option<Candidate> {
+    let labels = data.labels();
+    let mut search = Search::new(orders[0].len(), positives, xlnx);
+    for (attribute, rows) in orders.iter().enumerate() {
+        let column = data.column(attribute);
+        let mut left_pos = 0usize;
+        for (i, pair) in rows.windows(2).enumerate() {
+            left_pos += usize::from(labels[pair[0] as usize]);
+            let (v, next) = (column[pair[0] as usize], column[pair[1] as usize]);
+            if v < next {
+                search.offer(attribute, &Cut { n_left: i + 1, left_pos, below: v, above: next });
             }
         }
     }
-    best
+    search.best
 }
 
 /// The midpoint of two consecutive distinct values, guarded so that rounding never puts
 /// the threshold on the upper value.
-fn midpoint(v: f64, next: f64) -> f64 {
+pub(super) fn midpoint(v: f64, next: f64) -> f64 {
     let m = v + (next - v) / 2.0;
     if m >= next {
         v

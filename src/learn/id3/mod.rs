@@ -19,9 +19,11 @@
 //!   the half-spaces on its path, each interval open below and closed above, `(lo, hi]`.
 
 mod build;
+mod incremental;
 mod node;
 pub mod prune;
 
+pub use incremental::GrowingTree;
 pub use node::{FeasibleLeaf, Split, Tree, TreeNode};
 
 use crate::learn::Dataset;
@@ -44,7 +46,23 @@ impl Default for Id3Params {
 impl Id3Params {
     /// Grows the tree on `data`, then prunes it if a confidence factor is set.
     pub fn fit(&self, data: &Dataset) -> Tree {
-        let mut tree = build::grow(data, self.min_gain);
+        self.pruned(build::grow(data, self.min_gain))
+    }
+
+    /// An empty [`GrowingTree`] with these parameters' minimum gain.
+    pub fn growing(&self) -> GrowingTree {
+        GrowingTree::new(self.min_gain)
+    }
+
+    /// The tree [`fit`](Self::fit) would give on `data`, from `grown` brought up to date with
+    /// `data`'s new rows: the same tree, node for node, at the cost of revisiting only the
+    /// nodes the new rows pass through.
+    pub fn refit(&self, grown: &mut GrowingTree, data: &Dataset) -> Tree {
+        grown.update(data);
+        self.pruned(grown.tree(data.names()))
+    }
+
+    fn pruned(&self, mut tree: Tree) -> Tree {
         if let Some(cf) = self.prune_confidence {
             prune::prune(&mut tree, cf);
         }

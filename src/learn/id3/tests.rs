@@ -164,3 +164,85 @@ fn empty_data_gives_an_empty_tree() {
     assert_eq!(t.predict(&[1.0]), 0.5);
     assert!(t.feasible_leaves(&[], &[0.0], &[1.0]).is_empty());
 }
+
+mod incremental {
+    //! The incremental builder against the full rebuild, after every row.
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Grows `rows` one at a time and checks after each that the incremental tree is the
+    /// full rebuild's, unpruned and pruned.
+    fn same_as_full_rebuild(k: usize, rows: &[(Vec<f64>, bool)]) {
+        let names: Vec<String> = (0..k).map(|a| format!("x{a}")).collect();
+        let mut d = Dataset::new(names);
+        let pruned = Id3Params::default();
+        let (mut grown_full, mut grown_pruned) = (UNPRUNED.growing(), pruned.growing());
+        for (i, (row, label)) in rows.iter().enumerate() {
+            d.push(row, *label).unwrap();
+            assert_eq!(UNPRUNED.refit(&mut grown_full, &d), UNPRUNED.fit(&d), "unpruned, after row {i}");
+            assert_eq!(pruned.refit(&mut grown_pruned, &d), pruned.fit(&d), "pruned, after row {i}");
+            same_split_as_every_cut(&d);
+        }
+    }
+
+    /// The boundary-point search against the exhaustive one on all of `d`'s rows.
+    fn same_split_as_every_cut(d: &Dataset) {
+        let positives = d.labels().iter().filter(|&&l| l).count();
+        if positives == 0 || positives == d.len() {
+            return;
+        }
+        let xlnx = crate::learn::id3::build::xlnx_table(d.len());
+        let orders: Vec<&[u32]> = (0..d.n_attributes()).map(|a| d.order(a)).collect();
+        let fast = crate::learn::id3::build::best_split(d, &orders, positives, &xlnx);
+        let every = crate::learn::id3::build::best_split_every_cut(d, &orders, positives, &xlnx);
+        let key = |c: Option<crate::learn::id3::build::Candidate>| c.map(|c| (c.attribute, c.threshold.to_bits(), c.gain.to_bits()));
+        assert_eq!(key(fast), key(every));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn boundary_points_give_the_exhaustive_split(
+            k in 1usize..4,
+            raw in prop::collection::vec((prop::collection::vec(0u8..12, 3), prop::bool::weighted(0.3)), 2..200),
+        ) {
+            let mut d = Dataset::new((0..k).map(|a| format!("x{a}")).collect());
+            for (v, l) in raw {
+                d.push(&v[..k].iter().map(|&x| f64::from(x) * 0.5).collect::<Vec<_>>(), l).unwrap();
+                same_split_as_every_cut(&d);
+            }
+        }
+
+        #[test]
+        fn equals_the_full_rebuild_after_every_row(
+            k in 1usize..4,
+            raw in prop::collection::vec((prop::collection::vec(0u8..12, 3), any::<bool>()), 1..90),
+        ) {
+            // Few distinct values, so ties and duplicate rows are common.
+            let rows: Vec<(Vec<f64>, bool)> = raw.into_iter().map(|(v, l)| (v[..k].iter().map(|&x| f64::from(x) * 0.5).collect(), l)).collect();
+            same_as_full_rebuild(k, &rows);
+        }
+    }
+
+    #[test]
+    fn equals_the_full_rebuild_on_a_grasping_like_epoch() {
+        // Labels decided by a clearance rule on (w, l, phi) with a little label noise: the
+        // kind of data IE-ID3 grows on, long enough for restructuring deep in the tree.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let rows: Vec<(Vec<f64>, bool)> = (0..700)
+            .map(|_| {
+                let (h, w, l) = ((35.0 + 55.0 * next()).round(), (35.0 + 55.0 * next()).round(), (70.0 + 20.0 * next()).round());
+                let (theta, phi) = (90.0 * next(), 90.0 * next());
+                let extent = w * phi.to_radians().cos() + l * phi.to_radians().sin();
+                (vec![h, w, l, theta, phi], (extent < 70.0) != (next() < 0.05))
+            })
+            .collect();
+        same_as_full_rebuild(5, &rows);
+    }
+}
