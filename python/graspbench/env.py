@@ -11,7 +11,7 @@ import gymnasium
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from graspbench import _native
+from graspbench import _native, render
 
 #: Bounds of the observation space, mm: a percept is the extents of an object on the table.
 PERCEPT_RANGE_MM = (0.0, 1000.0)
@@ -26,6 +26,15 @@ def _spaces(task: str):
     observation = spaces.Box(*PERCEPT_RANGE_MM, shape=(len(percept_names),), dtype=np.float32)
     action = spaces.Box(np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32)
     return observation, action, definition, list(names), list(percept_names)
+
+
+def _span_mm(definition: dict) -> float:
+    """The gripper's full opening in ``definition``'s oracle, mm (70, the paper's, if it has
+    none)."""
+    oracle = definition.get("study", {}).get("oracle", {})
+    if "span_mm" in oracle:
+        return float(oracle["span_mm"])
+    return float(oracle.get("scene", {}).get("gripper", {}).get("max_opening_mm", 70.0))
 
 
 def _action_values(action, n: int) -> list[float]:
@@ -49,7 +58,10 @@ class GraspEnv(gymnasium.Env):
         invalid: what a trial whose simulation broke down (``PhysicsInvalid``) does:
             ``"raise"`` (default) raises :class:`graspbench.InvalidTrial` carrying the info,
             ``"fail"`` returns it as a failed grasp.
-        render_mode: only ``None``; rendering (``rgb_array``) is not implemented yet.
+        render_mode: ``None`` or ``"rgb_array"``: :meth:`render` then returns a top-view
+            schematic of the last grasp (:mod:`graspbench.render`: the object's true box where
+            it lay, the perceived box dashed, the jaws on the chosen closing axis, a border in
+            the outcome's colour) as an ``(H, W, 3)`` ``uint8`` array; not a camera image.
 
     ``reset(seed=S)`` starts epoch ``epoch`` of master seed S afresh; ``reset()`` moves on to
     the next interaction of the same stream (the first unseeded reset uses the task's seed).
@@ -62,20 +74,21 @@ class GraspEnv(gymnasium.Env):
     object's name and index and whether it was retired.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(self, task: str = "sim-kinematic-v1", epoch: int = 0, invalid: str = "raise", render_mode=None):
-        if render_mode is not None:
-            raise ValueError(f"render_mode {render_mode!r} is not supported (only None)")
+        if render_mode not in self.metadata["render_modes"] and render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r} is not supported (None or 'rgb_array')")
         if invalid not in ("raise", "fail"):
             raise ValueError(f"invalid must be 'raise' or 'fail', not {invalid!r}")
         self.observation_space, self.action_space, self.task_definition, self.action_names, self.percept_names = _spaces(task)
         self.task = task
         self.epoch = int(epoch)
         self.invalid = invalid
-        self.render_mode = None
+        self.render_mode = render_mode
         self._session = _native.Session(task, self.task_definition["seed"], self.epoch)
         self._presented = None
+        self._last_info = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Presents the next object (or, with ``seed``, the first of a fresh stream)."""
@@ -86,6 +99,7 @@ class GraspEnv(gymnasium.Env):
             self._session.restart(int(seed), self.epoch)
         shown = self._session.present()
         self._presented = shown["percept"]
+        self._last_info = None
         return _observation(shown["percept"]), shown
 
     def step(self, action):
@@ -95,9 +109,18 @@ class GraspEnv(gymnasium.Env):
         info = self._session.grasp(_action_values(action, len(self.action_names)))
         observation = _observation(self._presented)
         self._presented = None
+        self._last_info = info
         if info["mode"] == "PhysicsInvalid" and self.invalid == "raise":
             raise _native.InvalidTrial(f"the trial's simulation broke down: {info['reason']}", info)
         return observation, 1.0 if info["success"] else 0.0, True, False, info
+
+    def render(self):
+        """The last grasp as an RGB array (``render_mode="rgb_array"``; see
+        :mod:`graspbench.render`); the empty pad before the episode's grasp; ``None`` without
+        a render mode."""
+        if self.render_mode is None:
+            return None
+        return render.draw(self._last_info, self.percept_names, _span_mm(self.task_definition))
 
 
 class GraspVecEnv(VectorEnv):

@@ -35,3 +35,11 @@ pub fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
         Err(GraspbenchError::new_err(format!("graspbench panicked (a bug; please report it): {message}")))
     })
 }
+
+/// Panics inside [`guard`] on purpose, so a test can check that a Rust panic reaches Python
+/// as a `GraspbenchError` and the interpreter lives on. Not part of the public API.
+#[pyfunction]
+#[pyo3(name = "_panic_for_test")]
+pub fn panic_for_test(message: &str) -> PyResult<()> {
+    guard(|| panic!("{message}"))
+}

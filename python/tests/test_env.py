@@ -105,3 +105,36 @@ def test_episodes_for_a_seed_are_the_benchmarks_learn_attempts(task, episodes, o
     learn = trials[trials["role"] == "learn"]
     assert len(learn) == len(log)
     assert [bool(s) for s in learn["success"]] == [s for _, _, s in log]
+
+
+def test_a_rust_panic_is_a_graspbench_error_and_python_lives_on():
+    from graspbench import _native
+
+    with pytest.raises(graspbench.GraspbenchError, match="panicked.*boundary check"):
+        _native._panic_for_test("boundary check")
+    # The interpreter and the module still work after the panic.
+    env = graspbench.GraspEnv(task="sim-kinematic-v1")
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (3,)
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_rgb_array_renders_the_last_grasp(task):
+    env = gymnasium.make("graspbench/Grasp-v0", task=task, render_mode="rgb_array")
+    check_env(env.unwrapped)
+    env.reset(seed=1)
+    empty = env.render()
+    assert empty.dtype == np.uint8 and empty.shape == (256, 256, 3)
+    # Before the grasp: the pad with a grey border, no object drawn.
+    assert tuple(empty[0, 0]) == (150, 150, 150)
+    assert len(np.unique(empty.reshape(-1, 3), axis=0)) == 2
+    _, reward, _, _, info = env.step(np.array([0.0, 0.0], dtype=np.float32))
+    image = env.render()
+    assert tuple(image[0, 0]) == ((40, 170, 60) if reward == 1.0 else (200, 50, 40))
+    # The object's box covers about w × l mm² of the 240 mm view (object colour pixels).
+    _, w, l = info["true_dims_mm"]
+    object_px = np.all(image == (86, 132, 196), axis=-1).sum()
+    expected_px = w * l * (256 / 240.0) ** 2
+    assert 0.6 * expected_px < object_px <= 1.05 * expected_px
+    # Without a render mode, render() gives nothing.
+    assert graspbench.GraspEnv(task=task).render() is None
