@@ -7,7 +7,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import graspbench
-from conftest import Recorder
+from conftest import ROOT, Recorder
 
 TASKS = ["sim-kinematic-v1", "sim-physics-v1"]
 
@@ -138,3 +138,40 @@ def test_rgb_array_renders_the_last_grasp(task):
     assert 0.6 * expected_px < object_px <= 1.05 * expected_px
     # Without a render mode, render() gives nothing.
     assert graspbench.GraspEnv(task=task).render() is None
+
+
+def _graspbench_binary():
+    """The CLI built beside this package: $GRASPBENCH_BIN (scripts/test sets it), else the
+    workspace's release or debug build."""
+    import os
+
+    candidates = [os.environ.get("GRASPBENCH_BIN")] + [str(ROOT / "target" / p / "graspbench") for p in ("release", "debug")]
+    return next((c for c in candidates if c and os.path.exists(c)), None)
+
+
+def test_physics_episodes_are_graspbench_trial_runs():
+    import json
+    import subprocess
+
+    binary = _graspbench_binary()
+    if binary is None:
+        pytest.skip("no graspbench binary built (cargo build); scripts/test sets GRASPBENCH_BIN")
+    env = graspbench.GraspEnv(task="sim-physics-v1")
+    env.reset(seed=5)
+    rng = np.random.default_rng(5)
+    for i in range(4):
+        if i:
+            env.reset()
+        action = [float(a) for a in rng.uniform(env.action_space.low, env.action_space.high)]
+        _, _, _, _, info = env.step(action)
+        h, w, l = info["true_dims_mm"]
+        x, y = info["placement_xy_m"]
+        command = [binary, "trial", f"--object=box:{h!r}x{w!r}x{l!r}", f"--xy={x!r},{y!r}", f"--yaw={info['placement_yaw_deg']!r}",
+                   f"--theta={action[0]!r}", f"--phi={action[1]!r}", "--json"]
+        out = subprocess.run(command, capture_output=True, text=True, check=True, cwd=ROOT)
+        trial = json.loads(out.stdout)
+        # The same trial, bit for bit: its outcome and every force and distance it measured.
+        mode = trial["outcome"] if isinstance(trial["outcome"], str) else next(iter(trial["outcome"]))
+        assert mode == info["mode"], (i, command)
+        assert (trial["finger_forces_n"], trial["lift_m"], trial["slip_m"], trial["final_gap_m"]) == (
+            info["finger_forces_n"], info["lift_m"], info["slip_m"], info["final_gap_m"]), (i, command)

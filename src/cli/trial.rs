@@ -30,6 +30,11 @@ pub struct TrialArgs {
     /// The object's yaw on the pad, degrees (default: the scene's).
     #[arg(long, allow_negative_numbers = true)]
     pub yaw: Option<f64>,
+    /// The object's offset from the pad's centre, metres, as X,Y (default: 0,0; write
+    /// `--xy=-0.01,0.02` for a negative X). With --yaw it reproduces a placement from a
+    /// task's trials (the Python environment's `placement_xy_m` and `placement_yaw_deg`).
+    #[arg(long, value_name = "X,Y", value_parser = parse_xy)]
+    pub xy: Option<[f64; 2]>,
     /// What carries the gripper: the scene's PUMA 560, or a free-flying gripper.
     #[arg(long, value_enum, default_value_t = Mount::Arm)]
     pub mount: Mount,
@@ -52,7 +57,7 @@ pub(super) fn trial(args: &TrialArgs) -> Result<()> {
         anyhow::ensure!(v.is_finite(), "{name} {v} is not a finite angle");
     }
     anyhow::ensure!(args.repeat >= 1, "--repeat must be at least 1");
-    let placement = Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.unwrap_or(spec.object.yaw_deg).to_radians() };
+    let placement = Placement { xy_m: args.xy.unwrap_or([0.0, 0.0]), yaw_rad: args.yaw.unwrap_or(spec.object.yaw_deg).to_radians() };
     let mut frames: Vec<ReplayFrame> = Vec::new();
     let mut walls = Vec::with_capacity(args.repeat);
     let mut report: Option<TrialReport> = None;
@@ -101,6 +106,16 @@ pub(super) fn trial(args: &TrialArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `X,Y` as two finite numbers.
+fn parse_xy(text: &str) -> std::result::Result<[f64; 2], String> {
+    let values: Vec<f64> =
+        text.split(',').map(|v| v.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().map_err(|e| format!("'{text}': {e}"))?;
+    match values[..] {
+        [x, y] if x.is_finite() && y.is_finite() => Ok([x, y]),
+        _ => Err(format!("'{text}' is not two finite numbers X,Y (metres)")),
+    }
 }
 
 fn print_report(r: &TrialReport, object: &dyn ObjectGeometry, args: &TrialArgs) {
