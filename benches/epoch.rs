@@ -7,6 +7,7 @@ use graspbench::learn::LearnerSpec;
 
 fn epoch(c: &mut Criterion) {
     let study = SimStudy::default();
+    let oracle = study.oracle.build();
     let mut group = c.benchmark_group("epoch");
     group.sample_size(20);
     for kind in LearnerSpec::paper() {
@@ -14,7 +15,7 @@ fn epoch(c: &mut Criterion) {
             let mut e = 0u32;
             b.iter(|| {
                 e = e.wrapping_add(1);
-                run_epoch(&study.protocol(), k, e % 200, &study.oracle, &study.objects).expect("built-in learners do not fail")
+                run_epoch(&study.protocol(), k, e % 200, oracle.as_ref(), &study.objects).expect("built-in learners do not fail")
             })
         });
     }

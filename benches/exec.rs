@@ -4,12 +4,11 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use graspbench::experiment::SimStudy;
 use graspbench::learn::{Action, LearnerContext, LearnerParams, LearnerSpec, Percept};
-use graspbench::oracle::GraspOracle;
 
 fn round_trip(c: &mut Criterion) {
     let study = SimStudy::default();
-    let space = study.oracle.action_space();
-    let names = study.oracle.percept_names();
+    let space = study.oracle.build().action_space();
+    let names = study.oracle.build().percept_names();
     let params = LearnerParams::default();
     let ctx = LearnerContext { percept_names: &names, space: &space, seed: 1, epoch: 0, task: None, params: &params, success_rule: None };
     let spec = LearnerSpec::parse(&format!("exec:python3 {}/tests/fixtures/learners/trivial.py", env!("CARGO_MANIFEST_DIR")))

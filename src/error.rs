@@ -104,6 +104,14 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// One job of a run failed (its checkpoint keeps the others for `--resume`).
+    #[error("job {job}: {reason}")]
+    JobFailed {
+        /// The job's name (`o0-c1-r3`, `e12`, …).
+        job: String,
+        /// Why it failed.
+        reason: String,
+    },
 }
 
 impl Error {

@@ -35,7 +35,7 @@
 //! | 7 | [`oracle`] | [`oracle::GraspOracle`]: the section 3.4 kinematic model or the rapier trial, perceiving by truth or scan |
 //! | 8 | [`experiment`] | the one protocol loop, the simulation and laboratory studies as data, the versioned benchmark tasks and their scores, the cross-check, statistics |
 //! | 9 | [`report`] | pure functions of results: run folders, CSV, JSON, manifests, figures, `REPORT.md`, the leaderboard |
-//! | 10 | [`run`] | a whole configuration checked, the one thread pool, jobs run and checkpointed, run folders written; any learners on a versioned task |
+//! | 10 | [`run`] | a whole configuration checked, the one thread pool, jobs run and checkpointed, run folders written; any learners on a versioned task; any study split into shards and merged |
 //! | 11 | [`bench`] | the benchmark's names gathered for library users: tasks, scores, the run, the leaderboard |
 //!
 //! The command line (`src/cli`, in the binary) parses arguments into the run layer's options

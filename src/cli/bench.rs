@@ -1,11 +1,13 @@
 //! `graspbench bench` and `graspbench leaderboard`: any learners on a versioned task, and the
 //! ranking of finished runs.
 
+use super::flags::ShardFlag;
+use super::merge::finish_shard;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use graspbench::bench::{leaderboard, run_bench, write_leaderboard, BenchOptions, BenchSummary, Task};
 use graspbench::learn::LearnerSpec;
-use graspbench::run::{merge_bench, run_bench_shard, Shard};
+use graspbench::run::run_bench_shard;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -44,41 +46,12 @@ pub struct BenchArgs {
     /// epochs that failed or never finished run again.
     #[arg(long)]
     pub resume: bool,
-    /// Run only shard I of N (0-based): the jobs at positions I, I+N, I+2N, … of the run's
-    /// fixed job list, into a shard folder at --out; `graspbench merge` joins the shards.
-    #[arg(long, value_name = "I/N", value_parser = Shard::parse)]
-    pub shard: Option<Shard>,
+    /// --shard I/N.
+    #[command(flatten)]
+    pub shard: ShardFlag,
     /// Print the tasks and the built-in learners, and exit.
     #[arg(long)]
     pub list: bool,
-}
-
-/// `graspbench merge`.
-#[derive(Debug, Args)]
-#[command(
-    after_help = "Example (a run in 4 shards, on 4 machines or a job array, then merged):\n  graspbench bench --task sim-physics-v1 --learner ie_id3 --shard 0/4 --out shards/0   # … 1/4, 2/4, 3/4\n  graspbench merge shards/0 shards/1 shards/2 shards/3 --out results/bench/sim-physics-v1\n\nThe merged folder is the one the unsharded run writes (its wall time aside)."
-)]
-pub struct MergeArgs {
-    /// The shard folders, every shard of one run exactly once.
-    #[arg(required = true)]
-    pub shards: Vec<PathBuf>,
-    /// The run folder to write (replaced if it exists).
-    #[arg(long)]
-    pub out: PathBuf,
-}
-
-pub(super) fn merge_cmd(args: &MergeArgs) -> Result<()> {
-    let summary = merge_bench(&args.shards, &args.out)?;
-    print_summary(&summary, &args.out);
-    if summary.failed_epochs() > 0 {
-        bail!(
-            "{} epochs failed (the first: {}); the other results are in {}",
-            summary.failed_epochs(),
-            first_failure(&summary),
-            args.out.display()
-        );
-    }
-    Ok(())
 }
 
 /// `graspbench leaderboard`.
@@ -117,25 +90,10 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
         resume: args.resume,
     };
     let bar = super::paper::progress_bar((task.epochs() * task.interactions() * args.learners.len()) as u64, "benchmark", "interactions");
-    if let Some(shard) = args.shard {
+    if let Some(shard) = args.shard.shard {
         let report = run_bench_shard(&task, &args.learners, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
-        println!(
-            "shard {} of {}: {} jobs done, {} failed; in {}",
-            report.shard,
-            task.id,
-            report.done,
-            report.failed.len(),
-            report.path.display()
-        );
-        if let Some(first) = report.failed.first() {
-            bail!(
-                "{} jobs of shard {} failed (the first: {first}); rerun the same command with --resume to run only those",
-                report.failed.len(),
-                report.shard
-            );
-        }
-        return Ok(());
+        return finish_shard(&report, &task.id);
     }
     let summary = run_bench(&task, &args.learners, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
@@ -151,7 +109,7 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
-fn first_failure(summary: &BenchSummary) -> String {
+pub(super) fn first_failure(summary: &BenchSummary) -> String {
     summary.learners.values().flat_map(|l| &l.failures).map(|f| f.error.clone()).next().unwrap_or_default()
 }
 
@@ -169,7 +127,7 @@ fn list() {
     }
 }
 
-fn print_summary(s: &BenchSummary, out: &std::path::Path) {
+pub(super) fn print_summary(s: &BenchSummary, out: &std::path::Path) {
     println!("{} ({} epochs, seed {}, hash {})", s.task, s.epochs, s.seed, &s.task_hash[..12.min(s.task_hash.len())]);
     println!("{:<40} {:>14} {:>20} {:>11} {:>7}", "learner", "mean hit rate", "95% CI", "normalised", "failed");
     for (k, l) in &s.learners {

@@ -1,10 +1,11 @@
 //! `graspbench crosscheck`: physics against the kinematic model on random boxes.
 
-use super::flags::{RunFlags, SceneFlag};
+use super::flags::{RunFlags, SceneFlag, ShardFlag};
+use super::merge::finish_shard;
 use super::paper::progress_bar;
 use anyhow::Result;
 use clap::Args;
-use graspbench::run::{run_crosscheck, CrossCheckRunOptions, BANDS};
+use graspbench::run::{run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
 use graspbench::scene::{Mount, SceneSpec};
 use std::path::PathBuf;
 
@@ -23,9 +24,15 @@ pub struct CrossCheckArgs {
     /// Seed and threads.
     #[command(flatten)]
     pub run: RunFlags,
-    /// The run folder to write (replaced if it exists).
+    /// The run folder to write (replaced if it exists); a shard's folder with --shard.
     #[arg(long, default_value = "results/crosscheck")]
     pub out: PathBuf,
+    /// --shard I/N.
+    #[command(flatten)]
+    pub shard: ShardFlag,
+    /// Finish an interrupted shard from its checkpoint (the same options are required).
+    #[arg(long, requires = "shard")]
+    pub resume: bool,
 }
 
 pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
@@ -37,10 +44,22 @@ pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
         threads: args.run.threads,
         out: args.out.clone(),
         scene_label: scene_source,
+        resume: args.resume,
     };
     let bar = progress_bar((args.per_band * BANDS.len()) as u64, "cross-check", "trials");
+    if let Some(shard) = args.shard.shard {
+        let report = run_crosscheck_shard(&spec, &options, shard, &|| bar.inc(1))?;
+        bar.finish_and_clear();
+        return finish_shard(&report, "the cross-check");
+    }
     let out = run_crosscheck(&spec, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
+    print_crosscheck(&out);
+    Ok(())
+}
+
+/// Prints a finished cross-check's agreement per band.
+pub(super) fn print_crosscheck(out: &CrossCheckRunOutput) {
     for b in &out.bands {
         println!(
             "φ in [{:.0}°, {:.0}°]: {} trials, agreement with the kinematic rule {:.1}%, with the width-aware rule {:.1}%",
@@ -59,5 +78,4 @@ pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
         out.threads,
         out.path.join("REPORT.md").display()
     );
-    Ok(())
 }

@@ -3,7 +3,17 @@
 
 use super::objects::LoadArgs;
 use clap::Args;
+use graspbench::run::Shard;
 use std::path::PathBuf;
+
+/// `--shard I/N`: every study's, to split one run across machines.
+#[derive(Debug, Clone, Args)]
+pub struct ShardFlag {
+    /// Run only shard I of N (0-based): the jobs at positions I, I+N, I+2N, … of the run's
+    /// fixed job list, into a shard folder at --out; `graspbench merge` joins the shards.
+    #[arg(long, value_name = "I/N", value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+}
 
 /// `--seed` and `--threads`: every study's.
 #[derive(Debug, Clone, Args)]

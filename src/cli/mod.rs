@@ -6,6 +6,7 @@ mod bench;
 mod crosscheck;
 mod fit;
 mod flags;
+mod merge;
 mod objects;
 mod paper;
 mod scan;
@@ -35,8 +36,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Rank benchmark runs of one task, with paired intervals against IE-ID3.
     Leaderboard(bench::LeaderboardArgs),
-    /// Merge the shard folders of one sharded run (`bench --shard I/N`) into its run folder.
-    Merge(bench::MergeArgs),
+    /// Merge the shard folders of one sharded run (any study's --shard I/N) into its run folder.
+    Merge(merge::MergeArgs),
     /// Fit an ID3 tree to a CSV of exemplars, optionally score a test CSV, and print it.
     Tree(tree::TreeArgs),
     /// Run one rapier grasp trial (PUMA arm, parallel-jaw gripper, guarded close, lift and
@@ -80,7 +81,7 @@ pub fn run(cli: Cli) -> Result<()> {
         },
         Command::Bench(args) => bench::bench(&args),
         Command::Leaderboard(args) => bench::leaderboard_cmd(&args),
-        Command::Merge(args) => bench::merge_cmd(&args),
+        Command::Merge(args) => merge::merge_cmd(&args),
         Command::Tree(args) => tree::tree(&args),
         Command::Figures(args) => paper::figures(&args),
         Command::Arm(args) => arm::arm(&args),

@@ -1,15 +1,15 @@
 //! `graspbench paper` and `graspbench figures`: the paper's studies and redrawing their figures.
 
-use super::flags::{RunFlags, SceneFlag};
+use super::flags::{RunFlags, SceneFlag, ShardFlag};
+use super::merge::finish_shard;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use graspbench::experiment::{LabStudy, LabSummary, SimStudy, SimSummary};
 use graspbench::learn::{Id3Params, LearnerParams, LearnerSpec, RunSettings};
-use graspbench::objects::{LoadOptions, ObjectCatalog, ObjectSource, ObjectsDir, TableObject, PAPER_OBJECTS};
-use graspbench::oracle::{KinematicOracle, OracleReading};
-use graspbench::oracle::{Perception, PhysicsOracle};
+use graspbench::objects::{LoadOptions, ObjectCatalog, ObjectsDir, TableObject, PAPER_OBJECTS};
+use graspbench::oracle::{KinematicOracle, OracleReading, OracleSpec, Perception};
 use graspbench::report::{self, InputSources};
-use graspbench::run::{self, LabRunOptions, PhysicsSim, SimRunOptions};
+use graspbench::run::{self, LabRunOptions, SimObjects, SimRunOptions};
 use graspbench::scene::Mount;
 use graspbench::scene::SceneSpec;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -61,9 +61,12 @@ pub struct LabArgs {
     /// The run folder to write (replaced if it exists).
     #[arg(long, default_value = "results/paper/lab")]
     pub out: PathBuf,
-    /// Finish an interrupted run from its checkpoint (the same options are required).
+    /// Finish an interrupted run (or shard) from its checkpoint (the same options are required).
     #[arg(long)]
     pub resume: bool,
+    /// --shard I/N.
+    #[command(flatten)]
+    pub shard: ShardFlag,
     /// The scene.
     #[command(flatten)]
     pub scene: SceneFlag,
@@ -230,6 +233,12 @@ pub struct SimArgs {
     /// Epochs whose learned actions are drawn in figure 15.
     #[arg(long, default_value_t = 5)]
     pub scatter_epochs: u32,
+    /// --shard I/N.
+    #[command(flatten)]
+    pub shard: ShardFlag,
+    /// Finish an interrupted shard from its checkpoint (the same options are required).
+    #[arg(long, requires = "shard")]
+    pub resume: bool,
 }
 
 impl SimArgs {
@@ -278,7 +287,7 @@ impl SimArgs {
                 ie_alpha: self.ie_alpha,
                 tree: Id3Params { prune_confidence: (!self.no_prune).then_some(self.prune_alpha), ..Id3Params::default() },
             },
-            oracle: KinematicOracle::from_scene(scene, self.reading),
+            oracle: self.oracle_spec(scene),
             ..SimStudy::default()
         }
     }
@@ -290,25 +299,26 @@ impl SimArgs {
         specs.iter().map(|s| s.clone().with_settings(settings.clone())).collect()
     }
 
-    /// The physics oracle and its objects, with --oracle physics, and where its inputs came from.
-    fn physics(&self, study: &SimStudy, spec: SceneSpec, inputs: &mut InputSources) -> Result<Option<PhysicsSim>> {
-        if self.oracle == OracleChoice::Kinematic {
-            return Ok(None);
+    /// The oracle of --oracle in `scene`: the kinematic model with the scene's gripper span,
+    /// or the rapier trial with --mount and --perception.
+    fn oracle_spec(&self, scene: &SceneSpec) -> OracleSpec {
+        match self.oracle {
+            OracleChoice::Kinematic => OracleSpec::Kinematic(KinematicOracle::from_scene(scene, self.reading)),
+            OracleChoice::Physics => OracleSpec::Physics { scene: Box::new(scene.clone()), mount: self.mount, perception: self.perception },
         }
-        let oracle = PhysicsOracle { spec, mount: self.mount, perception: self.perception };
-        let (objects, objects_label): (Arc<dyn ObjectSource>, String) = match &self.objects {
-            None => (Arc::new(study.objects), "random boxes of section 3.4".to_string()),
-            Some(dir) => {
-                let catalog = ObjectCatalog::from_dir(dir, &LoadOptions::default())?;
-                for (path, why) in catalog.skipped() {
-                    eprintln!("warning: {}: skipped: {why}", path.display());
-                }
-                inputs.insert("objects".into(), dir.display().to_string());
-                let label = format!("{} meshes from {}", catalog.len(), dir.display());
-                (Arc::new(catalog), label)
-            }
-        };
-        Ok(Some(PhysicsSim { oracle, objects, objects_label }))
+    }
+
+    /// The meshes of --objects that replace the random boxes (physics oracle), noting the
+    /// folder among the inputs.
+    fn objects(&self, inputs: &mut InputSources) -> Result<Option<SimObjects>> {
+        let (Some(dir), OracleChoice::Physics) = (&self.objects, self.oracle) else { return Ok(None) };
+        let catalog = ObjectCatalog::from_dir(dir, &LoadOptions::default())?;
+        for (path, why) in catalog.skipped() {
+            eprintln!("warning: {}: skipped: {why}", path.display());
+        }
+        inputs.insert("objects".into(), dir.display().to_string());
+        let label = format!("{} meshes from {}", catalog.len(), dir.display());
+        Ok(Some(SimObjects { source: Arc::new(catalog), label }))
     }
 }
 
@@ -355,10 +365,22 @@ pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     let (scene, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
     let study = args.study(&scene);
     let mut inputs = InputSources::from([("scene".to_string(), scene_source)]);
-    let physics = args.physics(&study, scene, &mut inputs)?;
-    let what = if physics.is_some() { "simulation study (physics)" } else { "simulation study" };
+    let objects = args.objects(&mut inputs)?;
+    let what = if study.oracle.label() == "physics" { "simulation study (physics)" } else { "simulation study" };
     let bar = progress_bar(study.total_interactions(), what, "interactions");
-    let options = SimRunOptions { out: args.out(), threads: args.run.threads, scatter_epochs: args.scatter_epochs, physics, inputs };
+    let options = SimRunOptions {
+        out: args.out(),
+        threads: args.run.threads,
+        scatter_epochs: args.scatter_epochs,
+        objects,
+        inputs,
+        resume: args.resume,
+    };
+    if let Some(shard) = args.shard.shard {
+        let report = run::run_sim_shard(&study, &options, shard, &|| bar.inc(1))?;
+        bar.finish_and_clear();
+        return finish_shard(&report, "the simulation study");
+    }
     let output = run::run_sim(&study, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_sim_summary(&output.summary, &output.path);
@@ -373,13 +395,18 @@ pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
     let total = (objects.len() * study.conditions.len() * study.runs * study.trials) as u64;
     let bar = progress_bar(total, "laboratory experiment", "trials");
     let options = LabRunOptions { out: args.out.clone(), threads: args.run.threads, resume: args.resume, inputs };
+    if let Some(shard) = args.shard.shard {
+        let report = run::run_lab_shard(&study, &spec, &objects, &options, shard, &|| bar.inc(1))?;
+        bar.finish_and_clear();
+        return finish_shard(&report, "the laboratory experiment");
+    }
     let output = run::run_lab(&study, &spec, &objects, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_lab_summary(&output.summary, &output.path, output.resumed_jobs);
     Ok(())
 }
 
-fn print_lab_summary(s: &LabSummary, path: &Path, resumed: usize) {
+pub(super) fn print_lab_summary(s: &LabSummary, path: &Path, resumed: usize) {
     println!(
         "Sections 3.2–3.3 laboratory experiment in physics: {} runs × {} trials per object and condition, seed {}",
         s.runs, s.trials, s.seed
@@ -401,7 +428,7 @@ fn print_lab_summary(s: &LabSummary, path: &Path, resumed: usize) {
     );
 }
 
-fn print_sim_summary(s: &SimSummary, path: &Path) {
+pub(super) fn print_sim_summary(s: &SimSummary, path: &Path) {
     println!(
         "Section 3.4 simulation study: {} epochs × {} interactions, seed {}, reading {}",
         s.epochs, s.interactions, s.seed, s.oracle_reading

@@ -12,11 +12,11 @@ use crate::shape::approach_rotation;
 use nalgebra::Vector3;
 use rand::Rng;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// One compared trial.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrossCheckRow {
     /// Index of the trial (its random stream).
     pub index: usize,
@@ -94,53 +94,90 @@ pub fn cross_check(
     seed: u64,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<CrossCheckRow> {
-    let physics = PhysicsOracle { spec: spec.clone(), mount, perception: Perception::Truth };
-    let kinematic = KinematicOracle::from_scene(spec, OracleReading::default());
-    let boxes = RandomBoxes::default();
-    let seeds = SeedStream::new(seed);
-    let half_band_mm = spec.gripper.finger_width_mm / 2.0;
-    let jobs: Vec<(usize, [f64; 2])> =
-        bands.iter().flat_map(|&b| (0..per_band).map(move |i| (i, b))).enumerate().map(|(k, (_, b))| (k, b)).collect();
-    jobs.par_iter()
-        .map(|&(index, band)| {
-            // One stream per purpose: changing how the object, the approach or the perception
-            // is drawn never shifts the others.
-            let stream = |purpose| seeds.stream(index as u64, purpose);
-            let (mut objects, mut actions, mut oracle) = (stream(Purpose::Objects), stream(Purpose::Actions), stream(Purpose::Oracle));
-            let object = boxes.next_object(&mut objects);
-            let dims = object.dims;
-            let theta = actions.random_range(0.0..90.0);
-            let phi = actions.random_range(band[0]..band[1]);
-            let action = Action(vec![theta, phi]);
-            let sight = physics.perceive(&object, &mut oracle);
-            let report = physics.trial(&object, &sight, &action);
-            let k = kinematic.attempt(&object, &sight, &action, &mut oracle);
-            // The gripper frame in the object frame (yaw 0): x closes, y is the band axis.
-            let r = approach_rotation(0.0, theta, phi);
-            let closing: Vector3<f64> = r * Vector3::x();
-            let band_axis: Vector3<f64> = r * Vector3::y();
-            let band_extent_mm = band_extent([dims.w_mm, dims.l_mm, dims.h_mm], &closing, &band_axis, half_band_mm);
+    let trials = CrossCheckTrials::new(spec, mount, per_band, bands, seed);
+    (0..trials.len())
+        .into_par_iter()
+        .map(|k| {
+            let row = trials.run(k);
             progress();
-            CrossCheckRow {
-                index,
-                band_deg: band,
-                hwl_mm: [dims.h_mm, dims.w_mm, dims.l_mm],
-                theta_deg: theta,
-                phi_deg: phi,
-                physics: report.outcome.name().to_string(),
-                kinematic: k.outcome.is_success(),
-                band_rule: band_extent_mm < spec.gripper.max_opening_mm,
-                extent_mm: k.closing_extent_mm,
-                band_extent_mm,
-                pushed_mm: report.pushed_m * 1e3,
-                pushed_yaw_deg: report.pushed_yaw_deg,
-                turned_in_close_deg: report.turned_in_close_deg,
-                final_gap_mm: report.final_gap_m * 1e3,
-                approach_stopped_early: report.approach_stopped_early,
-                wall_ms: report.wall_ms,
-            }
+            row
         })
         .collect()
+}
+
+/// The cross-check's trials as a list of independent jobs: trial `k` is in band
+/// `k / per_band` and draws from the streams of index `k`, so any subset runs alone.
+#[derive(Debug, Clone)]
+pub struct CrossCheckTrials {
+    physics: PhysicsOracle,
+    kinematic: KinematicOracle,
+    seeds: SeedStream,
+    /// The band of each trial, in trial order.
+    bands: Vec<[f64; 2]>,
+}
+
+impl CrossCheckTrials {
+    /// `per_band` trials in each of `bands`, in scene `spec` with `mount`, from master seed `seed`.
+    pub fn new(spec: &SceneSpec, mount: Mount, per_band: usize, bands: &[[f64; 2]], seed: u64) -> Self {
+        CrossCheckTrials {
+            physics: PhysicsOracle { spec: spec.clone(), mount, perception: Perception::Truth },
+            kinematic: KinematicOracle::from_scene(spec, OracleReading::default()),
+            seeds: SeedStream::new(seed),
+            bands: bands.iter().flat_map(|&b| std::iter::repeat_n(b, per_band)).collect(),
+        }
+    }
+
+    /// How many trials.
+    pub fn len(&self) -> usize {
+        self.bands.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.bands.is_empty()
+    }
+
+    /// Trial `index`, tried in rapier and judged by both rules.
+    pub fn run(&self, index: usize) -> CrossCheckRow {
+        let band = self.bands[index];
+        let spec = &self.physics.spec;
+        let half_band_mm = spec.gripper.finger_width_mm / 2.0;
+        // One stream per purpose: changing how the object, the approach or the perception
+        // is drawn never shifts the others.
+        let stream = |purpose| self.seeds.stream(index as u64, purpose);
+        let (mut objects, mut actions, mut oracle) = (stream(Purpose::Objects), stream(Purpose::Actions), stream(Purpose::Oracle));
+        let object = RandomBoxes::default().next_object(&mut objects);
+        let dims = object.dims;
+        let theta = actions.random_range(0.0..90.0);
+        let phi = actions.random_range(band[0]..band[1]);
+        let action = Action(vec![theta, phi]);
+        let sight = self.physics.perceive(&object, &mut oracle);
+        let report = self.physics.trial(&object, &sight, &action);
+        let k = self.kinematic.attempt(&object, &sight, &action, &mut oracle);
+        // The gripper frame in the object frame (yaw 0): x closes, y is the band axis.
+        let r = approach_rotation(0.0, theta, phi);
+        let closing: Vector3<f64> = r * Vector3::x();
+        let band_axis: Vector3<f64> = r * Vector3::y();
+        let band_extent_mm = band_extent([dims.w_mm, dims.l_mm, dims.h_mm], &closing, &band_axis, half_band_mm);
+        CrossCheckRow {
+            index,
+            band_deg: band,
+            hwl_mm: [dims.h_mm, dims.w_mm, dims.l_mm],
+            theta_deg: theta,
+            phi_deg: phi,
+            physics: report.outcome.name().to_string(),
+            kinematic: k.outcome.is_success(),
+            band_rule: band_extent_mm < spec.gripper.max_opening_mm,
+            extent_mm: k.closing_extent_mm,
+            band_extent_mm,
+            pushed_mm: report.pushed_m * 1e3,
+            pushed_yaw_deg: report.pushed_yaw_deg,
+            turned_in_close_deg: report.turned_in_close_deg,
+            final_gap_mm: report.final_gap_m * 1e3,
+            approach_stopped_early: report.approach_stopped_early,
+            wall_ms: report.wall_ms,
+        }
+    }
 }
 
 fn agreement(rows: &[&CrossCheckRow], rule: impl Fn(&CrossCheckRow) -> bool) -> Agreement {

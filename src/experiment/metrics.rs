@@ -3,6 +3,7 @@
 
 use super::{EpochResult, SimStudy};
 use crate::learn::{LearnerSpec, Role};
+use crate::oracle::OracleSpec;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::collections::BTreeMap;
@@ -217,7 +218,10 @@ pub fn summarize(study: &SimStudy, results: &[EpochResult]) -> SimSummary {
         classification,
         classification_independent,
         greedy_successes,
-        oracle_reading: study.oracle.reading.key().to_string(),
+        oracle_reading: match &study.oracle {
+            OracleSpec::Kinematic(k) => k.reading.key().to_string(),
+            OracleSpec::Physics { .. } => "physics".to_string(),
+        },
         random_action_success_rate: BTreeMap::new(),
         epochs: study.epochs,
         interactions: study.interactions,

@@ -2,7 +2,7 @@
 //! epochs, each a fresh learner facing a stream of random objects, run in parallel with
 //! rayon and collected in index order so results never depend on the thread count.
 
-pub use crosscheck::{cross_check, summarize_cross_check, Agreement, BandSummary, CrossCheckRow};
+pub use crosscheck::{cross_check, summarize_cross_check, Agreement, BandSummary, CrossCheckRow, CrossCheckTrials};
 pub use epoch::{run_epoch, run_epoch_with, EpochResult, Protocol, RecordKind, TrialRecord};
 pub use lab::{
     mean_ci95, percentile_rank, prediction_interval95, run_range95, summarize_lab, LabConditionSummary, LabJob, LabObjectSummary, LabStudy,
@@ -28,12 +28,18 @@ mod task;
 use crate::error::Result;
 use crate::learn::{LearnerParams, LearnerSpec};
 use crate::objects::{ObjectSource, RandomBoxes};
-use crate::oracle::{GraspOracle, KinematicOracle};
+use crate::oracle::{GraspOracle, KinematicOracle, OracleReading, OracleSpec, Perception};
+use crate::scene::{Mount, SceneSpec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The section 3.4 simulation study as data.
+///
+/// It serialises in the layout of the run manifests (the kinematic model under `oracle`, and
+/// the physics oracle, when it grades, under `physics` beside it), so the committed reference
+/// manifests read back as the studies that made them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "SimStudyRecord", from = "SimStudyRecord")]
 pub struct SimStudy {
     /// Master seed of every random stream.
     pub seed: u64,
@@ -52,8 +58,8 @@ pub struct SimStudy {
     pub learners: Vec<LearnerSpec>,
     /// Their shared settings.
     pub learner_params: LearnerParams,
-    /// The gripper model.
-    pub oracle: KinematicOracle,
+    /// The oracle that grades the grasps: the section 3.4 kinematic model, or the rapier trial.
+    pub oracle: OracleSpec,
     /// The object distribution.
     pub objects: RandomBoxes,
 }
@@ -69,8 +75,85 @@ impl Default for SimStudy {
             classification_window: 250,
             learners: LearnerSpec::paper(),
             learner_params: LearnerParams::default(),
-            oracle: KinematicOracle::default(),
+            oracle: OracleSpec::Kinematic(KinematicOracle::default()),
             objects: RandomBoxes::default(),
+        }
+    }
+}
+
+/// What the physics oracle grasps when a study names no other object source.
+pub const RANDOM_BOXES_LABEL: &str = "random boxes of section 3.4";
+
+/// [`SimStudy`] as the manifests write it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct SimStudyRecord {
+    seed: u64,
+    epochs: usize,
+    interactions: usize,
+    max_attempts_per_object: usize,
+    successes_to_retire: usize,
+    classification_window: usize,
+    learners: Vec<LearnerSpec>,
+    learner_params: LearnerParams,
+    /// The kinematic model (for a physics study, the scene's, unused by the grading).
+    oracle: KinematicOracle,
+    objects: RandomBoxes,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    physics: Option<PhysicsRecord>,
+}
+
+/// The physics oracle's part of a [`SimStudyRecord`].
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct PhysicsRecord {
+    scene: Box<SceneSpec>,
+    mount: Mount,
+    perception: Perception,
+    /// What it grasps, for a reader (a run on other objects than the study's own says so).
+    objects: String,
+}
+
+impl From<SimStudy> for SimStudyRecord {
+    fn from(s: SimStudy) -> Self {
+        let (oracle, physics) = match s.oracle {
+            OracleSpec::Kinematic(k) => (k, None),
+            OracleSpec::Physics { scene, mount, perception } => (
+                KinematicOracle::from_scene(&scene, OracleReading::default()),
+                Some(PhysicsRecord { scene, mount, perception, objects: RANDOM_BOXES_LABEL.into() }),
+            ),
+        };
+        SimStudyRecord {
+            seed: s.seed,
+            epochs: s.epochs,
+            interactions: s.interactions,
+            max_attempts_per_object: s.max_attempts_per_object,
+            successes_to_retire: s.successes_to_retire,
+            classification_window: s.classification_window,
+            learners: s.learners,
+            learner_params: s.learner_params,
+            oracle,
+            objects: s.objects,
+            physics,
+        }
+    }
+}
+
+impl From<SimStudyRecord> for SimStudy {
+    fn from(r: SimStudyRecord) -> Self {
+        let oracle = match r.physics {
+            None => OracleSpec::Kinematic(r.oracle),
+            Some(p) => OracleSpec::Physics { scene: p.scene, mount: p.mount, perception: p.perception },
+        };
+        SimStudy {
+            seed: r.seed,
+            epochs: r.epochs,
+            interactions: r.interactions,
+            max_attempts_per_object: r.max_attempts_per_object,
+            successes_to_retire: r.successes_to_retire,
+            classification_window: r.classification_window,
+            learners: r.learners,
+            learner_params: r.learner_params,
+            oracle,
+            objects: r.objects,
         }
     }
 }
@@ -114,11 +197,11 @@ impl SimStudy {
     /// `progress` once per finished interaction. Results are ordered by learner, then epoch;
     /// the first failed epoch is the error.
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<Vec<EpochResult>> {
-        self.run_on(&self.oracle, &self.objects, progress)
+        self.run_on(self.oracle.build().as_ref(), &self.objects, progress)
     }
 
     /// [`run`](Self::run) with another oracle and object source than the study's own
-    /// kinematic model and random boxes (the physics version of the study).
+    /// (a mesh folder instead of the random boxes).
     pub fn run_on(&self, oracle: &dyn GraspOracle, objects: &dyn ObjectSource, progress: &(dyn Fn() + Sync)) -> Result<Vec<EpochResult>> {
         self.run_each(oracle, objects, progress).into_iter().collect()
     }

@@ -7,7 +7,7 @@
 use super::{GraspSession, LabStudy, Retirement, SimStudy};
 use crate::learn::LearnerParams;
 use crate::objects::{RandomBoxes, PAPER_OBJECTS};
-use crate::oracle::{GraspOracle, KinematicOracle, OracleSpec, Perception};
+use crate::oracle::{GraspOracle, OracleSpec, Perception};
 use crate::scene::{Mount, SceneSpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -94,7 +94,7 @@ impl Task {
                 id: "sim-kinematic-v1".into(),
                 description: "the section 3.4 study: random boxes, the kinematic oracle, 200 epochs × 300 interactions".into(),
                 checkpoints: vec![50, 100, 200, 300],
-                study: sim_study(OracleSpec::Kinematic(sim.oracle), protocol.clone(), sim.epochs),
+                study: sim_study(sim.oracle.clone(), protocol.clone(), sim.epochs),
             },
             Task {
                 id: "sim-physics-v1".into(),
@@ -222,15 +222,10 @@ impl Task {
         Ok(GraspSession::new(self.grader(), Arc::new(*objects), self.retirement(), seed, epoch))
     }
 
-    /// The simulation study a simulation task runs (without learners), with the kinematic
-    /// model it grades by (a physics task's study carries the default model, unused).
+    /// The simulation study a simulation task runs (without learners), with its oracle.
     pub fn sim_study(&self) -> Option<SimStudy> {
         let TaskStudy::Sim { oracle, objects, protocol, epochs, seed, learner_params } = &self.study else {
             return None;
-        };
-        let kinematic = match oracle {
-            OracleSpec::Kinematic(k) => *k,
-            OracleSpec::Physics { .. } => KinematicOracle::default(),
         };
         Some(SimStudy {
             seed: *seed,
@@ -241,7 +236,7 @@ impl Task {
             classification_window: protocol.classification_window,
             learners: Vec::new(),
             learner_params: *learner_params,
-            oracle: kinematic,
+            oracle: oracle.clone(),
             objects: *objects,
         })
     }

@@ -13,7 +13,8 @@
 //! every job exactly once and writes the run folder the unsharded run writes.
 
 use super::checkpoint::CheckpointDir;
-use super::thread_pool;
+use super::shard::{copy_logs, execute, run_shard, Build, JobResult, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
+use super::{thread_pool, Shard};
 use crate::error::{Error, Result};
 use crate::experiment::{
     bench_summary, run_epoch_with, score_lab, score_sim, BenchSummary, EpochResult, FailedEpoch, LabStudy, LabTrial, LearnerScore,
@@ -24,10 +25,8 @@ use crate::learn::{LearnerSpec, RunSettings};
 use crate::objects::{LoadOptions, ObjectCatalog, ObjectsDir, RandomBoxes, TableObject};
 use crate::oracle::{GraspOracle, PhysicsOracle};
 use crate::report::{write_lab_trials_csv, write_trials_csv, Manifest, RunDir};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -45,64 +44,6 @@ pub struct BenchOptions {
     pub resume: bool,
 }
 
-/// One part of a run split across machines: shard `index` of `count` (0-based) runs the jobs
-/// whose position in the run's job list is `index` modulo `count`, so shards are balanced and
-/// their jobs depend only on the configuration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// This shard, from 0.
-    pub index: usize,
-    /// How many shards the run is split into.
-    pub count: usize,
-}
-
-impl Shard {
-    /// Parses `I/N` (0 ≤ I < N).
-    ///
-    /// ```
-    /// use graspbench::run::Shard;
-    /// assert_eq!(Shard::parse("2/4").unwrap(), Shard { index: 2, count: 4 });
-    /// assert_eq!(Shard::parse("4/4").unwrap_err(), "shard '4/4': the index must be below the count (0/4 … 3/4)");
-    /// ```
-    pub fn parse(text: &str) -> std::result::Result<Shard, String> {
-        let bad = |why: &str| format!("shard '{text}': {why}");
-        let (i, n) = text.split_once('/').ok_or_else(|| bad("expected I/N, e.g. 0/4"))?;
-        let index: usize = i.trim().parse().map_err(|_| bad("I is not a whole number"))?;
-        let count: usize = n.trim().parse().map_err(|_| bad("N is not a whole number"))?;
-        if count == 0 {
-            return Err(bad("N must be at least 1"));
-        }
-        if index >= count {
-            return Err(bad(&format!("the index must be below the count (0/{count} … {}/{count})", count - 1)));
-        }
-        Ok(Shard { index, count })
-    }
-
-    /// Whether the job at position `k` of the run's job list is this shard's.
-    pub fn owns(&self, k: usize) -> bool {
-        k % self.count == self.index
-    }
-}
-
-impl std::fmt::Display for Shard {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
-
-/// What a finished shard holds.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ShardReport {
-    /// The committed shard folder.
-    pub path: PathBuf,
-    /// Which shard.
-    pub shard: Shard,
-    /// Jobs it completed.
-    pub done: usize,
-    /// Jobs that failed, with their reasons.
-    pub failed: Vec<String>,
-}
-
 /// What a run is made with: a resume or a merge must match it exactly.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct BenchConfig {
@@ -111,23 +52,6 @@ struct BenchConfig {
     crate_version: String,
     commit: Option<String>,
 }
-
-/// `shard.json`, the index of a shard folder.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct ShardFile {
-    config: BenchConfig,
-    shard: Shard,
-    /// Completed jobs, by name; each is `jobs/<name>.toml`.
-    done: Vec<String>,
-    /// Failed jobs, by name, with their reasons.
-    failed: BTreeMap<String, String>,
-    /// Wall time of this shard's jobs, seconds.
-    #[serde(default)]
-    wall_s: f64,
-}
-
-/// One (learner, epoch) job's result: what it produced, or why it failed.
-type JobResult = std::result::Result<JobOut, String>;
 
 /// What one job produces, by kind of task.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -151,6 +75,8 @@ struct Plan {
     config: BenchConfig,
     learners: Vec<LearnerSpec>,
     jobs: Vec<(usize, u32)>,
+    /// The jobs' names (`l<learner>-e<epoch>`), in job order.
+    names: Vec<String>,
     kind: Kind,
 }
 
@@ -167,7 +93,7 @@ pub fn run_bench(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, 
     let run = RunDir::with_lock(lock)?;
     let started = Instant::now();
     let (results, resumed) = pool.install(|| execute(&plan, &checkpoint, None, progress))?;
-    let results: Vec<JobResult> = results.into_iter().flatten().collect();
+    let results: Vec<JobResult<JobOut>> = results.into_iter().flatten().collect();
     let wall_s = started.elapsed().as_secs_f64();
     let summary = write_run(&plan, results, &run, wall_s, resumed, pool.current_num_threads())?;
     copy_logs(&checkpoint.dir().join("logs"), &run.path().join("logs"))?;
@@ -192,34 +118,8 @@ pub fn run_bench_shard(
     let pool = thread_pool(options.threads)?;
     let (plan, checkpoint) = prepare(task, learners, options, true)?;
     let run = RunDir::with_lock(lock)?;
-    let started = Instant::now();
-    let (results, _) = pool.install(|| execute(&plan, &checkpoint, Some(shard), progress))?;
-    let store = CheckpointDir::at(run.path().join("jobs"))?;
-    let wall_s = started.elapsed().as_secs_f64();
-    let mut file = ShardFile { config: plan.config.clone(), shard, done: Vec::new(), failed: BTreeMap::new(), wall_s };
-    for (&(l, e), result) in plan.jobs.iter().zip(results) {
-        match result {
-            Some(Ok(out)) => {
-                store.save(&job_name(l, e), &out)?;
-                file.done.push(job_name(l, e));
-            }
-            Some(Err(why)) => {
-                file.failed.insert(job_name(l, e), why);
-            }
-            None => {}
-        }
-    }
-    run.write_json("shard.json", &file)?;
-    copy_logs(&checkpoint.dir().join("logs"), &run.path().join("logs"))?;
-    let files = ["shard.json", "jobs/", "logs/", "manifest.json"].map(String::from).to_vec();
-    let manifest =
-        Manifest::new("bench-shard", &file.config, task.seed(), pool.current_num_threads(), started.elapsed().as_secs_f64(), files);
-    run.write_json("manifest.json", &manifest)?;
-    let path = run.commit()?;
-    if file.failed.is_empty() {
-        checkpoint.remove()?;
-    }
-    Ok(ShardReport { path, shard, done: file.done.len(), failed: file.failed.into_values().collect() })
+    let head = ShardHead { study: StudyKind::Bench, config: &plan.config, shard, seed: task.seed() };
+    run_shard(&head, &plan, checkpoint, run, &pool, progress)
 }
 
 /// Merges shard folders of one benchmark run into the run folder at `out`: the same
@@ -227,87 +127,25 @@ pub fn run_bench_shard(
 /// writes. A shard of another configuration, a shard given twice, a missing shard or a shard
 /// that lacks one of its jobs is an error naming it.
 pub fn merge_bench(shards: &[PathBuf], out: &Path) -> Result<BenchSummary> {
-    let files = read_shards(shards)?;
-    let config = files[0].1.config.clone();
+    let set: ShardSet<BenchConfig> = ShardSet::read(shards, StudyKind::Bench)?;
+    let config = set.config().clone();
     let learners = config
         .learners
         .iter()
-        .map(|key| LearnerSpec::parse(key).map_err(|e| Error::Results { path: files[0].0.clone(), reason: e.to_string() }))
+        .map(|key| LearnerSpec::parse(key).map_err(|e| Error::Results { path: set.first_dir().to_path_buf(), reason: e.to_string() }))
         .collect::<Result<Vec<_>>>()?;
     let lock = OutputLock::acquire(out)?;
     let plan = plan(&config.task, &learners, false)?;
-    if plan.config != config {
-        return Err(Error::Results {
-            path: files[0].0.clone(),
-            reason: "the shards were made by another graspbench version or commit than this merge".into(),
-        });
-    }
-    let results = plan
-        .jobs
-        .iter()
-        .enumerate()
-        .map(|(k, &(l, e))| {
-            let (dir, file) = &files[k % files.len()];
-            let name = job_name(l, e);
-            if let Some(why) = file.failed.get(&name) {
-                return Ok(Err(why.clone()));
-            }
-            let store = CheckpointDir::at(dir.join("jobs"))?;
-            let valid = |out: &JobOut| plan.kind.valid(out, &plan.learners, l, e);
-            store.load(&name, valid).map(Ok).ok_or_else(|| Error::Results {
-                path: dir.clone(),
-                reason: format!("shard {} lacks job {name} (learner {}, epoch {e}), or its file is damaged", file.shard, learners[l].key()),
-            })
-        })
-        .collect::<Result<Vec<JobResult>>>()?;
+    set.check_build(&Build { crate_version: config.crate_version.clone(), commit: config.commit.clone() })?;
+    let results = set.collect(&plan, true)?;
     let run = RunDir::with_lock(lock)?;
     // The shards' summed wall time: attempts per second of one shard's worth of machine.
-    let wall_s = files.iter().map(|(_, f)| f.wall_s).sum();
-    let summary = write_run(&plan, results, &run, wall_s, 0, 1)?;
-    for (dir, _) in &files {
+    let summary = write_run(&plan, results, &run, set.wall_s(), 0, 1)?;
+    for dir in set.dirs() {
         copy_logs(&dir.join("logs"), &run.path().join("logs"))?;
     }
     run.commit()?;
     Ok(summary)
-}
-
-/// Reads the shards' `shard.json`, ordered by index, and checks that they are one
-/// configuration's complete set.
-fn read_shards(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, ShardFile)>> {
-    let mut files: Vec<(PathBuf, ShardFile)> = Vec::new();
-    for dir in dirs {
-        let path = dir.join("shard.json");
-        let text = fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-        let file: ShardFile = serde_json::from_str(&text)
-            .map_err(|e| Error::Results { path: path.clone(), reason: format!("not a benchmark shard: {e}") })?;
-        if let Some((first, f)) = files.first() {
-            if f.config != file.config || f.shard.count != file.shard.count {
-                return Err(Error::Results {
-                    path: dir.clone(),
-                    reason: format!(
-                        "shard {} is of another run than {} (task, learners, version or shard count differ)",
-                        file.shard,
-                        first.display()
-                    ),
-                });
-            }
-        }
-        if let Some((other, _)) = files.iter().find(|(_, f)| f.shard == file.shard) {
-            return Err(Error::Results {
-                path: dir.clone(),
-                reason: format!("shard {} is given twice (also {})", file.shard, other.display()),
-            });
-        }
-        files.push((dir.clone(), file));
-    }
-    let Some(count) = files.first().map(|(_, f)| f.shard.count) else {
-        return Err(Error::InvalidParam { name: "shards".into(), value: "none".into(), expected: "at least one shard folder".into() });
-    };
-    files.sort_by_key(|(_, f)| f.shard.index);
-    if let Some(missing) = (0..count).find(|&i| files.iter().all(|(_, f)| f.shard.index != i)) {
-        return Err(Error::Results { path: files[0].0.clone(), reason: format!("shard {missing}/{count} is missing from the merge") });
-    }
-    Ok(files)
 }
 
 /// Checks the configuration, opens the checkpoint and plans the jobs.
@@ -323,13 +161,15 @@ fn prepare(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, load_o
 /// The run's configuration, its job list (learner-major) and how its jobs run.
 fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Plan> {
     check(task, learners)?;
+    let build = Build::current();
     let config = BenchConfig {
         task: task.clone(),
         learners: learners.iter().map(|l| l.key().to_string()).collect(),
-        crate_version: env!("CARGO_PKG_VERSION").to_string(),
-        commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()).map(String::from),
+        crate_version: build.crate_version,
+        commit: build.commit,
     };
-    let jobs = (0..learners.len()).flat_map(|l| (0..task.epochs() as u32).map(move |e| (l, e))).collect();
+    let jobs: Vec<(usize, u32)> = (0..learners.len()).flat_map(|l| (0..task.epochs() as u32).map(move |e| (l, e))).collect();
+    let names = jobs.iter().map(|&(l, e)| format!("l{l}-e{e}")).collect();
     let kind = match (&task.study, task.sim_study()) {
         (TaskStudy::Sim { oracle, objects, .. }, Some(mut study)) => {
             study.learners = learners.to_vec();
@@ -344,7 +184,7 @@ fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Pla
             return Err(Error::InvalidParam { name: "task".into(), value: task.id.clone(), expected: "a runnable study".into() })
         }
     };
-    Ok(Plan { task: task.clone(), config, learners: learners.to_vec(), jobs, kind })
+    Ok(Plan { task: task.clone(), config, learners: learners.to_vec(), jobs, names, kind })
 }
 
 /// Rejects a run that cannot start: no learner, a learner twice, no epoch.
@@ -367,48 +207,27 @@ fn check(task: &Task, learners: &[LearnerSpec]) -> Result<()> {
     Ok(())
 }
 
-fn job_name(l: usize, e: u32) -> String {
-    format!("l{l}-e{e}")
-}
+/// A benchmark's jobs: (learner, epoch), learner-major.
+impl Jobs for Plan {
+    type Out = JobOut;
 
-/// Runs (or loads from the checkpoint) every job of `shard` (all without one), in job
-/// order; `None` for the jobs of other shards. Also returns how many were loaded.
-fn execute(
-    plan: &Plan,
-    checkpoint: &CheckpointDir,
-    shard: Option<Shard>,
-    progress: &(dyn Fn() + Sync),
-) -> Result<(Vec<Option<JobResult>>, usize)> {
-    let mine = |k: usize| shard.is_none_or(|s| s.owns(k));
-    let loaded: Vec<Option<JobOut>> = plan
-        .jobs
-        .iter()
-        .enumerate()
-        .map(|(k, &(l, e))| mine(k).then(|| checkpoint.load(&job_name(l, e), |o| plan.kind.valid(o, &plan.learners, l, e))).flatten())
-        .collect();
-    let resumed = loaded.iter().flatten().count();
-    for _ in 0..resumed * plan.kind.ticks() {
-        progress();
+    fn names(&self) -> &[String] {
+        &self.names
     }
-    let results = plan
-        .jobs
-        .par_iter()
-        .enumerate()
-        .zip(loaded)
-        .map(|((k, &(l, e)), loaded)| match loaded {
-            Some(done) => Ok(Some(Ok(done))),
-            None if !mine(k) => Ok(None),
-            None => match plan.kind.run(&plan.learners[l], e, progress) {
-                Ok(done) => {
-                    checkpoint.save(&job_name(l, e), &done)?;
-                    Ok(Some(Ok(done)))
-                }
-                // The job fails, not the run (a failure to save it, a full disk, stops the run).
-                Err(e) => Ok(Some(Err(e.to_string()))),
-            },
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Ok((results, resumed))
+
+    fn run(&self, k: usize, progress: &(dyn Fn() + Sync)) -> Result<JobOut> {
+        let (l, e) = self.jobs[k];
+        self.kind.run(&self.learners[l], e, progress)
+    }
+
+    fn valid(&self, k: usize, out: &JobOut) -> bool {
+        let (l, e) = self.jobs[k];
+        self.kind.valid(out, &self.learners, l, e)
+    }
+
+    fn ticks(&self, _: &JobOut) -> usize {
+        self.kind.ticks()
+    }
 }
 
 impl Kind {
@@ -454,7 +273,14 @@ impl Kind {
 
 /// Scores the jobs' results and writes `trials.csv`, `summary.json`, `task.json` and
 /// `manifest.json` into `run`.
-fn write_run(plan: &Plan, results: Vec<JobResult>, run: &RunDir, wall_s: f64, resumed: usize, threads: usize) -> Result<BenchSummary> {
+fn write_run(
+    plan: &Plan,
+    results: Vec<JobResult<JobOut>>,
+    run: &RunDir,
+    wall_s: f64,
+    resumed: usize,
+    threads: usize,
+) -> Result<BenchSummary> {
     let mut failures: BTreeMap<String, Vec<FailedEpoch>> = BTreeMap::new();
     for (&(l, epoch), r) in plan.jobs.iter().zip(&results) {
         if let Err(error) = r {
@@ -512,15 +338,4 @@ fn embedded_objects(names: &[String]) -> Result<Vec<TableObject>> {
             Ok(TableObject::shaped(name, object.clone()))
         })
         .collect()
-}
-
-/// Copies the child learners' stderr logs into the run folder (an empty `logs/` when none ran).
-fn copy_logs(from: &Path, to: &Path) -> Result<()> {
-    fs::create_dir_all(to).map_err(|e| Error::io(to, e))?;
-    let Ok(entries) = fs::read_dir(from) else { return Ok(()) };
-    for entry in entries.flatten() {
-        let target = to.join(entry.file_name());
-        fs::copy(entry.path(), &target).map_err(|e| Error::io(&target, e))?;
-    }
-    Ok(())
 }

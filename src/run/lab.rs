@@ -5,16 +5,17 @@
 //! an uninterrupted run writes, because every job is deterministic from (seed, object, run).
 
 use super::checkpoint::CheckpointDir;
-use super::thread_pool;
+use super::shard::{all_done, execute, open_shard, run_shard, Build, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
+use super::{thread_pool, Shard};
 use crate::error::{Error, Result};
 use crate::experiment::{summarize_lab, LabJob, LabStudy, LabSummary, LabTrial};
 use crate::files::OutputLock;
 use crate::objects::TableObject;
+use crate::oracle::PhysicsOracle;
 use crate::report::{lab_report, write_lab_figures, write_lab_trials_csv, InputSources, Manifest, RunDir};
 use crate::scene::SceneSpec;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Where and how to run.
@@ -67,6 +68,83 @@ fn job_name(job: &LabJob) -> String {
     format!("o{}-c{}-r{}", job.object, job.condition, job.run)
 }
 
+/// A laboratory study's jobs: one condition's run on one object each, object-major.
+struct LabJobs<'a> {
+    study: &'a LabStudy,
+    oracle: PhysicsOracle,
+    /// The objects (empty in a merge, which runs nothing).
+    objects: &'a [TableObject],
+    jobs: Vec<LabJob>,
+    names: Vec<String>,
+}
+
+impl<'a> LabJobs<'a> {
+    fn new(study: &'a LabStudy, spec: &SceneSpec, objects: &'a [TableObject], n_objects: usize) -> Self {
+        let jobs = study.jobs(n_objects);
+        let names = jobs.iter().map(job_name).collect();
+        LabJobs { study, oracle: study.oracle(spec), objects, jobs, names }
+    }
+}
+
+impl Jobs for LabJobs<'_> {
+    type Out = Vec<LabTrial>;
+
+    fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    fn run(&self, k: usize, progress: &(dyn Fn() + Sync)) -> Result<Vec<LabTrial>> {
+        let job = self.jobs[k];
+        let object = self.objects.get(job.object).ok_or_else(|| Error::InvalidParam {
+            name: "objects".into(),
+            value: format!("job {}", self.names[k]),
+            expected: "the run's objects loaded".into(),
+        })?;
+        self.study.run_job(&self.oracle, object, job, progress)
+    }
+
+    fn valid(&self, k: usize, trials: &Vec<LabTrial>) -> bool {
+        trials.len() == self.study.trials && trials.iter().all(|t| t.run == self.jobs[k].run)
+    }
+
+    fn ticks(&self, trials: &Vec<LabTrial>) -> usize {
+        trials.len()
+    }
+}
+
+/// A laboratory shard's configuration: the run's, and where its inputs came from (the
+/// merged manifest names them).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct LabShardConfig {
+    run: CheckpointConfig,
+    inputs: InputSources,
+}
+
+/// What a run writes besides its trials: the configuration and timing.
+struct LabWrite<'a> {
+    config: &'a CheckpointConfig,
+    inputs: &'a InputSources,
+    wall_s: f64,
+    threads: usize,
+    ran_trials: usize,
+    resumed_jobs: usize,
+    started: Instant,
+}
+
+fn checkpoint_config(study: &LabStudy, spec: &SceneSpec, objects: &[TableObject]) -> CheckpointConfig {
+    let build = Build::current();
+    CheckpointConfig {
+        study: study.clone(),
+        scene: spec.clone(),
+        objects: objects.iter().map(|o| o.name.to_string()).collect(),
+        object_fingerprints: objects.iter().map(fingerprint).collect(),
+        crate_version: build.crate_version,
+        commit: build.commit,
+    }
+}
+
+const CONFIG_FIELDS: &str = "seed, runs, trials, scene or objects";
+
 /// Runs the study on `objects` in scene `spec`, checkpointing each job, then writes
 /// `trials.csv`, `summary.json`, the figures, `REPORT.md` and `manifest.json` into
 /// `options.out` atomically. `tick` is called after every trial.
@@ -82,53 +160,70 @@ pub fn run_lab(
     let lock = OutputLock::acquire(&options.out)?;
     let started = Instant::now();
     let pool = thread_pool(options.threads)?;
-    let threads = pool.current_num_threads();
-    let names: Vec<String> = objects.iter().map(|o| o.name.to_string()).collect();
-    let jobs = study.jobs(objects.len());
-    let config = CheckpointConfig {
-        study: study.clone(),
-        scene: spec.clone(),
-        objects: names.clone(),
-        object_fingerprints: objects.iter().map(fingerprint).collect(),
-        crate_version: env!("CARGO_PKG_VERSION").to_string(),
-        commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()).map(String::from),
-    };
-    let checkpoint = CheckpointDir::open(&options.out, &config, options.resume, "seed, runs, trials, scene or objects")?;
-    let done: Vec<(LabJob, Vec<LabTrial>)> = jobs
-        .iter()
-        .filter_map(|job| {
-            let valid = |t: &Vec<LabTrial>| t.len() == study.trials && t.iter().all(|t| t.run == job.run);
-            checkpoint.load(&job_name(job), valid).map(|t| (*job, t))
-        })
-        .collect();
-    let resumed_jobs = done.len();
-    for _ in 0..done.iter().map(|(_, t)| t.len()).sum::<usize>() {
-        tick();
-    }
-    let todo: Vec<LabJob> = jobs.iter().filter(|j| !done.iter().any(|(d, _)| d == *j)).copied().collect();
-    let oracle = study.oracle(spec);
+    let config = checkpoint_config(study, spec, objects);
+    let checkpoint = CheckpointDir::open(&options.out, &config, options.resume, CONFIG_FIELDS)?;
+    let jobs = LabJobs::new(study, spec, objects, objects.len());
     let ran_started = Instant::now();
-    let ran: Vec<(LabJob, Vec<LabTrial>)> = pool.install(|| {
-        todo.par_iter()
-            .map(|&job| {
-                let trials = study.run_job(&oracle, &objects[job.object], job, tick)?;
-                checkpoint.save(&job_name(&job), &trials)?;
-                Ok((job, trials))
-            })
-            .collect::<Result<Vec<_>>>()
-    })?;
+    let (results, resumed_jobs) = pool.install(|| execute(&jobs, &checkpoint, None, tick))?;
     let wall_s = ran_started.elapsed().as_secs_f64();
-    let ran_trials: usize = ran.iter().map(|(_, t)| t.len()).sum();
+    let per_job = all_done(results, &jobs.names)?;
+    let ran_trials = (per_job.len() - resumed_jobs) * study.trials;
+    let write = LabWrite {
+        config: &config,
+        inputs: &options.inputs,
+        wall_s,
+        threads: pool.current_num_threads(),
+        ran_trials,
+        resumed_jobs,
+        started,
+    };
+    let output = write_lab(study, per_job, RunDir::with_lock(lock)?, &write)?;
+    checkpoint.remove()?;
+    Ok(output)
+}
 
-    let mut all: Vec<(LabJob, Vec<LabTrial>)> = done.into_iter().chain(ran).collect();
-    all.sort_by_key(|(job, _)| *job);
-    let trials: Vec<LabTrial> = all.into_iter().flat_map(|(_, t)| t).collect();
-    let mut summary = summarize_lab(study, &names, &trials, wall_s, threads);
+/// Runs shard `shard` of the run [`run_lab`] would make into a shard folder at
+/// `options.out` (resumable with `options.resume`); [`merge_lab`] joins the shards.
+pub fn run_lab_shard(
+    study: &LabStudy,
+    spec: &SceneSpec,
+    objects: &[TableObject],
+    options: &LabRunOptions,
+    shard: Shard,
+    tick: &(dyn Fn() + Sync),
+) -> Result<ShardReport> {
+    validate(study, objects)?;
+    let config = LabShardConfig { run: checkpoint_config(study, spec, objects), inputs: options.inputs.clone() };
+    let (run, pool, checkpoint) = open_shard(&options.out, options.threads, &config, shard, options.resume, CONFIG_FIELDS)?;
+    let jobs = LabJobs::new(study, spec, objects, objects.len());
+    let head = ShardHead { study: StudyKind::Lab, config: &config, shard, seed: study.seed };
+    run_shard(&head, &jobs, checkpoint, run, &pool, tick)
+}
+
+/// Merges the shard folders of one laboratory run into the run folder at `out`: the one
+/// [`run_lab`] writes (timing aside).
+pub fn merge_lab(shards: &[PathBuf], out: &Path) -> Result<LabRunOutput> {
+    let started = Instant::now();
+    let set: ShardSet<LabShardConfig> = ShardSet::read(shards, StudyKind::Lab)?;
+    let config = set.config().clone();
+    set.check_build(&Build { crate_version: config.run.crate_version.clone(), commit: config.run.commit.clone() })?;
+    let lock = OutputLock::acquire(out)?;
+    let study = &config.run.study;
+    let jobs = LabJobs::new(study, &config.run.scene, &[], config.run.objects.len());
+    let per_job = set.collect_done(&jobs)?;
+    let ran_trials = per_job.iter().map(Vec::len).sum();
+    let write =
+        LabWrite { config: &config.run, inputs: &config.inputs, wall_s: set.wall_s(), threads: 1, ran_trials, resumed_jobs: 0, started };
+    write_lab(study, per_job, RunDir::with_lock(lock)?, &write)
+}
+
+/// Summarises the jobs' trials (in job order) and writes the run folder.
+fn write_lab(study: &LabStudy, per_job: Vec<Vec<LabTrial>>, run: RunDir, w: &LabWrite) -> Result<LabRunOutput> {
+    let trials: Vec<LabTrial> = per_job.into_iter().flatten().collect();
+    let mut summary = summarize_lab(study, &w.config.objects, &trials, w.wall_s, w.threads);
     // Throughput of this session only: resumed jobs took no time here.
-    summary.trials_per_s = ran_trials as f64 / wall_s.max(1e-9);
-    summary.resumed_jobs = resumed_jobs;
-
-    let run = RunDir::with_lock(lock)?;
+    summary.trials_per_s = w.ran_trials as f64 / w.wall_s.max(1e-9);
+    summary.resumed_jobs = w.resumed_jobs;
     write_lab_trials_csv(&run.path().join("trials.csv"), &trials)?;
     run.write_json("summary.json", &summary)?;
     let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];
@@ -136,11 +231,10 @@ pub fn run_lab(
     run.write_text("REPORT.md", &lab_report(&summary, &trials, &files))?;
     files.extend(["REPORT.md".to_string(), "manifest.json".to_string()]);
     let manifest =
-        Manifest::new("lab", &config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone()).with_inputs(&options.inputs);
+        Manifest::new("lab", w.config, study.seed, w.threads, w.started.elapsed().as_secs_f64(), files.clone()).with_inputs(w.inputs);
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
-    checkpoint.remove()?;
-    Ok(LabRunOutput { path, summary, files, resumed_jobs })
+    Ok(LabRunOutput { path, summary, files, resumed_jobs: w.resumed_jobs })
 }
 
 /// Rejects configurations that cannot run: the study's own parameters, then the objects

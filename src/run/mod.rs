@@ -7,19 +7,50 @@
 //! The command line only parses arguments into these options and prints what comes back;
 //! the studies in [`crate::experiment`] only compute.
 
-pub use bench::{merge_bench, run_bench, run_bench_shard, BenchOptions, Shard, ShardReport};
+pub use bench::{merge_bench, run_bench, run_bench_shard, BenchOptions};
 pub use checkpoint::CheckpointDir;
-pub use crosscheck::{run_crosscheck, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
-pub use lab::{run_lab, LabRunOptions, LabRunOutput};
-pub use sim::{run_sim, PhysicsSim, SimRunOptions, SimRunOutput};
+pub use crosscheck::{merge_crosscheck, run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
+pub use lab::{merge_lab, run_lab, run_lab_shard, LabRunOptions, LabRunOutput};
+pub use shard::{shard_study, Build, Shard, ShardReport, StudyKind};
+pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput};
 
 mod bench;
 mod checkpoint;
 mod crosscheck;
 mod lab;
+mod shard;
 mod sim;
 
 use crate::error::{Error, Result};
+use crate::experiment::BenchSummary;
+use std::path::{Path, PathBuf};
+
+/// What a merge wrote, by study.
+#[derive(Debug, Clone)]
+pub enum Merged {
+    /// A benchmark run's summary.
+    Bench(Box<BenchSummary>),
+    /// A simulation run.
+    Sim(Box<SimRunOutput>),
+    /// A laboratory run.
+    Lab(Box<LabRunOutput>),
+    /// A cross-check.
+    CrossCheck(Box<CrossCheckRunOutput>),
+}
+
+/// Merges the shard folders of one sharded run, of any study (each `shard.json` says which),
+/// into the run folder at `out` that the unsharded run writes.
+pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Merged> {
+    let Some(first) = shards.first() else {
+        return Err(Error::InvalidParam { name: "shards".into(), value: "none".into(), expected: "at least one shard folder".into() });
+    };
+    Ok(match shard_study(first)? {
+        StudyKind::Bench => Merged::Bench(Box::new(merge_bench(shards, out)?)),
+        StudyKind::Sim => Merged::Sim(Box::new(merge_sim(shards, out)?)),
+        StudyKind::Lab => Merged::Lab(Box::new(merge_lab(shards, out)?)),
+        StudyKind::CrossCheck => Merged::CrossCheck(Box::new(merge_crosscheck(shards, out)?)),
+    })
+}
 
 /// A rayon pool of `threads` workers (0: one per core). Every study runs on one, built here
 /// and nowhere else, so results never depend on a global pool's size.

@@ -1,17 +1,19 @@
 //! One simulation-study run from configuration to a committed run folder.
 
-use super::thread_pool;
+use super::shard::{open_shard, run_shard, Build, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
+use super::{thread_pool, Shard};
 use crate::error::{Error, Result};
-use crate::experiment::{summarize, SimStudy, SimSummary};
+use crate::experiment::{run_epoch_with, summarize, EpochResult, Protocol, SimStudy, SimSummary, RANDOM_BOXES_LABEL};
 use crate::files::OutputLock;
 use crate::objects::ObjectSource;
-use crate::oracle::{GraspOracle, KinematicOracle, OracleReading, PhysicsOracle};
+use crate::oracle::{GraspOracle, KinematicOracle, OracleReading, OracleSpec};
 use crate::report::markdown::sim_report;
 use crate::report::sim_figures::write_sim_figures;
 use crate::report::{scatter_from_results, write_trials_csv, InputSources, Manifest, RunDir};
 use crate::seed::{Purpose, SeedStream};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -24,26 +26,27 @@ pub struct SimRunOptions {
     pub threads: usize,
     /// Epochs whose learned actions are drawn in figure 15.
     pub scatter_epochs: u32,
-    /// Run on the rapier trial instead of the study's kinematic oracle.
-    pub physics: Option<PhysicsSim>,
+    /// What the oracle grasps instead of the study's random boxes (meshes from a folder);
+    /// `None` for the study's own.
+    pub objects: Option<SimObjects>,
     /// Where the scene and objects came from, for the manifest.
     pub inputs: InputSources,
+    /// Continue a shard from its checkpoint (a whole run is not checkpointed: it is minutes).
+    pub resume: bool,
 }
 
-/// The physics version of the simulation study: the oracle and the objects it grasps.
+/// Objects that replace a study's random boxes, with what they are for the manifest.
 #[derive(Clone)]
-pub struct PhysicsSim {
-    /// The rapier grasp trial.
-    pub oracle: PhysicsOracle,
-    /// The objects (random boxes, or meshes from a folder).
-    pub objects: Arc<dyn ObjectSource>,
-    /// What the objects are, for the manifest and the report (`random boxes`, a folder).
-    pub objects_label: String,
+pub struct SimObjects {
+    /// The objects (meshes from a folder).
+    pub source: Arc<dyn ObjectSource>,
+    /// What they are, for the manifest and the report (`12 meshes from objects`).
+    pub label: String,
 }
 
-impl std::fmt::Debug for PhysicsSim {
+impl std::fmt::Debug for SimObjects {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("PhysicsSim").field("oracle", &self.oracle).field("objects_label", &self.objects_label).finish()
+        f.debug_struct("SimObjects").field("label", &self.label).finish()
     }
 }
 
@@ -69,50 +72,147 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
     let lock = OutputLock::acquire(&options.out)?;
     let started = Instant::now();
     let pool = thread_pool(options.threads)?;
-    let threads = pool.current_num_threads();
+    let oracle = study.oracle.build();
+    let objects: &dyn ObjectSource = options.objects.as_ref().map_or(&study.objects, |o| o.source.as_ref());
     let (results, sim_s) = pool.install(|| {
         let t = Instant::now();
-        let r = match &options.physics {
-            None => study.run(progress),
-            Some(p) => study.run_on(&p.oracle, p.objects.as_ref(), progress),
-        };
-        (r, t.elapsed().as_secs_f64())
+        (study.run_on(oracle.as_ref(), objects, progress), t.elapsed().as_secs_f64())
     });
-    let results = results?;
-    let mut summary = summarize(study, &results);
-    summary.wall_s = sim_s;
-    let attempts: usize = results.iter().map(|e| e.records.len()).sum();
-    summary.attempts_per_s = attempts as f64 / sim_s.max(1e-9);
-    let oracle: &dyn GraspOracle = match &options.physics {
-        None => {
-            summary.random_action_success_rate = random_rates(study);
-            &study.oracle
-        }
-        Some(p) => {
-            summary.oracle_reading =
-                format!("physics ({:?} mount, {:?} perception, {})", p.oracle.mount, p.oracle.perception, p.objects_label);
-            &p.oracle
-        }
-    };
+    let config = SimShardConfig::new(study, options);
+    let write = SimWrite { config: &config, wall_s: sim_s, threads: pool.current_num_threads(), started };
+    write_sim(&results?, RunDir::with_lock(lock)?, &write)
+}
 
-    let run = RunDir::with_lock(lock)?;
-    write_trials_csv(&run.path().join("trials.csv"), &results, &oracle.percept_names(), &oracle.action_space().names)?;
+/// Runs shard `shard` of the run [`run_sim`] would make into a shard folder at
+/// `options.out`, checkpointing each epoch (`options.resume` continues a killed shard);
+/// [`merge_sim`] joins the shards.
+pub fn run_sim_shard(study: &SimStudy, options: &SimRunOptions, shard: Shard, progress: &(dyn Fn() + Sync)) -> Result<ShardReport> {
+    study.check()?;
+    let config = SimShardConfig::new(study, options);
+    let (run, pool, checkpoint) = open_shard(&options.out, options.threads, &config, shard, options.resume, CONFIG_FIELDS)?;
+    let objects: &dyn ObjectSource = options.objects.as_ref().map_or(&study.objects, |o| o.source.as_ref());
+    let jobs = SimJobs::new(study, objects);
+    let head = ShardHead { study: StudyKind::Sim, config: &config, shard, seed: study.seed };
+    run_shard(&head, &jobs, checkpoint, run, &pool, progress)
+}
+
+/// Merges the shard folders of one simulation run into the run folder at `out`: the one
+/// [`run_sim`] writes (timing aside).
+pub fn merge_sim(shards: &[PathBuf], out: &Path) -> Result<SimRunOutput> {
+    let started = Instant::now();
+    let set: ShardSet<SimShardConfig> = ShardSet::read(shards, StudyKind::Sim)?;
+    let config = set.config().clone();
+    set.check_build(&config.build)?;
+    let lock = OutputLock::acquire(out)?;
+    let jobs = SimJobs::new(&config.study, &config.study.objects);
+    let results = set.collect_done(&jobs)?;
+    write_sim(&results, RunDir::with_lock(lock)?, &SimWrite { config: &config, wall_s: set.wall_s(), threads: 1, started })
+}
+
+const CONFIG_FIELDS: &str = "study, oracle, objects or graspbench version";
+
+/// Everything a simulation run's folder records about how it was made: a shard's
+/// configuration, which every shard of a run shares.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct SimShardConfig {
+    study: SimStudy,
+    scatter_epochs: u32,
+    /// What the physics oracle grasped.
+    objects: String,
+    inputs: InputSources,
+    build: Build,
+}
+
+impl SimShardConfig {
+    fn new(study: &SimStudy, options: &SimRunOptions) -> Self {
+        SimShardConfig {
+            study: study.clone(),
+            scatter_epochs: options.scatter_epochs,
+            objects: options.objects.as_ref().map_or(RANDOM_BOXES_LABEL, |o| o.label.as_str()).to_string(),
+            inputs: options.inputs.clone(),
+            build: Build::current(),
+        }
+    }
+}
+
+/// A simulation study's jobs: (learner, epoch), learner-major, as [`SimStudy::run_on`] orders
+/// its results.
+struct SimJobs<'a> {
+    study: &'a SimStudy,
+    protocol: Protocol,
+    oracle: Box<dyn GraspOracle>,
+    objects: &'a dyn ObjectSource,
+    jobs: Vec<(usize, u32)>,
+    names: Vec<String>,
+}
+
+impl<'a> SimJobs<'a> {
+    fn new(study: &'a SimStudy, objects: &'a dyn ObjectSource) -> Self {
+        let jobs: Vec<(usize, u32)> = (0..study.learners.len()).flat_map(|l| (0..study.epochs as u32).map(move |e| (l, e))).collect();
+        let names = jobs.iter().map(|(l, e)| format!("l{l}-e{e}")).collect();
+        SimJobs { study, protocol: study.protocol(), oracle: study.oracle.build(), objects, jobs, names }
+    }
+}
+
+impl Jobs for SimJobs<'_> {
+    type Out = EpochResult;
+
+    fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    fn run(&self, k: usize, progress: &(dyn Fn() + Sync)) -> Result<EpochResult> {
+        let (l, e) = self.jobs[k];
+        run_epoch_with(&self.protocol, &self.study.learners[l], e, self.oracle.as_ref(), self.objects, progress)
+    }
+
+    fn valid(&self, k: usize, r: &EpochResult) -> bool {
+        let (l, e) = self.jobs[k];
+        r.epoch == e && r.learner.key() == self.study.learners[l].key() && r.hit.len() == self.study.interactions
+    }
+
+    fn ticks(&self, _: &EpochResult) -> usize {
+        self.study.interactions
+    }
+}
+
+/// How a run folder's results were made: the configuration and timing.
+struct SimWrite<'a> {
+    config: &'a SimShardConfig,
+    wall_s: f64,
+    threads: usize,
+    started: Instant,
+}
+
+/// Summarises the epochs (in job order) and writes the run folder.
+fn write_sim(results: &[EpochResult], run: RunDir, w: &SimWrite) -> Result<SimRunOutput> {
+    let study = &w.config.study;
+    let mut summary = summarize(study, results);
+    summary.wall_s = w.wall_s;
+    let attempts: usize = results.iter().map(|e| e.records.len()).sum();
+    summary.attempts_per_s = attempts as f64 / w.wall_s.max(1e-9);
+    let objects_label = &w.config.objects;
+    match &study.oracle {
+        OracleSpec::Kinematic(k) => summary.random_action_success_rate = random_rates(k, study),
+        OracleSpec::Physics { mount, perception, .. } => {
+            summary.oracle_reading = format!("physics ({mount:?} mount, {perception:?} perception, {objects_label})");
+        }
+    }
+    let oracle = study.oracle.build();
+    write_trials_csv(&run.path().join("trials.csv"), results, &oracle.percept_names(), &oracle.action_space().names)?;
     run.write_json("summary.json", &summary)?;
-    let scatter = scatter_from_results(&results, options.scatter_epochs);
+    let scatter = scatter_from_results(results, w.config.scatter_epochs);
     let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];
     files.extend(write_sim_figures(run.path(), &summary, &scatter)?);
     run.write_text("REPORT.md", &sim_report(&summary, &files))?;
     files.extend(["REPORT.md".to_string(), "manifest.json".to_string()]);
-    // The study's own fields at the top, the physics oracle beside them when it ran.
-    let mut config = serde_json::to_value(study).map_err(|e| Error::Results { path: options.out.clone(), reason: e.to_string() })?;
-    if let (Some(p), Some(map)) = (&options.physics, config.as_object_mut()) {
-        let physics = serde_json::json!({
-            "scene": p.oracle.spec, "mount": p.oracle.mount, "perception": p.oracle.perception, "objects": p.objects_label,
-        });
-        map.insert("physics".into(), physics);
+    // The study's record, with what the physics oracle grasped when it was not the study's own.
+    let mut config = serde_json::to_value(study).map_err(|e| Error::Results { path: run.target().to_path_buf(), reason: e.to_string() })?;
+    if let Some(physics) = config.get_mut("physics").and_then(|p| p.as_object_mut()) {
+        physics.insert("objects".into(), objects_label.as_str().into());
     }
     let manifest =
-        Manifest::new("sim", config, study.seed, threads, started.elapsed().as_secs_f64(), files.clone()).with_inputs(&options.inputs);
+        Manifest::new("sim", config, study.seed, w.threads, w.started.elapsed().as_secs_f64(), files.clone()).with_inputs(&w.config.inputs);
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
     Ok(SimRunOutput { path, summary, files })
@@ -120,11 +220,11 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
 
 /// The success rate of uniformly random actions under every reading, from a stream of its
 /// own so it never shifts the study's draws.
-fn random_rates(study: &SimStudy) -> BTreeMap<String, f64> {
+fn random_rates(model: &KinematicOracle, study: &SimStudy) -> BTreeMap<String, f64> {
     OracleReading::ALL
         .iter()
         .map(|&reading| {
-            let oracle = KinematicOracle { reading, ..study.oracle };
+            let oracle = KinematicOracle { reading, ..*model };
             let mut rng = SeedStream::new(study.seed).stream(u64::MAX, Purpose::IndependentTest);
             (reading.key().to_string(), oracle.random_success_rate(&study.objects, RANDOM_RATE_SAMPLES, &mut rng))
         })

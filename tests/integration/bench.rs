@@ -259,5 +259,5 @@ fn shards_merge_into_exactly_the_unsharded_run() {
     // Job l1-e2 is the sixth of the list (learner-major), so shard 5 mod 4 = 1 holds it.
     std::fs::remove_file(shards[1].join("jobs").join("l1-e2.toml")).unwrap();
     let err = merge(&[&shards[0], &shards[1], &shards[2], &shards[3]]);
-    assert!(err.contains("shard 1/4 lacks job l1-e2 (learner random, epoch 2)"), "{err}");
+    assert!(err.contains("shard 1/4 lacks job l1-e2"), "{err}");
 }

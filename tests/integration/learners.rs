@@ -3,7 +3,6 @@
 
 use graspbench::experiment::{run_epoch, summarize, SimStudy};
 use graspbench::learn::{LearnerSpec, RunSettings};
-use graspbench::oracle::GraspOracle;
 use std::time::Duration;
 
 /// The spec of the misbehaving fixture learner in `mode` (with its extra arguments).
@@ -20,7 +19,7 @@ fn failure(spec: &str, timeout_s: f64) -> String {
     let settings = RunSettings { timeout: Duration::from_secs_f64(timeout_s), ..RunSettings::default() };
     let spec = LearnerSpec::parse(spec).unwrap().with_settings(settings);
     let study = small();
-    run_epoch(&study.protocol(), &spec, 0, &study.oracle, &study.objects).unwrap_err().to_string()
+    run_epoch(&study.protocol(), &spec, 0, study.oracle.build().as_ref(), &study.objects).unwrap_err().to_string()
 }
 
 /// Asserts that `mode` fails with `learner <spec>, epoch 0: <expected>`.
@@ -97,7 +96,7 @@ fn a_failed_epoch_leaves_every_other_result_intact() {
     let crashing = LearnerSpec::parse(&misbehave("crash 2 1")).unwrap();
     let random = LearnerSpec::parse("random").unwrap();
     let study = SimStudy { learners: vec![random.clone(), crashing.clone()], ..small() };
-    let each = study.run_each(&study.oracle, &study.objects, &|| {});
+    let each = study.run_each(study.oracle.build().as_ref(), &study.objects, &|| {});
     assert_eq!(each.len(), 6);
     let failed: Vec<usize> = (0..6).filter(|&i| each[i].is_err()).collect();
     assert_eq!(failed, [4]);
@@ -115,9 +114,9 @@ fn every_built_in_runs_an_epoch_with_checked_answers() {
     let study = small();
     for b in LearnerSpec::builtins() {
         let spec = LearnerSpec::parse(b.name).unwrap();
-        let epoch = run_epoch(&study.protocol(), &spec, 0, &study.oracle, &study.objects).unwrap();
+        let epoch = run_epoch(&study.protocol(), &spec, 0, study.oracle.build().as_ref(), &study.objects).unwrap();
         assert_eq!(epoch.hit.len(), 5, "{}", b.name);
-        assert!(epoch.records.iter().all(|r| study.oracle.action_space().contains(&r.action)), "{}", b.name);
+        assert!(epoch.records.iter().all(|r| study.oracle.build().action_space().contains(&r.action)), "{}", b.name);
     }
 }
 

@@ -15,5 +15,6 @@ mod results;
 mod robot;
 mod scan;
 mod shape;
+mod shards;
 mod trial;
 mod util;
