@@ -21,6 +21,8 @@ spec:
     spec:
       securityContext:
         fsGroup: 1000
+      # Studies that scan (paper lab, --perception scan) give one machine's numbers only on
+      # one CPU type: pin the pods to one, e.g. with a nodeSelector on a CPU-model label.
       restartPolicy: OnFailure
       containers:
         - name: shard

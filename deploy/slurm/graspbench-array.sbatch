@@ -8,6 +8,9 @@
 # The array must be 0…N-1 (Slurm's SLURM_ARRAY_TASK_COUNT is N). A task that is killed or
 # requeued resumes its shard from the checkpoint (--resume), so rerunning it costs only the
 # jobs it had not finished. GRASPBENCH names the binary (default: graspbench on PATH).
+# Studies that scan (paper lab, --perception scan) give one machine's numbers only on one CPU
+# type: keep the array on one partition or add --constraint (README: Same numbers on every
+# machine).
 #SBATCH --job-name=graspbench
 #SBATCH --array=0-3
 #SBATCH --cpus-per-task=1

@@ -24,6 +24,15 @@ pub struct MergeArgs {
 }
 
 pub(super) fn merge_cmd(args: &MergeArgs) -> Result<()> {
+    let machines = run::shard_machines(&args.shards)?;
+    if machines.len() > 1 {
+        let kinds: Vec<String> =
+            machines.iter().map(|(kind, dirs)| format!("{kind} ({} shards, e.g. {})", dirs.len(), dirs[0].display())).collect();
+        eprintln!(
+            "warning: the shards ran on different kinds of machine: {}; a study that scans may not give one machine's numbers (README: Same numbers on every machine)",
+            kinds.join("; ")
+        );
+    }
     match run::merge(&args.shards, &args.out)? {
         Merged::Bench(summary) => {
             print_summary(&summary, &args.out);

@@ -159,13 +159,47 @@ pub(super) struct ShardFile<C> {
     /// Wall time of this shard's jobs, seconds.
     #[serde(default)]
     pub wall_s: f64,
+    /// The kind of machine it ran on ([`machine_type`]; empty in shards of older versions).
+    #[serde(default)]
+    pub machine: String,
 }
 
-/// Just the study of a `shard.json`, to tell which merge reads it.
+/// Just the study and machine of a `shard.json`, to tell which merge reads it.
 #[derive(Deserialize)]
 struct StudyOnly {
     #[serde(default)]
     study: StudyKind,
+    #[serde(default)]
+    machine: String,
+}
+
+/// The kind of machine this process runs on, as far as it can move the numbers: the
+/// architecture and, on x86-64, whether the CPU has FMA and AVX2 (glibc picks its `exp`,
+/// `pow`, `sin`, … code by them, and the laboratory experiment's fit moves with it).
+pub fn machine_type() -> String {
+    #[allow(unused_mut)]
+    let mut parts = vec![std::env::consts::ARCH.to_string()];
+    #[cfg(target_arch = "x86_64")]
+    for (name, has) in [("fma", std::arch::is_x86_feature_detected!("fma")), ("avx2", std::arch::is_x86_feature_detected!("avx2"))] {
+        parts.push(format!("{}{name}", if has { '+' } else { '-' }));
+    }
+    parts.join(" ")
+}
+
+/// The shard folders `dirs` by the kind of machine they ran on. More than one kind means the
+/// merged numbers may not be any one machine's (see the README's "Same numbers on every
+/// machine"); `graspbench merge` warns.
+pub fn shard_machines(dirs: &[PathBuf]) -> Result<BTreeMap<String, Vec<PathBuf>>> {
+    let mut kinds: BTreeMap<String, Vec<PathBuf>> = BTreeMap::new();
+    for dir in dirs {
+        let path = dir.join("shard.json");
+        let text = fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        let head: StudyOnly = serde_json::from_str(&text)
+            .map_err(|e| Error::Results { path: path.clone(), reason: format!("not a shard folder's index: {e}") })?;
+        let kind = if head.machine.is_empty() { "unknown".to_string() } else { head.machine };
+        kinds.entry(kind).or_default().push(dir.clone());
+    }
+    Ok(kinds)
 }
 
 /// One job's result: what it produced, or why it failed.
@@ -282,7 +316,15 @@ pub(super) fn run_shard<C: Serialize + Sync, J: Jobs>(
     let (results, _) = pool.install(|| execute(jobs, &checkpoint, Some(head.shard), progress))?;
     let wall_s = started.elapsed().as_secs_f64();
     let store = CheckpointDir::at(run.path().join("jobs"))?;
-    let mut file = ShardFile { study: head.study, config: head.config, shard: head.shard, done: vec![], failed: BTreeMap::new(), wall_s };
+    let mut file = ShardFile {
+        study: head.study,
+        config: head.config,
+        shard: head.shard,
+        done: vec![],
+        failed: BTreeMap::new(),
+        wall_s,
+        machine: machine_type(),
+    };
     for (name, result) in jobs.names().iter().zip(results) {
         match result {
             Some(Ok(out)) => {

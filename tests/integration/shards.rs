@@ -260,6 +260,17 @@ fn cli_shards_of_paper_sim_merge_and_a_failed_job_reruns_with_resume() {
     assert!(whole.status.success(), "{:?}", text(&whole));
     assert_same_run(&dir.join("whole"), &dir.join("merged"), "paper sim through the CLI");
 
+    // Shards that ran on different kinds of machine merge with a warning.
+    let index = dir.join("s0").join("shard.json");
+    let mut file: Value = serde_json::from_str(&std::fs::read_to_string(&index).unwrap()).unwrap();
+    assert_eq!(file["machine"], graspbench::run::machine_type());
+    file["machine"] = "riscv64".into();
+    std::fs::write(&index, serde_json::to_string(&file).unwrap()).unwrap();
+    let o = graspbench(&["merge", &path("s0"), &path("s1"), "--out", &path("mixed")]);
+    let err = text(&o).1;
+    assert!(o.status.success() && err.contains("warning: the shards ran on different kinds of machine: riscv64 (1 shards"), "{err}");
+    assert_same_run(&dir.join("whole"), &dir.join("mixed"), "a merge across machine kinds");
+
     // Shards of another study, or of another configuration, are named.
     let lab = graspbench(&["crosscheck", "--per-band", "1", "--mount", "free", "--shard", "0/2", "--out", &path("c0")]);
     assert!(lab.status.success(), "{:?}", text(&lab));
