@@ -2,7 +2,9 @@
 # container scheduler). Build from the repository's root:
 #   docker build -f deploy/Dockerfile -t graspbench:latest .
 # Stage 1 compiles with the Rust toolchain; stage 2 keeps only the binary on Debian slim.
-# The scene, the paper's objects and the fonts are built into the binary.
+# The scene, the paper's objects and the fonts are built into the binary. .git is not copied
+# (.dockerignore), so the image's manifests carry no commit: shards and their merge must come
+# from one image, which the merge checks (version and commit, here none).
 FROM rust:1-bookworm AS build
 WORKDIR /src
 COPY . .
