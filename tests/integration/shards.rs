@@ -322,3 +322,29 @@ fn a_study_is_written_in_the_manifest_layout_whatever_its_oracle() {
         assert_eq!(serde_json::from_value::<SimStudy>(serde_json::to_value(&s).unwrap()).unwrap(), s);
     }
 }
+
+#[test]
+fn a_shard_that_holds_another_shards_job_is_named() {
+    let dir = temp_dir("shards-doubled-job");
+    let study = SimStudy { epochs: 2, interactions: 10, classification_window: 10, ..SimStudy::default() };
+    let shards: Vec<PathBuf> = (0..2).map(|i| dir.join(format!("s{i}"))).collect();
+    for (i, out) in shards.iter().enumerate() {
+        run_sim_shard(&study, &sim_options(out.clone(), 1, false), Shard { index: i, count: 2 }, &|| {}).unwrap();
+    }
+    // Job l0-e1 (position 1) is shard 1/2's; copy it into shard 0/2 as if it ran there too.
+    let index = shards[0].join("shard.json");
+    let mut file: Value = serde_json::from_str(&std::fs::read_to_string(&index).unwrap()).unwrap();
+    file["done"].as_array_mut().unwrap().push("l0-e1".into());
+    std::fs::write(&index, serde_json::to_string(&file).unwrap()).unwrap();
+    std::fs::copy(shards[1].join("jobs/l0-e1.toml"), shards[0].join("jobs/l0-e1.toml")).unwrap();
+    let err = merge(&shards, &dir.join("merged")).unwrap_err().to_string();
+    assert!(err.contains("shard 0/2 holds job l0-e1, which is shard 1/2's") && err.contains("s0"), "{err}");
+    // A job name the run does not have is named too.
+    let done = file["done"].as_array_mut().unwrap();
+    done.pop();
+    done.push("l9-e9".into());
+    std::fs::write(&index, serde_json::to_string(&file).unwrap()).unwrap();
+    let err = merge(&shards, &dir.join("merged")).unwrap_err().to_string();
+    assert!(err.contains("shard 0/2 holds job l9-e9, which is no job of this run"), "{err}");
+    assert!(!dir.join("merged").exists(), "nothing written");
+}
