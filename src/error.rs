@@ -96,6 +96,15 @@ pub enum Error {
         /// `learn::LearnerError`, boxed so that this bottom layer names no layer above it).
         cause: Box<dyn std::error::Error + Send + Sync>,
     },
+    /// A Rerun recording could not be written (no Python, no rerun-sdk, or the converter
+    /// failed).
+    #[error("recording {}: {reason}", path.display())]
+    Recording {
+        /// The recording (`.rrd`) being written.
+        path: PathBuf,
+        /// What went wrong, and what to install if something is missing.
+        reason: String,
+    },
     /// A results folder is unusable (e.g. `--resume` on a folder from another configuration).
     #[error("{}: {reason}", path.display())]
     Results {

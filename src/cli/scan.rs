@@ -5,6 +5,7 @@ use super::flags::{ObjectFlags, SceneFlag};
 use super::objects::object_arg;
 use anyhow::{Context, Result};
 use clap::Args;
+use graspbench::report::recording::{is_recording, python, scan_json, write_rrd};
 use graspbench::report::scan_figure::write_figure5;
 use graspbench::report::RunDir;
 use graspbench::scan::{perceive, Perceived};
@@ -35,6 +36,13 @@ pub struct ScanArgs {
     /// Folder for the outputs (replaced if it exists).
     #[arg(long, default_value = "results/scan")]
     pub out: PathBuf,
+    /// Also write the scan for a viewer: FILE.json holds the range image, the measured and
+    /// used points, the object's surface and the fitted superquadric as a mesh; FILE.rrd is
+    /// a Rerun recording of them, written from that JSON (kept beside it) by Python with
+    /// rerun-sdk (`pip install rerun-sdk==0.36.3`; the interpreter is $GRASPBENCH_PYTHON or
+    /// python3). Open it with `rerun FILE.rrd`.
+    #[arg(long, value_name = "FILE")]
+    pub replay: Option<PathBuf>,
 }
 
 pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
@@ -44,7 +52,11 @@ pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
     // Settled as a trial settles it, so this is the scan a protocol would take.
     let prepared = PreparedTrial::new(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });
     let mut rng = SeedStream::new(args.seed).stream(0, Purpose::Oracle);
-    let Perceived { scan: result, points: processed, fit, sweep_s, fit_s } = perceive(prepared.scene(), &spec, &mut rng)?;
+    let perceived = perceive(prepared.scene(), &spec, &mut rng)?;
+    if let Some(path) = &args.replay {
+        write_scan_replay(path, &scan_json(prepared.scene(), &perceived, &object.name(), args.yaw))?;
+    }
+    let Perceived { scan: result, points: processed, fit, sweep_s, fit_s } = perceived;
     let fit = fit.context("fitting the superquadric to the scan")?;
     let (scan_ms, total_ms) = (sweep_s * 1e3, (sweep_s + fit_s) * 1e3);
     let truth = object.extents();
@@ -99,6 +111,20 @@ pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
     );
     let _ = writeln!(out, "scan and processing {scan_ms:.1} ms, with the fit {total_ms:.1} ms; outputs in {}", path.display());
     print!("{out}");
+    Ok(())
+}
+
+/// Writes the scan's JSON to `path` (or beside it, for a `.rrd`) and, for a `.rrd`, the
+/// recording.
+fn write_scan_replay(path: &std::path::Path, value: &serde_json::Value) -> Result<()> {
+    let json = if is_recording(path) { path.with_extension("json") } else { path.to_path_buf() };
+    let text = serde_json::to_string(value).context("serialising the scan")?;
+    graspbench::files::write_atomic(&json, text.as_bytes())?;
+    eprintln!("scan replay: {}", json.display());
+    if is_recording(path) {
+        let seconds = write_rrd(&python(), &json, path)?;
+        eprintln!("recording: {} (converted by Python in {seconds:.2} s); open it with `rerun {}`", path.display(), path.display());
+    }
     Ok(())
 }
 

@@ -4,9 +4,10 @@ use super::flags::{ObjectFlags, SceneFlag};
 use super::objects::object_arg;
 use anyhow::{Context, Result};
 use clap::Args;
+use graspbench::report::recording::{is_recording, python, write_rrd};
 use graspbench::scene::Mount;
 use graspbench::scene::{ObjectGeometry, Placement, SceneSpec};
-use graspbench::trial::{run_trial, ReplayFrame, TrialReport};
+use graspbench::trial::{run_trial, Replay, TrialReport};
 use std::path::PathBuf;
 
 /// `graspbench trial`.
@@ -39,9 +40,12 @@ pub struct TrialArgs {
     /// Run the trial N times on this thread and report the median wall time and trials/s.
     #[arg(long, default_value_t = 1)]
     pub repeat: usize,
-    /// Write every body's pose every few steps to this JSON file (and an SVG strip of key
-    /// frames beside it).
-    #[arg(long)]
+    /// Write the trial's replay: FILE.json holds every body's mesh once and, every few steps,
+    /// the poses, contacts, finger forces, opening, lift, slip and phase (with an SVG strip of
+    /// key frames beside it, FILE.svg); FILE.rrd is a Rerun recording, written from that JSON
+    /// (kept beside it) by Python with rerun-sdk (`pip install rerun-sdk==0.36.3`; the
+    /// interpreter is $GRASPBENCH_PYTHON or python3). Open it with `rerun FILE.rrd`.
+    #[arg(long, value_name = "FILE")]
     pub replay: Option<PathBuf>,
 }
 
@@ -53,12 +57,12 @@ pub(super) fn trial(args: &TrialArgs) -> Result<()> {
     }
     anyhow::ensure!(args.repeat >= 1, "--repeat must be at least 1");
     let placement = Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.unwrap_or(spec.object.yaw_deg).to_radians() };
-    let mut frames: Vec<ReplayFrame> = Vec::new();
+    let mut replay = Replay::default();
     let mut walls = Vec::with_capacity(args.repeat);
     let mut report: Option<TrialReport> = None;
     for i in 0..args.repeat {
-        let replay = (i == 0 && args.replay.is_some()).then_some(&mut frames);
-        let r = run_trial(&spec, &object, &placement, args.theta, args.phi, args.mount, replay);
+        let record = (i == 0 && args.replay.is_some()).then_some(&mut replay);
+        let r = run_trial(&spec, &object, &placement, args.theta, args.phi, args.mount, record);
         walls.push(r.wall_ms);
         if let Some(first) = &report {
             anyhow::ensure!(
@@ -72,7 +76,7 @@ pub(super) fn trial(args: &TrialArgs) -> Result<()> {
     walls.sort_by(f64::total_cmp);
     let median = walls[walls.len() / 2];
     if let Some(path) = &args.replay {
-        write_replay(path, &spec, &object, &frames)?;
+        write_replay(path, &spec, &object, &replay, &report, args)?;
     }
     if args.json {
         let mut v = serde_json::to_value(&report).context("serialising the report")?;
@@ -117,9 +121,17 @@ fn print_report(r: &TrialReport, object: &dyn ObjectGeometry, args: &TrialArgs) 
     println!("  simulated {:.3} s in {} steps, wall {:.2} ms", r.sim_s, r.steps, r.wall_ms);
 }
 
-fn write_replay(path: &std::path::Path, spec: &SceneSpec, object: &dyn ObjectGeometry, frames: &[ReplayFrame]) -> Result<()> {
+fn write_replay(
+    path: &std::path::Path,
+    spec: &SceneSpec,
+    object: &dyn ObjectGeometry,
+    replay: &Replay,
+    report: &TrialReport,
+    args: &TrialArgs,
+) -> Result<()> {
     let g = &spec.gripper;
     let value = serde_json::json!({
+        "kind": "trial",
         "dt_s": spec.integration.dt_s,
         "pose_format": "[x, y, z, qw, qx, qy, qz] in metres, world frame (z up, table top z = 0)",
         "shapes": {
@@ -128,13 +140,27 @@ fn write_replay(path: &std::path::Path, spec: &SceneSpec, object: &dyn ObjectGeo
             "palm_size_m": g.palm_size_mm.map(|v| v * 1e-3),
             "finger_size_m": [g.finger_thickness_mm * 1e-3, g.finger_width_mm * 1e-3, g.finger_length_mm * 1e-3],
         },
-        "frames": frames,
+        "trial": { "object": object.name(), "theta_deg": args.theta, "phi_deg": args.phi, "mount": args.mount },
+        "report": report,
+        "meshes": replay.meshes,
+        "frames": replay.frames,
     });
+    let json = if is_recording(path) { path.with_extension("json") } else { path.to_path_buf() };
     let text = serde_json::to_string(&value).context("serialising the replay")?;
-    graspbench::files::write_atomic(path, text.as_bytes())?;
+    graspbench::files::write_atomic(&json, text.as_bytes())?;
     let svg = path.with_extension("svg");
-    graspbench::report::replay_svg::write_strip(&svg, spec, object, frames)
+    graspbench::report::replay_svg::write_strip(&svg, &replay.meshes, &replay.frames)
         .with_context(|| format!("{}: cannot draw the replay", svg.display()))?;
-    eprintln!("replay: {} ({} frames) and {}", path.display(), frames.len(), svg.display());
+    let cost = format!(
+        "recording in the trial took {:.1} ms of its {:.1} ms ({:.1} %)",
+        replay.record_s * 1e3,
+        report.wall_ms,
+        100.0 * replay.record_s * 1e3 / report.wall_ms.max(1e-9)
+    );
+    eprintln!("replay: {} ({} frames, {} meshes) and {}; {cost}", json.display(), replay.frames.len(), replay.meshes.len(), svg.display());
+    if is_recording(path) {
+        let seconds = write_rrd(&python(), &json, path)?;
+        eprintln!("recording: {} (converted by Python in {:.2} s); open it with `rerun {}`", path.display(), seconds, path.display());
+    }
     Ok(())
 }

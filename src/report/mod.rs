@@ -20,6 +20,7 @@ pub mod lab_markdown;
 mod leaderboard;
 pub mod markdown;
 pub mod plot;
+pub mod recording;
 mod records;
 mod redraw;
 pub mod replay_svg;

@@ -1,10 +1,11 @@
 //! A strip of key frames of a trial replay, seen from the side (world x right, z up), so a
-//! trial can be looked at without a 3D viewer.
+//! trial can be looked at without a 3D viewer. Every body is drawn as its meshes projected:
+//! each collision mesh's side-view outline (the 2-D hull of its projected vertices, exact
+//! for a convex part), so a mesh object shows its real outline through its convex hulls.
 
 use crate::error::{Error, Result};
-use crate::scene::{ObjectGeometry, SceneSpec};
 use crate::shape::convex_hull_2d;
-use crate::trial::ReplayFrame;
+use crate::trial::{MeshRole, ReplayFrame, ReplayMesh};
 use nalgebra::{Point3, Quaternion, UnitQuaternion, Vector3};
 use plotters::prelude::*;
 use std::path::Path;
@@ -12,8 +13,19 @@ use std::path::Path;
 /// Key frames drawn.
 const PANELS: usize = 6;
 
-/// Writes `frames` as an SVG strip of [`PANELS`] side views to `path`.
-pub fn write_strip(path: &Path, spec: &SceneSpec, object: &dyn ObjectGeometry, frames: &[ReplayFrame]) -> Result<()> {
+/// The bodies drawn, back to front, with their colours; the arm's links are out of the
+/// panels' view.
+const DRAWN: [(&str, RGBColor); 5] = [
+    ("foam", RGBColor(240, 200, 120)),
+    ("object", RGBColor(70, 110, 200)),
+    ("palm", RGBColor(90, 90, 90)),
+    ("finger_left", RGBColor(30, 30, 30)),
+    ("finger_right", RGBColor(30, 30, 30)),
+];
+
+/// Writes `frames` as an SVG strip of [`PANELS`] side views to `path`, each body drawn with
+/// its collision meshes from `meshes` (a replay's).
+pub fn write_strip(path: &Path, meshes: &[ReplayMesh], frames: &[ReplayFrame]) -> Result<()> {
     let fig_err = |e: String| Error::Figure { path: path.to_path_buf(), reason: e };
     super::plot::draw::ensure_font().map_err(fig_err)?;
     let root = SVGBackend::new(path, (PANELS as u32 * 260, 300)).into_drawing_area();
@@ -21,54 +33,43 @@ pub fn write_strip(path: &Path, spec: &SceneSpec, object: &dyn ObjectGeometry, f
     if frames.is_empty() {
         return root.present().map_err(|e| fig_err(e.to_string()));
     }
-    let g = &spec.gripper;
-    let e = object.extents();
-    let half = |name: &str| -> Vector3<f64> {
-        match name {
-            "object" => Vector3::new(e[1], e[2], e[0]) / 2.0,
-            "foam" => Vector3::new(spec.foam.size_m[0], spec.foam.size_m[1], spec.foam.size_m[2]) / 2.0,
-            "palm" => Vector3::new(g.palm_size_mm[0], g.palm_size_mm[1], g.palm_size_mm[2]) * 0.5e-3,
-            _ => Vector3::new(g.finger_thickness_mm, g.finger_width_mm, g.finger_length_mm) * 0.5e-3,
-        }
-    };
     let panels = root.split_evenly((1, PANELS));
     for (k, area) in panels.iter().enumerate() {
         let frame = &frames[(k * (frames.len() - 1)) / (PANELS - 1).max(1)];
         let mut chart = ChartBuilder::on(area)
-            .caption(format!("t = {:.2} s", frame.t_s), ("sans-serif", 16))
+            .caption(format!("t = {:.2} s, {}", frame.t_s, frame.phase), ("sans-serif", 16))
             .margin(8)
             .build_cartesian_2d(-0.15f64..0.15, -0.03f64..0.27)
             .map_err(|e| fig_err(e.to_string()))?;
         chart
             .draw_series(std::iter::once(Rectangle::new([(-0.15, -0.03), (0.15, 0.0)], RGBColor(200, 190, 170).filled())))
             .map_err(|e| fig_err(e.to_string()))?;
-        for (name, pose) in &frame.bodies {
-            let outline = projected_box(pose, &half(name));
-            let color = match name.as_str() {
-                "object" => RGBColor(70, 110, 200),
-                "foam" => RGBColor(240, 200, 120),
-                "palm" => RGBColor(90, 90, 90),
-                _ => RGBColor(30, 30, 30),
-            };
-            chart.draw_series(std::iter::once(Polygon::new(outline, color.mix(0.8).filled()))).map_err(|e| fig_err(e.to_string()))?;
+        for (name, color) in DRAWN {
+            let Some((_, pose)) = frame.bodies.iter().find(|(n, _)| n == name) else { continue };
+            let outlines = meshes.iter().filter(|m| m.body == name && m.role == MeshRole::Collision).map(|m| side_outline(pose, m));
+            chart
+                .draw_series(outlines.map(|outline| Polygon::new(outline, color.mix(0.8).filled())))
+                .map_err(|e| fig_err(e.to_string()))?;
         }
     }
     root.present().map_err(|e| fig_err(e.to_string()))
 }
 
-/// The side-view (x, z) outline of a box with half extents `half` at `pose`
-/// (`[x, y, z, qw, qx, qy, qz]`): the convex hull of its projected corners.
-fn projected_box(pose: &[f64; 7], half: &Vector3<f64>) -> Vec<(f64, f64)> {
+/// The side-view (x, z) outline of `mesh` on a body at `pose` (`[x, y, z, qw, qx, qy, qz]`):
+/// the convex hull of its projected vertices.
+fn side_outline(pose: &[f64; 7], mesh: &ReplayMesh) -> Vec<(f64, f64)> {
     let q = UnitQuaternion::from_quaternion(Quaternion::new(pose[3], pose[4], pose[5], pose[6]));
     let t = Vector3::new(pose[0], pose[1], pose[2]);
-    let corners: Vec<(f64, f64)> = (0..8)
-        .map(|i| {
-            let s = |b: usize| if i & (1 << b) == 0 { -1.0 } else { 1.0 };
-            let p = q * Point3::new(s(0) * half.x, s(1) * half.y, s(2) * half.z) + t;
-            (p.x, p.z)
+    let projected = mesh
+        .mesh
+        .vertices
+        .iter()
+        .map(|v| {
+            let p = q * Point3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])) + t;
+            [p.x, p.z]
         })
         .collect();
-    convex_hull_2d(corners.iter().map(|&(x, z)| [x, z]).collect()).into_iter().map(|[x, z]| (x, z)).collect()
+    convex_hull_2d(projected).into_iter().map(|[x, z]| (x, z)).collect()
 }
 
 #[cfg(test)]
@@ -76,8 +77,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn hull_of_a_square_with_an_inner_point() {
-        let h = convex_hull_2d(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]]);
-        assert_eq!(h.len(), 4);
+    fn a_box_turned_a_quarter_about_z_shows_its_length_across() {
+        // A 2 × 6 × 4 cm box (x, y, z half 1, 3, 2 cm) at z = 0.1 m, turned 90° about z:
+        // seen from the side (x, z) its outline is 6 cm wide and 4 cm high, 4 corners.
+        let mesh = crate::scene::shape_meshes(
+            rapier3d::prelude::SharedShape::cuboid(0.01, 0.03, 0.02).as_ref(),
+            &rapier3d::prelude::Pose::IDENTITY,
+        )
+        .remove(0);
+        let m = ReplayMesh { body: "object".into(), role: MeshRole::Collision, fixed: false, mesh };
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let outline = side_outline(&[0.0, 0.0, 0.1, h, 0.0, 0.0, h], &m);
+        assert_eq!(outline.len(), 4);
+        let (xs, zs): (Vec<f64>, Vec<f64>) = outline.into_iter().unzip();
+        let span = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!((span(&xs) - 0.06).abs() < 1e-6 && (span(&zs) - 0.04).abs() < 1e-6, "{xs:?} {zs:?}");
     }
 }

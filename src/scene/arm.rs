@@ -3,7 +3,7 @@
 //! that meets the table is seen. It carries the gripper (it is the trial's [`Carrier`]).
 
 use super::spec::{ArmSpec, GripperSpec};
-use super::{Carrier, CarrierStop};
+use super::{Carrier, CarrierParts, CarrierStop};
 use crate::math::{to_pose, Iso};
 use crate::robot::{JointMove, Puma560};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
@@ -22,6 +22,7 @@ pub struct ArmRig {
     /// One kinematic body per moving link 1..6, posed at DH frame i.
     links: Vec<RigidBodyHandle>,
     link_colliders: Vec<ColliderHandle>,
+    pedestal: ColliderHandle,
     table: ColliderHandle,
 }
 
@@ -46,7 +47,7 @@ impl ArmRig {
         // The pedestal: from the floor up to the shoulder.
         let floor_z = -0.75f32;
         let b = spec.base_xyz_m.map(|v| v as f32);
-        world.insert_collider(
+        let pedestal = world.insert_collider(
             ColliderBuilder::capsule_z((b[2] - floor_z) / 2.0, r).translation(Vector::new(b[0], b[1], (b[2] + floor_z) / 2.0)),
             None,
         );
@@ -68,7 +69,7 @@ impl ArmRig {
             links.push(body);
             link_colliders.push(collider);
         }
-        ArmRig { puma, q, links, link_colliders, table }
+        ArmRig { puma, q, links, link_colliders, pedestal, table }
     }
 
     /// The gripper pose at the current joints (world).
@@ -123,5 +124,12 @@ impl Carrier for ArmRig {
         self.q = q;
         self.place_links(world);
         Ok(())
+    }
+
+    fn parts(&self) -> CarrierParts {
+        CarrierParts {
+            bodies: self.links.iter().enumerate().map(|(i, &h)| (format!("link_{}", i + 1), h)).collect(),
+            fixed: vec![("pedestal".into(), self.pedestal)],
+        }
     }
 }

@@ -32,6 +32,21 @@ pub trait Carrier {
     fn plan_move(&mut self, pregrasp: &Iso, steps: usize) -> Result<Vec<Iso>, CarrierStop>;
     /// Puts the carrier where the gripper must be at `pose` after the next step.
     fn follow(&mut self, world: &mut rapier3d::prelude::PhysicsWorld, pose: &Iso) -> Result<(), CarrierStop>;
+    /// The carrier's own bodies and fixed colliders, named, for a replay to draw (none for a
+    /// free-flying gripper).
+    fn parts(&self) -> CarrierParts {
+        CarrierParts::default()
+    }
+}
+
+/// What a carrier puts in the world, by name: its moving bodies (the arm's links) and its
+/// fixed colliders (the pedestal).
+#[derive(Debug, Clone, Default)]
+pub struct CarrierParts {
+    /// Moving bodies, in a fixed order.
+    pub bodies: Vec<(String, rapier3d::prelude::RigidBodyHandle)>,
+    /// Colliders fixed in the world.
+    pub fixed: Vec<(String, rapier3d::prelude::ColliderHandle)>,
 }
 
 /// A gripper without an arm: it starts at the pre-grasp pose and goes wherever it is sent.

@@ -3,16 +3,18 @@
 //! origin.
 
 pub use arm::{tool_transform, ArmRig};
-pub use carrier::{Carrier, CarrierStop, FreeGripper, Mount};
+pub use carrier::{Carrier, CarrierParts, CarrierStop, FreeGripper, Mount};
 pub use gripper::Gripper;
 pub use object::{check_name, check_object_arg, ObjectGeometry, Primitive};
 pub use spec::{SceneSpec, DEFAULT_SCENE, EMBEDDED, EMBEDDED_SCENE};
+pub use triangles::{shape_meshes, TriangleMesh};
 
 mod arm;
 mod carrier;
 mod gripper;
 mod object;
 pub mod spec;
+mod triangles;
 
 use crate::math::{to_pose, Iso};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};

@@ -215,6 +215,27 @@ impl Superquadric {
         out
     }
 
+    /// A closed triangle mesh of the surface in the world frame, on the grid of
+    /// [`Superquadric::sample_surface`] (same vertices, same order): a fan at each pole and
+    /// two triangles per grid cell between neighbouring latitudes, counter-clockwise seen from
+    /// outside. For drawing the fitted solid (the scan's recording).
+    pub fn surface_mesh(&self, n_eta: usize, n_omega: usize) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+        let vertices = self.sample_surface(n_eta, n_omega);
+        let (rings, n) = (n_eta.max(3) - 2, n_omega.max(3));
+        let at = |ring: usize, j: usize| (1 + ring * n + j % n) as u32;
+        let north = (1 + rings * n) as u32;
+        let mut triangles = Vec::with_capacity(2 * rings * n);
+        for j in 0..n {
+            triangles.push([0, at(0, j + 1), at(0, j)]);
+            for r in 0..rings - 1 {
+                triangles.push([at(r, j), at(r, j + 1), at(r + 1, j + 1)]);
+                triangles.push([at(r, j), at(r + 1, j + 1), at(r + 1, j)]);
+            }
+            triangles.push([at(rings - 1, j), at(rings - 1, j + 1), north]);
+        }
+        (vertices, triangles)
+    }
+
     /// The support function in the local frame: `max n·q` over the solid, for a local direction
     /// `n`. It is the dual norm of the gauge, `‖(‖(a1 n1, a2 n2)‖_(2/(2−ε2)), a3 n3)‖_(2/(2−ε1))`.
     pub fn support_local(&self, n: &Vector3<f64>) -> f64 {
@@ -239,6 +260,26 @@ mod tests {
 
     fn at_origin(a: [f64; 3], eps: [f64; 2]) -> Superquadric {
         Superquadric::new(a, eps, Iso::identity()).unwrap()
+    }
+
+    #[test]
+    fn the_surface_mesh_is_closed_and_faces_out() {
+        // ε = (1, 1) and a = 1 m is the unit sphere: 2 + 10 × 24 = 242 vertices, and
+        // 24 × (2 caps + 2 × 9 bands) = 480 triangles, every edge shared by two of them in opposite directions, and the signed
+        // volume Σ p0·(p1 × p2)/6 positive and within 5 % of 4π/3 ≈ 4.19 (4.06: a polyhedron
+        // inscribed in the sphere).
+        let (v, t) = at_origin([1.0; 3], [1.0, 1.0]).surface_mesh(12, 24);
+        assert_eq!((v.len(), t.len()), (242, 480));
+        let mut edges = std::collections::BTreeMap::new();
+        for tri in &t {
+            for k in 0..3 {
+                *edges.entry((tri[k], tri[(k + 1) % 3])).or_insert(0) += 1;
+            }
+        }
+        assert!(edges.iter().all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1)));
+        let volume: f64 =
+            t.iter().map(|[a, b, c]| v[*a as usize].coords.dot(&v[*b as usize].coords.cross(&v[*c as usize].coords)) / 6.0).sum();
+        assert!(volume > 0.95 * 4.0 * PI / 3.0 && volume < 4.0 * PI / 3.0, "{volume}");
     }
 
     #[test]

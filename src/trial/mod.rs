@@ -9,10 +9,12 @@
 //! guarded close, lift, hold, check), ending in a [`TrialReport`] with its [`TrialOutcome`]
 //! (`outcome.rs`).
 
-pub use outcome::{ReplayFrame, TrialOutcome, TrialReport};
+pub use outcome::{TrialOutcome, TrialReport};
+pub use replay::{MeshRole, Replay, ReplayContact, ReplayFrame, ReplayMesh};
 
 mod outcome;
 mod phases;
+mod replay;
 
 use crate::math::Iso;
 use crate::scene::spec::SceneSpec;
@@ -21,6 +23,7 @@ use crate::shape::{approach_rotation, ActionFrame};
 use nalgebra::{Translation3, Vector3};
 use outcome::{report, Measured};
 use phases::{body_health, Run, Stop};
+use replay::Recorder;
 use std::time::Instant;
 
 /// A trial whose object has been placed and has settled on the pad, waiting for its action.
@@ -65,15 +68,9 @@ impl<'a> PreparedTrial<'a> {
     }
 
     /// Carries the gripper (on `mount`) to approach along (θ, φ) in degrees in `frame`,
-    /// closes, lifts and checks. `replay`, when given, receives body poses every few steps.
-    pub fn grasp(
-        self,
-        theta_deg: f64,
-        phi_deg: f64,
-        frame: &ActionFrame,
-        mount: Mount,
-        replay: Option<&mut Vec<ReplayFrame>>,
-    ) -> TrialReport {
+    /// closes, lifts and checks. `replay`, when given, receives the trial's meshes and its
+    /// state every few steps ([`Replay`]).
+    pub fn grasp(self, theta_deg: f64, phi_deg: f64, frame: &ActionFrame, mount: Mount, replay: Option<&mut Replay>) -> TrialReport {
         let started = Instant::now();
         let PreparedTrial { spec, mut scene, steps, settle_wall_s, invalid } = self;
         let t = &spec.trial;
@@ -89,8 +86,21 @@ impl<'a> PreparedTrial<'a> {
         };
         let start = carrier.start_pose(&pregrasp);
         let gripper = Gripper::build(&mut scene.world, &spec.gripper, &start);
-        let mut run = Run { spec, scene, gripper, carrier: carrier.as_mut(), pose: start, steps, trace: Vec::new(), replay };
-        let settled = run.scene.object_pose();
+        let recorder = replay.map(|out| Recorder::new(out, &scene.world, &scene, &gripper, carrier.parts()));
+        let settled = scene.object_pose();
+        let mut run = Run {
+            spec,
+            scene,
+            gripper,
+            carrier: carrier.as_mut(),
+            pose: start,
+            steps,
+            trace: Vec::new(),
+            recorder,
+            phase: "transit",
+            rest_z: settled.translation.z,
+            held_at: None,
+        };
         let result = match invalid {
             Some(reason) => Err(Stop::Invalid(format!("while settling: {reason}"))),
             None => run.grasp_phases(&settled, &pregrasp, &grasp),
@@ -113,7 +123,7 @@ impl<'a> PreparedTrial<'a> {
 
 /// Runs one trial: `object` placed at `placement`, settled, then approached along (θ, φ) in
 /// degrees in its true action frame, the gripper carried as `mount` says. `replay`, when
-/// given, receives body poses every few steps.
+/// given, receives the trial's meshes and its state every few steps.
 pub fn run_trial(
     spec: &SceneSpec,
     object: &dyn ObjectGeometry,
@@ -121,7 +131,7 @@ pub fn run_trial(
     theta_deg: f64,
     phi_deg: f64,
     mount: Mount,
-    replay: Option<&mut Vec<ReplayFrame>>,
+    replay: Option<&mut Replay>,
 ) -> TrialReport {
     let prepared = PreparedTrial::new(spec, object, placement);
     let frame = prepared.true_frame();

@@ -104,15 +104,6 @@ pub struct TrialReport {
     pub force_trace: Vec<[f64; 3]>,
 }
 
-/// One frame of a replay: the time and every body's pose `[x, y, z, qw, qx, qy, qz]`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ReplayFrame {
-    /// Simulated time, s.
-    pub t_s: f64,
-    /// Body name → pose.
-    pub bodies: Vec<(String, [f64; 7])>,
-}
-
 /// How far the object moved before the close.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Push {

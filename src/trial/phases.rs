@@ -2,8 +2,9 @@
 //! approach, the guarded close, the lift and the hold, then the check.
 
 use super::outcome::{report, Measured, Push};
-use super::{ReplayFrame, TrialOutcome, TrialReport};
-use crate::math::{from_pose, from_vector, Iso};
+use super::replay::{FrameState, Recorder};
+use super::{TrialOutcome, TrialReport};
+use crate::math::{from_vector, Iso};
 use crate::scene::spec::SceneSpec;
 use crate::scene::{Carrier, CarrierStop, Gripper, Scene};
 use crate::shape::{yaw_of, ActionFrame};
@@ -18,7 +19,14 @@ pub(super) struct Run<'a> {
     pub(super) pose: Iso,
     pub(super) steps: usize,
     pub(super) trace: Vec<[f64; 3]>,
-    pub(super) replay: Option<&'a mut Vec<ReplayFrame>>,
+    /// Records the replay, when one was asked for.
+    pub(super) recorder: Option<Recorder<'a>>,
+    /// The phase under way, for the replay.
+    pub(super) phase: &'static str,
+    /// The object's settled height, m.
+    pub(super) rest_z: f64,
+    /// The object's centre in the gripper frame at the end of the close (for the slip).
+    pub(super) held_at: Option<Vector3<f64>>,
 }
 
 /// Why a phase ended the trial early.
@@ -46,7 +54,7 @@ impl Run<'_> {
         if self.steps % TRACE_EVERY == 0 {
             let f = self.object_forces();
             self.trace.push([self.steps as f64 * self.dt(), f[0], f[1]]);
-            self.record_frame();
+            self.record_frame(f);
         }
         Ok(())
     }
@@ -70,26 +78,21 @@ impl Run<'_> {
         Ok(())
     }
 
-    fn record_frame(&mut self) {
-        let Some(frames) = self.replay.as_deref_mut() else { return };
-        let w = &self.scene.world;
-        let named = [
-            ("object", self.scene.object.0),
-            ("foam", self.scene.foam.0),
-            ("palm", self.gripper.palm),
-            ("finger_left", self.gripper.fingers[0]),
-            ("finger_right", self.gripper.fingers[1]),
-        ];
-        let bodies = named
-            .iter()
-            .map(|(n, h)| {
-                let p = from_pose(w.bodies[*h].position());
-                let t = p.translation.vector;
-                let q = p.rotation.quaternion();
-                (n.to_string(), [t.x, t.y, t.z, q.w, q.i, q.j, q.k])
-            })
-            .collect();
-        frames.push(ReplayFrame { t_s: self.steps as f64 * self.spec.integration.dt_s, bodies });
+    fn record_frame(&mut self, finger_forces_n: [f64; 2]) {
+        if self.recorder.is_none() {
+            return;
+        }
+        let state = FrameState {
+            phase: self.phase,
+            finger_forces_n,
+            opening_m: self.gripper.opening(&self.scene.world),
+            lift_m: self.scene.object_pose().translation.z - self.rest_z,
+            slip_m: self.held_at.map_or(0.0, |h| (self.object_in_gripper() - h).norm()),
+        };
+        let t_s = self.steps as f64 * self.dt();
+        if let Some(r) = self.recorder.as_mut() {
+            r.frame(&self.scene.world, t_s, state);
+        }
     }
 
     fn steps_for(&self, seconds: f64) -> usize {
@@ -181,20 +184,26 @@ impl Run<'_> {
         let t = &self.spec.trial;
         let rest_z = settled.translation.z;
         let path = self.carrier.plan_move(pregrasp, self.steps_for(t.move_s)).map_err(Stop::Carrier)?;
+        self.phase = "transit";
         for pose in path {
             self.step_to(pose)?;
         }
+        self.phase = "approach";
         let stopped = self.line_to(*grasp, t.approach_speed_m_s, &|r: &Run| r.approach_blocked())?;
         let before_close = self.scene.object_pose();
         let push = Push {
             distance_m: (before_close.translation.vector - settled.translation.vector).norm(),
             yaw_deg: yaw_of(&before_close).to_degrees() - yaw_of(settled).to_degrees(),
         };
+        self.phase = "close";
         let touched = self.close()?;
         let turned = yaw_of(&self.scene.object_pose()).to_degrees() - yaw_of(&before_close).to_degrees();
         let held_at = self.object_in_gripper();
+        self.held_at = Some(held_at);
         let lift = Iso::from_parts(Translation3::from(self.pose.translation.vector + Vector3::z() * t.lift_height_m), self.pose.rotation);
+        self.phase = "lift";
         self.line_to(lift, t.lift_speed_m_s, &|_| false)?;
+        self.phase = "hold";
         self.wait(t.hold_s)?;
         let forces = self.object_forces();
         let lift_m = self.scene.object_pose().translation.z - rest_z;

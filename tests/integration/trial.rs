@@ -3,7 +3,7 @@
 
 use graspbench::scene::Mount;
 use graspbench::scene::{Placement, Primitive, Scene, SceneSpec};
-use graspbench::trial::{run_trial, TrialReport};
+use graspbench::trial::{run_trial, MeshRole, Replay, TrialReport};
 use std::path::Path;
 
 fn lab() -> SceneSpec {
@@ -183,4 +183,51 @@ fn an_object_the_scanner_cannot_see_is_a_perception_failure_never_the_truth() {
         assert!(!r.success && r.action.0.iter().all(|v| v.is_nan()) && r.predicted.is_nan(), "{r:?}");
     }
     assert!(epoch.hit.iter().all(|&h| h == 0.0));
+}
+
+#[test]
+fn a_replay_records_the_trial_without_changing_it() {
+    // The box grasped across w from above, with and without a replay: the same trial
+    // (recording reads the world, never steps or changes it), and a replay that tells it.
+    let object = Primitive::parse("box:40x60x100").unwrap();
+    let at = Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 };
+    let mut replay = Replay::default();
+    let recorded = run_trial(&lab(), &object, &at, 0.0, 0.0, Mount::Arm, Some(&mut replay));
+    let plain = run_trial(&lab(), &object, &at, 0.0, 0.0, Mount::Arm, None);
+    assert_eq!(TrialReport { wall_ms: 0.0, ..recorded.clone() }, TrialReport { wall_ms: 0.0, ..plain });
+    assert!(replay.record_s > 0.0 && replay.record_s * 1e3 < recorded.wall_ms);
+
+    // Every fifth step is a frame, and the phases come in order.
+    assert_eq!(replay.frames.len(), recorded.force_trace.len());
+    let order = ["transit", "approach", "close", "lift", "hold"];
+    let ranks: Vec<usize> = replay.frames.iter().map(|f| order.iter().position(|p| *p == f.phase).unwrap()).collect();
+    assert!(ranks.windows(2).all(|w| w[0] <= w[1]) && ranks[0] == 0 && *ranks.last().unwrap() == 4, "{ranks:?}");
+
+    // Meshes: the box and the gripper as cuboids (8 vertices), the arm's six links, the
+    // table and the pedestal fixed in the world.
+    let meshes = |body: &str| replay.meshes.iter().filter(|m| m.body == body).collect::<Vec<_>>();
+    for body in ["object", "foam", "palm", "finger_left", "finger_right", "table"] {
+        let m = meshes(body);
+        assert_eq!(m.len(), 1, "{body}");
+        assert_eq!((m[0].mesh.vertices.len(), m[0].role), (8, MeshRole::Collision), "{body}");
+    }
+    assert!((1..=6).all(|k| meshes(&format!("link_{k}")).len() == 1));
+    assert!(meshes("table")[0].fixed && meshes("pedestal")[0].fixed && !meshes("object")[0].fixed);
+
+    // At the end of the hold the contact forces of each finger on the box add up to the
+    // frame's finger force (~10 N, the grip force), at points on the box's ±x faces.
+    let last = replay.frames.last().unwrap();
+    assert!((last.lift_m - recorded.lift_m).abs() < 0.002 && last.slip_m < 0.002, "{last:?}");
+    let object_z = last.bodies[0].1[2];
+    for (i, finger) in ["finger_left", "finger_right"].iter().enumerate() {
+        let on: Vec<_> =
+            last.contacts.iter().filter(|c| c.between.contains(&finger.to_string()) && c.between.contains(&"object".to_string())).collect();
+        let total: f64 = on.iter().map(|c| c.force_n).sum();
+        assert!((total - last.finger_forces_n[i]).abs() < 1e-6 * total.max(1.0), "{finger}: {total} vs {:?}", last.finger_forces_n);
+        assert!(total > 5.0, "{finger}: {total} N");
+        for c in on {
+            assert!((c.point_m[0].abs() - 0.030).abs() < 0.002 && (c.point_m[2] - object_z).abs() < 0.021, "{c:?}");
+            assert!(c.normal[0].abs() > 0.99, "{c:?}");
+        }
+    }
 }
