@@ -45,10 +45,11 @@ except ImportError as missing:  # pragma: no cover - exercised by the binary's e
     raise
 
 # Newtons per centimetre of a contact arrow.
-ARROW_N_PER_CM = 2.0
-# Colours (RGBA) of the bodies and of the hulls, which cycle.
+ARROW_N_PER_CM = 1.0
+# Colours (RGBA) of the bodies and of the hulls, which cycle; the object's surface is
+# translucent so that the contact arrows, drawn into it from its surface, show.
 COLORS = {
-    "object": [70, 110, 200, 255],
+    "object": [70, 110, 200, 150],
     "foam": [240, 200, 120, 255],
     "palm": [90, 90, 90, 255],
     "finger_left": [40, 40, 40, 255],
@@ -105,7 +106,7 @@ def _contact_arrows(contacts):
     return rr.Arrows3D(
         origins=np.asarray(origins, dtype=np.float32).reshape(-1, 3),
         vectors=np.asarray(vectors, dtype=np.float32).reshape(-1, 3),
-        radii=0.0015,
+        radii=0.002,
         colors=[220, 30, 30],
         labels=labels,
         show_labels=False,
@@ -121,6 +122,39 @@ def _log_series_styles(rec):
         ("plots/slip_mm", "slip, mm"),
     ]:
         rec.log(path, rr.SeriesLines(names=name), static=True)
+
+
+def trial_blueprint(time_panel=None):
+    """The trial's default layout: the 3D scene looking at the pad, the finger forces, the
+    opening, lift and slip, and the events; ``time_panel``, if given, replaces the default
+    ``rrb.TimePanel(timeline="sim_time")``."""
+    import rerun.blueprint as rrb
+
+    scene = rrb.Spatial3DView(
+        origin="world",
+        name="trial",
+        eye_controls=rrb.EyeControls3D(position=[0.10, 0.30, 0.24], look_target=[0.0, 0.0, 0.11], eye_up=[0.0, 0.0, 1.0]),
+    )
+    plots = rrb.Vertical(
+        rrb.TimeSeriesView(origin="plots/finger_force_n", name="finger forces, N"),
+        rrb.TimeSeriesView(origin="plots", contents=["plots/opening_mm", "plots/lift_mm", "plots/slip_mm"], name="opening, lift, slip, mm"),
+        rrb.TextLogView(origin="events", name="phases and outcome"),
+    )
+    time_panel = time_panel or rrb.TimePanel(timeline="sim_time")
+    return rrb.Blueprint(rrb.Horizontal(scene, plots, column_shares=[3, 2]), time_panel, collapse_panels=True)
+
+
+def scan_blueprint():
+    """The scan's default layout: the points and the fit in 3D beside the range image."""
+    import rerun.blueprint as rrb
+
+    scene = rrb.Spatial3DView(
+        origin="world",
+        name="scan",
+        eye_controls=rrb.EyeControls3D(position=[0.22, -0.28, 0.25], look_target=[0.0, 0.0, 0.03], eye_up=[0.0, 0.0, 1.0]),
+    )
+    side = rrb.Vertical(rrb.Spatial2DView(origin="range_image", name="range image"), rrb.TextLogView(origin="events", name="fit"))
+    return rrb.Blueprint(rrb.Horizontal(scene, side, column_shares=[3, 2]), collapse_panels=True)
 
 
 def log_trial(rec, replay):
@@ -173,9 +207,10 @@ def log_scan(rec, scan):
         rec.log("events", rr.TextLog(f"no fit: {fit.get('error', 'unknown')}", level=rr.TextLogLevel.WARN), static=True)
 
 
-def convert(json_path, rrd_path):
+def convert(json_path, rrd_path, time_panel=None):
     """Writes the recording ``rrd_path`` from the trial or scan JSON at ``json_path``; the
-    file appears whole (written under a hidden name, then renamed)."""
+    file appears whole (written under a hidden name, then renamed). ``time_panel`` replaces a
+    trial's default time panel (``scripts/screenshot-recording`` plays it to its end)."""
     with open(json_path, encoding="utf-8") as f:
         data = json.load(f)
     kind = data.get("kind", "trial")
@@ -186,6 +221,9 @@ def convert(json_path, rrd_path):
     directory = os.path.dirname(os.path.abspath(rrd_path))
     hidden = os.path.join(directory, f".{os.path.basename(rrd_path)}.partial")
     rec.save(hidden)
+    # Sent as the active layout, so that opening the file shows it even where the viewer
+    # remembers another layout for graspbench's recordings.
+    rec.send_blueprint(trial_blueprint(time_panel) if kind == "trial" else scan_blueprint(), make_active=True)
     (log_trial if kind == "trial" else log_scan)(rec, data)
     rec.flush()
     rec.disconnect()

@@ -34,13 +34,20 @@ def _graspbench(*args):
     return done
 
 
+# The recording's own entities; the blueprint's (the layout, under /container, /view, …) have
+# random ids.
+RECORDED = ("/world", "/plots", "/events", "/range_image")
+
+
 def _chunks(rrd):
-    """``rerun rrd print``'s summary: rows per (entity path, archetype), e.g.
-    ``("/world/object", "Transform3D") -> 134``."""
+    """``rerun rrd print``'s summary: rows per (entity path, archetype) of the recorded
+    entities, e.g. ``("/world/object", "Transform3D") -> 134``."""
     done = subprocess.run([str(RERUN), "rrd", "print", str(rrd)], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     rows = defaultdict(int)
     for m in re.finditer(r"with (\d+) rows \([^)]*\) - (\S+) - data columns: \[([^\]]*)\]", done.stdout):
+        if not m.group(2).startswith(RECORDED):
+            continue
         for archetype in {c.split(":")[0] for c in m.group(3).split()}:
             rows[(m.group(2), archetype)] += int(m.group(1))
     assert rows, done.stdout[:2000]

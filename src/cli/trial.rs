@@ -146,13 +146,15 @@ fn write_replay(
         "frames": replay.frames,
     });
     let json = if is_recording(path) { path.with_extension("json") } else { path.to_path_buf() };
+    let started = std::time::Instant::now();
     let text = serde_json::to_string(&value).context("serialising the replay")?;
     graspbench::files::write_atomic(&json, text.as_bytes())?;
+    let write_ms = started.elapsed().as_secs_f64() * 1e3;
     let svg = path.with_extension("svg");
     graspbench::report::replay_svg::write_strip(&svg, &replay.meshes, &replay.frames)
         .with_context(|| format!("{}: cannot draw the replay", svg.display()))?;
     let cost = format!(
-        "recording in the trial took {:.1} ms of its {:.1} ms ({:.1} %)",
+        "recording in the trial took {:.1} ms of its {:.1} ms ({:.1} %), writing the JSON {write_ms:.1} ms",
         replay.record_s * 1e3,
         report.wall_ms,
         100.0 * replay.record_s * 1e3 / report.wall_ms.max(1e-9)

@@ -117,6 +117,12 @@ mod tests {
     }
 
     #[test]
+    fn the_converter_and_the_tests_pin_this_rerun_sdk() {
+        assert!(CONVERTER.contains(&format!("RERUN_SDK = \"{RERUN_SDK}\"")));
+        assert!(include_str!("../../scripts/test").contains(RERUN_SDK));
+    }
+
+    #[test]
     fn a_missing_interpreter_says_what_to_install() {
         let e = write_rrd("/nonexistent/python3", Path::new("t.json"), Path::new("t.rrd")).unwrap_err().to_string();
         assert!(e.starts_with("recording t.rrd: cannot run the Python interpreter '/nonexistent/python3'"), "{e}");

@@ -214,3 +214,25 @@ fn shared_flag_groups_read_the_same_in_every_command() {
         }
     }
 }
+
+#[test]
+fn a_recording_without_rerun_sdk_says_what_to_install_and_keeps_the_json() {
+    // An interpreter that cannot exist stands for a machine without Python or rerun-sdk:
+    // the replay's JSON and strip are written, the recording is refused in one clear line.
+    let dir = temp_dir("rrd-no-python");
+    let rrd = dir.join("t.rrd");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_graspbench"))
+        .args(["trial", "--object", "box:40x60x100", "--replay", rrd.to_str().unwrap()])
+        .env("GRASPBENCH_PYTHON", "/nonexistent/python3")
+        .output()
+        .unwrap();
+    let (_, err) = text(&out);
+    assert!(!out.status.success());
+    assert!(err.contains(&format!("recording {}: cannot run the Python interpreter '/nonexistent/python3'", rrd.display())), "{err}");
+    assert!(err.contains("pip install rerun-sdk==0.36.3"), "{err}");
+    assert!(dir.join("t.json").is_file() && dir.join("t.svg").is_file() && !rrd.exists());
+    let replay: serde_json::Value = serde_json::from_str(&fs::read_to_string(dir.join("t.json")).unwrap()).unwrap();
+    assert_eq!(replay["kind"], "trial");
+    assert_eq!(replay["report"]["outcome"], "Success");
+    assert!(replay["frames"].as_array().unwrap().len() > 50 && !replay["meshes"].as_array().unwrap().is_empty());
+}
