@@ -4,7 +4,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use graspbench::objects::{LoadOptions, MeshObject};
 use graspbench::scene::Mount;
-use graspbench::scene::{Gripper, Placement, Primitive, Scene, SceneSpec};
+use graspbench::scene::{Gripper, ObjectGeometry, Placement, Primitive, Scene, SceneSpec};
 use graspbench::trial::{run_trial, Replay};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::path::Path;
@@ -26,23 +26,16 @@ fn grasp_trial(c: &mut Criterion) {
     group.bench_function("arm_box_across_l_failure", |b| b.iter(|| run_trial(&spec, &object, &at, 90.0, 0.0, Mount::Arm, None)));
     // The replay's cost (issue 16: at most 20 % of a trial): the same trials recording every
     // body's meshes once and poses, contacts and measurements every fifth step.
-    group.bench_function("arm_box_top_down_success_with_replay", |b| {
-        b.iter(|| {
-            let mut replay = Replay::default();
-            run_trial(&spec, &object, &at, 0.0, 0.0, Mount::Arm, Some(&mut replay));
-            replay
-        })
-    });
+    let replayed = |object: &dyn ObjectGeometry| {
+        let mut replay = Replay::default();
+        run_trial(&spec, object, &at, 0.0, 0.0, Mount::Arm, Some(&mut replay));
+        replay
+    };
+    group.bench_function("arm_box_top_down_success_with_replay", |b| b.iter(|| replayed(&object)));
     let stapler_obj = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/objects/stapler.obj"));
     let stapler = MeshObject::load(stapler_obj, &LoadOptions::default()).expect("the stapler loads");
     group.bench_function("arm_stapler_top_down_success", |b| b.iter(|| run_trial(&spec, &stapler, &at, 0.0, 0.0, Mount::Arm, None)));
-    group.bench_function("arm_stapler_top_down_success_with_replay", |b| {
-        b.iter(|| {
-            let mut replay = Replay::default();
-            run_trial(&spec, &stapler, &at, 0.0, 0.0, Mount::Arm, Some(&mut replay));
-            replay
-        })
-    });
+    group.bench_function("arm_stapler_top_down_success_with_replay", |b| b.iter(|| replayed(&stapler)));
     // The same world (table, pad, object, gripper) stepped as often as the trial steps, with
     // no trial logic: the ratio of the two is the trial logic's overhead.
     group.bench_function(format!("bare_step_loop_{steps}_steps"), |b| {
