@@ -33,7 +33,7 @@ def test_the_interface_of_the_issue():
     # The kinematic oracle: the extent across the fingers at theta = 0 is w.
     assert info["closing_extent_mm"] == pytest.approx(info["true_dims_mm"][1])
     assert info["finger_forces_n"] is None
-    assert graspbench.tasks() == ["sim-kinematic-v1", "sim-physics-v1", "lab-v1"]
+    assert graspbench.tasks() == ["sim-kinematic-v1", "sim-physics-v1", "lab-v1", "lab-shape-v1"]
 
 
 def test_the_laboratory_task_is_benchmarked_not_stepped():

@@ -26,7 +26,7 @@ pub struct FitArgs {
 
 pub(super) fn fit(args: &FitArgs) -> Result<()> {
     let points = read_xyz(&args.file)?;
-    let options = FitOptions { table_z: args.table_z, ..FitOptions::default() };
+    let options = args.table_z.map_or_else(FitOptions::default, FitOptions::on_table);
     let fit = fit_superquadric(&points, &options).with_context(|| args.file.display().to_string())?;
     let canonical = fit.canonical();
     if args.json {

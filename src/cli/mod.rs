@@ -8,6 +8,7 @@ mod fit;
 mod flags;
 mod objects;
 mod paper;
+mod perception;
 mod scan;
 mod scene;
 mod tree;
@@ -76,6 +77,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Paper(args) => match args.study {
             Some(paper::PaperStudy::Sim(sim)) => paper::paper_sim(&sim),
             Some(paper::PaperStudy::Lab(lab)) => paper::paper_lab(&lab),
+            Some(paper::PaperStudy::Perception(p)) => perception::perception(&p),
             None => paper::paper_all(&args),
         },
         Command::Bench(args) => bench::bench(&args),

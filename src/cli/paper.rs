@@ -41,6 +41,9 @@ pub enum PaperStudy {
     /// (scan, superquadric fit, IE-ID3 vs random approach; figures 8–11 and the table of
     /// cumulative success probabilities).
     Lab(LabArgs),
+    /// The perception study: per object, the scan percept at yaws 0–90° (every 7.5°) and 3
+    /// noise seeds against the true overall extents (error, spread; table and figure).
+    Perception(super::perception::PerceptionArgs),
 }
 
 /// `graspbench paper lab`.
@@ -336,6 +339,9 @@ pub(super) fn paper_all(args: &PaperArgs) -> Result<()> {
     println!();
     let lab = LabArgs::defaults_with(args.run.seed, args.run.threads, args.out.join("lab"));
     paper_lab(&lab)?;
+    println!();
+    let perception = super::perception::PerceptionArgs::defaults_with(args.run.threads, args.out.join("perception"));
+    super::perception::perception(&perception)?;
     eprintln!("\nAll paper studies are in {}.", args.out.display());
     Ok(())
 }

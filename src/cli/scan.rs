@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use graspbench::report::scan_figure::write_figure5;
 use graspbench::report::RunDir;
-use graspbench::scan::{perceive, Perceived};
+use graspbench::scan::{no_percept_reason, perceive, Perceived};
 use graspbench::scene::{ObjectGeometry, Placement, SceneSpec};
 use graspbench::seed::{Purpose, SeedStream};
 use graspbench::trial::PreparedTrial;
@@ -17,7 +17,7 @@ use std::path::PathBuf;
 /// `graspbench scan`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  graspbench scan --object box:40x60x100 --yaw 30 --out results/scan-box\n  graspbench scan --object spool --out results/scan-spool     # objects/spool.toml: the scanner sees its triangle mesh\n\nWrites range.png and range.csv (the range image, heights in mm), points_raw.xyz and\npoints_used.xyz (x y z in metres), fit.json and figure5.svg."
+    after_help = "Examples:\n  graspbench scan --object box:40x60x100 --yaw 30 --out results/scan-box\n  graspbench scan --object spool --out results/scan-spool     # objects/spool.toml: the scanner sees its triangle mesh\n\nWrites range.png and range.csv (the range image, heights in mm), points_raw.xyz,\npoints_object.xyz (after range processing) and points_used.xyz (the fit's subsample; x y z in metres), fit.json and figure5.svg."
 )]
 pub struct ScanArgs {
     /// The scene (its [scanner] table sets the sweep, noise and processing).
@@ -44,18 +44,24 @@ pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
     // Settled as a trial settles it, so this is the scan a protocol would take.
     let prepared = PreparedTrial::new(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: args.yaw.to_radians() });
     let mut rng = SeedStream::new(args.seed).stream(0, Purpose::Oracle);
-    let Perceived { scan: result, points: processed, fit, sweep_s, fit_s } = perceive(prepared.scene(), &spec, &mut rng)?;
-    let fit = fit.context("fitting the superquadric to the scan")?;
-    let (scan_ms, total_ms) = (sweep_s * 1e3, (sweep_s + fit_s) * 1e3);
+    let perceived = perceive(prepared.scene(), &spec, &mut rng)?;
+    let percept = perceived.percept();
+    let Perceived { scan: result, points: processed, fit, sweep_s, fit_s, .. } = perceived;
     let truth = object.extents();
+    let fit =
+        fit.map_err(|e| anyhow::anyhow!(no_percept_reason(&object.name(), truth, spec.scanner.resolution_m, processed.eroded.len(), &e)))?;
+    let percept = percept.context("enclosing the scanned points")?;
+    let (scan_ms, total_ms) = (sweep_s * 1e3, (sweep_s + fit_s) * 1e3);
 
     let run = RunDir::create(&args.out)?;
     result.image.write_png(&run.path().join("range.png"))?;
     run.write_text("range.csv", &result.image.to_csv())?;
     run.write_text("points_raw.xyz", &xyz(&processed.raw))?;
+    run.write_text("points_object.xyz", &xyz(&processed.eroded))?;
     run.write_text("points_used.xyz", &xyz(&processed.subsampled))?;
     let value = serde_json::json!({
         "a": fit.a, "eps": fit.eps, "translation": fit.translation, "rotation_wxyz": fit.rotation_wxyz, "hwl": fit.hwl,
+        "percept_hwl_mm": percept.hwl_mm, "concavity": percept.concavity, "percept_w_yaw_rad": percept.frame.w_yaw_rad,
         "true_hwl": truth, "object": object.name(), "yaw_deg": args.yaw,
         "points": { "measured": processed.raw.len(), "shadowed": result.shadowed, "eroded": processed.eroded.len(), "used": processed.subsampled.len() },
         "rays": result.rays, "scan_ms": scan_ms, "total_ms": total_ms,
@@ -64,12 +70,12 @@ pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
     let fitted = fit.superquadric();
     let surface = fitted.top_view(&graspbench::shape::TopViewGrid::covering(&fitted, 0.003)).points();
     let title = format!(
-        "{} at yaw {}°: fitted h, w, l = {:.1}, {:.1}, {:.1} mm",
+        "{} at yaw {}°: perceived h, w, l = {:.1}, {:.1}, {:.1} mm",
         object.name(),
         args.yaw,
-        fit.hwl[0] * 1e3,
-        fit.hwl[1] * 1e3,
-        fit.hwl[2] * 1e3
+        percept.hwl_mm[0],
+        percept.hwl_mm[1],
+        percept.hwl_mm[2]
     );
     write_figure5(&run.path().join("figure5.svg"), &processed.raw, &processed.subsampled, &surface, &title)?;
     let path = run.commit()?;
@@ -85,18 +91,11 @@ pub(super) fn scan_cmd(args: &ScanArgs) -> Result<()> {
         processed.eroded.len(),
         processed.subsampled.len()
     );
-    let _ = writeln!(
-        out,
-        "fit: h, w, l = {:.1}, {:.1}, {:.1} mm (true {:.1}, {:.1}, {:.1}); ε = {:.2}, {:.2}",
-        fit.hwl[0] * 1e3,
-        fit.hwl[1] * 1e3,
-        fit.hwl[2] * 1e3,
-        truth[0] * 1e3,
-        truth[1] * 1e3,
-        truth[2] * 1e3,
-        fit.eps[0],
-        fit.eps[1]
-    );
+    let [h, w, l] = percept.hwl_mm;
+    let [th, tw, tl] = truth.map(|v| v * 1e3);
+    let _ = writeln!(out, "percept: h, w, l = {h:.1}, {w:.1}, {l:.1} mm (true {th:.1}, {tw:.1}, {tl:.1}): the enclosing extents of the cleaned points in the fitted frame; concavity {:.2}", percept.concavity);
+    let [sh, sw, sl] = percept.superquadric_hwl_mm;
+    let _ = writeln!(out, "superquadric: h, w, l = {sh:.1}, {sw:.1}, {sl:.1} mm; ε = {:.2}, {:.2}", fit.eps[0], fit.eps[1]);
     let _ = writeln!(out, "scan and processing {scan_ms:.1} ms, with the fit {total_ms:.1} ms; outputs in {}", path.display());
     print!("{out}");
     Ok(())

@@ -9,6 +9,9 @@ pub use lab::{
     LabSummary, LabTrial, PAPER_CUMULATIVE,
 };
 pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
+pub use perception::{
+    scan_once, summarize_object, summarize_perception, PerceptionObjectSummary, PerceptionScan, PerceptionStudy, PerceptionSummary,
+};
 pub use score::{bench_summary, score_lab, score_sim, BenchSummary, Checkpoint, FailedEpoch, LearnerScore};
 pub use session::{Episode, GraspSession};
 pub use stream::{ObjectStream, Retirement};
@@ -20,6 +23,7 @@ mod epoch;
 mod epoch_tests;
 mod lab;
 mod metrics;
+mod perception;
 mod score;
 mod session;
 mod stream;

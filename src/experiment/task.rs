@@ -8,7 +8,8 @@ use super::{GraspSession, LabStudy, Retirement, SimStudy};
 use crate::learn::LearnerParams;
 use crate::objects::{RandomBoxes, PAPER_OBJECTS};
 use crate::oracle::{GraspOracle, KinematicOracle, OracleSpec, Perception};
-use crate::scene::{Mount, SceneSpec};
+use crate::scene::spec::ScannerSpec;
+use crate::scene::{Mount, PerceptAttributes, SceneSpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -70,6 +71,14 @@ pub struct Task {
     pub study: TaskStudy,
 }
 
+/// The scene of a truth-perception task: the embedded scene with the scanner the v1 tasks
+/// were defined with. Such a task never scans, so a change of the default scanner (a wider
+/// window, new percept attributes) changes nothing it measures and must not make it a new
+/// version: its `[scanner]` table stays what it was.
+fn truth_scene() -> SceneSpec {
+    SceneSpec { scanner: ScannerSpec::v1(), ..SceneSpec::embedded() }
+}
+
 impl Task {
     /// Every task graspbench ships.
     pub fn all() -> Vec<Task> {
@@ -88,7 +97,19 @@ impl Task {
             seed: sim.seed,
             learner_params: sim.learner_params,
         };
-        let physics = OracleSpec::Physics { scene: Box::new(SceneSpec::embedded()), mount: Mount::Arm, perception: Perception::Truth };
+        let physics = OracleSpec::Physics { scene: Box::new(truth_scene()), mount: Mount::Arm, perception: Perception::Truth };
+        let lab = |id: &str, description: &str, scene: SceneSpec| Task {
+            id: id.into(),
+            description: description.into(),
+            checkpoints: vec![10, 20, 30],
+            study: TaskStudy::Lab {
+                scene: Box::new(scene),
+                objects: PAPER_OBJECTS.iter().map(|s| s.to_string()).collect(),
+                study: LabStudy { conditions: Vec::new(), ..LabStudy::default() },
+            },
+        };
+        let mut shape_scene = SceneSpec::embedded();
+        shape_scene.scanner.attributes = PerceptAttributes::ExtentsAndShape;
         vec![
             Task {
                 id: "sim-kinematic-v1".into(),
@@ -102,16 +123,12 @@ impl Task {
                 checkpoints: vec![50, 100, 200],
                 study: sim_study(physics, TaskProtocol { interactions: 200, classification_window: 150, ..protocol }, 12),
             },
-            Task {
-                id: "lab-v1".into(),
-                description: "the laboratory experiment: the paper's six objects, scanned, 20 runs × 30 trials per object".into(),
-                checkpoints: vec![10, 20, 30],
-                study: TaskStudy::Lab {
-                    scene: Box::new(SceneSpec::embedded()),
-                    objects: PAPER_OBJECTS.iter().map(|s| s.to_string()).collect(),
-                    study: LabStudy { conditions: Vec::new(), ..LabStudy::default() },
-                },
-            },
+            lab("lab-v1", "the laboratory experiment: the paper's six objects, scanned, 20 runs × 30 trials per object", SceneSpec::embedded()),
+            lab(
+                "lab-shape-v1",
+                "lab-v1 with section 4.1's shape attributes in the percept: h, w, l and the superquadric's ε1, ε2 and a concavity measure",
+                shape_scene,
+            ),
         ]
     }
 
@@ -258,7 +275,10 @@ mod tests {
         assert_eq!(t.hash(), Task::find("sim-kinematic-v1").unwrap().hash());
         assert_ne!(t.clone().with_epochs(100).hash(), t.hash());
         assert_ne!(t.clone().with_seed(2).hash(), t.hash());
-        assert_eq!(Task::find("nope").unwrap_err(), "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-physics-v1, lab-v1");
+        assert_eq!(
+            Task::find("nope").unwrap_err(),
+            "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-physics-v1, lab-v1, lab-shape-v1"
+        );
     }
 
     #[test]
@@ -272,6 +292,23 @@ mod tests {
         assert_eq!(quick.checkpoints, vec![10]);
         let TaskStudy::Lab { study, .. } = &quick.study else { unreachable!() };
         assert_eq!(study.window, 10);
+    }
+
+    #[test]
+    fn the_shape_task_adds_the_section_4_1_attributes_and_truth_tasks_ignore_the_scanner() {
+        let names = |id: &str| Task::find(id).unwrap().grader().percept_names();
+        assert_eq!(names("lab-v1"), ["h_mm", "w_mm", "l_mm"]);
+        assert_eq!(names("lab-shape-v1"), ["h_mm", "w_mm", "l_mm", "eps1", "eps2", "concavity"]);
+        assert_ne!(Task::find("lab-shape-v1").unwrap().hash(), Task::find("lab-v1").unwrap().hash());
+        // The truth-perception physics task keeps the v1 scanner whatever the default's; the
+        // rest of its scene is the embedded one.
+        let TaskStudy::Sim { oracle: OracleSpec::Physics { scene, .. }, .. } = Task::find("sim-physics-v1").unwrap().study else {
+            unreachable!()
+        };
+        assert_eq!(scene.scanner, ScannerSpec::v1());
+        assert_eq!(SceneSpec { scanner: SceneSpec::embedded().scanner, ..*scene }, SceneSpec::embedded());
+        // The default attributes are left out of the serialised scanner: a v1 scene keeps its form.
+        assert!(!serde_json::to_string(&ScannerSpec::v1()).unwrap().contains("attributes"));
     }
 
     #[test]

@@ -1,17 +1,19 @@
 //! The rapier grasp trial as an oracle: the same interface as the kinematic model, so every
-//! protocol runs on either. The percept is either the true (h, w, l) or, as in the paper, the
-//! extents of a superquadric fitted to a laser scan of the object; with the scan, the
-//! approach also aims with the fitted centroid and w axis (section 3.1's object-centred
-//! action frame), so perception errors turn into grasp errors as they do on a real robot.
+//! protocol runs on either. The percept is either the true (h, w, l) or, as in the paper, what
+//! a laser scan of the object shows: the overall extents of its cleaned points in the frame of
+//! a fitted superquadric (and, with `[scanner] attributes = "extents_and_shape"`, the
+//! superquadric's ε1, ε2 and a concavity measure); with the scan, the approach also aims with
+//! the perceived centre and w axis (section 3.1's object-centred action frame), so perception
+//! errors turn into grasp errors as they do on a real robot.
 
 use super::{Attempt, GraspOracle, Sight};
 use crate::learn::{Action, ActionSpace, Outcome, Percept};
 use crate::objects::{ObjectDims, TableObject};
-use crate::scan::perceive;
+use crate::scan::{beyond_outline, no_percept_reason, perceive};
 use crate::scene::Mount;
-use crate::scene::{ObjectGeometry, Placement, Primitive, SceneSpec};
+use crate::scene::{ObjectGeometry, PerceptAttributes, Placement, Primitive, SceneSpec};
 use crate::seed::ExpRng;
-use crate::shape::{ActionFrame, CanonicalForm};
+use crate::shape::{enclose, moments, ActionFrame, SweepGrid, MIN_POINTS};
 use crate::trial::{PreparedTrial, TrialOutcome, TrialReport};
 use nalgebra::Point3;
 use rand::Rng;
@@ -25,8 +27,8 @@ pub enum Perception {
     /// The true extents, and the true action frame.
     #[default]
     Truth,
-    /// The canonical (h, w, l) of a superquadric fitted to a laser scan (scene `[scanner]`),
-    /// and the fitted action frame.
+    /// A laser scan (scene `[scanner]`): the enclosing (h, w, l) of its points in the fitted
+    /// frame (and the scanner's extra attributes), and the perceived action frame.
     Scan,
 }
 
@@ -42,12 +44,16 @@ pub struct PhysicsOracle {
 }
 
 /// What one scan made of the object.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ScanPercept {
-    /// The fitted (h, w, l), mm (the points' bounding box where the fit failed).
-    pub hwl_mm: [f64; 3],
-    /// The fitted action frame (where the fit failed: the centre of the points' bounding box
-    /// with w along its shorter side; with no points at all, the true frame).
+    /// The learner's percept, in the order of the scanner's [`PerceptAttributes::names`]:
+    /// the enclosing (h, w, l), mm, then (with the shape attributes) ε1, ε2 and the
+    /// concavity. Where the fit failed: the points' enclosure in their principal frame, with
+    /// ε1 = ε2 = 1 (the fit's ellipsoid start: no shape was recovered).
+    pub values: Vec<f64>,
+    /// The fitted superquadric's own (h, w, l), mm (`None` where the fit failed).
+    pub superquadric_hwl_mm: Option<[f64; 3]>,
+    /// The action frame: the enclosing box's centre and w axis.
     pub frame: ActionFrame,
     /// Whether the superquadric fit succeeded.
     pub fitted: bool,
@@ -68,23 +74,46 @@ impl PhysicsOracle {
     }
 
     /// Scans the settled scene of `prepared` and fits a superquadric ([`perceive`]). Noise
-    /// comes from `rng`. Where the fit fails the percept is the bounding box of the object's
-    /// points (still what the robot saw); where the sweep fails or sees no object at all there
-    /// is no percept, and the error says why: the robot never falls back on the true pose.
-    pub fn scan_prepared(&self, prepared: &PreparedTrial, rng: &mut ExpRng) -> Result<ScanPercept, String> {
+    /// comes from `rng`. Where the fit fails the percept is the enclosure of the object's
+    /// points in their principal frame (still what the robot saw); where the sweep fails or
+    /// sees too few object points of `geometry` (the object scanned) there is no percept, and the error says why, naming the
+    /// object and its size: the robot never falls back on the true pose.
+    pub fn scan_prepared(&self, prepared: &PreparedTrial, geometry: &dyn ObjectGeometry, rng: &mut ExpRng) -> Result<ScanPercept, String> {
         let scene = prepared.scene();
         let seen = perceive(scene, &self.spec, rng).map_err(|e| format!("the scan failed: {e}"))?;
-        match seen.fit {
-            Ok(fit) => {
-                let c: CanonicalForm = fit.canonical();
-                let frame = ActionFrame { centroid_m: [c.centroid.x, c.centroid.y, c.centroid.z], w_yaw_rad: c.w_yaw };
-                Ok(ScanPercept { hwl_mm: c.hwl_mm, frame, fitted: true, points: seen.points.subsampled.len() })
-            }
-            Err(fit_error) => match bounding_box(&seen.points.eroded, scene.foam_top_z) {
-                Some((hwl_mm, frame)) => Ok(ScanPercept { hwl_mm, frame, fitted: false, points: seen.points.eroded.len() }),
-                None => Err(format!("the scan saw no object points ({fit_error})")),
-            },
+        let attributes = self.spec.scanner.attributes;
+        if let Some(p) = seen.percept() {
+            let points = seen.points.subsampled.len();
+            return Ok(ScanPercept {
+                values: p.values(attributes),
+                superquadric_hwl_mm: Some(p.superquadric_hwl_mm),
+                frame: p.frame,
+                fitted: true,
+                points,
+            });
         }
+        let fit_error = match &seen.fit {
+            Err(e) => e.to_string(),
+            Ok(_) => "no enclosure of the points".into(),
+        };
+        let reason = || {
+            let error =
+                crate::error::Error::InvalidParam { name: "fit".into(), value: fit_error.clone(), expected: "a superquadric".into() };
+            no_percept_reason(&geometry.name(), geometry.extents(), self.spec.scanner.resolution_m, seen.points.eroded.len(), &error)
+        };
+        if seen.points.eroded.len() < MIN_POINTS {
+            return Err(reason());
+        }
+        let yaw = principal_yaw(&seen.points.eroded);
+        let grid = SweepGrid { resolution_m: self.spec.scanner.resolution_m, height_m: self.spec.scanner.height_m };
+        let beyond = beyond_outline(&seen.scan.image, &seen.points, self.spec.scanner.height_m);
+        let e = enclose(&seen.points.eroded, &beyond, scene.foam_top_z, yaw, &grid).ok_or_else(reason)?;
+        let mut values = e.hwl_m.map(|v| v * 1e3).to_vec();
+        if attributes == PerceptAttributes::ExtentsAndShape {
+            values.extend([1.0, 1.0, e.concavity]);
+        }
+        let frame = ActionFrame { centroid_m: [e.centre.x, e.centre.y, e.centre.z], w_yaw_rad: e.w_yaw };
+        Ok(ScanPercept { values, superquadric_hwl_mm: None, frame, fitted: false, points: seen.points.eroded.len() })
     }
 
     /// Runs the trial for `object`, placed and aimed as `sight` says, and returns its full
@@ -117,25 +146,21 @@ fn geometry_of(object: &TableObject) -> Arc<dyn ObjectGeometry> {
     }
 }
 
-/// (h, w, l) in mm of the axis-aligned bounding box of `points` above the plane `table_z`,
-/// and a frame at its centre with w along the shorter horizontal side.
-fn bounding_box(points: &[Point3<f64>], table_z: f64) -> Option<([f64; 3], ActionFrame)> {
-    if points.is_empty() {
-        return None;
-    }
-    let range =
-        |f: fn(&Point3<f64>) -> f64| points.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    let (x, y, z) = (range(|p| p.x), range(|p| p.y), range(|p| p.z));
-    let h = z.1 - table_z;
-    let (a, b) = (x.1 - x.0, y.1 - y.0);
-    let yaw = if a <= b { 0.0 } else { std::f64::consts::FRAC_PI_2 };
-    let frame = ActionFrame { centroid_m: [(x.0 + x.1) / 2.0, (y.0 + y.1) / 2.0, table_z + h / 2.0], w_yaw_rad: yaw };
-    Some(([h * 1e3, a.min(b) * 1e3, a.max(b) * 1e3], frame))
+/// The yaw (rad) of the widest horizontal principal axis of `points`.
+fn principal_yaw(points: &[Point3<f64>]) -> f64 {
+    let m = moments(points);
+    let axis = m.axes.column(0);
+    axis.y.atan2(axis.x)
 }
 
 impl GraspOracle for PhysicsOracle {
+    /// The paper's h, w, l; with scan perception, whatever the scanner's `attributes` add
+    /// (true perception knows no shape exponents, so it keeps the three).
     fn percept_names(&self) -> Vec<String> {
-        vec!["h_mm".into(), "w_mm".into(), "l_mm".into()]
+        match self.perception {
+            Perception::Truth => PerceptAttributes::Extents.names(),
+            Perception::Scan => self.spec.scanner.attributes.names(),
+        }
     }
 
     fn action_space(&self) -> ActionSpace {
@@ -152,9 +177,9 @@ impl GraspOracle for PhysicsOracle {
                 let geometry = geometry_of(object);
                 let prepared = PreparedTrial::new(&self.spec, geometry.as_ref(), &placement);
                 let true_frame = Some(prepared.true_frame());
-                match self.scan_prepared(&prepared, rng) {
+                match self.scan_prepared(&prepared, geometry.as_ref(), rng) {
                     Ok(seen) => Sight {
-                        percept: Percept(seen.hwl_mm.to_vec()),
+                        percept: Percept(seen.values),
                         placement,
                         frame: Some(seen.frame),
                         true_frame,
@@ -162,7 +187,7 @@ impl GraspOracle for PhysicsOracle {
                         failure: None,
                     },
                     Err(reason) => Sight {
-                        percept: Percept(vec![f64::NAN; 3]),
+                        percept: Percept(vec![f64::NAN; self.percept_names().len()]),
                         placement,
                         frame: None,
                         true_frame,

@@ -85,7 +85,7 @@ pub fn lab_report(summary: &LabSummary, trials: &[LabTrial], files: &[String]) -
         summary.window,
         summary.seed,
         match summary.perception {
-            Perception::Scan => "the superquadric fitted to a laser scan before each trial",
+            Perception::Scan => "the extents of a laser scan before each trial, enclosed in the frame of a fitted superquadric",
             Perception::Truth => "the true extents (no scan)",
         },
         summary.wall_s,
@@ -175,22 +175,24 @@ fn or_dash(v: Option<f64>, decimals: usize) -> String {
 
 fn write_perception(md: &mut String, objects: &[(&str, &LabObjectSummary)]) {
     let _ = writeln!(md, "## What the scanner perceived\n");
-    let _ = writeln!(md, "The fitted superquadric's extents (mean ± sd over every trial) against the object's true extents, mm; the median error of the perceived centroid and of the w axis' direction; the trials whose fit failed (their percept was the scanned points' bounding box).\n");
+    let _ = writeln!(md, "The perceived extents, the enclosing extents of the cleaned scan points in the fitted frame (mean ± sd over every trial, and the sd in % of the true extent), against the object's true overall extents, mm; the median error of the perceived centroid (the enclosing box's centre) and of the w axis' direction; the trials whose superquadric fit failed (their percept was the points' enclosure in their principal frame). `graspbench paper perception` measures the same percept over yaws 0–90° and noise seeds.\n");
     let _ = writeln!(
         md,
-        "| object | true h / w / l | seen h | seen w | seen l | median centroid error (mm) | median yaw error (deg) | failed fits |"
+        "| object | true h / w / l | seen h | seen w | seen l | spread h / w / l (%) | median centroid error (mm) | median yaw error (deg) | failed fits |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
     for &(name, o) in objects {
         let [h, w, l] = o.true_hwl_mm;
         let seen: Vec<String> = (0..3).map(|i| format!("{:.1} ± {:.1}", o.seen_hwl_mm[i], o.seen_hwl_sd_mm[i])).collect();
+        let spread: Vec<String> = (0..3).map(|i| format!("{:.1}", 100.0 * o.seen_hwl_sd_mm[i] / o.true_hwl_mm[i])).collect();
         let _ = writeln!(
             md,
-            "| {} | {h:.1} / {w:.1} / {l:.1} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {h:.1} / {w:.1} / {l:.1} | {} | {} | {} | {} | {} | {} | {} |",
             display_name(name),
             seen[0],
             seen[1],
             seen[2],
+            spread.join(" / "),
             or_dash(o.median_centroid_error_mm, 1),
             or_dash(o.median_yaw_error_deg, 1),
             o.fit_failures
@@ -345,13 +347,13 @@ fn write_spool(md: &mut String, spool: &LabObjectSummary, trials: &[LabTrial], s
     // What the fit made of the concavity: did it span the end caps, or follow the core?
     let covers = sw >= 0.9 * w && sl >= 0.9 * l;
     let fit_text = if covers {
-        "The superquadric is convex, so the fitted extents cover the end caps and hide the concavity between them"
+        "The superquadric is convex and follows the core, but the percept encloses the scanned points, so its extents cover the end caps"
     } else {
-        "The superquadric is convex and cannot follow both the end caps and the narrow core: here the fit falls short of the end caps, so the percept understates the object's overall extents and hides the concavity the other way round"
+        "The percept falls short of the end caps here, so it understates the object's overall extents"
     };
     let _ = writeln!(
         md,
-        "The spool's end caps are wider than the core between them. {fit_text}: we perceive h / w / l = {sh:.1} / {sw:.1} / {sl:.1} mm against true overall extents of {h:.1} / {w:.1} / {l:.1} mm, and nothing in the percept tells the learner about the step between caps and core. The paper finds that the learner nevertheless picks out φ < 30°, avoiding approaches that hit an end cap, the main cause of its failures on this object.\n"
+        "The spool's end caps are wider than the core between them. {fit_text}: we perceive h / w / l = {sh:.1} / {sw:.1} / {sl:.1} mm against true overall extents of {h:.1} / {w:.1} / {l:.1} mm; with the paper's three extents nothing in the percept tells the learner about the step between caps and core (the `lab-shape-v1` task adds a concavity measure that does). The paper finds that the learner nevertheless picks out φ < 30°, avoiding approaches that hit an end cap, the main cause of its failures on this object.\n"
     );
     let mine: Vec<&LabTrial> = trials.iter().filter(|t| t.object == "spool").collect();
     if mine.is_empty() {

@@ -4,6 +4,7 @@
 pub use lab_figures::{lab_figure_stem, paper_figure, write_lab_figures};
 pub use lab_markdown::lab_report;
 pub use leaderboard::{leaderboard, write_leaderboard, Leaderboard};
+pub use perception::{perception_report, perception_table, shape_table, write_perception_csv, write_perception_figure};
 pub use records::{
     build_dirty, read_trials_scatter, scatter_from_results, write_lab_trials_csv, write_trials_csv, InputSources, Manifest, RunDir,
 };
@@ -19,6 +20,7 @@ pub mod lab_figures;
 pub mod lab_markdown;
 mod leaderboard;
 pub mod markdown;
+mod perception;
 pub mod plot;
 mod records;
 mod redraw;

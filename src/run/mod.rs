@@ -11,12 +11,14 @@ pub use bench::{merge_bench, run_bench, run_bench_shard, BenchOptions, Shard, Sh
 pub use checkpoint::CheckpointDir;
 pub use crosscheck::{run_crosscheck, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
 pub use lab::{run_lab, LabRunOptions, LabRunOutput};
+pub use perception::{run_perception, PerceptionRunOptions, PerceptionRunOutput};
 pub use sim::{run_sim, PhysicsSim, SimRunOptions, SimRunOutput};
 
 mod bench;
 mod checkpoint;
 mod crosscheck;
 mod lab;
+mod perception;
 mod sim;
 
 use crate::error::{Error, Result};

@@ -8,9 +8,9 @@
 //! [`range`] turns the raw range image into the fit's constraints (section 3.1): erosion
 //! against spurious measurements, removal of the table and pad, subsampling.
 
-pub use crate::scene::spec::ScannerSpec;
-pub use perceive::{perceive, Perceived};
-pub use range::{process, ProcessedScan, RangeImage};
+pub use crate::scene::spec::{PerceptAttributes, ScannerSpec};
+pub use perceive::{no_percept_reason, perceive, Perceived, ShapePercept};
+pub use range::{beyond_outline, process, ProcessedScan, RangeImage};
 pub use scanner::{scan, ScanResult};
 
 mod perceive;

@@ -86,6 +86,8 @@ pub struct ProcessedScan {
     pub eroded: Vec<Point3<f64>>,
     /// The eroded points subsampled: the fit's constraints (figure 5b).
     pub subsampled: Vec<Point3<f64>>,
+    /// The grid cells (ix, iy) of `eroded`, in the same order.
+    pub cells: Vec<(usize, usize)>,
 }
 
 /// Cleans the image in three morphological steps and subsamples it:
@@ -95,8 +97,8 @@ pub struct ProcessedScan {
 ///    only if every cell within the radius is an object cell, which removes isolated spurious
 ///    returns) and dilated back inside the original mask (which restores the outline the
 ///    erosion took, so the object does not shrink);
-/// 3. a cell whose height is more than 5 mm from the median of the object cells among its
-///    3 × 3 neighbours is a spurious return inside the object and is dropped;
+/// 3. a cell with fewer than two object cells within 5 mm of its height among its 3 × 3
+///    neighbours is a spurious return inside the object and is dropped;
 ///
 /// then the surviving cells are subsampled on a regular stride to about `target` points.
 pub fn process(image: &RangeImage, background_z: f64, tolerance: f64, radius: usize, target: usize) -> ProcessedScan {
@@ -117,10 +119,35 @@ pub fn process(image: &RangeImage, background_z: f64, tolerance: f64, radius: us
     let eroded: Vec<Point3<f64>> = kept.iter().filter_map(|&(ix, iy)| image.get(ix, iy)).collect();
     let subsampled =
         kept.iter().filter(|(ix, iy)| ix % stride == 0 && iy % stride == 0).filter_map(|&(ix, iy)| image.get(ix, iy)).collect();
-    ProcessedScan { raw: image.points(), eroded, subsampled }
+    ProcessedScan { raw: image.points(), eroded, subsampled, cells: kept }
 }
 
-/// Height difference from the local median beyond which a cell is a spurious return, m.
+/// Where the table showed through just outside the object: for every cell 4-adjacent to an
+/// object cell of `scan` but not on the object itself (table, pad, shadow or dropout), the
+/// point its laser ray passes at the height of that object neighbour. The laser sits
+/// `height_m` above the table over x = 0 of its stripe, so the ray to table point (x, y)
+/// passes height z at (x (1 − z/H), y). The object's true edge lies between the outermost
+/// object point and these: half a cell out from the points on average for an edge along the
+/// grid, next to nothing for a slanted one, whose outermost points come close to it.
+pub fn beyond_outline(image: &RangeImage, scan: &ProcessedScan, height_m: f64) -> Vec<Point3<f64>> {
+    let mut object = vec![false; image.n_x * image.n_y];
+    for &(ix, iy) in &scan.cells {
+        object[iy * image.n_x + ix] = true;
+    }
+    let mut out = Vec::new();
+    for (&(ix, iy), p) in scan.cells.iter().zip(&scan.eroded) {
+        let neighbours = [(ix.wrapping_sub(1), iy), (ix + 1, iy), (ix, iy.wrapping_sub(1)), (ix, iy + 1)];
+        for (x, y) in neighbours {
+            if x < image.n_x && y < image.n_y && !object[y * image.n_x + x] {
+                let (tx, ty) = (image.origin_m[0] + x as f64 * image.resolution_m, image.origin_m[1] + y as f64 * image.resolution_m);
+                out.push(Point3::new(tx * (1.0 - p.z / height_m), ty, p.z));
+            }
+        }
+    }
+    out
+}
+
+/// Height difference within which a neighbour supports a cell as a real surface point, m.
 const SPIKE_M: f64 = 0.005;
 
 /// Binary erosion (`erode`) or dilation of a mask with a square of radius `r`; outside the
@@ -141,12 +168,17 @@ fn morph(mask: &[bool], n_x: usize, n_y: usize, r: usize, erode: bool) -> Vec<bo
         .collect()
 }
 
-/// Whether cell (ix, iy) sticks out by more than `limit` from the median of the object cells
-/// among its 3 × 3 neighbours (background cells are left out, so the object's own corners
-/// are not mistaken for spikes).
+/// Whether cell (ix, iy) is a spurious return: fewer than two of the object cells among its
+/// 3 × 3 neighbours lie within `limit` of its height. A point on a real surface has
+/// neighbours at its own height, however narrow the surface (a one-cell ledge along an edge
+/// has two, the cells before and after it along the edge); a return at a random height has
+/// none. (Comparing with the neighbours' median instead would drop a narrow ledge beside a
+/// taller part, such as the eraser's felt base beside its body, whose median is the body's.)
+/// Background cells are left out, and a cell with fewer than three object neighbours is
+/// kept (an outline corner has nothing to compare with).
 fn is_spike(image: &RangeImage, mask: &[bool], ix: usize, iy: usize, limit: f64) -> bool {
     let Some(p) = image.get(ix, iy) else { return false };
-    let mut zs: Vec<f64> = Vec::with_capacity(9);
+    let (mut neighbours, mut near) = (0, 0);
     for dy in -1isize..=1 {
         for dx in -1isize..=1 {
             let (x, y) = (ix as isize + dx, iy as isize + dy);
@@ -158,16 +190,13 @@ fn is_spike(image: &RangeImage, mask: &[bool], ix: usize, iy: usize, limit: f64)
                 && mask[y as usize * image.n_x + x as usize]
             {
                 if let Some(q) = image.get(x as usize, y as usize) {
-                    zs.push(q.z);
+                    neighbours += 1;
+                    near += usize::from((q.z - p.z).abs() <= limit);
                 }
             }
         }
     }
-    if zs.len() < 3 {
-        return false;
-    }
-    zs.sort_by(f64::total_cmp);
-    (p.z - zs[zs.len() / 2]).abs() > limit
+    neighbours >= 3 && near < 2
 }
 
 #[cfg(test)]

@@ -94,12 +94,16 @@ pub fn scan(
             if rng.random::<f64>() < spec.dropout {
                 continue;
             }
-            let z = if rng.random::<f64>() < spec.outliers {
-                rng.random_range(0.0..spec.outlier_max_height_m)
+            let point = if rng.random::<f64>() < spec.outliers {
+                // A spurious return is a wrong range along the laser ray, as triangulation
+                // measures it: the point where the ray passes the drawn height.
+                let z: f64 = rng.random_range(0.0..spec.outlier_max_height_m);
+                laser + dir * ((z - laser.z) / dir.z)
             } else {
-                hit.z + spec.range_noise_m * rng.sample::<f64, _>(StandardNormal)
+                let z = hit.z + spec.range_noise_m * rng.sample::<f64, _>(StandardNormal);
+                Point3::new(hit.x, hit.y, z).coords
             };
-            image.set(ix, iy, Point3::new(hit.x, hit.y, z));
+            image.set(ix, iy, Point3::from(point));
         }
     }
     Ok(ScanResult { image, head_to_world_first: first.unwrap_or_else(Iso::identity), rays, shadowed })

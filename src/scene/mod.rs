@@ -6,7 +6,7 @@ pub use arm::{tool_transform, ArmRig};
 pub use carrier::{Carrier, CarrierStop, FreeGripper, Mount};
 pub use gripper::Gripper;
 pub use object::{check_name, check_object_arg, ObjectGeometry, Primitive};
-pub use spec::{SceneSpec, DEFAULT_SCENE, EMBEDDED, EMBEDDED_SCENE};
+pub use spec::{PerceptAttributes, SceneSpec, DEFAULT_SCENE, EMBEDDED, EMBEDDED_SCENE};
 
 mod arm;
 mod carrier;

@@ -52,7 +52,23 @@ impl ObjectGeometry for Primitive {
     fn name(&self) -> String {
         Primitive::name(self)
     }
+    /// A cylinder's surface as a fine triangle mesh (256 sides: within 0.01 mm of the circle
+    /// for the objects a gripper takes). parry casts rays on a cylinder by GJK on its support
+    /// map, which reports hits a few millimetres past the rim of its flat ends for rays
+    /// that graze them, as a scanner's do; a triangle mesh's ray casts are exact.
+    fn visual_shape(&self) -> Option<SharedShape> {
+        match *self {
+            Primitive::Cylinder { d, l } => {
+                let (vertices, indices) = Cylinder::new((l / 2.0) as f32, (d / 2.0) as f32).to_trimesh(CYLINDER_SIDES);
+                SharedShape::trimesh(vertices, indices).ok()
+            }
+            Primitive::Box { .. } | Primitive::Sphere { .. } => None,
+        }
+    }
 }
+
+/// Sides of the triangle mesh a primitive cylinder shows the scanner.
+const CYLINDER_SIDES: u32 = 256;
 
 /// A primitive object, sizes in metres.
 #[derive(Debug, Clone, Copy, PartialEq)]

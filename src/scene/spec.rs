@@ -451,6 +451,62 @@ pub struct ScannerSpec {
     pub erosion_radius: usize,
     /// Subsample the object's points to about this many.
     pub target_points: usize,
+    /// What the percept holds: the paper's three extents, or those and section 4.1's shape
+    /// attributes. Left out of the serialised scene when it is the default, so a scene (and a
+    /// task embedding it) written before the field existed keeps its exact form.
+    #[serde(default, skip_serializing_if = "PerceptAttributes::is_extents")]
+    pub attributes: PerceptAttributes,
+}
+
+impl ScannerSpec {
+    /// The scanner of graspbench's first scene file, frozen: what the truth-perception tasks
+    /// (`sim-physics-v1`) embed, since they never scan and must keep their definition when the
+    /// default scanner changes.
+    pub fn v1() -> Self {
+        ScannerSpec {
+            height_m: 0.35,
+            baseline_m: 0.08,
+            half_window_m: [0.10, 0.10],
+            resolution_m: 0.0015,
+            range_noise_m: 0.0005,
+            dropout: 0.01,
+            outliers: 0.002,
+            outlier_max_height_m: 0.15,
+            background_tolerance_m: 0.003,
+            erosion_radius: 1,
+            target_points: 2000,
+            attributes: PerceptAttributes::Extents,
+        }
+    }
+}
+
+/// The attributes of a scan percept (the scene file's `[scanner] attributes`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PerceptAttributes {
+    /// The paper's section 3.1 percept: h, w, l (mm).
+    #[default]
+    Extents,
+    /// h, w, l and section 4.1's shape attributes: the superquadric's ε1 and ε2 and the
+    /// concavity measure (the enclosing box's volume fraction not under the scanned surface).
+    ExtentsAndShape,
+}
+
+impl PerceptAttributes {
+    /// Whether these are the paper's three extents alone.
+    pub fn is_extents(&self) -> bool {
+        *self == PerceptAttributes::Extents
+    }
+
+    /// The names of the percept's attributes, in order (the learner's feature names).
+    pub fn names(self) -> Vec<String> {
+        let extents = ["h_mm", "w_mm", "l_mm"];
+        let shape = ["eps1", "eps2", "concavity"];
+        match self {
+            PerceptAttributes::Extents => extents.iter().map(|s| s.to_string()).collect(),
+            PerceptAttributes::ExtentsAndShape => extents.iter().chain(&shape).map(|s| s.to_string()).collect(),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -472,8 +528,8 @@ mod tests {
     #[test]
     fn every_field_is_checked_nan_and_bounds_included() {
         let cases = [
-            (("half_window_m = [0.10, 0.10]", "half_window_m = [nan, 0.10]"), "field `scanner.half_window_m`: NaN is not a finite number"),
-            (("half_window_m = [0.10, 0.10]", "half_window_m = [0.10, -0.1]"), "field `scanner.half_window_m`: -0.1 must be positive"),
+            (("half_window_m = [0.16, 0.16]", "half_window_m = [nan, 0.16]"), "field `scanner.half_window_m`: NaN is not a finite number"),
+            (("half_window_m = [0.16, 0.16]", "half_window_m = [0.16, -0.1]"), "field `scanner.half_window_m`: -0.1 must be positive"),
             (("erosion_radius = 1 ", "erosion_radius = 1000 "), "field `scanner.erosion_radius`: 1000 must be from 0 to 10"),
             (("target_points = 2000", "target_points = 0"), "field `scanner.target_points`: 0 must be from 11 to 100000"),
             (("extra_substeps = 0", "extra_substeps = 1000"), "field `foam.extra_substeps`: 1000 must be from 0 to 32"),

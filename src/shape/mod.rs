@@ -11,19 +11,21 @@
 //! Facets: [`Superquadric`] (inside–outside function, surface, support function) in
 //! `superquadric.rs`, its top view in `top_view.rs`, point clouds in `cloud.rs`, the cost and
 //! its Jacobian in `superquadric_cost.rs`, the starts in `superquadric_start.rs`, the fit in
-//! `superquadric_fit.rs`, the top view's outline in `outline.rs` and the canonical form in
-//! `percept.rs`.
+//! `superquadric_fit.rs`, the top view's outline in `outline.rs`, the canonical form in
+//! `percept.rs` and the enclosing extents a scan percept reports in `enclosure.rs`.
 
 pub use cloud::{check_cloud, moments, non_isolated, parse_xyz, read_xyz, CloudMoments, MIN_POINTS};
+pub use enclosure::{enclose, Enclosure, SweepGrid, YAW_SEARCH_DEG};
 pub use frame::{approach_rotation, wrap_deg, yaw_of, ActionFrame};
 pub use outline::convex_hull_2d;
 pub use percept::{axis_angle, CanonicalForm};
 pub use superquadric::{Axis, Superquadric};
 pub use superquadric_cost::{A_BOUNDS, EPS_BOUNDS};
-pub use superquadric_fit::{fit_superquadric, FitOptions, SuperquadricFit};
+pub use superquadric_fit::{fit_superquadric, FitOptions, SuperquadricFit, RESTING_EPS_BOUNDS, START_TIE};
 pub use top_view::{TopView, TopViewGrid};
 
 mod cloud;
+mod enclosure;
 mod frame;
 mod outline;
 mod percept;

@@ -57,6 +57,11 @@ impl Outline {
         Outline { hull: hull.iter().map(|h| Vector3::new(h[0], h[1], 0.0)).collect(), spacing, perimeter }
     }
 
+    /// The largest distance between two points of the footprint, m.
+    pub fn diameter(&self) -> f64 {
+        self.hull.iter().flat_map(|a| self.hull.iter().map(move |b| (a - b).norm())).fold(0.0, f64::max)
+    }
+
     /// `max d·p` over the cloud for a horizontal direction `d`, m.
     pub fn support(&self, d: &Vector3<f64>) -> f64 {
         self.hull.iter().map(|h| d.dot(h)).fold(f64::NEG_INFINITY, f64::max)

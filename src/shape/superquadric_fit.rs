@@ -22,7 +22,12 @@
 //!    free-space residuals that keep the solid off the cells just outside the cloud's outline
 //!    (see the `outline` module), and a fit whose outline still reaches past the cloud's is
 //!    ruled out (a box and a standing cylinder fit the flat top of a disk about equally well,
-//!    the rim being a cell wide).
+//!    the rim being a cell wide). Losses within [`START_TIE`] (2%) of the lowest are a tie,
+//!    which goes to the earlier start in their fixed order (standing, then lying along the
+//!    footprint's long and its short principal axis): the order follows the cloud's own axes,
+//!    so the choice does not depend on where the object points, and a noise draw cannot flip
+//!    it between near-equal minima. Resting on a table, ε is bounded by
+//!    [`RESTING_EPS_BOUNDS`] (0.1 to 1), so the solid cannot pinch and trade extent for it.
 //! 5. **Refinement**: iteratively reweighted runs, the last on every point. The weights are
 //!    renewed before each run from the current fit: a Cauchy weight `1/(1 + (d/c)²)` of each
 //!    point's distance d to the surface, scale `c = 2.5 · 1.4826 · median |d|`, so that spurious
@@ -48,7 +53,7 @@ use super::cloud::{check_cloud, non_isolated, MIN_POINTS};
 use super::outline::Outline;
 use super::percept::CanonicalForm;
 use super::superquadric::Superquadric;
-use super::superquadric_cost::{distances, SolinaCost, EPS_BOUNDS, N_PARAMS, P_E1};
+use super::superquadric_cost::{distances, SolinaCost, A_BOUNDS, EPS_BOUNDS, N_PARAMS, P_E1};
 use super::superquadric_start::{quantile, starts, superquadric_of, Start};
 use crate::error::{Error, Result};
 use crate::math::Iso;
@@ -86,7 +91,16 @@ pub struct FitOptions {
     pub max_points: Option<usize>,
     /// Levenberg–Marquardt iterations per refinement run. Default 50.
     pub max_iterations: usize,
+    /// Bounds on ε1 and ε2. Default [`EPS_BOUNDS`]; resting on a table ([`FitOptions::on_table`])
+    /// [`RESTING_EPS_BOUNDS`].
+    pub eps_bounds: [f64; 2],
 }
+
+/// The bounds on ε of an object resting on a table: 0.1 to 1. Above 1 the superquadric
+/// pinches towards a diamond whose tips reach far beyond its body, so a fit to a box-like
+/// top view could trade extent for pinching (the stapler's l grew from 152 to 260 mm with its
+/// yaw); the section 3.1 objects (blocks, cylinders, their composites) need no ε above 1.
+pub const RESTING_EPS_BOUNDS: [f64; 2] = [0.1, 1.0];
 
 impl Default for FitOptions {
     fn default() -> Self {
@@ -101,6 +115,7 @@ impl Default for FitOptions {
             refine_points: 400,
             max_points: Some(1000),
             max_iterations: 50,
+            eps_bounds: EPS_BOUNDS,
         }
     }
 }
@@ -108,7 +123,7 @@ impl Default for FitOptions {
 impl FitOptions {
     /// The defaults, resting on the table z = `table_z` (m).
     pub fn on_table(table_z: f64) -> Self {
-        FitOptions { table_z: Some(table_z), ..FitOptions::default() }
+        FitOptions { table_z: Some(table_z), eps_bounds: RESTING_EPS_BOUNDS, ..FitOptions::default() }
     }
 }
 
@@ -151,11 +166,18 @@ impl SuperquadricFit {
     }
 }
 
+/// The floor of the robust scale, m: a tenth of a millimetre, below a laser scanner's range
+/// noise. On noise-free points the median distance collapses towards zero, and with it the
+/// Cauchy scale: every point the current fit misses by more than a few micrometres would be
+/// weighted out, and the refinement could never correct the start it began from (an exactly
+/// flat box top then kept a start 5 mm too narrow).
+const SIGMA_FLOOR_M: f64 = 1e-4;
+
 /// The robust scale of residuals `d`: 1.4826 · median |d| (the standard deviation for
-/// Gaussian residuals), at least 10 µm.
+/// Gaussian residuals), at least [`SIGMA_FLOOR_M`].
 fn robust_sigma(d: &[(f64, f64)]) -> f64 {
     let mut abs: Vec<f64> = d.iter().map(|x| x.0.abs()).collect();
-    (1.4826 * quantile(&mut abs, 0.5)).max(1e-5)
+    (1.4826 * quantile(&mut abs, 0.5)).max(SIGMA_FLOOR_M)
 }
 
 /// Residual multipliers for the next run: the square root of the Cauchy weight
@@ -175,6 +197,29 @@ fn weights(d: &[(f64, f64)], geometric: bool) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// The margin of the semi-axis bound of a resting fit over half the footprint's diameter
+/// (range noise and the grid's quantisation of the outline).
+const A_MARGIN: f64 = 0.03;
+
+/// Start losses within this fraction of the best are a tie (module docs, step 4).
+pub const START_TIE: f64 = 0.02;
+
+/// The tie rule of start selection: the lowest loss among the starts consistent with the
+/// outline (all of them if none is), except that a start whose loss is within [`START_TIE`]
+/// of it and that comes earlier in the fixed order of the starts (standing, lying along the
+/// footprint's long axis, lying along its short axis: an order of the cloud's own principal
+/// axes, never of the world's) wins. Noise can reorder near-equal minima from one scan to the
+/// next; the order cannot.
+fn pick_start(scores: &[(bool, f64)]) -> Option<usize> {
+    let consistent = scores.iter().any(|s| !s.0);
+    let eligible = |s: &(bool, f64)| !consistent || !s.0;
+    let lowest = scores.iter().filter(|s| eligible(s)).map(|s| s.1).fold(f64::INFINITY, f64::min);
+    if !lowest.is_finite() {
+        return scores.iter().position(eligible);
+    }
+    scores.iter().position(|s| eligible(s) && s.1 <= lowest + START_TIE * lowest.abs())
 }
 
 /// Free-space samples with the stiffness that makes them weigh like `factor` times a cloud
@@ -197,17 +242,27 @@ fn run(
     start: &Start,
     p: &mut [f64; N_PARAMS],
     max_iter: usize,
-    geometric: bool,
+    options: &FitOptions,
     volume: bool,
     free: Option<(&[Point3<f64>], f64)>,
 ) -> (f64, usize) {
-    let w = weights(&distances(points, p, &start.base, start.table), geometric);
+    let w = weights(&distances(points, p, &start.base, start.table), options.geometric);
     let mut problem = SolinaCost::new(points, &w, start.base, start.table, max_iter);
     problem.volume = volume;
     problem.free = free;
+    let [lo, hi] = options.eps_bounds;
+    for par in &mut problem.pars[P_E1..P_E1 + 2] {
+        (par.limit_low, par.limit_up) = (lo, hi);
+    }
+    for par in &mut problem.pars[..3] {
+        par.limit_up = start.a_max;
+    }
     let mut x = *p;
+    for a in &mut x[..3] {
+        *a = a.min(start.a_max);
+    }
     for e in &mut x[P_E1..P_E1 + 2] {
-        *e = e.clamp(EPS_BOUNDS[0], EPS_BOUNDS[1]);
+        *e = e.clamp(lo, hi);
     }
     match problem.mpfit(&mut x) {
         Ok(status) if x.iter().all(|v| v.is_finite()) => {
@@ -274,8 +329,19 @@ impl<'a> Scene<'a> {
         if core.len() < points.len() {
             moments = super::cloud::moments(&core);
         }
-        let starts = starts(&core, &moments, options.table_z);
+        let mut starts = starts(&core, &moments, options.table_z);
         let outline = options.table_z.map(|_| Outline::of(&core));
+        // Resting on a table, a top view sees the whole footprint: no semi-axis of a fit can
+        // be longer than half the footprint's diameter (or the object taller than that) and
+        // still stay inside the outline. Bounded so, a composite object (the screwdriver's
+        // handle and thin shaft) cannot drive the fit to an ellipsoid far longer than itself.
+        if let Some(o) = &outline {
+            let top = core.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max) - options.table_z.unwrap_or(0.0);
+            let a_max = (0.5 * o.diameter().max(top) * (1.0 + A_MARGIN)).clamp(A_BOUNDS[0], A_BOUNDS[1]);
+            for s in &mut starts {
+                s.a_max = a_max;
+            }
+        }
         // Where the table showed through: a quarter spacing outside the outline. The true edge
         // lies between the last cell on the object and the first on the table: half a cell out
         // on average for an edge along the grid, less for a slanted one, whose outermost cells
@@ -296,7 +362,7 @@ impl<'a> Scene<'a> {
         let mut fitted = Vec::with_capacity(self.starts.len());
         for start in &self.starts {
             let mut p = start.params;
-            let (cost, it) = run(&sub, start, &mut p, o.start_iterations, o.geometric, true, held(&self.coarse, sub.len(), 1.0));
+            let (cost, it) = run(&sub, start, &mut p, o.start_iterations, o, true, held(&self.coarse, sub.len(), 1.0));
             iterations += it;
             if cost.is_finite() {
                 fitted.push((start, p, distances(&sub, &p, &start.base, start.table)));
@@ -310,7 +376,8 @@ impl<'a> Scene<'a> {
             let excess = self.outline.as_ref().map_or(0.0, |ol| ol.excess(&superquadric_of(p, start), 3.0 * c + ol.spacing));
             (excess > 0.0, loss(d))
         };
-        let best = fitted.iter().map(score).enumerate().min_by(|(_, x), (_, y)| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1))).map(|(i, _)| i);
+        let scores: Vec<(bool, f64)> = fitted.iter().map(score).collect();
+        let best = pick_start(&scores);
         let (start, p, _) = best.map(|i| fitted.swap_remove(i)).ok_or_else(|| Error::InvalidParam {
             name: "point cloud".into(),
             value: format!("{} points", self.points.len()),
@@ -345,7 +412,7 @@ impl<'a> Scene<'a> {
         for round in 0..rounds {
             let cloud = if round + 1 < rounds { &middle[..] } else { last.as_deref().unwrap_or(self.points) };
             let free = if hold { held(&self.fine, cloud.len(), 10.0) } else { None };
-            let (c, it) = run(cloud, start, &mut p, o.max_iterations, o.geometric, o.refine_volume_factor, free);
+            let (c, it) = run(cloud, start, &mut p, o.max_iterations, o, o.refine_volume_factor, free);
             iterations += it;
             if c.is_finite() {
                 cost = c;

@@ -14,6 +14,8 @@ pub(crate) struct Start {
     pub base: Matrix3<f64>,
     pub params: [f64; N_PARAMS],
     pub table: Option<(f64, usize)>,
+    /// The upper bound of every semi-axis, m: [`A_BOUNDS`]' unless the fit narrows it.
+    pub a_max: f64,
 }
 
 /// The `q`-quantile (0..1) of `v` (reordered in place), by linear interpolation between order
@@ -61,7 +63,7 @@ pub(crate) fn starts(points: &[Point3<f64>], m: &CloudMoments, table_z: Option<f
                     // Local z along principal axis k; x, y the next ones cyclically (right-handed).
                     let (i, j) = ((k + 1) % 3, (k + 2) % 3);
                     let base = Matrix3::from_columns(&[axes[i], axes[j], axes[k]]);
-                    Start { base, params: initial([ranges[i].1, ranges[j].1, ranges[k].1], centre), table: None }
+                    Start { base, params: initial([ranges[i].1, ranges[j].1, ranges[k].1], centre), table: None, a_max: A_BOUNDS[1] }
                 })
                 .collect()
         }
@@ -75,9 +77,24 @@ pub(crate) fn starts(points: &[Point3<f64>], m: &CloudMoments, table_z: Option<f
             let centre = Vector3::new(c.x, c.y, z + av) + h0 * m0 + h1 * m1;
             let up = Vector3::z();
             vec![
-                Start { base: Matrix3::from_columns(&[h0, up.cross(&h0), up]), params: initial([s0, s1, av], centre), table: Some((z, 2)) },
-                Start { base: Matrix3::from_columns(&[up, h0.cross(&up), h0]), params: initial([av, s1, s0], centre), table: Some((z, 0)) },
-                Start { base: Matrix3::from_columns(&[up, h1.cross(&up), h1]), params: initial([av, s0, s1], centre), table: Some((z, 0)) },
+                Start {
+                    base: Matrix3::from_columns(&[h0, up.cross(&h0), up]),
+                    params: initial([s0, s1, av], centre),
+                    table: Some((z, 2)),
+                    a_max: A_BOUNDS[1],
+                },
+                Start {
+                    base: Matrix3::from_columns(&[up, h0.cross(&up), h0]),
+                    params: initial([av, s1, s0], centre),
+                    table: Some((z, 0)),
+                    a_max: A_BOUNDS[1],
+                },
+                Start {
+                    base: Matrix3::from_columns(&[up, h1.cross(&up), h1]),
+                    params: initial([av, s0, s1], centre),
+                    table: Some((z, 0)),
+                    a_max: A_BOUNDS[1],
+                },
             ]
         }
     }

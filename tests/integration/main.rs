@@ -9,6 +9,7 @@ mod lab;
 mod learners;
 mod objects;
 mod paper_sim;
+mod perception;
 mod properties;
 mod references;
 mod results;

@@ -655,7 +655,11 @@ fn fit_bounds(name: &str, truth: [f64; 3]) -> ([f64; 3], [f64; 3]) {
         "balsa_block" => [2.0, 2.0, 3.0],
         "eraser" => [1.0, 8.0, 9.0],
         "flashlight" => [4.0, 8.0, 10.0],
-        "screwdriver" => [1.0, 2.0, 2.0],
+        // One superquadric for a 30 mm handle and a 6 mm shaft: since the scan window holds
+        // the whole shaft (its tip is 149 mm from the centroid), the fit spans both and comes
+        // out thinner than the handle; the percept's extents are the points' enclosure
+        // (tests/integration/perception.rs holds them to max(5%, 3 mm)).
+        "screwdriver" => [1.5, 6.0, 6.0],
         "stapler" => [4.0, 3.0, 15.0],
         "spool" => return (truth.map(|t| 0.4 * t), truth),
         other => panic!("{other}: no tolerance stated for this committed object"),
