@@ -53,7 +53,7 @@ pub struct ScanPercept {
     pub values: Vec<f64>,
     /// The fitted superquadric's own (h, w, l), mm (`None` where the fit failed).
     pub superquadric_hwl_mm: Option<[f64; 3]>,
-    /// The action frame: the enclosing box's centre and w axis.
+    /// The action frame: the visual centroid and the enclosure's w axis.
     pub frame: ActionFrame,
     /// Whether the superquadric fit succeeded.
     pub fitted: bool,

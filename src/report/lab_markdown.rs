@@ -175,7 +175,7 @@ fn or_dash(v: Option<f64>, decimals: usize) -> String {
 
 fn write_perception(md: &mut String, objects: &[(&str, &LabObjectSummary)]) {
     let _ = writeln!(md, "## What the scanner perceived\n");
-    let _ = writeln!(md, "The perceived extents, the enclosing extents of the cleaned scan points in the fitted frame (mean ± sd over every trial, and the sd in % of the true extent), against the object's true overall extents, mm; the median error of the perceived centroid (the enclosing box's centre) and of the w axis' direction; the trials whose superquadric fit failed (their percept was the points' enclosure in their principal frame). `graspbench paper perception` measures the same percept over yaws 0–90° and noise seeds.\n");
+    let _ = writeln!(md, "The perceived extents, the enclosing extents of the cleaned scan points in the fitted frame (mean ± sd over every trial, and the sd in % of the true extent), against the object's true overall extents, mm; the median error of the perceived centroid (the centroid of the volume under the scanned surface) and of the w axis' direction; the trials whose superquadric fit failed (their percept was the points' enclosure in their principal frame). `graspbench paper perception` measures the same percept over yaws 0–90° and noise seeds.\n");
     let _ = writeln!(
         md,
         "| object | true h / w / l | seen h | seen w | seen l | spread h / w / l (%) | median centroid error (mm) | median yaw error (deg) | failed fits |"

@@ -42,7 +42,8 @@ pub struct ShapePercept {
     /// The concavity measure (section 4.1): the enclosing box's volume fraction not under the
     /// scanned surface.
     pub concavity: f64,
-    /// The object-centred action frame: the enclosing box's centre, its w axis.
+    /// The object-centred action frame: the visual centroid (the centroid of the volume under
+    /// the scanned surface) and the enclosure's w axis.
     pub frame: ActionFrame,
 }
 

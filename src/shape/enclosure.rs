@@ -24,7 +24,9 @@
 //! 3. **h.** The 99.5% quantile of the points' heights above the table: a spurious return
 //!    that survived range processing cannot raise it, and range noise raises it by about
 //!    2.6 σ on a flat top (1.3 mm at σ = 0.5 mm), less on a rounded one.
-//! 4. **Concavity** (section 4.1): the fraction of the enclosing box's volume that is not
+//! 4. **Centre**: the centroid of the volume under the scanned surface, the aim point of the
+//!    action frame (a composite object's box centre can lie far from its mass).
+//! 5. **Concavity** (section 4.1): the fraction of the enclosing box's volume that is not
 //!    under the scanned surface, `1 − Σ A_i (z_i − z_table) / (h w l)` with `A_i` the area
 //!    each point stands for on the sweep grid. 0 for a box seen from above, 1 − π/4 ≈ 0.21
 //!    for a standing cylinder, 1 − (1 + π/4)/2 ≈ 0.11 for a lying one, more for the spool
@@ -49,10 +51,12 @@ pub struct Enclosure {
     pub hwl_m: [f64; 3],
     /// Yaw of the w axis about world z, rad, in (−π/2, π/2].
     pub w_yaw: f64,
-    /// The centre of the box (its middle height above the table), world frame, m.
+    /// The visual centroid: in x and y the centroid of the volume under the scanned surface
+    /// (for a uniform object its centre of mass: the screwdriver's is in its handle, not
+    /// halfway along its shaft), at the box's middle height; world frame, m.
     pub centre: Point3<f64>,
     /// The section 4.1 concavity measure: the box's volume fraction not under the scanned
-    /// surface (module docs, step 4), in [0, 1].
+    /// surface (module docs, step 5), in [0, 1].
     pub concavity: f64,
 }
 
@@ -100,16 +104,21 @@ pub fn enclose(points: &[Point3<f64>], beyond: &[Point3<f64>], table_z: f64, fit
     let mut z: Vec<f64> = points.iter().map(|p| p.z - table_z).collect();
     let h = quantile(&mut z, 0.995).max(0.0);
     let (w, l, w_dir) = if eu <= ev { (eu, ev, u) } else { (ev, eu, v) };
-    let mid = u * 0.5 * (u_lo + u_hi) + v * 0.5 * (v_lo + v_hi);
-    let under: f64 = points.iter().map(|p| (p.z - table_z).max(0.0) * (1.0 - p.z / grid.height_m).max(0.0)).sum::<f64>()
-        * grid.resolution_m
-        * grid.resolution_m;
+    // Each point stands for a column of the volume under the scanned surface.
+    let columns: Vec<f64> = points.iter().map(|p| (p.z - table_z).max(0.0) * (1.0 - p.z / grid.height_m).max(0.0)).collect();
+    let weight: f64 = columns.iter().sum();
+    let under = weight * grid.resolution_m * grid.resolution_m;
+    let centroid = if weight > 0.0 {
+        points.iter().zip(&columns).map(|(p, c)| Vector2::new(p.x, p.y) * *c).sum::<Vector2<f64>>() / weight
+    } else {
+        u * 0.5 * (u_lo + u_hi) + v * 0.5 * (v_lo + v_hi)
+    };
     let volume = h * w * l;
     let concavity = if volume > 0.0 { (1.0 - under / volume).clamp(0.0, 1.0) } else { 0.0 };
     Some(Enclosure {
         hwl_m: [h, w, l],
         w_yaw: axis_angle(w_dir.y.atan2(w_dir.x)),
-        centre: Point3::new(mid.x, mid.y, table_z + 0.5 * h),
+        centre: Point3::new(centroid.x, centroid.y, table_z + 0.5 * h),
         concavity,
     })
 }
