@@ -13,11 +13,13 @@ pub use crosscheck::{merge_crosscheck, run_crosscheck, run_crosscheck_shard, Cro
 pub use lab::{merge_lab, run_lab, run_lab_shard, LabRunOptions, LabRunOutput};
 pub use shard::{machine_type, shard_machines, shard_study, Build, Shard, ShardReport, StudyKind};
 pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput};
+pub use perception::{run_perception, PerceptionRunOptions, PerceptionRunOutput};
 
 mod bench;
 mod checkpoint;
 mod crosscheck;
 mod lab;
+mod perception;
 mod shard;
 mod sim;
 
