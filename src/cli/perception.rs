@@ -117,6 +117,11 @@ fn print_summary(s: &PerceptionSummary, path: &Path) {
     for o in &s.objects {
         let three = |v: [f64; 3], d: usize| format!("{:.d$}/{:.d$}/{:.d$}", v[0], v[1], v[2]);
         let passes = if o.accurate && o.steady { "yes" } else { "no" };
+        if o.failed == o.scans {
+            println!("{:<12} {:>20} {:>20} {:>20} {:>20} {:>8}", o.object, three(o.true_hwl_mm, 1), "no percept", "—", "—", passes);
+            println!("  {}: {}", o.object, o.failure.as_deref().unwrap_or_default());
+            continue;
+        }
         println!(
             "{:<12} {:>20} {:>20} {:>20} {:>20} {:>8}",
             o.object,

@@ -81,6 +81,14 @@ pub fn perception_table(summary: &PerceptionSummary) -> String {
     );
     let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---:|---|---|");
     for o in &summary.objects {
+        if o.failed == o.scans {
+            let _ = writeln!(
+                md,
+                "| {} | h, w, l | {:.1?} | no percept in {} scans | | | | | | **no** | **no** |",
+                o.object, o.true_hwl_mm, o.scans
+            );
+            continue;
+        }
         for (k, name) in EXTENTS.iter().enumerate() {
             let tol = s.tolerance_pct / 100.0 * o.true_hwl_mm[k];
             let within = o.failed == 0 && o.worst_error_mm[k].abs() <= tol.max(s.tolerance_mm);

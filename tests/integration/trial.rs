@@ -173,7 +173,8 @@ fn an_object_the_scanner_cannot_see_is_a_perception_failure_never_the_truth() {
     let mut rng = SeedStream::new(1).stream(0, Purpose::Oracle);
     let sight = oracle.perceive(&Bead.next_object(&mut rng), &mut rng);
     let why = sight.failure.clone().expect("a 2 mm bead is not seen");
-    assert!(why.contains("no object points"), "{why}");
+    // Named with its size (issue 14), not "0 points".
+    assert!(why.starts_with("sphere:2 (2.0 × 2.0 × 2.0 mm) is too small for the scanner: 0 object points"), "{why}");
     assert!(sight.percept.0.iter().all(|v| v.is_nan()) && sight.frame.is_none(), "{sight:?}");
     let protocol = SimStudy { interactions: 3, classification_window: 3, ..SimStudy::default() }.protocol();
     let epoch = run_epoch(&protocol, &LearnerSpec::parse("ie_id3").unwrap(), 0, &oracle, &Bead).unwrap();
