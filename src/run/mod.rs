@@ -11,9 +11,9 @@ pub use bench::{merge_bench, run_bench, run_bench_shard, BenchOptions};
 pub use checkpoint::CheckpointDir;
 pub use crosscheck::{merge_crosscheck, run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
 pub use lab::{merge_lab, run_lab, run_lab_shard, LabRunOptions, LabRunOutput};
+pub use perception::{run_perception, PerceptionRunOptions, PerceptionRunOutput};
 pub use shard::{machine_type, shard_machines, shard_study, Build, Shard, ShardReport, StudyKind};
 pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput};
-pub use perception::{run_perception, PerceptionRunOptions, PerceptionRunOutput};
 
 mod bench;
 mod checkpoint;
