@@ -86,8 +86,31 @@ pub(super) fn grow(data: &Dataset, min_gain: f64) -> Tree {
 /// The cuts that are scored are scored in the same order as in an exhaustive scan, so the
 /// result is the exhaustive scan's, split for split (a unit test compares the two).
 pub(super) fn best_split(data: &Dataset, orders: &[&[u32]], positives: usize, xlnx: &[f64]) -> Option<Candidate> {
-    let labels = data.labels();
+    best_split_seeing(data, orders, positives, xlnx, |_, _, _| {})
+}
+
+/// [`best_split`], also handing every scored (boundary) cut with its children's term
+/// ([`children_nats`]) to `seen`: one pass for the incremental builder's watch.
+pub(super) fn best_split_seeing(
+    data: &Dataset,
+    orders: &[&[u32]],
+    positives: usize,
+    xlnx: &[f64],
+    mut seen: impl FnMut(usize, &Cut, f64),
+) -> Option<Candidate> {
     let mut search = Search::new(orders[0].len(), positives, xlnx);
+    boundary_cuts(data, orders, |attribute, cut| {
+        let children = children_nats(xlnx, search.count, positives, cut);
+        search.offer_scored(attribute, cut, children);
+        seen(attribute, cut, children);
+    });
+    search.best
+}
+
+/// Calls `each` on every boundary point of every attribute, attribute by attribute, in the
+/// order of the node's rows (`orders` as for [`best_split`]).
+fn boundary_cuts(data: &Dataset, orders: &[&[u32]], mut each: impl FnMut(usize, &Cut)) {
+    let labels = data.labels();
     for (attribute, rows) in orders.iter().enumerate() {
         let column = data.column(attribute);
         let mut left_pos = 0usize;
@@ -108,7 +131,7 @@ pub(super) fn best_split(data: &Dataset, orders: &[&[u32]], positives: usize, xl
             let class = RunClass::of(run_pos, i + 1 - run_start);
             if let Some((cut, before)) = pending.take() {
                 if class == RunClass::Mixed || class != before {
-                    search.offer(attribute, &cut);
+                    each(attribute, &cut);
                 }
             }
             if let Some(next) = next {
@@ -117,7 +140,6 @@ pub(super) fn best_split(data: &Dataset, orders: &[&[u32]], positives: usize, xl
             (run_start, run_pos) = (i + 1, 0);
         }
     }
-    search.best
 }
 
 /// The best cut so far of one node's search, with the node's parent entropy.
@@ -144,8 +166,12 @@ impl<'a> Search<'a> {
 
     /// Keeps `cut` of `attribute` if its gain beats the best so far by the tie margin.
     fn offer(&mut self, attribute: usize, cut: &Cut) {
-        let children =
-            self.entropy_term(cut.n_left, cut.left_pos) + self.entropy_term(self.count - cut.n_left, self.positives - cut.left_pos);
+        let children = children_nats(self.xlnx, self.count, self.positives, cut);
+        self.offer_scored(attribute, cut, children);
+    }
+
+    /// [`Search::offer`] for a cut whose children's term is known.
+    fn offer_scored(&mut self, attribute: usize, cut: &Cut, children: f64) {
         let gain = (self.parent - children) * self.to_bits;
         if self.best.as_ref().is_none_or(|b| gain > b.gain + TIE_MARGIN) {
             self.best = Some(Candidate { attribute, threshold: midpoint(cut.below, cut.above), gain });
@@ -153,12 +179,48 @@ impl<'a> Search<'a> {
     }
 }
 
-/// A candidate cut: the rows below it and their successes, and the values either side.
-struct Cut {
-    n_left: usize,
-    left_pos: usize,
-    below: f64,
-    above: f64,
+/// A cut between two consecutive distinct values of one attribute at a node: the rows
+/// below it (`n_left`) and their successes, and the values either side of it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Cut {
+    pub(super) n_left: usize,
+    pub(super) left_pos: usize,
+    pub(super) below: f64,
+    pub(super) above: f64,
+}
+
+/// The children's entropy term of `cut` at a node of `count` rows with `positives`
+/// successes, `Σ n_side·H(side)` in nats: the lower, the higher the cut's gain. The one
+/// formula every scorer uses, so gains compare bit for bit.
+pub(super) fn children_nats(xlnx: &[f64], count: usize, positives: usize, cut: &Cut) -> f64 {
+    let term = |n: usize, p: usize| xlnx[n] - xlnx[p] - xlnx[n - p];
+    term(cut.n_left, cut.left_pos) + term(count - cut.n_left, positives - cut.left_pos)
+}
+
+/// `cut` of `attribute` as the split search reports it: its threshold and its gain,
+/// computed exactly as [`best_split`] computes them.
+pub(super) fn candidate(count: usize, positives: usize, xlnx: &[f64], attribute: usize, cut: &Cut) -> Candidate {
+    let mut search = Search::new(count, positives, xlnx);
+    search.offer(attribute, cut);
+    search.best.expect("invariant: a search offered one cut keeps it")
+}
+
+/// Calls `each` on every cut between distinct values, attribute by attribute, in the order
+/// of the node's rows (`orders` as for [`best_split`]).
+#[cfg(test)]
+pub(super) fn every_cut(data: &Dataset, orders: &[&[u32]], mut each: impl FnMut(usize, Cut)) {
+    let labels = data.labels();
+    for (attribute, rows) in orders.iter().enumerate() {
+        let column = data.column(attribute);
+        let mut left_pos = 0usize;
+        for (i, pair) in rows.windows(2).enumerate() {
+            left_pos += usize::from(labels[pair[0] as usize]);
+            let (v, next) = (column[pair[0] as usize], column[pair[1] as usize]);
+            if v < next {
+                each(attribute, Cut { n_left: i + 1, left_pos, below: v, above: next });
+            }
+        }
+    }
 }
 
 /// The classes in a run of equal values.
@@ -183,19 +245,8 @@ impl RunClass {
 /// against.
 #[cfg(test)]
 pub(super) fn best_split_every_cut(data: &Dataset, orders: &[&[u32]], positives: usize, xlnx: &[f64]) -> Option<Candidate> {
-    let labels = data.labels();
     let mut search = Search::new(orders[0].len(), positives, xlnx);
-    for (attribute, rows) in orders.iter().enumerate() {
-        let column = data.column(attribute);
-        let mut left_pos = 0usize;
-        for (i, pair) in rows.windows(2).enumerate() {
-            left_pos += usize::from(labels[pair[0] as usize]);
-            let (v, next) = (column[pair[0] as usize], column[pair[1] as usize]);
-            if v < next {
-                search.offer(attribute, &Cut { n_left: i + 1, left_pos, below: v, above: next });
-            }
-        }
-    }
+    every_cut(data, orders, |attribute, cut| search.offer(attribute, &cut));
     search.best
 }
 

@@ -170,19 +170,33 @@ mod incremental {
     use super::*;
     use proptest::prelude::*;
 
+    use crate::learn::id3::incremental::{GrowingTree, WatchPolicy};
+
+    /// Watches on every node of two rows or more, narrow to wide, so that small data
+    /// exercises every path of the watch (decided, searched afresh, cuts let go).
+    const NARROW_WATCHES: [WatchPolicy; 3] =
+        [WatchPolicy { rows: 2, band: 0.3 }, WatchPolicy { rows: 2, band: 3.0 }, WatchPolicy { rows: 8, band: 24.0 }];
+
     /// Grows `rows` one at a time and checks after each that the incremental tree is the
-    /// full rebuild's, unpruned and pruned.
-    fn same_as_full_rebuild(k: usize, rows: &[(Vec<f64>, bool)]) {
+    /// full rebuild's, unpruned and pruned, with the default watch and narrow ones. Returns
+    /// the default tree's (decisions, full searches).
+    fn same_as_full_rebuild(k: usize, rows: &[(Vec<f64>, bool)]) -> (u64, u64) {
         let names: Vec<String> = (0..k).map(|a| format!("x{a}")).collect();
         let mut d = Dataset::new(names);
         let pruned = Id3Params::default();
         let (mut grown_full, mut grown_pruned) = (UNPRUNED.growing(), pruned.growing());
+        let mut narrow: Vec<GrowingTree> = NARROW_WATCHES.iter().map(|&w| GrowingTree::with_watch(UNPRUNED.min_gain, w)).collect();
         for (i, (row, label)) in rows.iter().enumerate() {
             d.push(row, *label).unwrap();
-            assert_eq!(UNPRUNED.refit(&mut grown_full, &d), UNPRUNED.fit(&d), "unpruned, after row {i}");
+            let full = UNPRUNED.fit(&d);
+            assert_eq!(UNPRUNED.refit(&mut grown_full, &d), full, "unpruned, after row {i}");
             assert_eq!(pruned.refit(&mut grown_pruned, &d), pruned.fit(&d), "pruned, after row {i}");
+            for (w, grown) in NARROW_WATCHES.iter().zip(&mut narrow) {
+                assert_eq!(UNPRUNED.refit(grown, &d), full, "unpruned with {w:?}, after row {i}");
+            }
             same_split_as_every_cut(&d);
         }
+        grown_full.search_counts()
     }
 
     /// The boundary-point search against the exhaustive one on all of `d`'s rows.
@@ -243,6 +257,28 @@ mod incremental {
                 (vec![h, w, l, theta, phi], (extent < 70.0) != (next() < 0.05))
             })
             .collect();
-        same_as_full_rebuild(5, &rows);
+        let (decisions, searches) = same_as_full_rebuild(5, &rows);
+        // The watch decides most splits of the big nodes without a search.
+        assert!(searches * 2 < decisions, "{searches} full searches for {decisions} decisions");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(12))]
+        #[test]
+        fn equals_the_full_rebuild_on_long_noisy_streams(
+            raw in prop::collection::vec((prop::collection::vec(0u16..400, 4), 0u8..100), 150..320),
+        ) {
+            // Many distinct values and a noisy threshold rule: big nodes whose best cut
+            // drifts, so the default watch decides, searches afresh and lets cuts go.
+            let rows: Vec<(Vec<f64>, bool)> = raw
+                .into_iter()
+                .map(|(v, noise)| {
+                    let x: Vec<f64> = v.iter().map(|&x| f64::from(x) * 0.25).collect();
+                    let label = (x[0] + 0.5 * x[1] < 90.0) != (noise < 15);
+                    (x, label)
+                })
+                .collect();
+            same_as_full_rebuild(4, &rows);
+        }
     }
 }
