@@ -5,7 +5,7 @@ It needs numpy and ``rerun-sdk`` only, not graspbench's native module: the ``gra
 binary runs this very file (embedded in it) with any interpreter that has
 ``pip install rerun-sdk==0.36.3`` when a replay's name ends in ``.rrd``. By hand::
 
-    python -m graspbench.recording trial.json trial.rrd
+    python -m graspbench.recording trial.json trial.rrd [more.json more.rrd ...]
     rerun trial.rrd
 
 A trial's recording, on the ``sim_time`` timeline:
@@ -231,16 +231,17 @@ def convert(json_path, rrd_path, time_panel=None):
 
 
 def main(argv=None):
-    """``python -m graspbench.recording IN.json OUT.rrd``."""
+    """``python -m graspbench.recording IN.json OUT.rrd [IN2.json OUT2.rrd ...]``."""
     args = sys.argv[1:] if argv is None else argv
-    if len(args) != 2:
-        print("usage: python -m graspbench.recording IN.json OUT.rrd", file=sys.stderr)
+    if not args or len(args) % 2:
+        print("usage: python -m graspbench.recording IN.json OUT.rrd [IN2.json OUT2.rrd ...]", file=sys.stderr)
         return 2
-    try:
-        convert(args[0], args[1])
-    except (OSError, ValueError, KeyError) as e:
-        print(f"{args[0]}: {e!r}", file=sys.stderr)
-        return 1
+    for json_path, rrd_path in zip(args[::2], args[1::2]):
+        try:
+            convert(json_path, rrd_path)
+        except (OSError, ValueError, KeyError) as e:
+            print(f"{json_path}: {e!r}", file=sys.stderr)
+            return 1
     return 0
 
 

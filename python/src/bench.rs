@@ -76,7 +76,7 @@ pub fn bench(
         .ok_or_else(|| PyValueError::new_err(format!("learner_timeout = {learner_timeout}: expected a positive number of seconds")))?;
     let specs = learners.into_iter().map(|(name, l)| spec_of(py, &name, l)).collect::<PyResult<Vec<_>>>()?;
     let out = out.unwrap_or_else(|| PathBuf::from("results/bench").join(&task.id));
-    let options = BenchOptions { out, threads, learner_timeout: timeout, resume: false };
+    let options = BenchOptions { out, threads, learner_timeout: timeout, resume: false, replays: None };
     let summary = py.detach(|| guard(|| run_bench(&task, &specs, &options, &|| {}).map_err(to_py)))?;
     to_dict(py, &summary)
 }

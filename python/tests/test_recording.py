@@ -157,3 +157,27 @@ def test_bad_input_is_a_clear_error(tmp_path):
         recording.convert(str(bad), str(tmp_path / "bad.rrd"))
     assert recording.main([str(tmp_path / "missing.json"), str(tmp_path / "x.rrd")]) == 1
     assert not (tmp_path / "x.rrd").exists()
+
+
+def test_a_study_writes_recordings_that_verify(tmp_path):
+    """``paper sim --oracle physics --replay-dir DIR --replay-format rrd``: each recorded trial
+    is ``<job>-<index>-<outcome>`` as JSON, SVG and a recording that rerun-sdk verifies, with
+    one transform of the object per frame and the outcome the JSON names."""
+    replays = tmp_path / "replays"
+    _graspbench(
+        "paper", "sim", "--oracle", "physics", "--mount", "free", "--learners", "random",
+        "--epochs", "1", "--interactions", "1", "--classification-window", "1", "--out", str(tmp_path / "sim"),
+        "--replay-dir", str(replays), "--replay-format", "rrd", "--replay-first", "2",
+    )  # fmt: skip
+    rrds = sorted(replays.glob("*.rrd"))
+    assert [p.stem.rsplit("-", 1)[0] for p in rrds] == ["l0-e0-0", "l0-e0-1"], rrds
+    for rrd in rrds:
+        _verify(rrd)
+        replay = json.loads(rrd.with_suffix(".json").read_text())
+        assert rrd.with_suffix(".svg").is_file()
+        assert replay["trial"]["job"] == "l0-e0" and replay["trial"]["learner"] == "random"
+        outcome = replay["report"]["outcome"]
+        assert rrd.stem.endswith("-" + re.sub(r"(?<!^)(?=[A-Z])", "_", outcome).lower()), (rrd, outcome)
+        rows = _chunks(rrd)
+        assert rows[("/world/object", "Transform3D")] == len(replay["frames"]) > 50
+    assert not list(replays.glob(".*.partial"))

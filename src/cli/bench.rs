@@ -1,7 +1,7 @@
 //! `graspbench bench` and `graspbench leaderboard`: any learners on a versioned task, and the
 //! ranking of finished runs.
 
-use super::flags::ShardFlag;
+use super::flags::{print_replays, ReplayFlags, ShardFlag};
 use super::merge::finish_shard;
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -14,7 +14,7 @@ use std::time::Duration;
 /// `graspbench bench`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  graspbench bench --list\n  graspbench bench --task sim-kinematic-v1 --learner ie_id3 --learner open_loop --learner random\n  graspbench bench --task sim-kinematic-v1 --learner \"exec:python3 examples/learners/python_tree.py\" --epochs 20\n\nSPEC is a built-in name with optional :key=value,... (ie_id3:alpha=0.05) or exec:CMD ARGS...\n(see docs/PROTOCOL.md). --epochs and --seed change the task's definition and so its hash."
+    after_help = "Examples:\n  graspbench bench --list\n  graspbench bench --task sim-kinematic-v1 --learner ie_id3 --learner open_loop --learner random\n  graspbench bench --task sim-kinematic-v1 --learner \"exec:python3 examples/learners/python_tree.py\" --epochs 20\n  graspbench bench --task lab-v1 --learner ie_id3 --replay-dir replays --replay-outcome failure   # physics tasks\n\nSPEC is a built-in name with optional :key=value,... (ie_id3:alpha=0.05) or exec:CMD ARGS...\n(see docs/PROTOCOL.md). --epochs and --seed change the task's definition and so its hash."
 )]
 pub struct BenchArgs {
     /// The task's id (see --list).
@@ -49,6 +49,9 @@ pub struct BenchArgs {
     /// --shard I/N.
     #[command(flatten)]
     pub shard: ShardFlag,
+    /// --replay-dir and its selection (physics tasks).
+    #[command(flatten)]
+    pub replays: ReplayFlags,
     /// Print the tasks and the built-in learners, and exit.
     #[arg(long)]
     pub list: bool,
@@ -88,16 +91,19 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
         threads: args.threads,
         learner_timeout: Duration::from_secs_f64(args.learner_timeout),
         resume: args.resume,
+        replays: args.replays.options(),
     };
     let bar = super::paper::progress_bar((task.epochs() * task.interactions() * args.learners.len()) as u64, "benchmark", "interactions");
     if let Some(shard) = args.shard.shard {
         let report = run_bench_shard(&task, &args.learners, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
+        print_replays(options.replays.as_ref());
         return finish_shard(&report, &task.id);
     }
     let summary = run_bench(&task, &args.learners, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_summary(&summary, &out);
+    print_replays(options.replays.as_ref());
     if summary.failed_epochs() > 0 {
         bail!(
             "{} epochs failed (the first: {}); the other results are in {}; rerun the same command with --resume to run only those",

@@ -3,7 +3,10 @@
 
 use super::objects::LoadArgs;
 use clap::Args;
-use graspbench::run::Shard;
+use graspbench::oracle::ReplaySelection;
+use graspbench::report::replays::ReplayFormat;
+use graspbench::run::{ReplayOptions, Shard};
+use graspbench::trial::OutcomeFilter;
 use std::path::PathBuf;
 
 /// `--shard I/N`: every study's, to split one run across machines.
@@ -52,4 +55,66 @@ pub struct ObjectFlags {
     /// How mesh objects are loaded.
     #[command(flatten)]
     pub load: LoadArgs,
+}
+
+/// `--replay-dir` and its selection: replays of some of a study's physics trials.
+#[derive(Debug, Clone, Args)]
+pub struct ReplayFlags {
+    /// Write replays of some trials into DIR (created if missing): DIR/<job>-<index>-<outcome>.json
+    /// and .svg, and .rrd with --replay-format rrd.
+    ///
+    /// Each JSON is the `trial --replay` document with the trial's identity under `trial`
+    /// (study, job, index, learner, epoch or run, object, percept, action, outcome). <job> is
+    /// the job's name as in a shard's jobs/ (paper lab: o<object>-c<condition>-r<run>, in the
+    /// order of --object; paper sim and bench: l<learner>-e<epoch>), <index> the trial's row
+    /// among its job's rows of trials.csv (paper lab: its `trial`). Recorded: in each of the
+    /// first --replay-runs epochs (paper lab, lab tasks: runs) of each learner and object,
+    /// the first --replay-first trials whose outcome matches --replay-outcome; other trials
+    /// are not recorded and cost nothing. The choice depends only on each trial's job, index
+    /// and outcome: the same files on any number of threads, and with --shard I/N each shard
+    /// writes its own jobs' replays into the same DIR (no collisions; together, the unsharded
+    /// run's). Results are identical with and without replays. A --resume writes the
+    /// replays of the jobs it runs, not of the jobs loaded from the checkpoint.
+    #[arg(long, value_name = "DIR")]
+    pub replay_dir: Option<PathBuf>,
+    /// Trials recorded per job: the first K whose outcome matches (at most 100: a job holds
+    /// its replays in memory until it ends).
+    #[arg(long, value_name = "K", default_value_t = 5, requires = "replay_dir")]
+    pub replay_first: usize,
+    /// Only trials that ended so: success, dropped, slipped, empty_close, approach_collision,
+    /// arm_collision, unreachable, physics_invalid (any case), or failure (any but success).
+    /// Default: any outcome.
+    #[arg(long, value_name = "OUTCOME", value_parser = OutcomeFilter::parse, requires = "replay_dir")]
+    pub replay_outcome: Option<OutcomeFilter>,
+    /// Jobs recorded: those of the first R epochs (paper lab, lab tasks: runs) of each
+    /// learner and object.
+    #[arg(long, value_name = "R", default_value_t = 1, requires = "replay_dir")]
+    pub replay_runs: u32,
+    /// json: the JSON and the SVG strip per trial; rrd: also a Rerun recording (open it with
+    /// `rerun FILE.rrd`), converted by Python with rerun-sdk (`pip install rerun-sdk==0.36.3`;
+    /// the interpreter is $GRASPBENCH_PYTHON or python3, checked before the study starts).
+    #[arg(long, value_enum, default_value_t = ReplayFormat::Json, requires = "replay_dir")]
+    pub replay_format: ReplayFormat,
+}
+
+impl ReplayFlags {
+    /// The run layer's replay options, when --replay-dir is given.
+    pub fn options(&self) -> Option<ReplayOptions> {
+        let dir = self.replay_dir.clone()?;
+        let selection = ReplaySelection { first: self.replay_first, outcome: self.replay_outcome };
+        Some(ReplayOptions::new(dir, selection, self.replay_runs, self.replay_format))
+    }
+}
+
+/// Prints where the replays went (stderr: stdout stays the study's summary).
+pub fn print_replays(replays: Option<&ReplayOptions>) {
+    let Some(replays) = replays else { return };
+    let files = replays.written();
+    let trials = files.iter().filter(|f| f.extension().is_some_and(|x| x == "json")).count();
+    eprintln!("replays: {trials} trials in {} ({} files)", replays.dir().display(), files.len());
+    // The files to open: the recordings if any, else the SVG strips.
+    let shown = if files.iter().any(|f| f.extension().is_some_and(|x| x == "rrd")) { "rrd" } else { "svg" };
+    for file in files.iter().filter(|f| f.extension().is_some_and(|x| x == shown)) {
+        eprintln!("  {}", file.display());
+    }
 }

@@ -1,6 +1,6 @@
 //! `graspbench paper` and `graspbench figures`: the paper's studies and redrawing their figures.
 
-use super::flags::{RunFlags, SceneFlag, ShardFlag};
+use super::flags::{print_replays, ReplayFlags, RunFlags, SceneFlag, ShardFlag};
 use super::merge::finish_shard;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -49,7 +49,7 @@ pub enum PaperStudy {
 /// `graspbench paper lab`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Example:\n  graspbench paper lab --runs 20 --seed 1 --out results/paper/lab\n  graspbench paper lab --object spool --runs 5 --out results/spool\n\nA killed run leaves only a hidden checkpoint beside --out; the same command with --resume\nfinishes it with the results an uninterrupted run writes."
+    after_help = "Example:\n  graspbench paper lab --runs 20 --seed 1 --out results/paper/lab\n  graspbench paper lab --object spool --runs 5 --out results/spool\n\nA killed run leaves only a hidden checkpoint beside --out; the same command with --resume\nfinishes it with the results an uninterrupted run writes.\n\nSeeing the failures (the first 5 failed trials of run 0 of each object and condition, as\nRerun recordings; `pip install rerun-sdk==0.36.3` first; json+svg without --replay-format):\n  graspbench paper lab --runs 1 --replay-dir replays --replay-outcome failure --replay-format rrd\n  ls replays/                           # o<object>-c<condition>-r<run>-<trial>-<outcome>.{json,svg,rrd}\n  rerun replays/o0-*.rrd                # the first object's (both conditions)"
 )]
 pub struct LabArgs {
     /// Independent runs per object and condition.
@@ -70,6 +70,9 @@ pub struct LabArgs {
     /// --shard I/N.
     #[command(flatten)]
     pub shard: ShardFlag,
+    /// --replay-dir and its selection.
+    #[command(flatten)]
+    pub replays: ReplayFlags,
     /// The scene.
     #[command(flatten)]
     pub scene: SceneFlag,
@@ -173,7 +176,7 @@ pub enum OracleChoice {
 /// `graspbench paper sim`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Sizes: on the kinematic oracle the defaults are the paper's (200 epochs × 300\ninteractions, classification over the first 250). On --oracle physics they are reduced to\n12 × 200 (window 150) so the study runs in minutes; --full restores the paper's size.\n\nExamples:\n  graspbench paper sim\n  graspbench paper sim --oracle physics --out results/sim-physics\n  graspbench paper sim --oracle physics --objects objects --full"
+    after_help = "Sizes: on the kinematic oracle the defaults are the paper's (200 epochs × 300\ninteractions, classification over the first 250). On --oracle physics they are reduced to\n12 × 200 (window 150) so the study runs in minutes; --full restores the paper's size.\n\nExamples:\n  graspbench paper sim\n  graspbench paper sim --oracle physics --out results/sim-physics\n  graspbench paper sim --oracle physics --objects objects --full\n  graspbench paper sim --oracle physics --replay-dir replays --replay-outcome dropped   # l<learner>-e0-<row>-dropped.json/.svg"
 )]
 pub struct SimArgs {
     /// Independent epochs per learner (the paper: 200; physics default: 12).
@@ -242,6 +245,9 @@ pub struct SimArgs {
     /// Finish an interrupted shard from its checkpoint (the same options are required).
     #[arg(long, requires = "shard")]
     pub resume: bool,
+    /// --replay-dir and its selection (physics oracle).
+    #[command(flatten)]
+    pub replays: ReplayFlags,
 }
 
 impl SimArgs {
@@ -381,15 +387,18 @@ pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
         objects,
         inputs,
         resume: args.resume,
+        replays: args.replays.options(),
     };
     if let Some(shard) = args.shard.shard {
         let report = run::run_sim_shard(&study, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
+        print_replays(options.replays.as_ref());
         return finish_shard(&report, "the simulation study");
     }
     let output = run::run_sim(&study, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_sim_summary(&output.summary, &output.path);
+    print_replays(options.replays.as_ref());
     Ok(())
 }
 
@@ -400,15 +409,18 @@ pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
     let inputs = InputSources::from([("scene".to_string(), scene_source), ("objects".to_string(), objects_source)]);
     let total = (objects.len() * study.conditions.len() * study.runs * study.trials) as u64;
     let bar = progress_bar(total, "laboratory experiment", "trials");
-    let options = LabRunOptions { out: args.out.clone(), threads: args.run.threads, resume: args.resume, inputs };
+    let options =
+        LabRunOptions { out: args.out.clone(), threads: args.run.threads, resume: args.resume, inputs, replays: args.replays.options() };
     if let Some(shard) = args.shard.shard {
         let report = run::run_lab_shard(&study, &spec, &objects, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
+        print_replays(options.replays.as_ref());
         return finish_shard(&report, "the laboratory experiment");
     }
     let output = run::run_lab(&study, &spec, &objects, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_lab_summary(&output.summary, &output.path, output.resumed_jobs);
+    print_replays(options.replays.as_ref());
     Ok(())
 }
 

@@ -5,6 +5,7 @@ use super::objects::object_arg;
 use anyhow::{Context, Result};
 use clap::Args;
 use graspbench::report::recording::{is_recording, python, write_rrd};
+use graspbench::report::replays::{trial_json, write_replay_json};
 use graspbench::scene::Mount;
 use graspbench::scene::{ObjectGeometry, Placement, SceneSpec};
 use graspbench::trial::{run_trial, Replay, TrialReport};
@@ -144,26 +145,11 @@ fn write_replay(
     report: &TrialReport,
     args: &TrialArgs,
 ) -> Result<()> {
-    let g = &spec.gripper;
-    let value = serde_json::json!({
-        "kind": "trial",
-        "dt_s": spec.integration.dt_s,
-        "pose_format": "[x, y, z, qw, qx, qy, qz] in metres, world frame (z up, table top z = 0)",
-        "shapes": {
-            "object": object.name(),
-            "foam_size_m": spec.foam.size_m,
-            "palm_size_m": g.palm_size_mm.map(|v| v * 1e-3),
-            "finger_size_m": [g.finger_thickness_mm * 1e-3, g.finger_width_mm * 1e-3, g.finger_length_mm * 1e-3],
-        },
-        "trial": { "object": object.name(), "theta_deg": args.theta, "phi_deg": args.phi, "mount": args.mount },
-        "report": report,
-        "meshes": replay.meshes,
-        "frames": replay.frames,
-    });
+    let trial = serde_json::json!({ "object": object.name(), "theta_deg": args.theta, "phi_deg": args.phi, "mount": args.mount });
+    let value = trial_json(spec, &object.name(), trial, report, replay);
     let json = if is_recording(path) { path.with_extension("json") } else { path.to_path_buf() };
     let started = std::time::Instant::now();
-    let text = serde_json::to_string(&value).context("serialising the replay")?;
-    graspbench::files::write_atomic(&json, text.as_bytes())?;
+    write_replay_json(&json, &value)?;
     let write_ms = started.elapsed().as_secs_f64() * 1e3;
     let svg = path.with_extension("svg");
     graspbench::report::replay_svg::write_strip(&svg, &replay.meshes, &replay.frames)

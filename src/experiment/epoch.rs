@@ -273,7 +273,7 @@ pub fn run_epoch_with(
             .map_err(fail)?;
             let propensity = learner.propensity();
             let predicted = learner.predict(percept, &action).map_err(fail)?;
-            let attempt = oracle.attempt(current.object(), &sight, &action, &mut rng.oracle);
+            let attempt = oracle.attempt_at(next_index(&out), current.object(), &sight, &action, &mut rng.oracle);
             let success = attempt.outcome.is_success();
             if role.learns() {
                 learner.observe(percept, &action, attempt.outcome).map_err(fail)?;
@@ -321,7 +321,7 @@ pub fn run_epoch_with(
                     let action = learner.exploit(&sight.percept, &space, &mut rng.probe).map_err(fail)?;
                     let propensity = learner.propensity();
                     let predicted = learner.predict(&sight.percept, &action).map_err(fail)?;
-                    let attempt = oracle.attempt(current.object(), &sight, &action, &mut rng.probe);
+                    let attempt = oracle.attempt_at(next_index(&out), current.object(), &sight, &action, &mut rng.probe);
                     out.classified.push(predicts_success(predicted) == attempt.outcome.is_success());
                     out.greedy.push(attempt.outcome.is_success());
                     out.records.push(record(
@@ -355,7 +355,7 @@ pub fn run_epoch_with(
             } else {
                 let action = space.sample(&mut rng.independent);
                 let predicted = learner.predict(&sight.percept, &action).map_err(fail)?;
-                let attempt = oracle.attempt(&table, &sight, &action, &mut rng.independent);
+                let attempt = oracle.attempt_at(next_index(&out), &table, &sight, &action, &mut rng.independent);
                 out.classified_independent.push(predicts_success(predicted) == attempt.outcome.is_success());
                 let uniform = space.uniform_density_in(&space.low, &space.high);
                 out.records.push(record(interaction, RecordKind::Independent, &table, &sight, (action, uniform), predicted, attempt));
@@ -367,6 +367,12 @@ pub fn run_epoch_with(
     }
     learner.end().map_err(fail)?;
     Ok(out)
+}
+
+/// The index of the record the next attempt becomes: its identity within the epoch, which
+/// the oracle is told ([`GraspOracle::attempt_at`]).
+fn next_index(out: &EpochResult) -> u32 {
+    u32::try_from(out.records.len()).expect("invariant: an epoch has fewer than 2^32 records")
 }
 
 /// The action recorded for an attempt that was never made (its object was not perceived).

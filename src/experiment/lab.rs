@@ -9,7 +9,7 @@ use super::metrics::{mean_var, t_quantile};
 use crate::error::Result;
 use crate::learn::{LearnerParams, LearnerSpec};
 use crate::objects::{ObjectSource, TableObject};
-use crate::oracle::{Perception, PhysicsOracle};
+use crate::oracle::{GraspOracle, Perception, PhysicsOracle};
 use crate::scene::Mount;
 use crate::scene::SceneSpec;
 use crate::seed::ExpRng;
@@ -244,9 +244,10 @@ impl LabStudy {
         (u32::from(u16::from_le_bytes([hash.as_bytes()[0], hash.as_bytes()[1]])) << 16) | run
     }
 
-    /// Runs `job` on `object`, calling `tick` after each trial (see [`epoch_of`](Self::epoch_of)
-    /// for its streams).
-    pub fn run_job(&self, oracle: &PhysicsOracle, object: &TableObject, job: LabJob, tick: &(dyn Fn() + Sync)) -> Result<Vec<LabTrial>> {
+    /// Runs `job` on `object` with `oracle` (the study's [`oracle`](Self::oracle), or it
+    /// wrapped to record replays), calling `tick` after each trial (see
+    /// [`epoch_of`](Self::epoch_of) for its streams).
+    pub fn run_job(&self, oracle: &dyn GraspOracle, object: &TableObject, job: LabJob, tick: &(dyn Fn() + Sync)) -> Result<Vec<LabTrial>> {
         self.run_learner(oracle, object, &self.conditions[job.condition], job.run, tick)
     }
 
@@ -254,7 +255,7 @@ impl LabStudy {
     /// laboratory benchmark task), on the same streams as [`run_job`](Self::run_job).
     pub fn run_learner(
         &self,
-        oracle: &PhysicsOracle,
+        oracle: &dyn GraspOracle,
         object: &TableObject,
         learner: &LearnerSpec,
         run: u32,

@@ -4,11 +4,13 @@
 pub use clearance::band_extent;
 pub use kinematic::{KinematicOracle, OracleReading};
 pub use physics::{Perception, PhysicsOracle, ScanPercept};
+pub use replaying::{RecordedTrial, ReplaySelection, ReplayingOracle};
 pub use spec::OracleSpec;
 
 mod clearance;
 mod kinematic;
 mod physics;
+mod replaying;
 mod spec;
 
 use crate::learn::{Action, ActionSpace, Outcome, Percept, SuccessRule};
@@ -43,6 +45,17 @@ impl Attempt {
     /// The attempt that was never made because the object was not perceived.
     pub fn perception_failed() -> Self {
         Attempt { outcome: Outcome::Failure, mode: PERCEPTION_FAILED, closing_extent_mm: f64::NAN, wall_ms: 0.0, detail: None }
+    }
+
+    /// The attempt a physics trial made, its report kept as the detail.
+    pub fn of_trial(report: TrialReport) -> Self {
+        Attempt {
+            outcome: Outcome::from_success(report.outcome.is_success()),
+            mode: report.outcome.name(),
+            closing_extent_mm: f64::NAN,
+            wall_ms: report.wall_ms,
+            detail: Some(Arc::new(report)),
+        }
     }
 }
 
@@ -97,6 +110,14 @@ pub trait GraspOracle: Send + Sync {
     fn perceive(&self, object: &TableObject, rng: &mut ExpRng) -> Sight;
     /// Tries `action` on `object`, placed and seen as `sight` says.
     fn attempt(&self, object: &TableObject, sight: &Sight, action: &Action, rng: &mut ExpRng) -> Attempt;
+    /// [`attempt`](Self::attempt), told which attempt of its job this is: `index` is the
+    /// position of the record it becomes among its epoch's records (the protocol loop calls
+    /// this). Oracles that keep something per attempt ([`ReplayingOracle`]) override it; the
+    /// outcome never depends on `index`.
+    fn attempt_at(&self, index: u32, object: &TableObject, sight: &Sight, action: &Action, rng: &mut ExpRng) -> Attempt {
+        let _ = index;
+        self.attempt(object, sight, action, rng)
+    }
     /// The rule of success as a function of what the learner perceives, where one exists
     /// (for the clairvoyant ceiling); `None` for oracles whose outcome the percept does not fix.
     fn success_rule(&self) -> Option<Arc<dyn SuccessRule>> {

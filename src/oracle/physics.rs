@@ -7,14 +7,14 @@
 //! errors turn into grasp errors as they do on a real robot.
 
 use super::{Attempt, GraspOracle, Sight};
-use crate::learn::{Action, ActionSpace, Outcome, Percept};
+use crate::learn::{Action, ActionSpace, Percept};
 use crate::objects::{ObjectDims, TableObject};
 use crate::scan::{beyond_outline, no_percept_reason, perceive};
 use crate::scene::Mount;
 use crate::scene::{ObjectGeometry, PerceptAttributes, Placement, Primitive, SceneSpec};
 use crate::seed::ExpRng;
 use crate::shape::{enclose, moments, ActionFrame, SweepGrid, MIN_POINTS};
-use crate::trial::{PreparedTrial, TrialOutcome, TrialReport};
+use crate::trial::{PreparedTrial, Replay, TrialOutcome, TrialReport};
 use nalgebra::Point3;
 use rand::Rng;
 use rand_distr::StandardNormal;
@@ -121,10 +121,16 @@ impl PhysicsOracle {
     /// was scanned (the world is deterministic); should the settled object differ from the one
     /// scanned, the trial is invalid rather than graded against another state.
     pub fn trial(&self, object: &TableObject, sight: &Sight, action: &Action) -> TrialReport {
+        self.trial_replayed(object, sight, action, None)
+    }
+
+    /// [`trial`](Self::trial), recording it into `replay` when given (the same trial: a
+    /// replay only reads the world).
+    pub fn trial_replayed(&self, object: &TableObject, sight: &Sight, action: &Action, replay: Option<&mut Replay>) -> TrialReport {
         let geometry = geometry_of(object);
         let prepared = PreparedTrial::new(&self.spec, geometry.as_ref(), &sight.placement);
         let frame = sight.frame.unwrap_or_else(|| prepared.true_frame());
-        let report = prepared.grasp(action.0[0], action.0[1], &frame, self.mount, None);
+        let report = prepared.grasp(action.0[0], action.0[1], &frame, self.mount, replay);
         match sight.true_frame {
             Some(seen) if seen != report.settled_frame => TrialReport {
                 outcome: TrialOutcome::PhysicsInvalid { reason: "the re-placed object did not settle where it was scanned".into() },
@@ -203,13 +209,6 @@ impl GraspOracle for PhysicsOracle {
         if sight.failure.is_some() {
             return Attempt::perception_failed();
         }
-        let report = self.trial(object, sight, action);
-        Attempt {
-            outcome: Outcome::from_success(report.outcome.is_success()),
-            mode: report.outcome.name(),
-            closing_extent_mm: f64::NAN,
-            wall_ms: report.wall_ms,
-            detail: Some(Arc::new(report)),
-        }
+        Attempt::of_trial(self.trial(object, sight, action))
     }
 }

@@ -34,6 +34,17 @@ impl OracleSpec {
         }
     }
 
+    /// The physics oracle this spec builds, or `None` for another oracle (replays need a
+    /// physics trial to record).
+    pub fn physics(&self) -> Option<PhysicsOracle> {
+        match self {
+            OracleSpec::Physics { scene, mount, perception } => {
+                Some(PhysicsOracle { spec: (**scene).clone(), mount: *mount, perception: *perception })
+            }
+            OracleSpec::Kinematic(_) => None,
+        }
+    }
+
     /// A short label for reports: `kinematic` or `physics`.
     pub fn label(&self) -> &'static str {
         match self {

@@ -26,5 +26,6 @@ pub mod recording;
 mod records;
 mod redraw;
 pub mod replay_svg;
+pub mod replays;
 pub mod scan_figure;
 pub mod sim_figures;

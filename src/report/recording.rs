@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::scan::Perceived;
 use crate::scene::{shape_meshes, Scene};
 use crate::shape::SuperquadricFit;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
@@ -43,27 +43,62 @@ pub fn python() -> String {
 /// the conversion's wall time, s. The recording appears whole or not at all (the converter
 /// writes a hidden file and renames it).
 pub fn write_rrd(python: &str, json: &Path, rrd: &Path) -> Result<f64> {
-    let fail = |reason: String| Error::Recording { path: rrd.to_path_buf(), reason };
+    write_rrds(python, &[(json.to_path_buf(), rrd.to_path_buf())])
+}
+
+/// [`write_rrd`] for several (JSON, recording) pairs in one Python process (the interpreter's
+/// start and the SDK's import are most of a conversion's time). An error names the first
+/// recording of the batch.
+pub fn write_rrds(python: &str, pairs: &[(PathBuf, PathBuf)]) -> Result<f64> {
+    let Some((_, first)) = pairs.first() else { return Ok(0.0) };
+    let fail = |reason: String| Error::Recording { path: first.clone(), reason };
     let started = Instant::now();
     // `-c` passes the script as an argument: no pipe the interpreter could close early.
     let out = Command::new(python)
         .arg("-c")
         .arg(CONVERTER)
-        .arg(json)
-        .arg(rrd)
+        .args(pairs.iter().flat_map(|(json, rrd)| [json.as_os_str(), rrd.as_os_str()]))
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .output()
-        .map_err(|e| fail(format!("cannot run the Python interpreter '{python}' ({e}): install Python 3 and `pip install {RERUN_SDK}`, or set {PYTHON_ENV} to an interpreter that has it")))?;
+        .map_err(|e| fail(no_interpreter(python, &e)))?;
     let stderr = String::from_utf8_lossy(&out.stderr).trim().to_string();
     match out.status.code() {
         Some(0) => Ok(started.elapsed().as_secs_f64()),
-        Some(EXIT_MISSING_SDK) => Err(fail(format!(
-            "'{python}' cannot import the Rerun SDK ({stderr}): `pip install {RERUN_SDK}` into it, or set {PYTHON_ENV} to an interpreter that has it"
-        ))),
+        Some(EXIT_MISSING_SDK) => Err(fail(no_sdk(python, &stderr))),
         _ => Err(fail(format!("the converter failed with {}: {stderr}", out.status))),
     }
+}
+
+/// Checks before a study runs that the interpreter `python` can write the recordings into
+/// `dir` (it imports the Rerun SDK and numpy), so a missing SDK fails at once, not after the
+/// study.
+pub fn check_python(python: &str, dir: &Path) -> Result<()> {
+    let fail = |reason: String| Error::Recording { path: dir.to_path_buf(), reason };
+    let out = Command::new(python)
+        .arg("-c")
+        .arg("import numpy, rerun")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .output()
+        .map_err(|e| fail(no_interpreter(python, &e)))?;
+    if out.status.success() {
+        return Ok(());
+    }
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    Err(fail(no_sdk(python, stderr.trim().lines().last().unwrap_or(""))))
+}
+
+/// Why the interpreter did not start, and what to do.
+fn no_interpreter(python: &str, e: &std::io::Error) -> String {
+    format!("cannot run the Python interpreter '{python}' ({e}): install Python 3 and `pip install {RERUN_SDK}`, or set {PYTHON_ENV} to an interpreter that has it")
+}
+
+/// Why the interpreter cannot convert (`detail`: its import error), and what to install.
+fn no_sdk(python: &str, detail: &str) -> String {
+    format!("'{python}' cannot import the Rerun SDK ({detail}): `pip install {RERUN_SDK}` into it, or set {PYTHON_ENV} to an interpreter that has it")
 }
 
 /// What a scan's recording shows, as JSON for the converter: the range image (heights, m,

@@ -13,6 +13,7 @@
 //! every job exactly once and writes the run folder the unsharded run writes.
 
 use super::checkpoint::CheckpointDir;
+use super::replays::{needs_physics, run_replayed, ReplayOptions};
 use super::shard::{copy_logs, execute, run_shard, Build, JobResult, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
 use super::{thread_pool, Shard};
 use crate::error::{Error, Result};
@@ -24,6 +25,7 @@ use crate::files::OutputLock;
 use crate::learn::{LearnerSpec, RunSettings};
 use crate::objects::{LoadOptions, ObjectCatalog, ObjectsDir, RandomBoxes, TableObject};
 use crate::oracle::{GraspOracle, PhysicsOracle};
+use crate::report::replays::ReplayJob;
 use crate::report::{write_lab_trials_csv, write_trials_csv, Manifest, RunDir};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -42,6 +44,8 @@ pub struct BenchOptions {
     /// Continue from the checkpoint of an earlier run of the same task and learners: only the
     /// jobs that failed or never finished run again.
     pub resume: bool,
+    /// Replays of some trials (`--replay-dir`; physics tasks only), or none.
+    pub replays: Option<ReplayOptions>,
 }
 
 /// What a run is made with: a resume or a merge must match it exactly.
@@ -65,7 +69,7 @@ enum JobOut {
 
 /// How a task's jobs run and score.
 enum Kind {
-    Sim { study: SimStudy, protocol: Protocol, grader: Box<dyn GraspOracle>, objects: RandomBoxes },
+    Sim { study: SimStudy, protocol: Protocol, grader: Box<dyn GraspOracle>, physics: Option<Box<PhysicsOracle>>, objects: RandomBoxes },
     Lab { study: LabStudy, oracle: Box<PhysicsOracle>, objects: Vec<TableObject> },
 }
 
@@ -78,6 +82,8 @@ struct Plan {
     /// The jobs' names (`l<learner>-e<epoch>`), in job order.
     names: Vec<String>,
     kind: Kind,
+    /// Which trials to record, if any.
+    replays: Option<ReplayOptions>,
 }
 
 const CONFIG_FIELDS: &str = "task definition, learners or graspbench version";
@@ -151,6 +157,13 @@ pub fn merge_bench(shards: &[PathBuf], out: &Path) -> Result<BenchSummary> {
 /// Checks the configuration, opens the checkpoint and plans the jobs.
 fn prepare(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, load_objects: bool) -> Result<(Plan, CheckpointDir)> {
     let mut plan = plan(task, learners, load_objects)?;
+    if let Some(replays) = &options.replays {
+        if matches!(plan.kind, Kind::Sim { physics: None, .. }) {
+            return Err(needs_physics(&format!("task {}", task.id)));
+        }
+        replays.check()?;
+        plan.replays = Some(replays.clone());
+    }
     let checkpoint = CheckpointDir::open(&options.out, &plan.config, options.resume, CONFIG_FIELDS)?;
     let settings =
         RunSettings { task: Some(task.id.clone()), timeout: options.learner_timeout, stderr_dir: Some(checkpoint.dir().join("logs")) };
@@ -173,7 +186,13 @@ fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Pla
     let kind = match (&task.study, task.sim_study()) {
         (TaskStudy::Sim { oracle, objects, .. }, Some(mut study)) => {
             study.learners = learners.to_vec();
-            Kind::Sim { protocol: study.protocol(), study, grader: oracle.build(), objects: *objects }
+            Kind::Sim {
+                protocol: study.protocol(),
+                study,
+                grader: oracle.build(),
+                physics: oracle.physics().map(Box::new),
+                objects: *objects,
+            }
         }
         (TaskStudy::Lab { scene, objects, study }, _) => Kind::Lab {
             study: study.clone(),
@@ -184,7 +203,7 @@ fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Pla
             return Err(Error::InvalidParam { name: "task".into(), value: task.id.clone(), expected: "a runnable study".into() })
         }
     };
-    Ok(Plan { task: task.clone(), config, learners: learners.to_vec(), jobs, names, kind })
+    Ok(Plan { task: task.clone(), config, learners: learners.to_vec(), jobs, names, kind, replays: None })
 }
 
 /// Rejects a run that cannot start: no learner, a learner twice, no epoch.
@@ -217,7 +236,13 @@ impl Jobs for Plan {
 
     fn run(&self, k: usize, progress: &(dyn Fn() + Sync)) -> Result<JobOut> {
         let (l, e) = self.jobs[k];
-        self.kind.run(&self.learners[l], e, progress)
+        let learner = &self.learners[l];
+        let replay_job = ReplayJob { study: "bench", name: &self.names[k], learner: learner.key(), epoch: self.kind.run_of(e) };
+        let (oracle, physics): (&dyn GraspOracle, _) = match &self.kind {
+            Kind::Sim { grader, physics, .. } => (grader.as_ref(), physics.as_deref()),
+            Kind::Lab { oracle, .. } => (oracle.as_ref(), Some(oracle.as_ref())),
+        };
+        run_replayed(self.replays.as_ref(), oracle, physics, &replay_job, |oracle| self.kind.run(oracle, learner, e, progress))
     }
 
     fn valid(&self, k: usize, out: &JobOut) -> bool {
@@ -239,13 +264,20 @@ impl Kind {
         }
     }
 
-    /// Runs `learner`'s epoch `e` (laboratory: run `e % runs` on object `e / runs`).
-    fn run(&self, learner: &LearnerSpec, e: u32, progress: &(dyn Fn() + Sync)) -> Result<JobOut> {
+    /// The epoch of job epoch `e` for the replays' selection (laboratory: its run, `e % runs`).
+    fn run_of(&self, e: u32) -> u32 {
         match self {
-            Kind::Sim { protocol, grader, objects, .. } => {
-                run_epoch_with(protocol, learner, e, grader.as_ref(), objects, progress).map(JobOut::Sim)
-            }
-            Kind::Lab { study, oracle, objects } => {
+            Kind::Sim { .. } => e,
+            Kind::Lab { study, .. } => e % study.runs as u32,
+        }
+    }
+
+    /// Runs `learner`'s epoch `e` (laboratory: run `e % runs` on object `e / runs`) on
+    /// `oracle` (the task's, or it wrapped to record replays).
+    fn run(&self, oracle: &dyn GraspOracle, learner: &LearnerSpec, e: u32, progress: &(dyn Fn() + Sync)) -> Result<JobOut> {
+        match self {
+            Kind::Sim { protocol, objects, .. } => run_epoch_with(protocol, learner, e, oracle, objects, progress).map(JobOut::Sim),
+            Kind::Lab { study, objects, .. } => {
                 let runs = study.runs as u32;
                 let object = objects.get((e / runs) as usize).ok_or_else(|| Error::InvalidParam {
                     name: "objects".into(),

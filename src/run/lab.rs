@@ -5,6 +5,7 @@
 //! an uninterrupted run writes, because every job is deterministic from (seed, object, run).
 
 use super::checkpoint::CheckpointDir;
+use super::replays::{run_replayed, ReplayOptions};
 use super::shard::{all_done, execute, open_shard, run_shard, Build, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
 use super::{thread_pool, Shard};
 use crate::error::{Error, Result};
@@ -12,6 +13,7 @@ use crate::experiment::{summarize_lab, LabJob, LabStudy, LabSummary, LabTrial};
 use crate::files::OutputLock;
 use crate::objects::TableObject;
 use crate::oracle::PhysicsOracle;
+use crate::report::replays::ReplayJob;
 use crate::report::{lab_report, write_lab_figures, write_lab_trials_csv, InputSources, Manifest, RunDir};
 use crate::scene::SceneSpec;
 use serde::{Deserialize, Serialize};
@@ -29,6 +31,8 @@ pub struct LabRunOptions {
     pub resume: bool,
     /// Where the scene and objects came from, for the manifest.
     pub inputs: InputSources,
+    /// Replays of some trials (`--replay-dir`), or none.
+    pub replays: Option<ReplayOptions>,
 }
 
 /// What a finished run produced.
@@ -76,13 +80,21 @@ struct LabJobs<'a> {
     objects: &'a [TableObject],
     jobs: Vec<LabJob>,
     names: Vec<String>,
+    /// Which trials to record, if any.
+    replays: Option<&'a ReplayOptions>,
 }
 
 impl<'a> LabJobs<'a> {
-    fn new(study: &'a LabStudy, spec: &SceneSpec, objects: &'a [TableObject], n_objects: usize) -> Self {
+    fn new(
+        study: &'a LabStudy,
+        spec: &SceneSpec,
+        objects: &'a [TableObject],
+        n_objects: usize,
+        replays: Option<&'a ReplayOptions>,
+    ) -> Self {
         let jobs = study.jobs(n_objects);
         let names = jobs.iter().map(job_name).collect();
-        LabJobs { study, oracle: study.oracle(spec), objects, jobs, names }
+        LabJobs { study, oracle: study.oracle(spec), objects, jobs, names, replays }
     }
 }
 
@@ -100,7 +112,11 @@ impl Jobs for LabJobs<'_> {
             value: format!("job {}", self.names[k]),
             expected: "the run's objects loaded".into(),
         })?;
-        self.study.run_job(&self.oracle, object, job, progress)
+        let replay_job =
+            ReplayJob { study: "lab", name: &self.names[k], learner: self.study.conditions[job.condition].key(), epoch: job.run };
+        run_replayed(self.replays, &self.oracle, Some(&self.oracle), &replay_job, |oracle| {
+            self.study.run_job(oracle, object, job, progress)
+        })
     }
 
     fn valid(&self, k: usize, trials: &Vec<LabTrial>) -> bool {
@@ -155,14 +171,14 @@ pub fn run_lab(
     options: &LabRunOptions,
     tick: &(dyn Fn() + Sync),
 ) -> Result<LabRunOutput> {
-    validate(study, objects)?;
+    validate(study, objects, options)?;
     // Locked before the checkpoint is touched: a second run for this folder stops here.
     let lock = OutputLock::acquire(&options.out)?;
     let started = Instant::now();
     let pool = thread_pool(options.threads)?;
     let config = checkpoint_config(study, spec, objects);
     let checkpoint = CheckpointDir::open(&options.out, &config, options.resume, CONFIG_FIELDS)?;
-    let jobs = LabJobs::new(study, spec, objects, objects.len());
+    let jobs = LabJobs::new(study, spec, objects, objects.len(), options.replays.as_ref());
     let ran_started = Instant::now();
     let (results, resumed_jobs) = pool.install(|| execute(&jobs, &checkpoint, None, tick))?;
     let wall_s = ran_started.elapsed().as_secs_f64();
@@ -192,10 +208,10 @@ pub fn run_lab_shard(
     shard: Shard,
     tick: &(dyn Fn() + Sync),
 ) -> Result<ShardReport> {
-    validate(study, objects)?;
+    validate(study, objects, options)?;
     let config = LabShardConfig { run: checkpoint_config(study, spec, objects), inputs: options.inputs.clone() };
     let (run, pool, checkpoint) = open_shard(&options.out, options.threads, &config, shard, options.resume, CONFIG_FIELDS)?;
-    let jobs = LabJobs::new(study, spec, objects, objects.len());
+    let jobs = LabJobs::new(study, spec, objects, objects.len(), options.replays.as_ref());
     let head = ShardHead { study: StudyKind::Lab, config: &config, shard, seed: study.seed };
     run_shard(&head, &jobs, checkpoint, run, &pool, tick)
 }
@@ -209,7 +225,7 @@ pub fn merge_lab(shards: &[PathBuf], out: &Path) -> Result<LabRunOutput> {
     set.check_build(&Build { crate_version: config.run.crate_version.clone(), commit: config.run.commit.clone() })?;
     let lock = OutputLock::acquire(out)?;
     let study = &config.run.study;
-    let jobs = LabJobs::new(study, &config.run.scene, &[], config.run.objects.len());
+    let jobs = LabJobs::new(study, &config.run.scene, &[], config.run.objects.len(), None);
     let per_job = set.collect_done(&jobs)?;
     let ran_trials = per_job.iter().map(Vec::len).sum();
     let write =
@@ -237,10 +253,13 @@ fn write_lab(study: &LabStudy, per_job: Vec<Vec<LabTrial>>, run: RunDir, w: &Lab
     Ok(LabRunOutput { path, summary, files, resumed_jobs: w.resumed_jobs })
 }
 
-/// Rejects configurations that cannot run: the study's own parameters, then the objects
-/// (at least one, each once, with random streams of their own).
-fn validate(study: &LabStudy, objects: &[TableObject]) -> Result<()> {
+/// Rejects configurations that cannot run: the study's own parameters, the replays asked
+/// for, then the objects (at least one, each once, with random streams of their own).
+fn validate(study: &LabStudy, objects: &[TableObject], options: &LabRunOptions) -> Result<()> {
     study.check()?;
+    if let Some(replays) = &options.replays {
+        replays.check()?;
+    }
     let bad = |value: String, expected: &str| Err(Error::InvalidParam { name: "objects".into(), value, expected: expected.into() });
     if objects.is_empty() {
         return bad("none".into(), "at least one object");

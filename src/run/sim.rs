@@ -1,16 +1,19 @@
 //! One simulation-study run from configuration to a committed run folder.
 
+use super::replays::{needs_physics, run_replayed, ReplayOptions};
 use super::shard::{open_shard, run_shard, Build, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
 use super::{thread_pool, Shard};
 use crate::error::{Error, Result};
 use crate::experiment::{run_epoch_with, summarize, EpochResult, Protocol, SimStudy, SimSummary, RANDOM_BOXES_LABEL};
 use crate::files::OutputLock;
 use crate::objects::ObjectSource;
-use crate::oracle::{GraspOracle, KinematicOracle, OracleReading, OracleSpec};
+use crate::oracle::{GraspOracle, KinematicOracle, OracleReading, OracleSpec, PhysicsOracle};
 use crate::report::markdown::sim_report;
+use crate::report::replays::ReplayJob;
 use crate::report::sim_figures::write_sim_figures;
 use crate::report::{scatter_from_results, write_trials_csv, InputSources, Manifest, RunDir};
 use crate::seed::{Purpose, SeedStream};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -33,6 +36,8 @@ pub struct SimRunOptions {
     pub inputs: InputSources,
     /// Continue a shard from its checkpoint (a whole run is not checkpointed: it is minutes).
     pub resume: bool,
+    /// Replays of some trials (`--replay-dir`; physics oracle only), or none.
+    pub replays: Option<ReplayOptions>,
 }
 
 /// Objects that replace a study's random boxes, with what they are for the manifest.
@@ -67,16 +72,16 @@ const RANDOM_RATE_SAMPLES: usize = 200_000;
 /// Runs `study` and writes `trials.csv`, `summary.json`, `manifest.json`, the figures and
 /// `REPORT.md` into `options.out`, atomically.
 pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() + Sync)) -> Result<SimRunOutput> {
-    study.check()?;
+    check(study, options)?;
     // Locked before the study runs: a second run for this folder stops here, not at the end.
     let lock = OutputLock::acquire(&options.out)?;
     let started = Instant::now();
     let pool = thread_pool(options.threads)?;
-    let oracle = study.oracle.build();
     let objects: &dyn ObjectSource = options.objects.as_ref().map_or(&study.objects, |o| o.source.as_ref());
+    let jobs = SimJobs::new(study, objects, options.replays.as_ref())?;
     let (results, sim_s) = pool.install(|| {
         let t = Instant::now();
-        (study.run_on(oracle.as_ref(), objects, progress), t.elapsed().as_secs_f64())
+        (jobs.run_all(progress), t.elapsed().as_secs_f64())
     });
     let config = SimShardConfig::new(study, options);
     let write = SimWrite { config: &config, wall_s: sim_s, threads: pool.current_num_threads(), started };
@@ -87,11 +92,11 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
 /// `options.out`, checkpointing each epoch (`options.resume` continues a killed shard);
 /// [`merge_sim`] joins the shards.
 pub fn run_sim_shard(study: &SimStudy, options: &SimRunOptions, shard: Shard, progress: &(dyn Fn() + Sync)) -> Result<ShardReport> {
-    study.check()?;
+    check(study, options)?;
     let config = SimShardConfig::new(study, options);
     let (run, pool, checkpoint) = open_shard(&options.out, options.threads, &config, shard, options.resume, CONFIG_FIELDS)?;
     let objects: &dyn ObjectSource = options.objects.as_ref().map_or(&study.objects, |o| o.source.as_ref());
-    let jobs = SimJobs::new(study, objects);
+    let jobs = SimJobs::new(study, objects, options.replays.as_ref())?;
     let head = ShardHead { study: StudyKind::Sim, config: &config, shard, seed: study.seed };
     run_shard(&head, &jobs, checkpoint, run, &pool, progress)
 }
@@ -104,12 +109,22 @@ pub fn merge_sim(shards: &[PathBuf], out: &Path) -> Result<SimRunOutput> {
     let config = set.config().clone();
     set.check_build(&config.build)?;
     let lock = OutputLock::acquire(out)?;
-    let jobs = SimJobs::new(&config.study, &config.study.objects);
+    let jobs = SimJobs::new(&config.study, &config.study.objects, None)?;
     let results = set.collect_done(&jobs)?;
     write_sim(&results, RunDir::with_lock(lock)?, &SimWrite { config: &config, wall_s: set.wall_s(), threads: 1, started })
 }
 
 const CONFIG_FIELDS: &str = "study, oracle, objects or graspbench version";
+
+/// The study's own check, then the replays': they need the physics oracle.
+fn check(study: &SimStudy, options: &SimRunOptions) -> Result<()> {
+    study.check()?;
+    let Some(replays) = &options.replays else { return Ok(()) };
+    if study.oracle.physics().is_none() {
+        return Err(needs_physics(&format!("paper sim on the {} oracle", study.oracle.label())));
+    }
+    replays.check()
+}
 
 /// Everything a simulation run's folder records about how it was made: a shard's
 /// configuration, which every shard of a run shares.
@@ -144,13 +159,27 @@ struct SimJobs<'a> {
     objects: &'a dyn ObjectSource,
     jobs: Vec<(usize, u32)>,
     names: Vec<String>,
+    /// Which trials to record, with the physics oracle that records them.
+    replays: Option<(&'a ReplayOptions, PhysicsOracle)>,
 }
 
 impl<'a> SimJobs<'a> {
-    fn new(study: &'a SimStudy, objects: &'a dyn ObjectSource) -> Self {
+    /// The study's jobs; `replays` needs the physics oracle (an error otherwise).
+    fn new(study: &'a SimStudy, objects: &'a dyn ObjectSource, replays: Option<&'a ReplayOptions>) -> Result<Self> {
         let jobs: Vec<(usize, u32)> = (0..study.learners.len()).flat_map(|l| (0..study.epochs as u32).map(move |e| (l, e))).collect();
         let names = jobs.iter().map(|(l, e)| format!("l{l}-e{e}")).collect();
-        SimJobs { study, protocol: study.protocol(), oracle: study.oracle.build(), objects, jobs, names }
+        let replays = match replays {
+            Some(r) => Some((r, study.oracle.physics().ok_or_else(|| needs_physics(study.oracle.label()))?)),
+            None => None,
+        };
+        Ok(SimJobs { study, protocol: study.protocol(), oracle: study.oracle.build(), objects, jobs, names, replays })
+    }
+
+    /// Every job, in parallel on the current pool, in job order (the first failure in job
+    /// order is the error).
+    fn run_all(&self, progress: &(dyn Fn() + Sync)) -> Result<Vec<EpochResult>> {
+        let each: Vec<Result<EpochResult>> = (0..self.jobs.len()).into_par_iter().map(|k| self.run(k, progress)).collect();
+        each.into_iter().collect()
     }
 }
 
@@ -163,7 +192,12 @@ impl Jobs for SimJobs<'_> {
 
     fn run(&self, k: usize, progress: &(dyn Fn() + Sync)) -> Result<EpochResult> {
         let (l, e) = self.jobs[k];
-        run_epoch_with(&self.protocol, &self.study.learners[l], e, self.oracle.as_ref(), self.objects, progress)
+        let learner = &self.study.learners[l];
+        let replay_job = ReplayJob { study: "sim", name: &self.names[k], learner: learner.key(), epoch: e };
+        let (replays, physics) = self.replays.as_ref().map(|(r, p)| (*r, p)).unzip();
+        run_replayed(replays, self.oracle.as_ref(), physics, &replay_job, |oracle| {
+            run_epoch_with(&self.protocol, learner, e, oracle, self.objects, progress)
+        })
     }
 
     fn valid(&self, k: usize, r: &EpochResult) -> bool {

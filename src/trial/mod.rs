@@ -9,7 +9,7 @@
 //! guarded close, lift, hold, check), ending in a [`TrialReport`] with its [`TrialOutcome`]
 //! (`outcome.rs`).
 
-pub use outcome::{TrialOutcome, TrialReport};
+pub use outcome::{snake_case, OutcomeFilter, TrialOutcome, TrialReport};
 pub use replay::{MeshRole, Replay, ReplayContact, ReplayFrame, ReplayMesh};
 
 mod outcome;

@@ -36,6 +36,10 @@ pub enum TrialOutcome {
 }
 
 impl TrialOutcome {
+    /// Every outcome's [`name`](Self::name), in the order of the variants.
+    pub const NAMES: [&'static str; 8] =
+        ["Success", "Unreachable", "ApproachCollision", "ArmCollision", "EmptyClose", "Slipped", "Dropped", "PhysicsInvalid"];
+
     /// The outcome's name (`Success`, `EmptyClose`, ...).
     pub fn name(&self) -> &'static str {
         match self {
@@ -64,6 +68,60 @@ impl TrialOutcome {
     pub fn is_success(&self) -> bool {
         *self == TrialOutcome::Success
     }
+}
+
+/// Which trial outcomes a selection keeps (`--replay-outcome`): one outcome, or every
+/// failure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutcomeFilter {
+    /// Exactly this outcome (one of [`TrialOutcome::NAMES`]).
+    Is(&'static str),
+    /// Every outcome but `Success`.
+    Failure,
+}
+
+impl OutcomeFilter {
+    /// Parses an outcome name in any case, with or without underscores or hyphens
+    /// (`Dropped`, `dropped`, `empty_close`, `EmptyClose`), or `failure` for every failure.
+    ///
+    /// ```
+    /// use graspbench::trial::{OutcomeFilter, TrialOutcome};
+    /// assert_eq!(OutcomeFilter::parse("empty_close"), Ok(OutcomeFilter::Is("EmptyClose")));
+    /// assert!(OutcomeFilter::parse("failure").unwrap().matches(&TrialOutcome::Dropped));
+    /// assert!(OutcomeFilter::parse("teleported").unwrap_err().contains("slipped"));
+    /// ```
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let key = |s: &str| s.chars().filter(|c| c.is_alphanumeric()).collect::<String>().to_lowercase();
+        let wanted = key(text);
+        if wanted == "failure" {
+            return Ok(OutcomeFilter::Failure);
+        }
+        TrialOutcome::NAMES.iter().find(|n| key(n) == wanted).map(|n| OutcomeFilter::Is(n)).ok_or_else(|| {
+            let names: Vec<String> = TrialOutcome::NAMES.iter().map(|n| snake_case(n)).collect();
+            format!("outcome '{text}' is none of {}, or failure (every outcome but success)", names.join(", "))
+        })
+    }
+
+    /// Whether `outcome` is one this filter keeps.
+    pub fn matches(&self, outcome: &TrialOutcome) -> bool {
+        match self {
+            OutcomeFilter::Is(name) => outcome.name() == *name,
+            OutcomeFilter::Failure => !outcome.is_success(),
+        }
+    }
+}
+
+/// `ApproachCollision` → `approach_collision`: an outcome's name as file names and flags
+/// write it.
+pub fn snake_case(name: &str) -> String {
+    let mut out = String::with_capacity(name.len() + 4);
+    for (i, c) in name.chars().enumerate() {
+        if c.is_uppercase() && i > 0 {
+            out.push('_');
+        }
+        out.extend(c.to_lowercase());
+    }
+    out
 }
 
 /// Everything measured in a trial.
@@ -157,5 +215,42 @@ pub(super) fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialRepo
         steps: run.steps,
         wall_ms: 0.0,
         force_trace: run.trace.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_list_every_outcome_once() {
+        let reason = || "r".to_string();
+        let all = [
+            TrialOutcome::Success,
+            TrialOutcome::Unreachable { reason: reason() },
+            TrialOutcome::ApproachCollision,
+            TrialOutcome::ArmCollision { reason: reason() },
+            TrialOutcome::EmptyClose,
+            TrialOutcome::Slipped,
+            TrialOutcome::Dropped,
+            TrialOutcome::PhysicsInvalid { reason: reason() },
+        ];
+        assert_eq!(all.map(|o| o.name()), TrialOutcome::NAMES);
+    }
+
+    #[test]
+    fn filters_parse_any_spelling_and_match() {
+        for text in ["Dropped", "dropped", "DROPPED"] {
+            assert_eq!(OutcomeFilter::parse(text), Ok(OutcomeFilter::Is("Dropped")));
+        }
+        assert_eq!(OutcomeFilter::parse("approach-collision"), Ok(OutcomeFilter::Is("ApproachCollision")));
+        let failure = OutcomeFilter::parse("Failure").unwrap();
+        assert!(failure.matches(&TrialOutcome::Slipped) && !failure.matches(&TrialOutcome::Success));
+        assert!(OutcomeFilter::Is("Success").matches(&TrialOutcome::Success));
+        assert!(!OutcomeFilter::Is("Success").matches(&TrialOutcome::Dropped));
+        let e = OutcomeFilter::parse("perception_failed").unwrap_err();
+        assert!(e.contains("empty_close") && e.contains("physics_invalid"), "{e}");
+        assert_eq!(snake_case("PhysicsInvalid"), "physics_invalid");
+        assert_eq!(snake_case("Success"), "success");
     }
 }

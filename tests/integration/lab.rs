@@ -30,7 +30,8 @@ fn the_lab_is_deterministic_and_resumes_to_identical_results() {
     let (study, objects) = tiny();
     let spec = lab();
     let dir = temp_dir("lab-resume");
-    let options = |out: &str, threads, resume| LabRunOptions { out: dir.join(out), threads, resume, inputs: Default::default() };
+    let options =
+        |out: &str, threads, resume| LabRunOptions { out: dir.join(out), threads, resume, inputs: Default::default(), replays: None };
 
     let whole = run_lab(&study, &spec, &objects, &options("whole", 1, false), &|| {}).unwrap();
     let two = run_lab(&study, &spec, &objects, &options("two", 2, false), &|| {}).unwrap();

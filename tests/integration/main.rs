@@ -12,6 +12,7 @@ mod paper_sim;
 mod perception;
 mod properties;
 mod references;
+mod replays;
 mod results;
 mod robot;
 mod scan;

@@ -57,8 +57,15 @@ fn the_kinematic_sim_reference_is_reproduced() {
     let manifest = json(&folder.join("manifest.json"));
     let study: SimStudy = serde_json::from_value(manifest["config"].clone()).unwrap();
     let out = temp_dir("reference-sim").join("run");
-    let options =
-        SimRunOptions { out: out.clone(), threads: 2, scatter_epochs: 20, objects: None, inputs: Default::default(), resume: false };
+    let options = SimRunOptions {
+        out: out.clone(),
+        threads: 2,
+        scatter_epochs: 20,
+        objects: None,
+        inputs: Default::default(),
+        resume: false,
+        replays: None,
+    };
     let run = run_sim(&study, &options, &|| {}).unwrap();
     let committed = without_timings(json(&folder.join("summary.json")));
     let rerun = without_timings(serde_json::to_value(&run.summary).unwrap());

@@ -62,7 +62,7 @@ fn contents(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
 }
 
 /// Asserts that two run folders hold the same files with the same bytes, timing aside.
-fn assert_same_run(whole: &Path, merged: &Path, what: &str) {
+pub(crate) fn assert_same_run(whole: &Path, merged: &Path, what: &str) {
     let (a, b) = (contents(whole), contents(merged));
     assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>(), "{what}: the files differ");
     for (name, bytes) in &a {
@@ -88,7 +88,7 @@ fn merge_matches(dir: &Path, whole: &Path, what: &str, run_shard: impl Fn(Shard,
 }
 
 fn sim_options(out: PathBuf, threads: usize, resume: bool) -> SimRunOptions {
-    SimRunOptions { out, threads, scatter_epochs: 2, objects: None, inputs: Default::default(), resume }
+    SimRunOptions { out, threads, scatter_epochs: 2, objects: None, inputs: Default::default(), resume, replays: None }
 }
 
 /// Three learners × three epochs of 30 interactions on the kinematic oracle.
@@ -126,7 +126,7 @@ fn tiny_lab() -> (LabStudy, Vec<TableObject>) {
 }
 
 fn lab_options(out: PathBuf, resume: bool) -> LabRunOptions {
-    LabRunOptions { out, threads: 1, resume, inputs: Default::default() }
+    LabRunOptions { out, threads: 1, resume, inputs: Default::default(), replays: None }
 }
 
 #[test]
