@@ -10,6 +10,7 @@ mod merge;
 mod objects;
 mod paper;
 mod perception;
+mod physics_check;
 mod scan;
 mod scene;
 mod tree;
@@ -50,6 +51,10 @@ pub enum Command {
     /// Compare physics with the kinematic model on random boxes (confusion tables and the
     /// disagreements by cause, per band of φ).
     Crosscheck(crosscheck::CrossCheckArgs),
+    /// Validate the grasp's contact physics against closed-form answers: the drop threshold
+    /// against Coulomb's limit, the slip, an incline's sliding angle, the finger-force readout,
+    /// the resting force and the torsional limit (REPORT.md, figures, summary.json).
+    PhysicsCheck(physics_check::PhysicsCheckArgs),
     /// Redraw the figures and REPORT.md of a finished simulation run from its files.
     Figures(paper::FiguresArgs),
     /// Kinematics of the simulated PUMA 560 arm: joint angles to flange pose (fk) and back (ik).
@@ -91,6 +96,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Fit(args) => fit::fit(&args),
         Command::Objects(args) => objects::objects(&args),
         Command::Crosscheck(args) => crosscheck::crosscheck(&args),
+        Command::PhysicsCheck(args) => physics_check::physics_check(&args),
         Command::Scan(args) => scan::scan_cmd(&args),
         Command::Scene(args) => scene::scene(&args),
     }

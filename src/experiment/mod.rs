@@ -12,6 +12,7 @@ pub use metrics::{student_t_interval, summarize, ClassificationComparison, Learn
 pub use perception::{
     scan_once, summarize_object, summarize_perception, PerceptionObjectSummary, PerceptionScan, PerceptionStudy, PerceptionSummary,
 };
+pub use physics_check::{Criterion, PhysicsCheck, PhysicsCheckConfig};
 pub use score::{bench_summary, score_lab, score_sim, BenchSummary, Checkpoint, FailedEpoch, LearnerScore};
 pub use session::{Episode, GraspSession};
 pub use stream::{ObjectStream, Retirement};
@@ -24,6 +25,7 @@ mod epoch_tests;
 mod lab;
 mod metrics;
 mod perception;
+pub mod physics_check;
 mod score;
 mod session;
 mod stream;

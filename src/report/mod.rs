@@ -21,6 +21,7 @@ pub mod lab_markdown;
 mod leaderboard;
 pub mod markdown;
 mod perception;
+pub mod physics_check;
 pub mod plot;
 pub mod recording;
 mod records;

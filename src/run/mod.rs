@@ -12,6 +12,7 @@ pub use checkpoint::CheckpointDir;
 pub use crosscheck::{merge_crosscheck, run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
 pub use lab::{merge_lab, run_lab, run_lab_shard, LabRunOptions, LabRunOutput};
 pub use perception::{run_perception, PerceptionRunOptions, PerceptionRunOutput};
+pub use physics_check::{run_physics_check, PhysicsCheckRunOptions, PhysicsCheckRunOutput};
 pub use shard::{machine_type, shard_machines, shard_study, Build, Shard, ShardReport, StudyKind};
 pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput};
 
@@ -20,6 +21,7 @@ mod checkpoint;
 mod crosscheck;
 mod lab;
 mod perception;
+mod physics_check;
 mod shard;
 mod sim;
 

@@ -70,7 +70,7 @@ impl Scene {
     pub fn build(spec: &SceneSpec, object: &dyn ObjectGeometry, placement: &Placement) -> Scene {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -9.81);
-        configure(&mut world.integration_parameters, spec);
+        configure_integration(&mut world.integration_parameters, spec);
 
         let t = &spec.table;
         let table = world.insert_collider(
@@ -161,8 +161,9 @@ impl Scene {
     }
 }
 
-/// rapier's integration parameters from the scene file.
-fn configure(p: &mut IntegrationParameters, spec: &SceneSpec) {
+/// rapier's integration parameters from the scene file (for any world that must step as the
+/// trial's does, such as the physics check's incline).
+pub fn configure_integration(p: &mut IntegrationParameters, spec: &SceneSpec) {
     let i = &spec.integration;
     p.dt = i.dt_s as f32;
     p.num_solver_iterations = i.substeps;

@@ -9,9 +9,11 @@
 //! guarded close, lift, hold, check), ending in a [`TrialReport`] with its [`TrialOutcome`]
 //! (`outcome.rs`).
 
+pub use lift::LiftProfile;
 pub use outcome::{TrialOutcome, TrialReport};
 pub use replay::{MeshRole, Replay, ReplayContact, ReplayFrame, ReplayMesh};
 
+mod lift;
 mod outcome;
 mod phases;
 mod replay;

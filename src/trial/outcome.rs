@@ -80,6 +80,12 @@ pub struct TrialReport {
     pub lift_m: f64,
     /// Motion of the object relative to the gripper from the end of the close to the check, m.
     pub slip_m: f64,
+    /// Motion of the object relative to the gripper from the end of the close to the end of
+    /// the lift (before the hold), m.
+    pub lift_slip_m: f64,
+    /// How far the object turned relative to the gripper from the end of the close to the
+    /// check, degrees (a torque about the closing axis overcoming the pads' torsional friction).
+    pub turned_in_grasp_deg: f64,
     /// Whether the guarded approach stopped early.
     pub approach_stopped_early: bool,
     /// How far the object's centre moved before the fingers closed (pushed by the arm or the
@@ -111,13 +117,24 @@ pub(super) struct Push {
     pub(super) yaw_deg: f64,
 }
 
+/// How the object moved in the grasp after the close.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Slips {
+    /// Until the end of the lift, m.
+    pub(super) lift_m: f64,
+    /// Until the check, m.
+    pub(super) total_m: f64,
+    /// Rotation until the check, degrees.
+    pub(super) turned_deg: f64,
+}
+
 /// What the phases measured (all zero when a phase stopped the trial).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Measured {
     pub(super) settled: ActionFrame,
     pub(super) forces: [f64; 2],
     pub(super) lift_m: f64,
-    pub(super) slip_m: f64,
+    pub(super) slips: Slips,
     pub(super) stopped: bool,
     pub(super) touched: [bool; 2],
     pub(super) push: Push,
@@ -131,7 +148,7 @@ impl Measured {
             settled,
             forces: [0.0; 2],
             lift_m: 0.0,
-            slip_m: 0.0,
+            slips: Slips::default(),
             stopped: false,
             touched: [false; 2],
             push: Push::default(),
@@ -146,7 +163,9 @@ pub(super) fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialRepo
         finger_forces_n: m.forces,
         final_gap_m: run.gripper.opening(&run.scene.world),
         lift_m: m.lift_m,
-        slip_m: m.slip_m,
+        slip_m: m.slips.total_m,
+        lift_slip_m: m.slips.lift_m,
+        turned_in_grasp_deg: m.slips.turned_deg,
         approach_stopped_early: m.stopped,
         pushed_m: m.push.distance_m,
         pushed_yaw_deg: wrap_deg(m.push.yaw_deg),

@@ -1,7 +1,8 @@
 //! The phases of a grasp, one physics step at a time: transit to the stand-off, the guarded
 //! approach, the guarded close, the lift and the hold, then the check.
 
-use super::outcome::{report, Measured, Push};
+use super::lift::LiftProfile;
+use super::outcome::{report, Measured, Push, Slips};
 use super::replay::{FrameState, Recorder};
 use super::{TrialOutcome, TrialReport};
 use crate::math::{from_vector, Iso};
@@ -176,6 +177,20 @@ impl Run<'_> {
     fn object_in_gripper(&self) -> Vector3<f64> {
         self.pose.inverse_transform_point(&self.scene.object_pose().translation.vector.into()).coords
     }
+
+    fn object_rotation_in_gripper(&self) -> nalgebra::UnitQuaternion<f64> {
+        self.pose.rotation.inverse() * self.scene.object_pose().rotation
+    }
+
+    /// Lifts the gripper by the scene's lift height along its trapezoidal velocity profile.
+    fn lift(&mut self) -> Result<(), Stop> {
+        let start = self.pose;
+        for height in LiftProfile::of(&self.spec.trial).samples(self.dt()) {
+            let pose = Iso::from_parts(Translation3::from(start.translation.vector + Vector3::z() * height), start.rotation);
+            self.step_to(pose)?;
+        }
+        Ok(())
+    }
 }
 
 impl Run<'_> {
@@ -200,14 +215,16 @@ impl Run<'_> {
         let turned = yaw_of(&self.scene.object_pose()).to_degrees() - yaw_of(&before_close).to_degrees();
         let held_at = self.object_in_gripper();
         self.held_at = Some(held_at);
-        let lift = Iso::from_parts(Translation3::from(self.pose.translation.vector + Vector3::z() * t.lift_height_m), self.pose.rotation);
+        let held_rotation = self.object_rotation_in_gripper();
         self.phase = "lift";
-        self.line_to(lift, t.lift_speed_m_s, &|_| false)?;
+        self.lift()?;
+        let lift_slip_m = (self.object_in_gripper() - held_at).norm();
         self.phase = "hold";
         self.wait(t.hold_s)?;
         let forces = self.object_forces();
         let lift_m = self.scene.object_pose().translation.z - rest_z;
         let slip_m = (self.object_in_gripper() - held_at).norm();
+        let turned_in_grasp = (held_rotation.inverse() * self.object_rotation_in_gripper()).angle().to_degrees();
         let success = forces.iter().all(|&f| f > self.spec.guards.check_n);
         let outcome = if success {
             TrialOutcome::Success
@@ -221,7 +238,8 @@ impl Run<'_> {
             TrialOutcome::Slipped
         };
         let settled = ActionFrame::of_pose(settled);
-        Ok(report(self, outcome, Measured { settled, forces, lift_m, slip_m, stopped, touched, push, turned }))
+        let slips = Slips { lift_m: lift_slip_m, total_m: slip_m, turned_deg: turned_in_grasp };
+        Ok(report(self, outcome, Measured { settled, forces, lift_m, slips, stopped, touched, push, turned }))
     }
 }
 

@@ -10,6 +10,7 @@ mod learners;
 mod objects;
 mod paper_sim;
 mod perception;
+mod physics_check;
 mod properties;
 mod references;
 mod results;
