@@ -105,7 +105,15 @@ pub struct LoadTest {
     pub bracket_kg: [f64; 2],
     /// Slip at fractions of the limit.
     pub slips: Vec<SlipRow>,
+    /// The same with the lift's velocity as a step ([`STEP_ACCEL_M_S2`]: the lift before the
+    /// trapezoidal profile), at the same masses: where the creep came from.
+    #[serde(default)]
+    pub step_slips: Vec<SlipRow>,
 }
+
+/// A lift acceleration that reaches any lift speed within one physics step: the velocity
+/// step of the straight-line lift the trial had before its trapezoidal profile, m/s².
+pub const STEP_ACCEL_M_S2: f64 = 1e5;
 
 impl LoadTest {
     /// The threshold's error relative to Coulomb, a fraction (negative: drops early).
@@ -337,20 +345,26 @@ fn load_test(spec: &SceneSpec, config: &PhysicsCheckConfig) -> LoadTest {
     let a = LiftProfile::of(&spec.trial).peak_accel_m_s2();
     let coulomb = mu * 2.0 * grip / (G + a);
     let bracket = bisect(0.5 * coulomb, 2.0 * coulomb, config.bisect_steps, &|m| held(&box_trial(spec, m, 0.0), spec));
-    let slips = config
-        .load_fractions
-        .par_iter()
-        .map(|&fraction| {
-            let r = box_trial(spec, fraction * coulomb, 0.0);
-            SlipRow {
-                fraction,
-                mass_kg: fraction * coulomb,
-                outcome: r.outcome.name().into(),
-                lift_slip_mm: r.lift_slip_m * 1e3,
-                total_slip_mm: r.slip_m * 1e3,
-            }
-        })
-        .collect();
+    let slip_rows = |spec: &SceneSpec| -> Vec<SlipRow> {
+        config
+            .load_fractions
+            .par_iter()
+            .map(|&fraction| {
+                let r = box_trial(spec, fraction * coulomb, 0.0);
+                SlipRow {
+                    fraction,
+                    mass_kg: fraction * coulomb,
+                    outcome: r.outcome.name().into(),
+                    lift_slip_mm: r.lift_slip_m * 1e3,
+                    total_slip_mm: r.slip_m * 1e3,
+                }
+            })
+            .collect()
+    };
+    let slips = slip_rows(spec);
+    let mut stepped = spec.clone();
+    stepped.trial.lift_accel_m_s2 = STEP_ACCEL_M_S2;
+    let step_slips = slip_rows(&stepped);
     LoadTest {
         mu,
         grip_n: grip,
@@ -360,6 +374,7 @@ fn load_test(spec: &SceneSpec, config: &PhysicsCheckConfig) -> LoadTest {
         threshold_kg: bracket[0],
         bracket_kg: bracket,
         slips,
+        step_slips,
     }
 }
 

@@ -109,6 +109,17 @@ fn load_section(md: &mut String, check: &PhysicsCheck, other: Option<&EngineResu
             cell(theirs.map(|t| t.total_slip_mm))
         );
     }
+    if !l.step_slips.is_empty() {
+        let _ = writeln!(
+            md,
+            "\nWhere the creep came from: the same masses lifted with a velocity step (0 to the lift speed within one step, the lift before its trapezoidal profile). The box slips while friction accelerates it to the fingers' speed, by about v²/(2·(μ·(F₁ + F₂)/m − g)), and partly back when the lift stops:\n"
+        );
+        table_head(md, &["fraction", "mass (kg)", "outcome", "lift slip (mm)", "slip at the check (mm)"]);
+        for s in &l.step_slips {
+            let _ =
+                writeln!(md, "| {:.2} | {:.3} | {} | {:.2} | {:.2} |", s.fraction, s.mass_kg, s.outcome, s.lift_slip_mm, s.total_slip_mm);
+        }
+    }
     md.push('\n');
 }
 

@@ -26,6 +26,9 @@ fn the_reduced_physics_check_meets_every_criterion() {
     assert!((l.threshold_kg / l.coulomb_kg - 1.0).abs() <= 0.10, "{l:?}");
     let half = l.slips.iter().find(|s| s.fraction == 0.5).expect("the slip at half the limit");
     assert!(half.total_slip_mm <= HALF_LIMIT_SLIP_MM, "{half:?}");
+    // The creep's source: the same box lifted with a velocity step slips millimetres.
+    let step = l.step_slips.iter().find(|s| s.fraction == 0.5).expect("the velocity step's slip");
+    assert!(step.lift_slip_mm > 1.0 && step.lift_slip_mm > 10.0 * half.lift_slip_mm, "{step:?} against {half:?}");
     assert_eq!(check.incline.iter().map(|r| r.mu).collect::<Vec<_>>(), vec![0.3, 0.6, 0.9]);
     for r in &check.incline {
         assert!((r.slide_deg - r.mu.atan().to_degrees()).abs() <= 2.0, "{r:?}");
