@@ -35,6 +35,8 @@ import numpy as np
 G = 9.81
 BOX_MM = (40.0, 60.0, 100.0)
 TURN_LIMIT_DEG = 5.0
+# A scene without trial.lift_accel_m_s2 lifts with a velocity step (graspbench's STEP_ACCEL_M_S2).
+STEP_ACCEL = 1e5
 
 
 class Lift:
@@ -182,7 +184,7 @@ def box_trial(scene, mass, offset=0.0, grip=None):
     held_at = in_palm().copy()
     held_quat = d.xquat[box_body].copy()
     rest_z = d.xpos[box_body][2]
-    lift = Lift(t["lift_height_m"], t["lift_speed_m_s"], t.get("lift_accel_m_s2", 2.0))
+    lift = Lift(t["lift_height_m"], t["lift_speed_m_s"], t.get("lift_accel_m_s2", STEP_ACCEL))
     n = max(1, int(math.ceil(lift.total / dt)))
     for k in range(1, n + 1):
         d.mocap_pos[0] = palm0 + [0, 0, lift.h if k == n else lift.at(k * dt)]
@@ -238,7 +240,7 @@ def continuum_lever(p, n=200):
 def load_test(scene, steps, fractions):
     g = scene["gripper"]
     mu = max(g["pad_friction"], scene["object"]["friction"])
-    a = scene["trial"].get("lift_accel_m_s2", 2.0)
+    a = scene["trial"].get("lift_accel_m_s2", STEP_ACCEL)
     coulomb = mu * 2 * g["grip_force_n"] / (G + a)
     bracket = bisect(0.5 * coulomb, 2.0 * coulomb, steps, lambda mass: box_trial(scene, mass)["held"])
     slips = []
@@ -297,7 +299,7 @@ def grip_test(scene, forces):
 def rotation_test(scene, steps, offset):
     g = scene["gripper"]
     mu = max(g["pad_friction"], scene["object"]["friction"])
-    a = scene["trial"].get("lift_accel_m_s2", 2.0)
+    a = scene["trial"].get("lift_accel_m_s2", STEP_ACCEL)
     p = patch(scene)
     r_cont = continuum_lever(p)
     r_twist = 0.5 * math.hypot(*p)

@@ -335,6 +335,12 @@ fn bisect(mut lo: f64, mut hi: f64, steps: usize, ok: &dyn Fn(f64) -> bool) -> [
 /// accelerates and is caught again as it slows down: it was not held, though not dropped.)
 pub const HOLD_SLIP_M: f64 = 0.005;
 
+/// The lift's peak acceleration in `spec`, m/s² (a scene without a lift profile lifts with a
+/// velocity step: [`STEP_ACCEL_M_S2`]; `run::run_physics_check` refuses such a scene).
+pub fn lift_accel(spec: &SceneSpec) -> f64 {
+    LiftProfile::of(&spec.trial).map_or(STEP_ACCEL_M_S2, |p| p.peak_accel_m_s2())
+}
+
 fn held(r: &TrialReport, spec: &SceneSpec) -> bool {
     r.outcome.is_success() && r.lift_m > 0.5 * spec.trial.lift_height_m && r.slip_m < HOLD_SLIP_M
 }
@@ -342,7 +348,7 @@ fn held(r: &TrialReport, spec: &SceneSpec) -> bool {
 fn load_test(spec: &SceneSpec, config: &PhysicsCheckConfig) -> LoadTest {
     let mu = pad_mu(spec);
     let grip = spec.gripper.grip_force_n;
-    let a = LiftProfile::of(&spec.trial).peak_accel_m_s2();
+    let a = lift_accel(spec);
     let coulomb = mu * 2.0 * grip / (G + a);
     let bracket = bisect(0.5 * coulomb, 2.0 * coulomb, config.bisect_steps, &|m| held(&box_trial(spec, m, 0.0), spec));
     let slip_rows = |spec: &SceneSpec| -> Vec<SlipRow> {
@@ -363,7 +369,7 @@ fn load_test(spec: &SceneSpec, config: &PhysicsCheckConfig) -> LoadTest {
     };
     let slips = slip_rows(spec);
     let mut stepped = spec.clone();
-    stepped.trial.lift_accel_m_s2 = STEP_ACCEL_M_S2;
+    stepped.trial.lift_accel_m_s2 = Some(STEP_ACCEL_M_S2);
     let step_slips = slip_rows(&stepped);
     LoadTest {
         mu,
@@ -415,7 +421,7 @@ pub fn continuum_lever_m(patch_m: [f64; 2]) -> f64 {
 fn rotation_test(spec: &SceneSpec, config: &PhysicsCheckConfig) -> RotationTest {
     let mu = pad_mu(spec);
     let grip = spec.gripper.grip_force_n;
-    let a = LiftProfile::of(&spec.trial).peak_accel_m_s2();
+    let a = lift_accel(spec);
     let d = config.rotation_offset_m;
     let patch = pad_patch_m(spec);
     let (r_twist, r_cont) = (twist_lever_m(patch), continuum_lever_m(patch));

@@ -76,7 +76,16 @@ pub struct Task {
 /// window, new percept attributes) changes nothing it measures and must not make it a new
 /// version: its `[scanner]` table stays what it was.
 fn truth_scene() -> SceneSpec {
-    SceneSpec { scanner: ScannerSpec::v1(), ..SceneSpec::embedded() }
+    SceneSpec { scanner: ScannerSpec::v1(), ..v1_scene() }
+}
+
+/// The embedded scene with the lift the v1 tasks were defined with: a velocity step (no
+/// `trial.lift_accel_m_s2`). The trapezoidal lift changes what a physics trial measures, so
+/// it needs new task versions; the v1 tasks keep measuring (and hashing) what they did.
+fn v1_scene() -> SceneSpec {
+    let mut scene = SceneSpec::embedded();
+    scene.trial.lift_accel_m_s2 = None;
+    scene
 }
 
 impl Task {
@@ -108,7 +117,7 @@ impl Task {
                 study: LabStudy { conditions: Vec::new(), ..LabStudy::default() },
             },
         };
-        let mut shape_scene = SceneSpec::embedded();
+        let mut shape_scene = v1_scene();
         shape_scene.scanner.attributes = PerceptAttributes::ExtentsAndShape;
         vec![
             Task {
@@ -123,7 +132,7 @@ impl Task {
                 checkpoints: vec![50, 100, 200],
                 study: sim_study(physics, TaskProtocol { interactions: 200, classification_window: 150, ..protocol }, 12),
             },
-            lab("lab-v1", "the laboratory experiment: the paper's six objects, scanned, 20 runs × 30 trials per object", SceneSpec::embedded()),
+            lab("lab-v1", "the laboratory experiment: the paper's six objects, scanned, 20 runs × 30 trials per object", v1_scene()),
             lab(
                 "lab-shape-v1",
                 "lab-v1 with section 4.1's shape attributes in the percept: h, w, l and the superquadric's ε1, ε2 and a concavity measure",
@@ -301,7 +310,8 @@ mod tests {
             unreachable!()
         };
         assert_eq!(scene.scanner, ScannerSpec::v1());
-        assert_eq!(SceneSpec { scanner: SceneSpec::embedded().scanner, ..*scene }, SceneSpec::embedded());
+        assert_eq!(scene.trial.lift_accel_m_s2, None, "the v1 tasks keep the velocity-step lift");
+        assert_eq!(SceneSpec { scanner: SceneSpec::embedded().scanner, ..*scene }, v1_scene());
         // The default attributes are left out of the serialised scanner: a v1 scene keeps its form.
         assert!(!serde_json::to_string(&ScannerSpec::v1()).unwrap().contains("attributes"));
     }

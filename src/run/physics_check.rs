@@ -46,6 +46,14 @@ struct Config<'a> {
 
 /// Runs the physics check in scene `spec` and writes its run folder.
 pub fn run_physics_check(spec: &SceneSpec, options: &PhysicsCheckRunOptions) -> Result<PhysicsCheckRunOutput> {
+    if spec.trial.lift_accel_m_s2.is_none() {
+        return Err(crate::Error::InvalidParam {
+            name: "scene trial.lift_accel_m_s2".into(),
+            value: "absent".into(),
+            expected: "a lift acceleration: without one the lift's velocity is a step, with no bounded acceleration for Coulomb's limit"
+                .into(),
+        });
+    }
     let other = options.other.as_deref().map(EngineResults::read).transpose()?;
     let pool = thread_pool(options.threads)?;
     let threads = pool.current_num_threads();

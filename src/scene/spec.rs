@@ -166,10 +166,11 @@ pub struct TrialSpec {
     /// Largest speed of the lift, m/s.
     pub lift_speed_m_s: f64,
     /// Acceleration (and deceleration) of the lift's trapezoidal velocity profile, m/s²
-    /// ([`crate::trial::LiftProfile`]). Scene files written before it existed get
-    /// [`DEFAULT_LIFT_ACCEL_M_S2`].
-    #[serde(default = "default_lift_accel")]
-    pub lift_accel_m_s2: f64,
+    /// ([`crate::trial::LiftProfile`]). Absent (scene files written before it existed, and the
+    /// v1 benchmark tasks, which keep measuring what they measured): the lift's velocity is a
+    /// step, 0 to `lift_speed_m_s` within one physics step, as it was before the profile.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lift_accel_m_s2: Option<f64>,
     /// Time the object is held up before the check, s.
     pub hold_s: f64,
     /// A body faster than this is a physics blow-up, m/s.
@@ -190,14 +191,6 @@ pub struct IntegrationSpec {
     pub contact_damping_ratio: f64,
     /// The scene's length scale, m (rapier's `length_unit`; 0.1 for a table-top scene).
     pub length_unit_m: f64,
-}
-
-/// The lift's acceleration for a scene file that does not give one, m/s²: a moderate arm
-/// acceleration (the lift of `scenes/lab.toml`).
-pub const DEFAULT_LIFT_ACCEL_M_S2: f64 = 2.0;
-
-fn default_lift_accel() -> f64 {
-    DEFAULT_LIFT_ACCEL_M_S2
 }
 
 /// Bounds of the action.
@@ -307,7 +300,6 @@ impl SceneSpec {
             ("trial.max_close_s", tr.max_close_s, Positive),
             ("trial.lift_height_m", tr.lift_height_m, Positive),
             ("trial.lift_speed_m_s", tr.lift_speed_m_s, Positive),
-            ("trial.lift_accel_m_s2", tr.lift_accel_m_s2, Positive),
             ("trial.hold_s", tr.hold_s, NonNegative),
             ("trial.max_body_speed_m_s", tr.max_body_speed_m_s, Positive),
             ("integration.dt_s", i.dt_s, Rule::AboveUpTo(0.0, MAX_DT_S)),
@@ -329,6 +321,9 @@ impl SceneSpec {
         .into_iter()
         .map(|(n, v, r)| (n.to_string(), v, r))
         .collect();
+        if let Some(a) = tr.lift_accel_m_s2 {
+            fields.push(("trial.lift_accel_m_s2".to_string(), a, Positive));
+        }
         let arrays: [(&str, &[f64], Rule); 5] = [
             ("table.size_m", &t.size_m, Positive),
             ("foam.size_m", &f.size_m, Positive),
@@ -540,12 +535,14 @@ mod tests {
     }
 
     #[test]
-    fn a_scene_file_from_before_the_lift_profile_gets_the_default_acceleration() {
+    fn a_scene_file_from_before_the_lift_profile_keeps_its_velocity_step() {
+        assert_eq!(SceneSpec::embedded().trial.lift_accel_m_s2, Some(2.0));
         let line = EMBEDDED_SCENE.lines().find(|l| l.starts_with("lift_accel_m_s2")).unwrap();
         let old = EMBEDDED_SCENE.replacen(line, "", 1);
         let spec = SceneSpec::parse(&old, Path::new("scenes/old.toml")).unwrap();
-        assert_eq!(spec.trial.lift_accel_m_s2, DEFAULT_LIFT_ACCEL_M_S2);
-        assert_eq!(spec, SceneSpec::embedded());
+        assert_eq!(spec.trial.lift_accel_m_s2, None);
+        // It serialises as before the field existed (the v1 tasks' hashes).
+        assert!(!serde_json::to_string(&spec).unwrap().contains("lift_accel"));
         let bad = EMBEDDED_SCENE.replacen("lift_accel_m_s2 = 2.0", "lift_accel_m_s2 = 0.0", 1);
         let e = SceneSpec::parse(&bad, Path::new("scenes/bad.toml")).unwrap_err().to_string();
         assert!(e.contains("trial.lift_accel_m_s2") && e.contains("must be positive"), "{e}");

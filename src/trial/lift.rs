@@ -20,9 +20,10 @@ pub struct LiftProfile {
 }
 
 impl LiftProfile {
-    /// The lift of a scene's trial.
-    pub fn of(trial: &TrialSpec) -> Self {
-        LiftProfile { height_m: trial.lift_height_m, speed_m_s: trial.lift_speed_m_s, accel_m_s2: trial.lift_accel_m_s2 }
+    /// The lift of a scene's trial; `None` when the scene gives no acceleration (its lift's
+    /// velocity is a step, as before the profile).
+    pub fn of(trial: &TrialSpec) -> Option<Self> {
+        trial.lift_accel_m_s2.map(|a| LiftProfile { height_m: trial.lift_height_m, speed_m_s: trial.lift_speed_m_s, accel_m_s2: a })
     }
 
     /// The speed actually reached, m/s (below the cap on a short lift).

@@ -182,10 +182,18 @@ impl Run<'_> {
         self.pose.rotation.inverse() * self.scene.object_pose().rotation
     }
 
-    /// Lifts the gripper by the scene's lift height along its trapezoidal velocity profile.
+    /// Lifts the gripper by the scene's lift height along its trapezoidal velocity profile
+    /// (a scene without one: in a straight line at the lift speed from the first step, as
+    /// before the profile, step for step).
     fn lift(&mut self) -> Result<(), Stop> {
         let start = self.pose;
-        for height in LiftProfile::of(&self.spec.trial).samples(self.dt()) {
+        let t = &self.spec.trial;
+        let Some(profile) = LiftProfile::of(t) else {
+            let top = Iso::from_parts(Translation3::from(start.translation.vector + Vector3::z() * t.lift_height_m), start.rotation);
+            self.line_to(top, t.lift_speed_m_s, &|_| false)?;
+            return Ok(());
+        };
+        for height in profile.samples(self.dt()) {
             let pose = Iso::from_parts(Translation3::from(start.translation.vector + Vector3::z() * height), start.rotation);
             self.step_to(pose)?;
         }

@@ -20,8 +20,8 @@ fn the_reduced_physics_check_meets_every_criterion() {
     // The criteria the issue names are among them, with their numbers.
     let l = &check.load;
     // 2 × 0.9 × 10 N over g + a, a the lift profile's peak acceleration.
-    let a = LiftProfile::of(&lab().trial).peak_accel_m_s2();
-    assert_eq!(a, lab().trial.lift_accel_m_s2);
+    let a = LiftProfile::of(&lab().trial).expect("the lab scene's lift profile").peak_accel_m_s2();
+    assert_eq!(Some(a), lab().trial.lift_accel_m_s2);
     assert!((l.coulomb_kg - 18.0 / (9.81 + a)).abs() < 1e-9, "{l:?}");
     assert!((l.threshold_kg / l.coulomb_kg - 1.0).abs() <= 0.10, "{l:?}");
     let half = l.slips.iter().find(|s| s.fraction == 0.5).expect("the slip at half the limit");
