@@ -163,8 +163,14 @@ pub struct TrialSpec {
     pub max_close_s: f64,
     /// Height of the lift, m.
     pub lift_height_m: f64,
-    /// Speed of the lift, m/s.
+    /// Largest speed of the lift, m/s.
     pub lift_speed_m_s: f64,
+    /// Acceleration (and deceleration) of the lift's trapezoidal velocity profile, m/s²
+    /// ([`crate::trial::LiftProfile`]). Absent (scene files written before it existed, and the
+    /// v1 benchmark tasks, which keep measuring what they measured): the lift's velocity is a
+    /// step, 0 to `lift_speed_m_s` within one physics step, as it was before the profile.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lift_accel_m_s2: Option<f64>,
     /// Time the object is held up before the check, s.
     pub hold_s: f64,
     /// A body faster than this is a physics blow-up, m/s.
@@ -315,6 +321,9 @@ impl SceneSpec {
         .into_iter()
         .map(|(n, v, r)| (n.to_string(), v, r))
         .collect();
+        if let Some(a) = tr.lift_accel_m_s2 {
+            fields.push(("trial.lift_accel_m_s2".to_string(), a, Positive));
+        }
         let arrays: [(&str, &[f64], Rule); 5] = [
             ("table.size_m", &t.size_m, Positive),
             ("foam.size_m", &f.size_m, Positive),
@@ -523,6 +532,20 @@ mod tests {
         let file = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml")).unwrap();
         assert_eq!(file, EMBEDDED_SCENE);
         assert_eq!(SceneSpec::embedded().integration.substeps, 4);
+    }
+
+    #[test]
+    fn a_scene_file_from_before_the_lift_profile_keeps_its_velocity_step() {
+        assert_eq!(SceneSpec::embedded().trial.lift_accel_m_s2, Some(2.0));
+        let line = EMBEDDED_SCENE.lines().find(|l| l.starts_with("lift_accel_m_s2")).unwrap();
+        let old = EMBEDDED_SCENE.replacen(line, "", 1);
+        let spec = SceneSpec::parse(&old, Path::new("scenes/old.toml")).unwrap();
+        assert_eq!(spec.trial.lift_accel_m_s2, None);
+        // It serialises as before the field existed (the v1 tasks' hashes).
+        assert!(!serde_json::to_string(&spec).unwrap().contains("lift_accel"));
+        let bad = EMBEDDED_SCENE.replacen("lift_accel_m_s2 = 2.0", "lift_accel_m_s2 = 0.0", 1);
+        let e = SceneSpec::parse(&bad, Path::new("scenes/bad.toml")).unwrap_err().to_string();
+        assert!(e.contains("trial.lift_accel_m_s2") && e.contains("must be positive"), "{e}");
     }
 
     #[test]
