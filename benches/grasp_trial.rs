@@ -18,7 +18,11 @@ fn grasp_trial(c: &mut Criterion) {
     let spec = spec();
     let object = Primitive::parse("box:40x60x100").unwrap();
     let at = Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 };
-    let steps = run_trial(&spec, &object, &at, 0.0, 0.0, Mount::Arm, None).steps;
+    // The physics steps the trial takes (its glided ticks take none).
+    let steps = {
+        let r = run_trial(&spec, &object, &at, 0.0, 0.0, Mount::Arm, None);
+        r.steps - r.glided_steps
+    };
     let mut group = c.benchmark_group("grasp_trial");
     group.sample_size(30);
     group.bench_function("arm_box_top_down_success", |b| b.iter(|| run_trial(&spec, &object, &at, 0.0, 0.0, Mount::Arm, None)));
@@ -36,8 +40,8 @@ fn grasp_trial(c: &mut Criterion) {
     let stapler = MeshObject::load(stapler_obj, &LoadOptions::default()).expect("the stapler loads");
     group.bench_function("arm_stapler_top_down_success", |b| b.iter(|| run_trial(&spec, &stapler, &at, 0.0, 0.0, Mount::Arm, None)));
     group.bench_function("arm_stapler_top_down_success_with_replay", |b| b.iter(|| replayed(&stapler)));
-    // The same world (table, pad, object, gripper) stepped as often as the trial steps, with
-    // no trial logic: the ratio of the two is the trial logic's overhead.
+    // The same world (table, pad, object, gripper) stepped as often as the trial takes physics
+    // steps, with no trial logic: the ratio of the two is the trial logic's overhead.
     group.bench_function(format!("bare_step_loop_{steps}_steps"), |b| {
         b.iter(|| {
             let mut scene = Scene::build(&spec, &object, &at);

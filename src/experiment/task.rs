@@ -76,7 +76,16 @@ pub struct Task {
 /// window, new percept attributes) changes nothing it measures and must not make it a new
 /// version: its `[scanner]` table stays what it was.
 fn truth_scene() -> SceneSpec {
-    SceneSpec { scanner: ScannerSpec::v1(), ..SceneSpec::embedded() }
+    SceneSpec { scanner: ScannerSpec::v1(), ..v1_scene() }
+}
+
+/// The embedded scene as the v1 tasks were defined: a physics step every tick (no glide
+/// through free space, `integration.glide_clearance_m` = 0), so that they measure what
+/// they always measured and keep their hashes.
+fn v1_scene() -> SceneSpec {
+    let mut scene = SceneSpec::embedded();
+    scene.integration.glide_clearance_m = 0.0;
+    scene
 }
 
 impl Task {
@@ -108,7 +117,7 @@ impl Task {
                 study: LabStudy { conditions: Vec::new(), ..LabStudy::default() },
             },
         };
-        let mut shape_scene = SceneSpec::embedded();
+        let mut shape_scene = v1_scene();
         shape_scene.scanner.attributes = PerceptAttributes::ExtentsAndShape;
         vec![
             Task {
@@ -123,7 +132,7 @@ impl Task {
                 checkpoints: vec![50, 100, 200],
                 study: sim_study(physics, TaskProtocol { interactions: 200, classification_window: 150, ..protocol }, 12),
             },
-            lab("lab-v1", "the laboratory experiment: the paper's six objects, scanned, 20 runs × 30 trials per object", SceneSpec::embedded()),
+            lab("lab-v1", "the laboratory experiment: the paper's six objects, scanned, 20 runs × 30 trials per object", v1_scene()),
             lab(
                 "lab-shape-v1",
                 "lab-v1 with section 4.1's shape attributes in the percept: h, w, l and the superquadric's ε1, ε2 and a concavity measure",

@@ -3,11 +3,12 @@
 //! that meets the table is seen. It carries the gripper (it is the trial's [`Carrier`]).
 
 use super::spec::{ArmSpec, GripperSpec};
-use super::{Carrier, CarrierParts, CarrierStop};
+use super::{Carrier, CarrierParts, CarrierStop, Reach};
 use crate::math::{to_pose, Iso};
 use crate::robot::{JointMove, Puma560};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
+use std::cell::Cell;
 
 /// Largest joint change between two steps of a Cartesian path before it counts as a jump
 /// to another IK branch, rad.
@@ -24,6 +25,30 @@ pub struct ArmRig {
     link_colliders: Vec<ColliderHandle>,
     pedestal: ColliderHandle,
     table: ColliderHandle,
+    /// The last IK problem solved (gripper pose, joints it started from) and its answer:
+    /// a gripper held still asks the same question every step (the close, the hold).
+    last_solve: Cell<Option<Solved>>,
+}
+
+/// One IK problem and its answer ([`ArmRig::solve`]).
+#[derive(Debug, Clone, Copy)]
+struct Solved {
+    /// The gripper pose asked for.
+    pose: Iso,
+    /// The joints it started from, rad.
+    from: [f64; 6],
+    /// The answer, rad.
+    q: [f64; 6],
+}
+
+/// Whether two poses are the same to the bit (so that IK on them gives the same answer:
+/// `==` would take −0 for +0, which `atan2` tells apart).
+fn same_bits(a: &Iso, b: &Iso) -> bool {
+    let bits = |p: &Iso| {
+        let (t, r) = (p.translation.vector, p.rotation.coords);
+        [t.x, t.y, t.z, r.x, r.y, r.z, r.w].map(f64::to_bits)
+    };
+    bits(a) == bits(b)
 }
 
 /// The gripper frame (tool centre point) in the flange frame: along the flange z axis, past
@@ -69,7 +94,7 @@ impl ArmRig {
             links.push(body);
             link_colliders.push(collider);
         }
-        ArmRig { puma, q, links, link_colliders, pedestal, table }
+        ArmRig { puma, q, links, link_colliders, pedestal, table, last_solve: Cell::new(None) }
     }
 
     /// The gripper pose at the current joints (world).
@@ -87,6 +112,34 @@ impl ArmRig {
     /// Whether a link touches the table.
     fn hits_table(&self, world: &PhysicsWorld) -> Option<usize> {
         self.link_colliders.iter().position(|&c| world.narrow_phase.contact_pair(c, self.table).is_some_and(|p| p.has_any_active_contact()))
+    }
+}
+
+impl ArmRig {
+    /// The joints for the gripper at `pose`: the IK solution nearest the current joints;
+    /// `Err` if none is within the limits or it is a jump to another branch.
+    fn solve(&self, pose: &Iso) -> Result<[f64; 6], CarrierStop> {
+        let start = self.q.map(f64::to_bits);
+        if let Some(last) = self.last_solve.get() {
+            if same_bits(&last.pose, pose) && last.from.map(f64::to_bits) == start {
+                return Ok(last.q);
+            }
+        }
+        let q = self.puma.nearest_solution(&self.puma.to_base(pose), &self.q).ok_or_else(|| {
+            CarrierStop::Unreachable(format!(
+                "no joint solution within the limits for the gripper at ({:.3}, {:.3}, {:.3}) m",
+                pose.translation.x, pose.translation.y, pose.translation.z
+            ))
+        })?;
+        let jump = q.iter().zip(&self.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        if jump > MAX_JOINT_STEP_RAD {
+            return Err(CarrierStop::Unreachable(format!(
+                "the path needs a {jump:.2} rad joint jump (another IK branch) at ({:.3}, {:.3}, {:.3}) m",
+                pose.translation.x, pose.translation.y, pose.translation.z
+            )));
+        }
+        self.last_solve.set(Some(Solved { pose: *pose, from: self.q, q }));
+        Ok(q)
     }
 }
 
@@ -108,22 +161,28 @@ impl Carrier for ArmRig {
         if let Some(link) = self.hits_table(world) {
             return Err(CarrierStop::Collision(format!("link {} of the arm hit the table", link + 1)));
         }
-        let q = self.puma.nearest_solution(&self.puma.to_base(pose), &self.q).ok_or_else(|| {
-            CarrierStop::Unreachable(format!(
-                "no joint solution within the limits for the gripper at ({:.3}, {:.3}, {:.3}) m",
-                pose.translation.x, pose.translation.y, pose.translation.z
-            ))
-        })?;
-        let jump = q.iter().zip(&self.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        if jump > MAX_JOINT_STEP_RAD {
-            return Err(CarrierStop::Unreachable(format!(
-                "the path needs a {jump:.2} rad joint jump (another IK branch) at ({:.3}, {:.3}, {:.3}) m",
-                pose.translation.x, pose.translation.y, pose.translation.z
-            )));
-        }
-        self.q = q;
+        self.q = self.solve(pose)?;
         self.place_links(world);
         Ok(())
+    }
+
+    fn reach(&self, pose: &Iso) -> Result<Reach, CarrierStop> {
+        let q = self.solve(pose)?;
+        let frames = self.puma.link_frames(&q);
+        Ok(Reach { joints: q.to_vec(), bodies: self.links.iter().enumerate().map(|(i, &h)| (h, frames[i + 1])).collect() })
+    }
+
+    fn adopt(&mut self, reach: &Reach) {
+        if let Ok(q) = <[f64; 6]>::try_from(reach.joints.as_slice()) {
+            self.q = q;
+        }
+    }
+
+    fn place(&self, world: &mut PhysicsWorld) {
+        let frames = self.puma.link_frames(&self.q);
+        for (i, &h) in self.links.iter().enumerate() {
+            world.bodies[h].set_position(to_pose(&frames[i + 1]), true);
+        }
     }
 
     fn parts(&self) -> CarrierParts {
@@ -131,5 +190,29 @@ impl Carrier for ArmRig {
             bodies: self.links.iter().enumerate().map(|(i, &h)| (format!("link_{}", i + 1), h)).collect(),
             fixed: vec![("pedestal".into(), self.pedestal)],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::spec::SceneSpec;
+
+    #[test]
+    fn a_repeated_ik_question_gets_the_answer_a_fresh_solve_gives() {
+        let spec = SceneSpec::embedded();
+        let mut world = PhysicsWorld::new();
+        let table = world.insert_collider(ColliderBuilder::cuboid(0.6, 0.45, 0.025), None);
+        let mut rig = ArmRig::build(&mut world, &spec.grasp_arm, &spec.gripper, table);
+        let pose = Translation3::new(0.01, -0.02, -0.05) * rig.gripper_pose();
+        for _ in 0..4 {
+            let fresh = rig.puma.nearest_solution(&rig.puma.to_base(&pose), &rig.q).unwrap();
+            let q = rig.solve(&pose).unwrap();
+            assert_eq!(q.map(f64::to_bits), fresh.map(f64::to_bits));
+            // The second time from the same joints the memo answers.
+            assert_eq!(rig.solve(&pose).unwrap().map(f64::to_bits), fresh.map(f64::to_bits));
+            rig.q = q;
+        }
+        assert!(rig.last_solve.get().is_some());
     }
 }

@@ -32,11 +32,31 @@ pub trait Carrier {
     fn plan_move(&mut self, pregrasp: &Iso, steps: usize) -> Result<Vec<Iso>, CarrierStop>;
     /// Puts the carrier where the gripper must be at `pose` after the next step.
     fn follow(&mut self, world: &mut rapier3d::prelude::PhysicsWorld, pose: &Iso) -> Result<(), CarrierStop>;
+    /// Where the carrier's bodies would be with the gripper at `pose`, worked out with the
+    /// same reach checks as [`follow`](Self::follow) but without touching the world (a
+    /// glide through free space; none for a free-flying gripper).
+    fn reach(&self, _pose: &Iso) -> Result<Reach, CarrierStop> {
+        Ok(Reach::default())
+    }
+    /// Takes the configuration of `reach` (from [`reach`](Self::reach)) as the carrier's own,
+    /// without touching the world.
+    fn adopt(&mut self, _reach: &Reach) {}
+    /// Puts the carrier's bodies where its configuration says, at rest (after a glide).
+    fn place(&self, _world: &mut rapier3d::prelude::PhysicsWorld) {}
     /// The carrier's own bodies and fixed colliders, named, for a replay to draw (none for a
     /// free-flying gripper).
     fn parts(&self) -> CarrierParts {
         CarrierParts::default()
     }
+}
+
+/// Where a carrier would be with the gripper at some pose ([`Carrier::reach`]).
+#[derive(Debug, Clone, Default)]
+pub struct Reach {
+    /// The joint positions, rad (empty for a free-flying gripper).
+    pub joints: Vec<f64>,
+    /// Each of the carrier's moving bodies and its pose there (world).
+    pub bodies: Vec<(rapier3d::prelude::RigidBodyHandle, Iso)>,
 }
 
 /// What a carrier puts in the world, by name: its moving bodies (the arm's links) and its

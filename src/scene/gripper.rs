@@ -109,6 +109,35 @@ impl Gripper {
         world.bodies[self.palm].set_next_kinematic_position(to_pose(&palm_pose));
     }
 
+    /// Finger `i`'s centre in the gripper frame, fully open (where its servo holds it
+    /// before the close).
+    fn open_finger(&self, i: usize) -> Translation3<f64> {
+        let side = if i == 0 { -1.0 } else { 1.0 };
+        Translation3::new(side * (self.half_open_m + self.thickness_m / 2.0), 0.0, -self.length_m / 2.0)
+    }
+
+    /// The palm's and the open fingers' bodies and their poses (world) with the gripper
+    /// frame at `pose`: where they are when the gripper moves through free space.
+    pub fn open_poses(&self, pose: &Iso) -> [(RigidBodyHandle, Iso); 3] {
+        [(self.palm, pose * self.palm_offset), (self.fingers[0], pose * self.open_finger(0)), (self.fingers[1], pose * self.open_finger(1))]
+    }
+
+    /// Puts the palm and the open fingers at the gripper frame `pose`, the fingers moving
+    /// with the velocity of a gripper that came from `previous` in `dt_s` (the palm is
+    /// kinematic: its next drive gives its velocity). For the end of a glide.
+    pub fn place_open(&self, world: &mut PhysicsWorld, pose: &Iso, previous: &Iso, dt_s: f64) {
+        world.bodies[self.palm].set_position(to_pose(&(pose * self.palm_offset)), true);
+        for i in 0..2 {
+            let (now, before) = (pose * self.open_finger(i), previous * self.open_finger(i));
+            let linvel = (now.translation.vector - before.translation.vector) / dt_s;
+            let angvel = (now.rotation * before.rotation.inverse()).scaled_axis() / dt_s;
+            let body = &mut world.bodies[self.fingers[i]];
+            body.set_position(to_pose(&now), true);
+            body.set_linvel(crate::math::to_vector(&linvel), true);
+            body.set_angvel(crate::math::to_vector(&angvel), true);
+        }
+    }
+
     /// Sets finger `i`'s servo target travel (m) and force limit (N).
     pub fn command(&self, world: &mut PhysicsWorld, i: usize, travel_m: f64, max_force_n: f64) {
         if let Some(j) = world.impulse_joints.get_mut(self.joints[i], true) {

@@ -3,7 +3,7 @@
 //! origin.
 
 pub use arm::{tool_transform, ArmRig};
-pub use carrier::{Carrier, CarrierParts, CarrierStop, FreeGripper, Mount};
+pub use carrier::{Carrier, CarrierParts, CarrierStop, FreeGripper, Mount, Reach};
 pub use gripper::Gripper;
 pub use object::{check_name, check_object_arg, ObjectGeometry, Primitive};
 pub use spec::{PerceptAttributes, SceneSpec, DEFAULT_SCENE, EMBEDDED, EMBEDDED_SCENE};

@@ -185,6 +185,19 @@ pub struct IntegrationSpec {
     pub contact_damping_ratio: f64,
     /// The scene's length scale, m (rapier's `length_unit`; 0.1 for a table-top scene).
     pub length_unit_m: f64,
+    /// Free-space motion without physics steps, m: while the gripper and its carrier stay at
+    /// least this far from everything they could touch, the transit and the approach move
+    /// them kinematically (a glide) and step from the first tick that would come nearer.
+    /// 0 (the default when the field is absent, as in scene files and manifests written
+    /// before it existed, and then not written either) steps every tick. `scenes/lab.toml`
+    /// has 0.004, twice rapier's contact prediction distance there (0.02 × `length_unit_m`),
+    /// so no contact can begin during a glided tick.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub glide_clearance_m: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// Bounds of the action.
@@ -301,6 +314,7 @@ impl SceneSpec {
             ("integration.contact_frequency_hz", i.contact_frequency_hz, Positive),
             ("integration.contact_damping_ratio", i.contact_damping_ratio, Positive),
             ("integration.length_unit_m", i.length_unit_m, Positive),
+            ("integration.glide_clearance_m", i.glide_clearance_m, NonNegative),
             ("scanner.height_m", sc.height_m, Positive),
             ("scanner.baseline_m", sc.baseline_m, Finite),
             ("scanner.resolution_m", sc.resolution_m, Positive),

@@ -12,6 +12,7 @@
 pub use outcome::{TrialOutcome, TrialReport};
 pub use replay::{MeshRole, Replay, ReplayContact, ReplayFrame, ReplayMesh};
 
+mod glide;
 mod outcome;
 mod phases;
 mod replay;
@@ -46,14 +47,7 @@ impl<'a> PreparedTrial<'a> {
         let started = Instant::now();
         let mut scene = Scene::build(spec, object, placement);
         let steps = (spec.trial.settle_s / spec.integration.dt_s).ceil().max(1.0) as usize;
-        let mut invalid = None;
-        for _ in 0..steps {
-            scene.world.step();
-            if let Err(reason) = body_health(&scene.world, "object", scene.object.0, spec.trial.max_body_speed_m_s) {
-                invalid = Some(reason);
-                break;
-            }
-        }
+        let invalid = settle(&mut scene, steps, spec.trial.max_body_speed_m_s).err();
         PreparedTrial { spec, scene, steps, settle_wall_s: started.elapsed().as_secs_f64(), invalid }
     }
 
@@ -100,6 +94,9 @@ impl<'a> PreparedTrial<'a> {
             phase: "transit",
             rest_z: settled.translation.z,
             held_at: None,
+            previous: start,
+            glide: None,
+            glided: 0,
         };
         let result = match invalid {
             Some(reason) => Err(Stop::Invalid(format!("while settling: {reason}"))),
@@ -108,6 +105,7 @@ impl<'a> PreparedTrial<'a> {
         let mut report = match result {
             Ok(r) => r,
             Err(stop) => {
+                run.end_glide();
                 let outcome = match stop {
                     Stop::Carrier(CarrierStop::Unreachable(reason)) => TrialOutcome::Unreachable { reason },
                     Stop::Carrier(CarrierStop::Collision(reason)) => TrialOutcome::ArmCollision { reason },
@@ -119,6 +117,18 @@ impl<'a> PreparedTrial<'a> {
         report.wall_ms = (settle_wall_s + started.elapsed().as_secs_f64()) * 1e3;
         report
     }
+}
+
+/// Steps the scene `steps` times with nothing driven (the object settling on the pad);
+/// `Err` with the reason if the object blows up. Not inlined, so that a profile shows the
+/// settle as a phase of its own (docs/PERFORMANCE.md).
+#[inline(never)]
+fn settle(scene: &mut Scene, steps: usize, max_speed: f64) -> Result<(), String> {
+    for _ in 0..steps {
+        scene.world.step();
+        body_health(&scene.world, "object", scene.object.0, max_speed)?;
+    }
+    Ok(())
 }
 
 /// Runs one trial: `object` placed at `placement`, settled, then approached along (θ, φ) in

@@ -96,8 +96,11 @@ pub struct TrialReport {
     pub settled_frame: ActionFrame,
     /// Simulated time, s.
     pub sim_s: f64,
-    /// Physics steps taken.
+    /// Time steps of the trial (`sim_s` / dt): physics steps and glided steps.
     pub steps: usize,
+    /// Of `steps`, those of the transit and the approach moved through free space without a
+    /// physics step (a glide: nothing was within the scene's `glide_clearance_m`).
+    pub glided_steps: usize,
     /// Wall time of the trial, ms.
     pub wall_ms: f64,
     /// Finger forces on the object over time: `[t_s, left_n, right_n]`, every few steps.
@@ -155,6 +158,7 @@ pub(super) fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialRepo
         settled_frame: m.settled,
         sim_s: run.steps as f64 * run.spec.integration.dt_s,
         steps: run.steps,
+        glided_steps: run.glided,
         wall_ms: 0.0,
         force_trace: run.trace.clone(),
     }

@@ -1,6 +1,7 @@
 //! The phases of a grasp, one physics step at a time: transit to the stand-off, the guarded
 //! approach, the guarded close, the lift and the hold, then the check.
 
+use super::glide::{FreeSpace, Mover};
 use super::outcome::{report, Measured, Push};
 use super::replay::{FrameState, Recorder};
 use super::{TrialOutcome, TrialReport};
@@ -27,6 +28,12 @@ pub(super) struct Run<'a> {
     pub(super) rest_z: f64,
     /// The object's centre in the gripper frame at the end of the close (for the slip).
     pub(super) held_at: Option<Vector3<f64>>,
+    /// The gripper pose one step before [`Run::pose`] (for the velocity after a glide).
+    pub(super) previous: Iso,
+    /// What a glide through free space keeps clear of, while the gripper glides (`glide.rs`).
+    pub(super) glide: Option<FreeSpace>,
+    /// Steps moved by a glide rather than a physics step.
+    pub(super) glided: usize,
 }
 
 /// Why a phase ended the trial early.
@@ -34,6 +41,9 @@ pub(super) enum Stop {
     Carrier(CarrierStop),
     Invalid(String),
 }
+
+// Each phase (`transit`, `approach`, `close`, `lift`, `hold`) is a function of its own that is
+// never inlined, so that a callgrind profile gives each its inclusive cost (docs/PERFORMANCE.md).
 
 /// Steps between samples of the force trace and the replay.
 const TRACE_EVERY: usize = 5;
@@ -43,10 +53,15 @@ impl Run<'_> {
         self.spec.integration.dt_s
     }
 
-    /// One physics step with the gripper sent to `pose`.
+    /// One step with the gripper sent to `pose`: a glide if one is under way and the move
+    /// keeps its clearance, a physics step otherwise.
     fn step_to(&mut self, pose: Iso) -> Result<(), Stop> {
+        if self.glide_to(&pose)? {
+            return Ok(());
+        }
         self.carrier.follow(&mut self.scene.world, &pose).map_err(Stop::Carrier)?;
         self.gripper.drive(&mut self.scene.world, &pose);
+        self.previous = self.pose;
         self.pose = pose;
         self.scene.world.step();
         self.steps += 1;
@@ -57,6 +72,65 @@ impl Run<'_> {
             self.record_frame(f);
         }
         Ok(())
+    }
+
+    /// Starts a glide through free space (`glide.rs`) if the scene asks for one: from here
+    /// on, steps that keep the gripper and the carrier clear of everything move them without
+    /// the physics, until the first that would not.
+    fn start_glide(&mut self) {
+        let clearance = self.spec.integration.glide_clearance_m;
+        if clearance <= 0.0 {
+            return;
+        }
+        let parts = self.carrier.parts();
+        let g = &self.gripper;
+        let mut moving = vec![g.palm, g.fingers[0], g.fingers[1]];
+        moving.extend(parts.bodies.iter().map(|(_, h)| *h));
+        let fixed: Vec<_> = parts.fixed.iter().map(|(_, c)| *c).collect();
+        self.glide = Some(FreeSpace::new(&self.scene.world, &moving, &fixed, clearance));
+    }
+
+    /// The glide's tick to `pose`, if a glide is under way and the move keeps its clearance
+    /// (`true`: moved, no physics step); otherwise the glide ends with the bodies placed
+    /// where it left them, and `false` tells the caller to step.
+    fn glide_to(&mut self, pose: &Iso) -> Result<bool, Stop> {
+        let Some(space) = &self.glide else { return Ok(false) };
+        let reach = self.carrier.reach(pose).map_err(Stop::Carrier)?;
+        let gripper = self.gripper.open_poses(pose).map(|(body, pose)| Mover { body, pose, group: 0 });
+        let carrier = reach.bodies.iter().map(|&(body, pose)| Mover { body, pose, group: 1 });
+        let movers: Vec<Mover> = gripper.into_iter().chain(carrier).collect();
+        if !space.clear(&self.scene.world, &movers) {
+            self.end_glide();
+            return Ok(false);
+        }
+        self.carrier.adopt(&reach);
+        self.previous = self.pose;
+        self.pose = *pose;
+        self.steps += 1;
+        self.glided += 1;
+        if self.steps % TRACE_EVERY == 0 {
+            // Nothing touches during a glide: the fingers press on nothing.
+            self.trace.push([self.steps as f64 * self.dt(), 0.0, 0.0]);
+            if self.recorder.is_some() {
+                self.place_glided();
+                self.record_frame([0.0; 2]);
+            }
+        }
+        Ok(true)
+    }
+
+    /// Ends a glide, if one is under way: the gripper and the carrier are put where it left
+    /// them, the fingers moving with the gripper.
+    pub(super) fn end_glide(&mut self) {
+        if self.glide.take().is_some() {
+            self.place_glided();
+        }
+    }
+
+    fn place_glided(&mut self) {
+        let dt = self.dt();
+        self.gripper.place_open(&mut self.scene.world, &self.pose, &self.previous, dt);
+        self.carrier.place(&mut self.scene.world);
     }
 
     fn object_forces(&self) -> [f64; 2] {
@@ -133,7 +207,10 @@ impl Run<'_> {
 
     /// Guarded close: each finger moves in until its contact force exceeds the threshold
     /// (then holds the grip force) or it reaches the minimum opening.
+    #[inline(never)]
     fn close(&mut self) -> Result<[bool; 2], Stop> {
+        self.end_glide();
+        self.phase = "close";
         let g = self.spec.gripper.clone();
         let guard = self.spec.guards.close_contact_n;
         let max_travel = self.gripper.max_travel_m;
@@ -173,6 +250,42 @@ impl Run<'_> {
         Ok([touched[0] || f[0] > 0.0, touched[1] || f[1] > 0.0])
     }
 
+    /// The joint-space move from where the carrier is to the stand-off, one pose per step.
+    #[inline(never)]
+    fn transit(&mut self, pregrasp: &Iso) -> Result<(), Stop> {
+        self.phase = "transit";
+        self.start_glide();
+        let path = self.carrier.plan_move(pregrasp, self.steps_for(self.spec.trial.move_s)).map_err(Stop::Carrier)?;
+        for pose in path {
+            self.step_to(pose)?;
+        }
+        Ok(())
+    }
+
+    /// The guarded approach from the stand-off to `grasp`; `true` if the guard stopped it.
+    #[inline(never)]
+    fn approach(&mut self, grasp: &Iso) -> Result<bool, Stop> {
+        self.phase = "approach";
+        self.line_to(*grasp, self.spec.trial.approach_speed_m_s, &|r: &Run| r.approach_blocked())
+    }
+
+    /// The lift: straight up by the scene's lift height at its lift speed.
+    #[inline(never)]
+    fn lift(&mut self) -> Result<(), Stop> {
+        self.phase = "lift";
+        let t = &self.spec.trial;
+        let lift = Iso::from_parts(Translation3::from(self.pose.translation.vector + Vector3::z() * t.lift_height_m), self.pose.rotation);
+        self.line_to(lift, t.lift_speed_m_s, &|_| false)?;
+        Ok(())
+    }
+
+    /// The hold: the gripper still for the scene's hold time before the check.
+    #[inline(never)]
+    fn hold(&mut self) -> Result<(), Stop> {
+        self.phase = "hold";
+        self.wait(self.spec.trial.hold_s)
+    }
+
     fn object_in_gripper(&self) -> Vector3<f64> {
         self.pose.inverse_transform_point(&self.scene.object_pose().translation.vector.into()).coords
     }
@@ -181,30 +294,20 @@ impl Run<'_> {
 impl Run<'_> {
     /// Move, guarded approach, guarded close, lift, hold and check, from the settled object.
     pub(super) fn grasp_phases(&mut self, settled: &Iso, pregrasp: &Iso, grasp: &Iso) -> Result<TrialReport, Stop> {
-        let t = &self.spec.trial;
         let rest_z = settled.translation.z;
-        let path = self.carrier.plan_move(pregrasp, self.steps_for(t.move_s)).map_err(Stop::Carrier)?;
-        self.phase = "transit";
-        for pose in path {
-            self.step_to(pose)?;
-        }
-        self.phase = "approach";
-        let stopped = self.line_to(*grasp, t.approach_speed_m_s, &|r: &Run| r.approach_blocked())?;
+        self.transit(pregrasp)?;
+        let stopped = self.approach(grasp)?;
         let before_close = self.scene.object_pose();
         let push = Push {
             distance_m: (before_close.translation.vector - settled.translation.vector).norm(),
             yaw_deg: yaw_of(&before_close).to_degrees() - yaw_of(settled).to_degrees(),
         };
-        self.phase = "close";
         let touched = self.close()?;
         let turned = yaw_of(&self.scene.object_pose()).to_degrees() - yaw_of(&before_close).to_degrees();
         let held_at = self.object_in_gripper();
         self.held_at = Some(held_at);
-        let lift = Iso::from_parts(Translation3::from(self.pose.translation.vector + Vector3::z() * t.lift_height_m), self.pose.rotation);
-        self.phase = "lift";
-        self.line_to(lift, t.lift_speed_m_s, &|_| false)?;
-        self.phase = "hold";
-        self.wait(t.hold_s)?;
+        self.lift()?;
+        self.hold()?;
         let forces = self.object_forces();
         let lift_m = self.scene.object_pose().translation.z - rest_z;
         let slip_m = (self.object_in_gripper() - held_at).norm();

@@ -232,3 +232,32 @@ fn a_replay_records_the_trial_without_changing_it() {
         }
     }
 }
+
+#[test]
+fn the_free_space_glide_skips_steps_and_keeps_the_grasp() {
+    let object = Primitive::parse("box:40x60x100").unwrap();
+    let at = Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 };
+    let glide = lab();
+    assert!(glide.integration.glide_clearance_m > 0.0, "scenes/lab.toml glides");
+    let mut stepped = lab();
+    stepped.integration.glide_clearance_m = 0.0;
+    for (mount, free_ticks) in [(Mount::Arm, 300), (Mount::Free, 101)] {
+        let g = run_trial(&glide, &object, &at, 0.0, 0.0, mount, None);
+        let s = run_trial(&stepped, &object, &at, 0.0, 0.0, mount, None);
+        assert_eq!(s.glided_steps, 0, "{mount:?}: clearance 0 steps every tick");
+        // The open fingers pass 5 mm beside the 60 mm box: the whole transit (200 ticks with
+        // the arm, 1 without) and the 100-tick approach glide, and the close is stepped.
+        assert_eq!(g.glided_steps, free_ticks, "{mount:?}: {g:?}");
+        assert_eq!((g.steps, g.outcome.name()), (s.steps, s.outcome.name()), "{mount:?}");
+        for (a, b) in g.finger_forces_n.iter().zip(s.finger_forces_n) {
+            assert!((a - b).abs() < 0.002 * b, "{mount:?}: {a} N glided, {b} N stepped");
+        }
+        assert!((g.lift_m - s.lift_m).abs() < 1e-4 && (g.slip_m - s.slip_m).abs() < 1e-4, "{mount:?}: {g:?} vs {s:?}");
+    }
+    // Across the 100 mm length the fingers land on the box: the glide ends before they
+    // touch, and the stepped rest of the approach still trips the guard.
+    let across = run_trial(&glide, &object, &at, 90.0, 0.0, Mount::Arm, None);
+    assert_eq!(across.outcome.name(), "ApproachCollision", "{across:?}");
+    assert!(across.approach_stopped_early, "{across:?}");
+    assert!(across.glided_steps > 200 && across.glided_steps < 300, "{across:?}");
+}

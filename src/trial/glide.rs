@@ -1,0 +1,98 @@
+//! Free-space motion without the physics: while the gripper and its carrier stay farther than
+//! a clearance from everything they could touch, a tick of the transit or the approach moves
+//! them kinematically (poses set, no physics step), because a step there computes nothing
+//! but the motion itself. The first tick that would come within the clearance is stepped,
+//! and every tick after it, from the bodies placed where the glide left them (with the
+//! gripper's velocity), so every contact, guard and collision is simulated as before.
+//!
+//! "Could touch" is rapier's own rule: a pair counts if rapier would compute contacts for it
+//! (collision groups and active collision types), the carrier's own fixed parts (the
+//! pedestal) aside, and never two parts of the gripper. The clearance is measured with
+//! parry's exact distance after a cheap bounding-box cull.
+
+use crate::math::{to_pose, Iso};
+use rapier3d::parry::bounding_volume::{Aabb, BoundingVolume};
+use rapier3d::parry::query;
+use rapier3d::prelude::*;
+
+/// A collider that stays where it is during a glide.
+struct Obstacle {
+    collider: ColliderHandle,
+    body_type: RigidBodyType,
+    aabb: Aabb,
+}
+
+/// The colliders a glide must keep clear of, with their boxes, for one segment of motion.
+pub(super) struct FreeSpace {
+    obstacles: Vec<Obstacle>,
+    clearance: f32,
+}
+
+/// A body that glides and the pose it would have (world).
+pub(super) struct Mover {
+    pub(super) body: RigidBodyHandle,
+    pub(super) pose: Iso,
+    /// The part of the machine it belongs to: pairs within one group never count (the
+    /// gripper's fingers and palm), pairs across groups do (an arm link and a finger).
+    pub(super) group: u8,
+}
+
+impl FreeSpace {
+    /// Every collider in `world` except those on the `moving` bodies, the sensors and
+    /// `excluded` (the carrier's own fixed parts), to be kept `clearance_m` away.
+    pub(super) fn new(world: &PhysicsWorld, moving: &[RigidBodyHandle], excluded: &[ColliderHandle], clearance_m: f64) -> Self {
+        let obstacles = world
+            .colliders
+            .iter()
+            .filter(|(h, c)| !c.is_sensor() && !excluded.contains(h) && c.parent().is_none_or(|b| !moving.contains(&b)))
+            .map(|(h, c)| Obstacle { collider: h, body_type: body_type(world, c), aabb: c.compute_aabb() })
+            .collect();
+        FreeSpace { obstacles, clearance: clearance_m as f32 }
+    }
+
+    /// Whether the `movers`, posed as given, keep the clearance from every obstacle and from
+    /// each other's groups, for every pair rapier would compute contacts for.
+    pub(super) fn clear(&self, world: &PhysicsWorld, movers: &[Mover]) -> bool {
+        let posed: Vec<(&Collider, Pose, Aabb, u8, RigidBodyType)> = movers
+            .iter()
+            .flat_map(|m| {
+                let body = &world.bodies[m.body];
+                let pose = to_pose(&m.pose);
+                body.colliders().iter().map(move |&c| (c, pose, m.group, body.body_type()))
+            })
+            .filter_map(|(c, body_pose, group, ty)| {
+                let co = world.colliders.get(c).filter(|co| !co.is_sensor())?;
+                let pose = co.position_wrt_parent().map_or(body_pose, |rel| body_pose * *rel);
+                Some((co, pose, co.shape().compute_aabb(&pose).loosened(self.clearance), group, ty))
+            })
+            .collect();
+        let against_obstacles = posed.iter().all(|(co, pose, aabb, _, ty)| {
+            self.obstacles.iter().all(|o| {
+                let other = &world.colliders[o.collider];
+                !aabb.intersects(&o.aabb) || !interacts(co, *ty, other, o.body_type) || self.apart(co, pose, other, other.position())
+            })
+        });
+        against_obstacles
+            && posed.iter().enumerate().all(|(i, (a, pa, ba, ga, ta))| {
+                posed[i + 1..]
+                    .iter()
+                    .all(|(b, pb, bb, gb, tb)| ga == gb || !ba.intersects(bb) || !interacts(a, *ta, b, *tb) || self.apart(a, pa, b, pb))
+            })
+    }
+
+    /// Whether two posed colliders are at least the clearance apart (an unsupported pair of
+    /// shapes counts as near: it is then stepped).
+    fn apart(&self, a: &Collider, pa: &Pose, b: &Collider, pb: &Pose) -> bool {
+        query::distance(pa, a.shape(), pb, b.shape()).is_ok_and(|d| d.distance >= self.clearance)
+    }
+}
+
+/// The type of the body `c` is on (a collider without one is fixed).
+fn body_type(world: &PhysicsWorld, c: &Collider) -> RigidBodyType {
+    c.parent().map_or(RigidBodyType::Fixed, |b| world.bodies[b].body_type())
+}
+
+/// Whether rapier computes contacts between `a` on a body of type `ta` and `b` on `tb`.
+fn interacts(a: &Collider, ta: RigidBodyType, b: &Collider, tb: RigidBodyType) -> bool {
+    a.collision_groups().test(b.collision_groups()) && (a.active_collision_types() | b.active_collision_types()).test(ta, tb)
+}
