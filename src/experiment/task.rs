@@ -305,12 +305,15 @@ mod tests {
         assert_eq!(names("lab-shape-v1"), ["h_mm", "w_mm", "l_mm", "eps1", "eps2", "concavity"]);
         assert_ne!(Task::find("lab-shape-v1").unwrap().hash(), Task::find("lab-v1").unwrap().hash());
         // The truth-perception physics task keeps the v1 scanner whatever the default's; the
-        // rest of its scene is the embedded one.
+        // rest of its scene is the embedded one, stepped every tick (no glide: v1 tasks
+        // measure what they always measured, and the field is left out of their hash).
         let TaskStudy::Sim { oracle: OracleSpec::Physics { scene, .. }, .. } = Task::find("sim-physics-v1").unwrap().study else {
             unreachable!()
         };
         assert_eq!(scene.scanner, ScannerSpec::v1());
-        assert_eq!(SceneSpec { scanner: SceneSpec::embedded().scanner, ..*scene }, SceneSpec::embedded());
+        assert_eq!(SceneSpec { scanner: SceneSpec::embedded().scanner, ..*scene.clone() }, v1_scene());
+        assert_eq!(scene.integration.glide_clearance_m, 0.0);
+        assert!(!serde_json::to_string(&scene.integration).unwrap().contains("glide"));
         // The default attributes are left out of the serialised scanner: a v1 scene keeps its form.
         assert!(!serde_json::to_string(&ScannerSpec::v1()).unwrap().contains("attributes"));
     }
