@@ -79,12 +79,15 @@ fn truth_scene() -> SceneSpec {
     SceneSpec { scanner: ScannerSpec::v1(), ..v1_scene() }
 }
 
-/// The embedded scene with the lift the v1 tasks were defined with: a velocity step (no
-/// `trial.lift_accel_m_s2`). The trapezoidal lift changes what a physics trial measures, so
-/// it needs new task versions; the v1 tasks keep measuring (and hashing) what they did.
+/// The embedded scene as the v1 tasks were defined: the lift a velocity step (no
+/// `trial.lift_accel_m_s2`) and a physics step every tick (no glide through free space,
+/// `integration.glide_clearance_m` = 0). The trapezoidal lift and the glide change what a
+/// physics trial measures, so they need new task versions; the v1 tasks keep measuring (and
+/// hashing) what they did.
 fn v1_scene() -> SceneSpec {
     let mut scene = SceneSpec::embedded();
     scene.trial.lift_accel_m_s2 = None;
+    scene.integration.glide_clearance_m = 0.0;
     scene
 }
 
@@ -305,13 +308,16 @@ mod tests {
         assert_eq!(names("lab-shape-v1"), ["h_mm", "w_mm", "l_mm", "eps1", "eps2", "concavity"]);
         assert_ne!(Task::find("lab-shape-v1").unwrap().hash(), Task::find("lab-v1").unwrap().hash());
         // The truth-perception physics task keeps the v1 scanner whatever the default's; the
-        // rest of its scene is the embedded one.
+        // rest of its scene is the embedded one, stepped every tick (no glide: v1 tasks
+        // measure what they always measured, and the field is left out of their hash).
         let TaskStudy::Sim { oracle: OracleSpec::Physics { scene, .. }, .. } = Task::find("sim-physics-v1").unwrap().study else {
             unreachable!()
         };
         assert_eq!(scene.scanner, ScannerSpec::v1());
         assert_eq!(scene.trial.lift_accel_m_s2, None, "the v1 tasks keep the velocity-step lift");
-        assert_eq!(SceneSpec { scanner: SceneSpec::embedded().scanner, ..*scene }, v1_scene());
+        assert_eq!(SceneSpec { scanner: SceneSpec::embedded().scanner, ..*scene.clone() }, v1_scene());
+        assert_eq!(scene.integration.glide_clearance_m, 0.0);
+        assert!(!serde_json::to_string(&scene.integration).unwrap().contains("glide"));
         // The default attributes are left out of the serialised scanner: a v1 scene keeps its form.
         assert!(!serde_json::to_string(&ScannerSpec::v1()).unwrap().contains("attributes"));
     }
