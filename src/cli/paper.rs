@@ -11,7 +11,7 @@ use graspbench::oracle::{KinematicOracle, OracleReading, OracleSpec, Perception}
 use graspbench::report::{self, InputSources};
 use graspbench::run::{self, LabRunOptions, SimObjects, SimRunOptions};
 use graspbench::scene::Mount;
-use graspbench::scene::SceneSpec;
+use graspbench::scene::{PerceptAttributes, SceneSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -96,6 +96,11 @@ pub struct LabArgs {
     /// What carries the gripper.
     #[arg(long, value_enum, default_value_t = Mount::Arm)]
     pub mount: Mount,
+    /// Run only the paper's two conditions: leave out the third, IE-ID3 with section 4.1's
+    /// shape attributes (ε1, ε2, concavity) in its percept (a third fewer trials). The third
+    /// runs only with scan perception in a scene whose percept is the three extents.
+    #[arg(long)]
+    pub no_shape_comparison: bool,
     /// Interval-estimation α (the paper: 0.125).
     #[arg(long, default_value_t = 0.125)]
     pub ie_alpha: f64,
@@ -117,8 +122,15 @@ impl LabArgs {
         args
     }
 
-    fn study(&self) -> LabStudy {
+    /// The study in scene `spec`: the shape comparison is on unless turned off, or unless
+    /// the perception or the scene leaves nothing to compare (said on stderr).
+    fn study(&self, spec: &SceneSpec) -> LabStudy {
+        let comparable = self.perception == Perception::Scan && spec.scanner.attributes == PerceptAttributes::Extents;
+        if !self.no_shape_comparison && !comparable {
+            eprintln!("note: no shape comparison: it needs --perception scan and a scene whose [scanner] attributes are \"extents\"");
+        }
         LabStudy {
+            shape_comparison: comparable && !self.no_shape_comparison,
             seed: self.run.seed,
             runs: self.runs,
             trials: self.trials,
@@ -394,11 +406,11 @@ pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
 }
 
 pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
-    let study = args.study();
     let (spec, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
+    let study = args.study(&spec);
     let (objects, objects_source) = args.load_objects()?;
     let inputs = InputSources::from([("scene".to_string(), scene_source), ("objects".to_string(), objects_source)]);
-    let total = (objects.len() * study.conditions.len() * study.runs * study.trials) as u64;
+    let total = (objects.len() * study.condition_count() * study.runs * study.trials) as u64;
     let bar = progress_bar(total, "laboratory experiment", "trials");
     let options = LabRunOptions { out: args.out.clone(), threads: args.run.threads, resume: args.resume, inputs };
     if let Some(shard) = args.shard.shard {
@@ -417,12 +429,13 @@ pub(super) fn print_lab_summary(s: &LabSummary, path: &Path, resumed: usize) {
         "Sections 3.2–3.3 laboratory experiment in physics: {} runs × {} trials per object and condition, seed {}",
         s.runs, s.trials, s.seed
     );
-    println!("{:<12} {:>22} {:>22} {:>14}", "object", "learning (95% CI)", "random (95% CI)", "paper");
+    println!("{:<12} {:>22} {:>22} {:>14} {:>22}", "object", "learning (95% CI)", "random (95% CI)", "paper", "learning + shape");
     for name in &s.object_order {
         let o = &s.objects[name];
         let cell = |c: &graspbench::experiment::LabConditionSummary| format!("{:.2} [{:.2}, {:.2}]", c.cumulative, c.ci95[0], c.ci95[1]);
         let paper = o.paper.map_or("—".to_string(), |p| format!("{:.2} / {:.2}", p[0], p[1]));
-        println!("{:<12} {:>22} {:>22} {:>14}", name, cell(&o.learning), cell(&o.random), paper);
+        let shape = o.learning_shape.as_ref().map_or("—".to_string(), cell);
+        println!("{:<12} {:>22} {:>22} {:>14} {:>22}", name, cell(&o.learning), cell(&o.random), paper, shape);
     }
     let resumed = if resumed > 0 { format!(", {resumed} jobs from the checkpoint") } else { String::new() };
     println!(

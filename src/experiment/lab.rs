@@ -1,17 +1,20 @@
 //! The paper's laboratory experiment (sections 3.2 and 3.3) in physics: per object, a fresh
 //! learner makes a fixed number of trials, each of which scans the object where it was put
 //! back, fits the superquadric, rebuilds and prunes the tree, selects (θ, φ) and runs the
-//! rapier grasp trial. The random-approach condition faces the same object. Every
+//! rapier grasp trial. The random-approach condition faces the same object, and (by
+//! default) a third condition runs the learning condition again with section 4.1's shape
+//! attributes (ε1, ε2, concavity) added to its percept, on the same streams. Every
 //! (object, condition, run) is an independent job, deterministic from the seed.
 
 use super::epoch::{run_epoch_with, Protocol, TrialRecord};
+use super::lab_shape::{compare_shape, ShapeComparison};
 use super::metrics::{mean_var, t_quantile};
 use crate::error::Result;
 use crate::learn::{LearnerParams, LearnerSpec};
 use crate::objects::{ObjectSource, TableObject};
 use crate::oracle::{Perception, PhysicsOracle};
 use crate::scene::Mount;
-use crate::scene::SceneSpec;
+use crate::scene::{PerceptAttributes, SceneSpec};
 use crate::seed::ExpRng;
 use serde::{Deserialize, Serialize};
 use statrs::statistics::{Data, OrderStatistics};
@@ -49,7 +52,23 @@ pub struct LabStudy {
     pub mount: Mount,
     /// What the learner perceives (the paper: the scan).
     pub perception: Perception,
+    /// Whether a third condition runs the learning condition with section 4.1's shape
+    /// attributes (the scan's ε1, ε2 and concavity beside h, w, l), so that the report can
+    /// say whether they change learning. On by default; it needs scan perception and a scene
+    /// whose percept is the paper's three extents. Left out of the serialised study when off,
+    /// so a study (and a task embedding it) written before the field existed keeps its form,
+    /// and reads back as off.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub shape_comparison: bool,
 }
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+/// The elevation below which the paper finds the spool's grasps succeed (section 3.3:
+/// "φ < 30 degrees"), degrees.
+pub const LOW_PHI_LIMIT_DEG: f64 = 30.0;
 
 impl Default for LabStudy {
     fn default() -> Self {
@@ -68,6 +87,7 @@ impl Default for LabStudy {
             phi_max_deg: 60.0,
             mount: Mount::Arm,
             perception: Perception::Scan,
+            shape_comparison: true,
         }
     }
 }
@@ -88,7 +108,8 @@ pub struct LabJob {
 pub struct LabTrial {
     /// The object's name.
     pub object: String,
-    /// The condition's key (`ie_id3`, `random`).
+    /// The condition's key (`ie_id3`, `random`, and `ie_id3_shape` for the learning condition
+    /// with the shape attributes).
     pub condition: String,
     /// Run index.
     pub run: u32,
@@ -123,14 +144,25 @@ pub struct LabTrial {
     pub success: bool,
     /// How the trial ended (`Success`, `EmptyClose`, `ApproachCollision`, ...).
     pub outcome: String,
+    /// The percept's ε1, where the learner saw the shape attributes (empty otherwise).
+    #[serde(default)]
+    pub eps1: Option<f64>,
+    /// The percept's ε2, as `eps1`.
+    #[serde(default)]
+    pub eps2: Option<f64>,
+    /// The percept's concavity measure (the enclosing box's volume fraction not under the
+    /// scanned surface), as `eps1`.
+    #[serde(default)]
+    pub concavity: Option<f64>,
 }
 
 impl LabTrial {
-    fn of(record: &TrialRecord, condition: &LearnerSpec, run: u32) -> Self {
+    fn of(record: &TrialRecord, condition: &str, run: u32) -> Self {
         let p = &record.percept.0;
+        let shape = |i: usize| p.get(i).copied();
         LabTrial {
             object: record.object_name.to_string(),
-            condition: condition.key().to_string(),
+            condition: condition.to_string(),
             run,
             trial: record.interaction,
             true_h_mm: record.dims.h_mm,
@@ -147,6 +179,9 @@ impl LabTrial {
             predicted: record.predicted,
             success: record.success,
             outcome: record.mode.to_string(),
+            eps1: shape(3),
+            eps2: shape(4),
+            concavity: shape(5),
         }
     }
 }
@@ -170,7 +205,54 @@ impl LabStudy {
                 expected: "a learning condition and a baseline".into(),
             });
         }
+        if self.shape_comparison && self.perception != Perception::Scan {
+            return Err(crate::Error::InvalidParam {
+                name: "shape_comparison".into(),
+                value: format!("on with {:?} perception", self.perception),
+                expected: "scan perception (true perception has no shape attributes); turn the comparison off".into(),
+            });
+        }
         self.check_protocol()
+    }
+
+    /// Rejects a scene the study cannot compare in: with the shape comparison on, the
+    /// scene's percept must be the paper's three extents, or both learning conditions would
+    /// see the shape attributes.
+    pub fn check_scene(&self, spec: &SceneSpec) -> crate::Result<()> {
+        if self.shape_comparison && spec.scanner.attributes != PerceptAttributes::Extents {
+            return Err(crate::Error::InvalidParam {
+                name: "scanner.attributes".into(),
+                value: format!("{:?}", spec.scanner.attributes),
+                expected: "\"extents\" with the shape comparison on (it adds the shape attributes itself); or turn the comparison off"
+                    .into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// How many conditions run: the study's two, and the shape condition if it is on.
+    pub fn condition_count(&self) -> usize {
+        self.conditions.len() + usize::from(self.shape_comparison)
+    }
+
+    /// Whether condition index `condition` is the shape condition (the last, when on).
+    pub fn is_shape_condition(&self, condition: usize) -> bool {
+        self.shape_comparison && condition == self.conditions.len()
+    }
+
+    /// The key of condition `condition` in `trials.csv`: the learner's key, and for the
+    /// shape condition the learning condition's key with `_shape` (`ie_id3_shape`).
+    pub fn condition_key(&self, condition: usize) -> String {
+        if self.is_shape_condition(condition) {
+            format!("{}_shape", self.learning_key())
+        } else {
+            self.conditions.get(condition).map_or_else(|| format!("condition {condition}"), |c| c.key().to_string())
+        }
+    }
+
+    /// The learning condition's key (`ie_id3` where the study has none).
+    fn learning_key(&self) -> &str {
+        self.conditions.first().map_or("ie_id3", |k| k.key())
     }
 
     /// [`check`](Self::check) without the conditions: what a benchmark of any learners on
@@ -201,11 +283,12 @@ impl LabStudy {
         Ok(())
     }
 
-    /// Every job for `n_objects` objects, in a fixed order (object, condition, run).
+    /// Every job for `n_objects` objects, in a fixed order (object, condition, run); the
+    /// shape condition, when on, is the last condition of each object.
     pub fn jobs(&self, n_objects: usize) -> Vec<LabJob> {
         let mut jobs = Vec::new();
         for object in 0..n_objects {
-            for condition in 0..self.conditions.len() {
+            for condition in 0..self.condition_count() {
                 jobs.extend((0..self.runs as u32).map(|run| LabJob { object, condition, run }));
             }
         }
@@ -235,8 +318,17 @@ impl LabStudy {
         PhysicsOracle { spec, mount: self.mount, perception: self.perception }
     }
 
+    /// The oracle of the shape condition: `oracle` with the scanner's shape attributes in
+    /// the percept. The scan, and so every draw of the oracle's stream, is the same; only the
+    /// values handed to the learner grow by ε1, ε2 and the concavity.
+    pub fn shape_oracle(oracle: &PhysicsOracle) -> PhysicsOracle {
+        let mut shaped = oracle.clone();
+        shaped.spec.scanner.attributes = PerceptAttributes::ExtentsAndShape;
+        shaped
+    }
+
     /// The random streams' epoch of run `run` on the object called `name`: 16 bits of a hash
-    /// of the name, then the run. Both conditions share it, so they meet the same placements
+    /// of the name, then the run. Every condition shares it, so they meet the same placements
     /// and scans trial by trial (paired runs), and a run on an object draws the same whatever
     /// other objects the study runs.
     pub fn epoch_of(name: &str, run: u32) -> u32 {
@@ -245,9 +337,25 @@ impl LabStudy {
     }
 
     /// Runs `job` on `object`, calling `tick` after each trial (see [`epoch_of`](Self::epoch_of)
-    /// for its streams).
+    /// for its streams). `oracle` is the study's ([`oracle`](Self::oracle)); the shape
+    /// condition runs the learning condition on its [`shape_oracle`](Self::shape_oracle).
     pub fn run_job(&self, oracle: &PhysicsOracle, object: &TableObject, job: LabJob, tick: &(dyn Fn() + Sync)) -> Result<Vec<LabTrial>> {
-        self.run_learner(oracle, object, &self.conditions[job.condition], job.run, tick)
+        let key = self.condition_key(job.condition);
+        let (learner, shaped);
+        let oracle = if self.is_shape_condition(job.condition) {
+            shaped = Self::shape_oracle(oracle);
+            learner = self.conditions.first();
+            &shaped
+        } else {
+            learner = self.conditions.get(job.condition);
+            oracle
+        };
+        let learner = learner.ok_or_else(|| crate::Error::InvalidParam {
+            name: "conditions".into(),
+            value: format!("job {job:?}"),
+            expected: format!("a condition index below {}", self.condition_count()),
+        })?;
+        self.run_keyed(oracle, object, learner, &key, job.run, tick)
     }
 
     /// Run `run` of `learner` on `object` (any learner, not only the study's conditions: the
@@ -260,9 +368,22 @@ impl LabStudy {
         run: u32,
         tick: &(dyn Fn() + Sync),
     ) -> Result<Vec<LabTrial>> {
+        self.run_keyed(oracle, object, learner, learner.key(), run, tick)
+    }
+
+    /// [`run_learner`](Self::run_learner) with the trials' condition called `key`.
+    fn run_keyed(
+        &self,
+        oracle: &PhysicsOracle,
+        object: &TableObject,
+        learner: &LearnerSpec,
+        key: &str,
+        run: u32,
+        tick: &(dyn Fn() + Sync),
+    ) -> Result<Vec<LabTrial>> {
         let epoch = Self::epoch_of(&object.name, run);
         let result = run_epoch_with(&self.protocol(), learner, epoch, oracle, &SameObject(object.clone()), tick)?;
-        Ok(result.records.iter().map(|r| LabTrial::of(r, learner, run)).collect())
+        Ok(result.records.iter().map(|r| LabTrial::of(r, key, run)).collect())
     }
 }
 
@@ -319,6 +440,12 @@ pub struct LabObjectSummary {
     pub difference_ci95: [f64; 2],
     /// The paper's (learning, random), where it reports them.
     pub paper: Option<[f64; 2]>,
+    /// The learning condition with the shape attributes (with the study's shape comparison on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learning_shape: Option<LabConditionSummary>,
+    /// With against without the shape attributes (with the shape comparison on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape_comparison: Option<ShapeComparison>,
 }
 
 /// The whole study's summary (`summary.json`).
@@ -451,15 +578,24 @@ fn by_run<'a>(trials: &[&'a LabTrial]) -> Vec<Vec<&'a LabTrial>> {
 }
 
 /// Summarises every object of the study from all its trials. `objects` gives the order.
+/// The perception statistics come from the learning and the random condition's trials (the
+/// shape condition's scans are the same ones again).
 pub fn summarize_lab(study: &LabStudy, objects: &[String], trials: &[LabTrial], wall_s: f64, threads: usize) -> LabSummary {
-    let learning_key = study.conditions.first().map_or("ie_id3", |k| k.key());
+    let learning_key = study.learning_key();
     let random_key = study.conditions.get(1).map_or("random", |k| k.key());
+    let shape_key = study.shape_comparison.then(|| study.condition_key(study.conditions.len()));
     let mut out = BTreeMap::new();
     for name in objects {
-        let mine: Vec<&LabTrial> = trials.iter().filter(|t| &t.object == name).collect();
-        let of = |key: &str| by_run(&mine.iter().copied().filter(|t| t.condition == key).collect::<Vec<_>>());
-        let learning = summarize_condition(learning_key, &of(learning_key), study.window);
+        let all: Vec<&LabTrial> = trials.iter().filter(|t| &t.object == name).collect();
+        let of = |key: &str| by_run(&all.iter().copied().filter(|t| t.condition == key).collect::<Vec<_>>());
+        let mine: Vec<&LabTrial> = all.iter().copied().filter(|t| t.condition == learning_key || t.condition == random_key).collect();
+        let learning_runs = of(learning_key);
+        let learning = summarize_condition(learning_key, &learning_runs, study.window);
         let random = summarize_condition(random_key, &of(random_key), study.window);
+        let shape_runs = shape_key.as_deref().map(|k| (k, of(k)));
+        let learning_shape = shape_runs.as_ref().map(|(k, runs)| summarize_condition(k, runs, study.window));
+        let shape_comparison =
+            shape_runs.as_ref().map(|(k, runs)| compare_shape((learning_key, &learning_runs), (k, runs), study.trials, study.window));
         let paired: Vec<f64> = learning.per_run.iter().zip(&random.per_run).map(|(a, b)| a - b).collect();
         let [lo, hi] = mean_ci95(&paired);
         let column = |f: fn(&LabTrial) -> f64| mine.iter().map(|t| f(t)).collect::<Vec<f64>>();
@@ -479,6 +615,8 @@ pub fn summarize_lab(study: &LabStudy, objects: &[String], trials: &[LabTrial], 
                 paper: PAPER_CUMULATIVE.iter().find(|p| p.0 == name).map(|p| [p.1, p.2]),
                 learning,
                 random,
+                learning_shape,
+                shape_comparison,
             },
         );
     }
@@ -521,6 +659,9 @@ mod tests {
             predicted: 0.5,
             success,
             outcome: if success { "Success".into() } else { "EmptyClose".into() },
+            eps1: None,
+            eps2: None,
+            concavity: None,
         }
     }
 
@@ -548,6 +689,39 @@ mod tests {
         assert_eq!(o.learning.ci95, [0.5, 0.5]);
         // Paired differences 0.25 and 0.25: a zero-width interval at +0.25.
         assert_eq!(o.difference_ci95, [0.25, 0.25]);
+    }
+
+    #[test]
+    fn the_shape_condition_is_a_third_job_per_object_and_run() {
+        let study = LabStudy { runs: 2, ..LabStudy::default() };
+        assert_eq!(study.condition_count(), 3);
+        assert_eq!((0..3).map(|c| study.condition_key(c)).collect::<Vec<_>>(), ["ie_id3", "random", "ie_id3_shape"]);
+        let jobs = study.jobs(2);
+        assert_eq!(jobs.len(), 2 * 3 * 2);
+        assert_eq!(jobs[4], LabJob { object: 0, condition: 2, run: 0 });
+        assert!(study.is_shape_condition(2) && !study.is_shape_condition(0));
+        let off = LabStudy { shape_comparison: false, ..study.clone() };
+        assert_eq!((off.condition_count(), off.jobs(2).len()), (2, 8));
+        // True perception has no shape attributes; a scene that already adds them leaves nothing to compare.
+        let truth = LabStudy { perception: Perception::Truth, ..study.clone() };
+        assert!(truth.check().unwrap_err().to_string().contains("shape_comparison"));
+        assert!(LabStudy { shape_comparison: false, ..truth }.check().is_ok());
+        let mut scene = SceneSpec::embedded();
+        assert!(study.check_scene(&scene).is_ok());
+        scene.scanner.attributes = PerceptAttributes::ExtentsAndShape;
+        assert!(study.check_scene(&scene).unwrap_err().to_string().contains("scanner.attributes"));
+        assert!(off.check_scene(&scene).is_ok());
+    }
+
+    #[test]
+    fn a_study_written_without_the_shape_field_reads_back_without_it() {
+        let off = LabStudy { shape_comparison: false, ..LabStudy::default() };
+        let json = serde_json::to_string(&off).unwrap();
+        assert!(!json.contains("shape_comparison"), "{json}");
+        let back: LabStudy = serde_json::from_str(&json).unwrap();
+        assert!(!back.shape_comparison);
+        let on = serde_json::to_string(&LabStudy::default()).unwrap();
+        assert!(on.contains("\"shape_comparison\":true"), "{on}");
     }
 
     #[test]

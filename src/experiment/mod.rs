@@ -6,8 +6,9 @@ pub use crosscheck::{cross_check, summarize_cross_check, Agreement, BandSummary,
 pub use epoch::{run_epoch, run_epoch_with, EpochResult, Protocol, RecordKind, TrialRecord};
 pub use lab::{
     mean_ci95, percentile_rank, prediction_interval95, run_range95, summarize_lab, LabConditionSummary, LabJob, LabObjectSummary, LabStudy,
-    LabSummary, LabTrial, PAPER_CUMULATIVE,
+    LabSummary, LabTrial, LOW_PHI_LIMIT_DEG, PAPER_CUMULATIVE,
 };
+pub use lab_shape::{compare_shape, LowPhiComparison, PairedDifference, PhiRegion, ShapeComparison};
 pub use metrics::{student_t_interval, summarize, ClassificationComparison, LearnerSummary, SimSummary};
 pub use perception::{
     scan_once, summarize_object, summarize_perception, PerceptionObjectSummary, PerceptionScan, PerceptionStudy, PerceptionSummary,
@@ -22,6 +23,7 @@ mod epoch;
 #[cfg(test)]
 mod epoch_tests;
 mod lab;
+mod lab_shape;
 mod metrics;
 mod perception;
 mod score;

@@ -202,6 +202,9 @@ mod tests {
             predicted: 0.5,
             success,
             outcome: "Success".into(),
+            eps1: None,
+            eps2: None,
+            concavity: None,
         }
     }
 

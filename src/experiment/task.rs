@@ -105,7 +105,7 @@ impl Task {
             study: TaskStudy::Lab {
                 scene: Box::new(scene),
                 objects: PAPER_OBJECTS.iter().map(|s| s.to_string()).collect(),
-                study: LabStudy { conditions: Vec::new(), ..LabStudy::default() },
+                study: LabStudy { conditions: Vec::new(), shape_comparison: false, ..LabStudy::default() },
             },
         };
         let mut shape_scene = SceneSpec::embedded();

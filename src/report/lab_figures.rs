@@ -1,6 +1,7 @@
 //! The laboratory experiment's figures (the paper's figures 8–11): per object, the windowed
 //! hit rate of the learning and the random condition with their 95% bands, and the (θ, φ)
-//! scatter of the chosen actions. Drawn with the machinery of [`super::plot`], so they look
+//! scatter of the chosen actions; with the shape comparison, the learning condition's hit
+//! rate with and without section 4.1's shape attributes. Drawn with the machinery of [`super::plot`], so they look
 //! like the simulation figures and come out as SVG and PNG from the same code.
 
 use super::plot::draw::{band_fill, write_both};
@@ -46,16 +47,32 @@ pub(super) fn display_name(object: &str) -> String {
 /// Writes, for every object of `summary.object_order`, its hit-rate figure
 /// (`<stem>_hit_rate.svg/.png`) and its action scatter (`<stem>_actions.svg/.png`), the stem
 /// from [`lab_figure_stem`]. The scatter pools every run of `trials` on the object, one panel
-/// for the learning condition and one for random. `dir` is created if missing. Returns the
-/// file names written (relative to `dir`), object by object in that order.
+/// for the learning condition and one for random. Where the summary has the learning
+/// condition with the shape attributes, also `<stem>_shape_hit_rate.svg/.png`, the hit rate
+/// without and with them. `dir` is created if missing. Returns the file names written
+/// (relative to `dir`), object by object in that order.
 pub fn write_lab_figures(dir: &Path, summary: &LabSummary, trials: &[LabTrial]) -> Result<Vec<String>> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let mut written = Vec::new();
     for name in &summary.object_order {
         let Some(object) = summary.objects.get(name) else { continue };
         let stem = lab_figure_stem(name);
-        written.extend(write_both(dir, &format!("{stem}_hit_rate"), LINE_SIZE, &hit_rate_figure(name, object, summary))?);
+        let paper = object.paper.map(|[l, r]| format!("paper {l:.2} / {r:.2}")).unwrap_or_default();
+        let pair = HitRatePair {
+            name,
+            title: "hit rate over a sliding",
+            first: &object.learning,
+            second: &object.random,
+            paper: &paper,
+            paper_figure: true,
+        };
+        written.extend(write_both(dir, &format!("{stem}_hit_rate"), LINE_SIZE, &hit_rate_figure(&pair, summary))?);
         written.extend(write_both(dir, &format!("{stem}_actions"), ACTIONS_SIZE, &actions_figure(name, object, summary, trials))?);
+        if let Some(shape) = &object.learning_shape {
+            let title = "IE-ID3 with and without the shape attributes, hit rate over a sliding";
+            let pair = HitRatePair { name, title, first: &object.learning, second: shape, paper: "", paper_figure: false };
+            written.extend(write_both(dir, &format!("{stem}_shape_hit_rate"), LINE_SIZE, &hit_rate_figure(&pair, summary))?);
+        }
     }
     Ok(written)
 }
@@ -94,8 +111,25 @@ fn runs_note(summary: &LabSummary) -> String {
     }
 }
 
-fn hit_rate_figure(name: &str, object: &LabObjectSummary, summary: &LabSummary) -> Figure {
-    let (learning, random) = (&object.learning, &object.random);
+/// Two conditions' hit rates on one object, and what the figure says of them.
+struct HitRatePair<'a> {
+    /// The object.
+    name: &'a str,
+    /// The title after the object, before "{window}-trial window".
+    title: &'a str,
+    /// The solid curve.
+    first: &'a LabConditionSummary,
+    /// The dashed curve.
+    second: &'a LabConditionSummary,
+    /// The paper's values, if the figure shows them.
+    paper: &'a str,
+    /// Whether this is the paper's figure of the object (the learning and the random
+    /// condition), titled with its number.
+    paper_figure: bool,
+}
+
+fn hit_rate_figure(pair: &HitRatePair, summary: &LabSummary) -> Figure {
+    let (name, learning, random) = (pair.name, pair.first, pair.second);
     let mut bands = Vec::new();
     let mut curves = Vec::new();
     let mut legend = Vec::new();
@@ -118,12 +152,17 @@ fn hit_rate_figure(name: &str, object: &LabObjectSummary, summary: &LabSummary) 
         label(&random.learner),
         with_interval(random.cumulative, random.ci95)
     );
-    let paper = object.paper.map(|[l, r]| format!("paper {l:.2} / {r:.2}")).unwrap_or_default();
     let window = summary.window;
     let protocol = format!("{}; trial k: share of successes in trials k … k+{}", runs_note(summary), window.saturating_sub(1));
+    // The paper's figure for the paper's two conditions; the shape comparison is ours alone.
+    let (head, not_shown) = if pair.paper_figure {
+        (title_head(name, " (a)"), not_in_paper(name))
+    } else {
+        (capitalised(&display_name(name)), "not in the paper")
+    };
     Figure::Lines(LineFigure {
-        title: format!("{}: hit rate over a sliding {window}-trial window", title_head(name, " (a)")),
-        note: format!("{}\n{}", join_notes(&[&cumulative, &paper]), join_notes(&[not_in_paper(name), &protocol])),
+        title: format!("{head}: {} {window}-trial window", pair.title),
+        note: format!("{}\n{}", join_notes(&[&cumulative, pair.paper]), join_notes(&[not_shown, &protocol])),
         x_label: "trial (first of the window)".into(),
         y_label: "hit rate".into(),
         y_range: Some(0.0..1.0),
@@ -199,6 +238,9 @@ pub(super) mod tests {
             } else {
                 "EmptyClose".into()
             },
+            eps1: None,
+            eps2: None,
+            concavity: None,
         }
     }
 
@@ -213,7 +255,8 @@ pub(super) mod tests {
 
     /// Synthetic trials of `objects`: the learner moves towards small θ and φ and succeeds
     /// more often there; random spreads over the square. `learning_edge` scales how much
-    /// better learning does (0: the two conditions succeed equally often).
+    /// better learning does (0: the two conditions succeed equally often). The learner with
+    /// the shape attributes (`ie_id3_shape`) follows the learner's rule on draws of its own.
     pub(crate) fn synthetic_trials(objects: &[&str], runs: u32, trials: u32, learning_edge: f64) -> Vec<LabTrial> {
         let mut out = Vec::new();
         for (o, object) in objects.iter().enumerate() {
@@ -229,6 +272,15 @@ pub(super) mod tests {
                     let (rt, rp) = (90.0 * unit(seed + 13), 90.0 * unit(seed + 17));
                     let random_ok = unit(seed + 19) < if good(rt, rp) { 0.9 } else { 0.2 + 0.2 * (1.0 - learning_edge) };
                     out.push(trial(object, "random", run, k, rt, rp, random_ok));
+                    let (st, sp) = (spread * unit(seed + 23), spread * unit(seed + 29));
+                    let shape_ok = unit(seed + 31) < if good(st, sp) { 0.9 } else { 0.2 + 0.2 * (1.0 - learning_edge) };
+                    let concavity = Some(0.1 + 0.01 * unit(seed + 37));
+                    out.push(LabTrial {
+                        eps1: Some(0.5),
+                        eps2: Some(1.0),
+                        concavity,
+                        ..trial(object, "ie_id3_shape", run, k, st, sp, shape_ok)
+                    });
                 }
             }
         }
@@ -275,7 +327,9 @@ pub(super) mod tests {
             .iter()
             .flat_map(|o| {
                 let stem = lab_figure_stem(o);
-                ["hit_rate", "actions"].into_iter().flat_map(move |kind| ["svg", "png"].map(|ext| format!("{stem}_{kind}.{ext}")))
+                ["hit_rate", "actions", "shape_hit_rate"]
+                    .into_iter()
+                    .flat_map(move |kind| ["svg", "png"].map(|ext| format!("{stem}_{kind}.{ext}")))
             })
             .collect();
         assert_eq!(names, expected);
@@ -291,6 +345,13 @@ pub(super) mod tests {
         let svg = std::fs::read_to_string(dir.join("fig08_balsa_block_hit_rate.svg")).unwrap();
         assert!(svg.contains("Fig. 8 (a) — balsa block: hit rate over a sliding 10-trial window"), "title missing");
         assert!(svg.contains("paper 0.83 / 0.43"));
+        // The shape comparison is ours, not the paper's figure: no figure number.
+        let svg = std::fs::read_to_string(dir.join("fig11_spool_shape_hit_rate.svg")).unwrap();
+        assert!(
+            svg.contains("Spool: IE-ID3 with and without the shape attributes, hit rate over a sliding 10-trial window"),
+            "shape title"
+        );
+        assert!(svg.contains("not in the paper") && svg.contains("IE-ID3 + shape"));
         let svg = std::fs::read_to_string(dir.join("lab_eraser_actions.svg")).unwrap();
         assert!(svg.contains("Eraser: chosen approach directions"));
         assert!(svg.contains("no figure in the paper"));
@@ -311,7 +372,7 @@ pub(super) mod tests {
         summary.object_order.push("ghost".into());
         let dir = temp_dir("degenerate");
         let names = write_lab_figures(&dir, &summary, &[]).unwrap();
-        assert_eq!(names.len(), 4);
+        assert_eq!(names.len(), 6, "hit rate, actions and the shape comparison, SVG and PNG");
         let svg = std::fs::read_to_string(dir.join("fig11_spool_actions.svg")).unwrap();
         assert!(svg.contains("no data"));
         let _ = std::fs::remove_dir_all(&dir);

@@ -1,9 +1,11 @@
 //! `REPORT.md` of the laboratory experiment (sections 3.2 and 3.3): our cumulative success
 //! probabilities beside the paper's, why grasps failed, what the scanner perceived, the
-//! figures, and prose generated from the numbers. A pure function of the summary and the
+//! figures, the comparison with and without section 4.1's shape attributes
+//! ([`super::lab_shape_markdown`]), and prose generated from the numbers. A pure function of the summary and the
 //! trials, so it can be regenerated from a run folder without re-running the trials.
 
 use super::lab_figures::{display_name, lab_figure_stem, paper_figure};
+use super::lab_shape_markdown::write_shape_comparison;
 use crate::experiment::{percentile_rank, run_range95, LabConditionSummary, LabObjectSummary, LabSummary, LabTrial};
 use crate::oracle::Perception;
 use std::collections::BTreeSet;
@@ -12,11 +14,12 @@ use std::fmt::Write as _;
 /// The objects the paper reports only as "similar to the stapler".
 const LIKE_THE_STAPLER: [&str; 2] = ["eraser", "screwdriver"];
 /// The elevation the paper names as the spool's limit of success (φ < 30°).
-const SPOOL_PHI_LIMIT_DEG: f64 = 30.0;
+const SPOOL_PHI_LIMIT_DEG: f64 = crate::experiment::LOW_PHI_LIMIT_DEG;
 
-/// What the 95% interval of learning − random says.
+/// What the 95% interval of a difference (learning − random, or with − without the shape
+/// attributes) says.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Verdict {
+pub(super) enum Verdict {
     /// The interval lies above zero.
     LearningBetter,
     /// The interval lies below zero.
@@ -28,7 +31,11 @@ enum Verdict {
 }
 
 fn verdict(o: &LabObjectSummary) -> Verdict {
-    let [lo, hi] = o.difference_ci95;
+    verdict_of(o.difference_ci95)
+}
+
+/// The verdict of a difference's 95% interval `[lo, hi]` (the first of the two is above zero).
+pub(super) fn verdict_of([lo, hi]: [f64; 2]) -> Verdict {
     if !(lo.is_finite() && hi.is_finite()) {
         Verdict::Unknown
     } else if lo > 0.0 {
@@ -44,7 +51,7 @@ fn interval(ci: [f64; 2]) -> String {
     format!("[{:.2}, {:.2}]", ci[0], ci[1])
 }
 
-fn signed_interval(ci: [f64; 2]) -> String {
+pub(super) fn signed_interval(ci: [f64; 2]) -> String {
     format!("[{:+.2}, {:+.2}]", ci[0], ci[1])
 }
 
@@ -75,10 +82,11 @@ pub fn lab_report(summary: &LabSummary, trials: &[LabTrial], files: &[String]) -
     let _ = writeln!(md, "# Sections 3.2–3.3 laboratory experiment: IE-ID3 vs random approach, in physics\n");
     let resumed =
         if summary.resumed_jobs > 0 { format!(" ({} runs loaded from a checkpoint)", summary.resumed_jobs) } else { String::new() };
-    let total = if trials.is_empty() { summary.runs * summary.trials * 2 * objects.len() } else { trials.len() };
+    let conditions = if objects.iter().any(|(_, o)| o.learning_shape.is_some()) { 3 } else { 2 };
+    let total = if trials.is_empty() { summary.runs * summary.trials * conditions * objects.len() } else { trials.len() };
     let _ = writeln!(
         md,
-        "{} objects × 2 conditions × {} runs × {} trials, hit-rate window {} trials, seed {}; the learner perceived {}. {total} grasp trials{resumed}; those run in this session took {:.1} s wall, {:.2} trials/s on {} threads.\n",
+        "{} objects × {conditions} conditions × {} runs × {} trials, hit-rate window {} trials, seed {}; the learner perceived {}. {total} grasp trials{resumed}; those run in this session took {:.1} s wall, {:.2} trials/s on {} threads.\n",
         objects.len(),
         summary.runs,
         summary.trials,
@@ -100,6 +108,7 @@ pub fn lab_report(summary: &LabSummary, trials: &[LabTrial], files: &[String]) -
     if let Some(spool) = summary.objects.get("spool") {
         write_spool(&mut md, spool, trials, summary);
     }
+    write_shape_comparison(&mut md, &objects, files, summary);
     md
 }
 
@@ -147,6 +156,7 @@ fn write_outcomes(md: &mut String, objects: &[(&str, &LabObjectSummary)]) {
     let mut names: BTreeSet<&str> = BTreeSet::new();
     for (_, o) in objects {
         names.extend(o.learning.outcomes.keys().chain(o.random.outcomes.keys()).map(String::as_str));
+        names.extend(o.learning_shape.iter().flat_map(|c| c.outcomes.keys()).map(String::as_str));
     }
     // Success first, then the failure modes alphabetically.
     let columns: Vec<&str> =
@@ -154,7 +164,7 @@ fn write_outcomes(md: &mut String, objects: &[(&str, &LabObjectSummary)]) {
     let _ = writeln!(md, "| object | condition | {} |", columns.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(" | "));
     let _ = writeln!(md, "|---|---|{}", "---|".repeat(columns.len()));
     for &(name, o) in objects {
-        for c in [&o.learning, &o.random] {
+        for c in [Some(&o.learning), Some(&o.random), o.learning_shape.as_ref()].into_iter().flatten() {
             let counts: Vec<String> = columns.iter().map(|k| c.outcomes.get(*k).copied().unwrap_or(0).to_string()).collect();
             let _ = writeln!(md, "| {} | {} | {} |", display_name(name), condition_name(c), counts.join(" | "));
         }
@@ -165,6 +175,7 @@ fn write_outcomes(md: &mut String, objects: &[(&str, &LabObjectSummary)]) {
 fn condition_name(c: &LabConditionSummary) -> &str {
     match c.learner.as_str() {
         "ie_id3" => "IE-ID3",
+        "ie_id3_shape" => "IE-ID3 + shape",
         other => other,
     }
 }
@@ -355,7 +366,9 @@ fn write_spool(md: &mut String, spool: &LabObjectSummary, trials: &[LabTrial], s
         md,
         "The spool's end caps are wider than the core between them. {fit_text}: we perceive h / w / l = {sh:.1} / {sw:.1} / {sl:.1} mm against true overall extents of {h:.1} / {w:.1} / {l:.1} mm; with the paper's three extents nothing in the percept tells the learner about the step between caps and core (the `lab-shape-v1` task adds a concavity measure that does). The paper finds that the learner nevertheless picks out φ < 30°, avoiding approaches that hit an end cap, the main cause of its failures on this object.\n"
     );
-    let mine: Vec<&LabTrial> = trials.iter().filter(|t| t.object == "spool").collect();
+    // The paper's two conditions (the shape condition has a section of its own).
+    let paper_conditions = |t: &&LabTrial| t.condition == spool.learning.learner || t.condition == spool.random.learner;
+    let mine: Vec<&LabTrial> = trials.iter().filter(|t| t.object == "spool").filter(paper_conditions).collect();
     if mine.is_empty() {
         let _ = writeln!(md, "No per-trial rows were given, so the split by φ is not computed here.\n");
         return;

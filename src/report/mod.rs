@@ -18,6 +18,7 @@ pub mod figures {
 }
 pub mod lab_figures;
 pub mod lab_markdown;
+pub mod lab_shape_markdown;
 mod leaderboard;
 pub mod markdown;
 mod perception;

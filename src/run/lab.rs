@@ -155,7 +155,7 @@ pub fn run_lab(
     options: &LabRunOptions,
     tick: &(dyn Fn() + Sync),
 ) -> Result<LabRunOutput> {
-    validate(study, objects)?;
+    validate(study, spec, objects)?;
     // Locked before the checkpoint is touched: a second run for this folder stops here.
     let lock = OutputLock::acquire(&options.out)?;
     let started = Instant::now();
@@ -192,7 +192,7 @@ pub fn run_lab_shard(
     shard: Shard,
     tick: &(dyn Fn() + Sync),
 ) -> Result<ShardReport> {
-    validate(study, objects)?;
+    validate(study, spec, objects)?;
     let config = LabShardConfig { run: checkpoint_config(study, spec, objects), inputs: options.inputs.clone() };
     let (run, pool, checkpoint) = open_shard(&options.out, options.threads, &config, shard, options.resume, CONFIG_FIELDS)?;
     let jobs = LabJobs::new(study, spec, objects, objects.len());
@@ -237,10 +237,11 @@ fn write_lab(study: &LabStudy, per_job: Vec<Vec<LabTrial>>, run: RunDir, w: &Lab
     Ok(LabRunOutput { path, summary, files, resumed_jobs: w.resumed_jobs })
 }
 
-/// Rejects configurations that cannot run: the study's own parameters, then the objects
-/// (at least one, each once, with random streams of their own).
-fn validate(study: &LabStudy, objects: &[TableObject]) -> Result<()> {
+/// Rejects configurations that cannot run: the study's own parameters and scene, then the
+/// objects (at least one, each once, with random streams of their own).
+fn validate(study: &LabStudy, spec: &SceneSpec, objects: &[TableObject]) -> Result<()> {
     study.check()?;
+    study.check_scene(spec)?;
     let bad = |value: String, expected: &str| Err(Error::InvalidParam { name: "objects".into(), value, expected: expected.into() });
     if objects.is_empty() {
         return bad("none".into(), "at least one object");

@@ -6,6 +6,7 @@ use graspbench::experiment::LabStudy;
 use graspbench::objects::TableObject;
 use graspbench::run::{run_lab, LabRunOptions};
 use graspbench::scene::{Primitive, SceneSpec};
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -37,7 +38,8 @@ fn the_lab_is_deterministic_and_resumes_to_identical_results() {
     assert_eq!(read(&whole.path, "trials.csv"), read(&two.path, "trials.csv"), "1 vs 2 threads");
     assert_eq!(whole.summary.objects, two.summary.objects);
     let rows = read(&whole.path, "trials.csv").lines().count();
-    assert_eq!(rows, 1 + 2 * 2 * 4, "header + conditions × runs × trials");
+    assert_eq!(rows, 1 + 3 * 2 * 4, "header + conditions (IE-ID3, random, IE-ID3 with the shape attributes) × runs × trials");
+    assert_shape_condition_is_paired(&read(&whole.path, "trials.csv"));
 
     // Kill the run after a few trials: the run folder must not appear, a hidden checkpoint stays.
     let done = AtomicUsize::new(0);
@@ -53,7 +55,7 @@ fn the_lab_is_deterministic_and_resumes_to_identical_results() {
     let checkpoint = dir.join(".resumed.resume");
     let jobs =
         std::fs::read_dir(&checkpoint).unwrap().filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with('o')).count();
-    assert!((1..4).contains(&jobs), "some but not all jobs checkpointed: {jobs}");
+    assert!((1..6).contains(&jobs), "some but not all jobs checkpointed: {jobs}");
 
     let resumed = run_lab(&study, &spec, &objects, &options("resumed", 2, true), &|| {}).unwrap();
     assert_eq!(resumed.resumed_jobs, jobs);
@@ -71,6 +73,28 @@ fn the_lab_is_deterministic_and_resumes_to_identical_results() {
     let other = LabStudy { seed: 8, ..study };
     let err = run_lab(&other, &spec, &objects, &options("other", 1, true), &|| {}).unwrap_err().to_string();
     assert!(err.contains(".other.resume") && err.contains("another configuration"), "{err}");
+}
+
+/// The shape condition's rows carry ε1, ε2 and the concavity, and see the extents the
+/// learning condition saw in the same run and trial (the same placements and scans); the
+/// learning condition's rows leave the shape columns empty.
+fn assert_shape_condition_is_paired(csv: &str) {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let key = |r: &Vec<&str>| (r[col("run")].to_string(), r[col("trial")].to_string());
+    let extents = |r: &Vec<&str>| ["seen_h_mm", "seen_w_mm", "seen_l_mm"].map(|c| r[col(c)].to_string());
+    let of = |condition: &str| -> BTreeMap<(String, String), Vec<&str>> {
+        rows.iter().filter(|r| r[col("condition")] == condition).map(|r| (key(r), r.clone())).collect()
+    };
+    let (without, with) = (of("ie_id3"), of("ie_id3_shape"));
+    assert_eq!(with.len(), 8, "2 runs × 4 trials with the shape attributes");
+    for (k, r) in &with {
+        assert_eq!(extents(r), extents(&without[k]), "run/trial {k:?}: the same scan");
+        assert!(r[col("concavity")].parse::<f64>().unwrap().is_finite(), "{k:?}: a concavity");
+        assert!(without[k][col("concavity")].is_empty(), "{k:?}: no shape attributes without them");
+    }
 }
 
 #[test]

@@ -133,7 +133,9 @@ fn the_lab_reference_is_reproduced_at_reduced_size() {
     let (objects, runs) = if full_size() { (names, study.runs as u32) } else { (vec!["balsa_block".to_string()], 1) };
     for name in &objects {
         let object = lab_object(name);
-        for (condition, key) in ["learning", "random"].into_iter().enumerate() {
+        // The shape condition (IE-ID3 with the shape attributes) is the third where it ran.
+        let keys: &[&str] = if study.shape_comparison { &["learning", "random", "learning_shape"] } else { &["learning", "random"] };
+        for (condition, &key) in keys.iter().enumerate() {
             for run in 0..runs {
                 let trials = study.run_job(&oracle, &object, LabJob { object: 0, condition, run }, &|| {}).unwrap();
                 let cumulative = trials.iter().filter(|t| t.success).count() as f64 / trials.len() as f64;

@@ -118,9 +118,11 @@ fn physics_sim_shards_merge_into_the_unsharded_run() {
     });
 }
 
-/// One run of four trials per condition on a box, perceived truly (fast in a debug build).
+/// One run of four trials per condition on a box, perceived truly (fast in a debug build;
+/// true perception has no shape attributes, so no shape condition).
 fn tiny_lab() -> (LabStudy, Vec<TableObject>) {
-    let study = LabStudy { runs: 2, trials: 4, window: 2, seed: 7, perception: Perception::Truth, ..LabStudy::default() };
+    let study =
+        LabStudy { runs: 2, trials: 4, window: 2, seed: 7, perception: Perception::Truth, shape_comparison: false, ..LabStudy::default() };
     let object = TableObject::shaped("box", Arc::new(Primitive::Box { h: 0.04, w: 0.05, l: 0.09 }));
     (study, vec![object])
 }
@@ -136,6 +138,21 @@ fn lab_shards_merge_into_the_unsharded_run() {
     let spec = SceneSpec::embedded();
     let whole = run_lab(&study, &spec, &objects, &lab_options(dir.join("whole"), false), &|| {}).unwrap().path;
     merge_matches(&dir, &whole, "paper lab", |shard, out| {
+        run_lab_shard(&study, &spec, &objects, &lab_options(out, false), shard, &|| {}).unwrap();
+    });
+}
+
+#[test]
+fn lab_shards_with_the_shape_condition_merge_into_the_unsharded_run() {
+    // Scanned, so the third condition (IE-ID3 with the shape attributes) runs: 3 jobs of 2 trials.
+    let dir = temp_dir("shards-lab-shape");
+    let study = LabStudy { runs: 1, trials: 2, window: 2, seed: 7, ..LabStudy::default() };
+    let objects = vec![TableObject::shaped("box", Arc::new(Primitive::Box { h: 0.04, w: 0.05, l: 0.09 }))];
+    let spec = SceneSpec::embedded();
+    let whole = run_lab(&study, &spec, &objects, &lab_options(dir.join("whole"), false), &|| {}).unwrap();
+    let shape = whole.summary.objects["box"].learning_shape.as_ref().expect("the shape condition ran");
+    assert_eq!((shape.learner.as_str(), shape.per_run.len()), ("ie_id3_shape", 1));
+    merge_matches(&dir, &whole.path, "paper lab with the shape condition", |shard, out| {
         run_lab_shard(&study, &spec, &objects, &lab_options(out, false), shard, &|| {}).unwrap();
     });
 }

@@ -205,6 +205,7 @@ pub(crate) fn label(key: &str) -> &str {
         IE_ID3 => "IE-ID3",
         OPEN_LOOP => "open loop",
         RANDOM => "random",
+        "ie_id3_shape" => "IE-ID3 + shape",
         other => other,
     }
 }
