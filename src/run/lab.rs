@@ -112,9 +112,10 @@ impl Jobs for LabJobs<'_> {
             value: format!("job {}", self.names[k]),
             expected: "the run's objects loaded".into(),
         })?;
-        let replay_job =
-            ReplayJob { study: "lab", name: &self.names[k], learner: self.study.conditions[job.condition].key(), epoch: job.run };
-        run_replayed(self.replays, &self.oracle, Some(&self.oracle), &replay_job, |oracle| {
+        let key = self.study.condition_key(job.condition);
+        let replay_job = ReplayJob { study: "lab", name: &self.names[k], learner: &key, epoch: job.run };
+        let physics = self.study.oracle_for(&self.oracle, job.condition);
+        run_replayed(self.replays, physics.as_ref(), Some(physics.as_ref()), &replay_job, |oracle| {
             self.study.run_job(oracle, object, job, progress)
         })
     }
@@ -171,7 +172,7 @@ pub fn run_lab(
     options: &LabRunOptions,
     tick: &(dyn Fn() + Sync),
 ) -> Result<LabRunOutput> {
-    validate(study, objects, options)?;
+    validate(study, spec, objects, options)?;
     // Locked before the checkpoint is touched: a second run for this folder stops here.
     let lock = OutputLock::acquire(&options.out)?;
     let started = Instant::now();
@@ -208,7 +209,7 @@ pub fn run_lab_shard(
     shard: Shard,
     tick: &(dyn Fn() + Sync),
 ) -> Result<ShardReport> {
-    validate(study, objects, options)?;
+    validate(study, spec, objects, options)?;
     let config = LabShardConfig { run: checkpoint_config(study, spec, objects), inputs: options.inputs.clone() };
     let (run, pool, checkpoint) = open_shard(&options.out, options.threads, &config, shard, options.resume, CONFIG_FIELDS)?;
     let jobs = LabJobs::new(study, spec, objects, objects.len(), options.replays.as_ref());
@@ -253,10 +254,12 @@ fn write_lab(study: &LabStudy, per_job: Vec<Vec<LabTrial>>, run: RunDir, w: &Lab
     Ok(LabRunOutput { path, summary, files, resumed_jobs: w.resumed_jobs })
 }
 
-/// Rejects configurations that cannot run: the study's own parameters, the replays asked
-/// for, then the objects (at least one, each once, with random streams of their own).
-fn validate(study: &LabStudy, objects: &[TableObject], options: &LabRunOptions) -> Result<()> {
+/// Rejects configurations that cannot run: the study's own parameters and scene, the
+/// replays asked for, then the objects (at least one, each once, with random streams of
+/// their own).
+fn validate(study: &LabStudy, spec: &SceneSpec, objects: &[TableObject], options: &LabRunOptions) -> Result<()> {
     study.check()?;
+    study.check_scene(spec)?;
     if let Some(replays) = &options.replays {
         replays.check()?;
     }
