@@ -18,7 +18,10 @@ use std::sync::Arc;
 
 /// Two runs of six trials per condition on a box, perceived truly (fast in a debug build).
 fn lab() -> (LabStudy, Vec<TableObject>) {
-    let study = LabStudy { runs: 2, trials: 6, window: 2, seed: 3, perception: Perception::Truth, ..LabStudy::default() };
+    // True perception (fast) has no shape attributes, so the shape condition is off: the
+    // paper's two conditions, jobs o0-c0-r* and o0-c1-r*.
+    let study =
+        LabStudy { runs: 2, trials: 6, window: 2, seed: 3, perception: Perception::Truth, shape_comparison: false, ..LabStudy::default() };
     let object = TableObject::shaped("box", Arc::new(Primitive::Box { h: 0.04, w: 0.05, l: 0.09 }));
     (study, vec![object])
 }
