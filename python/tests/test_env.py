@@ -149,13 +149,16 @@ def _graspbench_binary():
     return next((c for c in candidates if c and os.path.exists(c)), None)
 
 
-def test_physics_episodes_are_graspbench_trial_runs():
+def test_physics_episodes_are_graspbench_trial_runs(tmp_path):
     import json
     import subprocess
 
     binary = _graspbench_binary()
     if binary is None:
         pytest.skip("no graspbench binary built (cargo build); scripts/test sets GRASPBENCH_BIN")
+    # The task's own scene (the v1 tasks keep the physics they were defined with), as a file.
+    scene = tmp_path / "sim-physics-v1.toml"
+    subprocess.run([binary, "scene", "export", "--task", "sim-physics-v1", "--out", str(scene)], check=True, cwd=ROOT, capture_output=True)
     env = graspbench.GraspEnv(task="sim-physics-v1")
     env.reset(seed=5)
     rng = np.random.default_rng(5)
@@ -166,7 +169,7 @@ def test_physics_episodes_are_graspbench_trial_runs():
         _, _, _, _, info = env.step(action)
         h, w, l = info["true_dims_mm"]
         x, y = info["placement_xy_m"]
-        command = [binary, "trial", f"--object=box:{h!r}x{w!r}x{l!r}", f"--xy={x!r},{y!r}", f"--yaw={info['placement_yaw_deg']!r}",
+        command = [binary, "trial", f"--scene={scene}", f"--object=box:{h!r}x{w!r}x{l!r}", f"--xy={x!r},{y!r}", f"--yaw={info['placement_yaw_deg']!r}",
                    f"--theta={action[0]!r}", f"--phi={action[1]!r}", "--json"]
         out = subprocess.run(command, capture_output=True, text=True, check=True, cwd=ROOT)
         trial = json.loads(out.stdout)

@@ -7,7 +7,9 @@ use std::path::PathBuf;
 
 /// `graspbench scene`.
 #[derive(Debug, Args)]
-#[command(after_help = "Example:\n  graspbench scene export --out my-lab.toml   # edit it, then: graspbench trial --scene my-lab.toml")]
+#[command(
+    after_help = "Examples:\n  graspbench scene export --out my-lab.toml   # edit it, then: graspbench trial --scene my-lab.toml\n  graspbench scene export --task sim-physics-v1 --out v1.toml   # the scene a task's trials run in"
+)]
 pub struct SceneArgs {
     /// What to do.
     #[command(subcommand)]
@@ -33,6 +35,10 @@ pub struct ExportArgs {
     /// Replace the file if it exists.
     #[arg(long)]
     pub force: bool,
+    /// Write the scene a benchmark task's physics trials run in instead (`bench --list` shows
+    /// the tasks): with it, `graspbench trial --scene FILE` repeats one of the task's grasps.
+    #[arg(long, value_name = "ID")]
+    pub task: Option<String>,
 }
 
 /// `graspbench scene check`.
@@ -55,8 +61,12 @@ pub(super) fn scene(args: &SceneArgs) -> Result<()> {
 }
 
 fn export(args: &ExportArgs) -> Result<()> {
+    let text = match &args.task {
+        None => EMBEDDED_SCENE.to_string(),
+        Some(id) => task_scene(id)?,
+    };
     let Some(out) = &args.out else {
-        print!("{EMBEDDED_SCENE}");
+        print!("{text}");
         return Ok(());
     };
     if out.exists() && !args.force {
@@ -64,7 +74,18 @@ fn export(args: &ExportArgs) -> Result<()> {
     }
     let dir = graspbench::files::parent_of(out);
     std::fs::create_dir_all(dir).map_err(|e| graspbench::Error::io(dir, e))?;
-    graspbench::files::write_atomic(out, EMBEDDED_SCENE.as_bytes())?;
-    eprintln!("wrote the default scene to {}", out.display());
+    graspbench::files::write_atomic(out, text.as_bytes())?;
+    match &args.task {
+        None => eprintln!("wrote the default scene to {}", out.display()),
+        Some(id) => eprintln!("wrote the scene of task {id} to {}", out.display()),
+    }
     Ok(())
+}
+
+/// The scene of task `id` as a scene file.
+fn task_scene(id: &str) -> Result<String> {
+    let task = graspbench::experiment::Task::find(id).map_err(anyhow::Error::msg)?;
+    let Some(scene) = task.scene() else { bail!("task {id} is graded by the kinematic model: it has no physics scene") };
+    let body = toml::to_string_pretty(scene).map_err(|e| anyhow::anyhow!("task {id}: cannot write its scene as TOML: {e}"))?;
+    Ok(format!("# The scene of benchmark task {id} (graspbench scene export --task {id}).\n{body}"))
 }

@@ -227,6 +227,16 @@ impl Task {
         }
     }
 
+    /// The scene this task's physics trials run in (`None` for a kinematic task): what
+    /// `graspbench scene export --task ID` writes, so that `graspbench trial --scene` can
+    /// replay one of the task's grasps.
+    pub fn scene(&self) -> Option<&SceneSpec> {
+        match &self.study {
+            TaskStudy::Sim { oracle: OracleSpec::Physics { scene, .. }, .. } | TaskStudy::Lab { scene, .. } => Some(scene),
+            TaskStudy::Sim { .. } => None,
+        }
+    }
+
     /// When this task replaces an object (a laboratory run never does).
     pub fn retirement(&self) -> Retirement {
         match &self.study {

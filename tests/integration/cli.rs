@@ -236,3 +236,22 @@ fn a_recording_without_rerun_sdk_says_what_to_install_and_keeps_the_json() {
     assert_eq!(replay["report"]["outcome"], "Success");
     assert!(replay["frames"].as_array().unwrap().len() > 50 && !replay["meshes"].as_array().unwrap().is_empty());
 }
+
+#[test]
+fn a_task_scene_exports_as_the_scene_file_the_task_runs_in() {
+    use graspbench::experiment::Task;
+    use graspbench::scene::SceneSpec;
+    for id in ["sim-physics-v1", "lab-v1"] {
+        let o = graspbench(&["scene", "export", "--task", id]);
+        let (out, err) = text(&o);
+        assert!(o.status.success(), "{id}: {err}");
+        let parsed = SceneSpec::parse(&out, std::path::Path::new("exported.toml")).unwrap();
+        assert_eq!(Some(&parsed), Task::find(id).unwrap().scene(), "{id}");
+    }
+    let o = graspbench(&["scene", "export", "--task", "sim-kinematic-v1"]);
+    assert!(!o.status.success());
+    assert!(text(&o).1.contains("kinematic"), "{}", text(&o).1);
+    let o = graspbench(&["scene", "export", "--task", "no-such-task"]);
+    assert!(!o.status.success());
+    assert!(text(&o).1.contains("no-such-task"), "{}", text(&o).1);
+}
