@@ -80,14 +80,16 @@ fn truth_scene() -> SceneSpec {
 }
 
 /// The embedded scene as the v1 tasks were defined: the lift a velocity step (no
-/// `trial.lift_accel_m_s2`) and a physics step every tick (no glide through free space,
-/// `integration.glide_clearance_m` = 0). The trapezoidal lift and the glide change what a
-/// physics trial measures, so they need new task versions; the v1 tasks keep measuring (and
-/// hashing) what they did.
+/// `trial.lift_accel_m_s2`), a physics step every tick (no glide through free space,
+/// `integration.glide_clearance_m` = 0) and one time step throughout (no
+/// `integration.held_dt_s`). The trapezoidal lift, the glide and the held phases' longer step
+/// change what a physics trial measures, so they need new task versions; the v1 tasks keep
+/// measuring (and hashing) what they did.
 fn v1_scene() -> SceneSpec {
     let mut scene = SceneSpec::embedded();
     scene.trial.lift_accel_m_s2 = None;
     scene.integration.glide_clearance_m = 0.0;
+    scene.integration.held_dt_s = None;
     scene
 }
 
@@ -327,6 +329,7 @@ mod tests {
         assert_eq!(scene.trial.lift_accel_m_s2, None, "the v1 tasks keep the velocity-step lift");
         assert_eq!(SceneSpec { scanner: SceneSpec::embedded().scanner, ..*scene.clone() }, v1_scene());
         assert_eq!(scene.integration.glide_clearance_m, 0.0);
+        assert_eq!(scene.integration.held_dt_s, None);
         assert!(!serde_json::to_string(&scene.integration).unwrap().contains("glide"));
         // The default attributes are left out of the serialised scanner: a v1 scene keeps its form.
         assert!(!serde_json::to_string(&ScannerSpec::v1()).unwrap().contains("attributes"));

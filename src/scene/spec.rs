@@ -200,6 +200,21 @@ pub struct IntegrationSpec {
     /// so no contact can begin during a glided tick.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub glide_clearance_m: f64,
+    /// The time step once both fingers hold, s: the close's settling wait, the lift and the
+    /// hold step with it (still `substeps` solver substeps each), so a quiet grasp costs
+    /// fewer steps while the guarded approach and the guarded close, where contacts begin,
+    /// keep `dt_s`. Absent (as in scene files and manifests written before it existed, and the
+    /// v1 benchmark tasks): `dt_s` throughout. `scenes/lab.toml` has 0.004, twice `dt_s`,
+    /// checked against the closed-form answers of `graspbench physics-check`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held_dt_s: Option<f64>,
+}
+
+impl IntegrationSpec {
+    /// The time step of the held phases: `held_dt_s`, or `dt_s` without one.
+    pub fn held_dt(&self) -> f64 {
+        self.held_dt_s.unwrap_or(self.dt_s)
+    }
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -337,6 +352,9 @@ impl SceneSpec {
         .collect();
         if let Some(a) = tr.lift_accel_m_s2 {
             fields.push(("trial.lift_accel_m_s2".to_string(), a, Positive));
+        }
+        if let Some(dt) = i.held_dt_s {
+            fields.push(("integration.held_dt_s".to_string(), dt, Rule::AboveUpTo(0.0, MAX_DT_S)));
         }
         let arrays: [(&str, &[f64], Rule); 5] = [
             ("table.size_m", &t.size_m, Positive),
@@ -546,6 +564,20 @@ mod tests {
         let file = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml")).unwrap();
         assert_eq!(file, EMBEDDED_SCENE);
         assert_eq!(SceneSpec::embedded().integration.substeps, 4);
+    }
+
+    #[test]
+    fn a_scene_file_from_before_the_held_step_keeps_one_step_throughout() {
+        assert_eq!(SceneSpec::embedded().integration.held_dt(), 0.004);
+        let line = EMBEDDED_SCENE.lines().find(|l| l.starts_with("held_dt_s")).unwrap();
+        let spec = SceneSpec::parse(&EMBEDDED_SCENE.replacen(line, "", 1), Path::new("scenes/old.toml")).unwrap();
+        assert_eq!((spec.integration.held_dt_s, spec.integration.held_dt()), (None, 0.002));
+        assert!(!serde_json::to_string(&spec).unwrap().contains("held_dt"));
+        for (value, expected) in [("0.0", "must be more than 0"), ("0.5", "at most 0.01"), ("nan", "not a finite number")] {
+            let bad = EMBEDDED_SCENE.replacen("held_dt_s = 0.004", &format!("held_dt_s = {value}"), 1);
+            let e = SceneSpec::parse(&bad, Path::new("scenes/bad.toml")).unwrap_err().to_string();
+            assert!(e.contains("integration.held_dt_s") && e.contains(expected), "{value}: {e}");
+        }
     }
 
     #[test]

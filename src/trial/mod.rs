@@ -91,6 +91,8 @@ impl<'a> PreparedTrial<'a> {
             carrier: carrier.as_mut(),
             pose: start,
             steps,
+            dt_s: spec.integration.dt_s,
+            sim_s: steps as f64 * spec.integration.dt_s,
             trace: Vec::new(),
             recorder,
             phase: "transit",

@@ -160,7 +160,8 @@ pub struct TrialReport {
     pub settled_frame: ActionFrame,
     /// Simulated time, s.
     pub sim_s: f64,
-    /// Time steps of the trial (`sim_s` / dt): physics steps and glided steps.
+    /// Time steps of the trial: physics steps and glided steps (`sim_s` / `dt_s` where the
+    /// scene has no `held_dt_s`; with one, the steps from the grip's settling on are longer).
     pub steps: usize,
     /// Of `steps`, those of the transit and the approach moved through free space without a
     /// physics step (a glide: nothing was within the scene's `glide_clearance_m`).
@@ -233,7 +234,7 @@ pub(super) fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialRepo
         turned_in_close_deg: wrap_deg(m.turned),
         touched: m.touched,
         settled_frame: m.settled,
-        sim_s: run.steps as f64 * run.spec.integration.dt_s,
+        sim_s: run.sim_s,
         steps: run.steps,
         glided_steps: run.glided,
         wall_ms: 0.0,

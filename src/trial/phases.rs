@@ -20,6 +20,11 @@ pub(super) struct Run<'a> {
     pub(super) carrier: &'a mut dyn Carrier,
     pub(super) pose: Iso,
     pub(super) steps: usize,
+    /// The current time step, s: the scene's `dt_s`, then its `held_dt_s` once both fingers
+    /// hold ([`Run::hold_step`]).
+    pub(super) dt_s: f64,
+    /// Simulated time so far, s (steps of different lengths add up here).
+    pub(super) sim_s: f64,
     pub(super) trace: Vec<[f64; 3]>,
     /// Records the replay, when one was asked for.
     pub(super) recorder: Option<Recorder<'a>>,
@@ -51,7 +56,22 @@ const TRACE_EVERY: usize = 5;
 
 impl Run<'_> {
     fn dt(&self) -> f64 {
-        self.spec.integration.dt_s
+        self.dt_s
+    }
+
+    /// From here on every step is the scene's `held_dt_s` long (the grip has closed: what
+    /// follows is the settling of the grip, the lift and the hold, with no new contact to
+    /// catch at its first instant). The force readouts divide by the world's step, so they
+    /// follow.
+    fn hold_step(&mut self) {
+        self.dt_s = self.spec.integration.held_dt();
+        self.scene.world.integration_parameters.dt = self.dt_s as f32;
+    }
+
+    /// Counts one tick of the current time step.
+    fn tick(&mut self) {
+        self.steps += 1;
+        self.sim_s += self.dt_s;
     }
 
     /// One step with the gripper sent to `pose`: a glide if one is under way and the move
@@ -65,11 +85,11 @@ impl Run<'_> {
         self.previous = self.pose;
         self.pose = pose;
         self.scene.world.step();
-        self.steps += 1;
+        self.tick();
         self.check_health()?;
         if self.steps % TRACE_EVERY == 0 {
             let f = self.object_forces();
-            self.trace.push([self.steps as f64 * self.dt(), f[0], f[1]]);
+            self.trace.push([self.sim_s, f[0], f[1]]);
             self.record_frame(f);
         }
         Ok(())
@@ -107,11 +127,11 @@ impl Run<'_> {
         self.carrier.adopt(&reach);
         self.previous = self.pose;
         self.pose = *pose;
-        self.steps += 1;
+        self.tick();
         self.glided += 1;
         if self.steps % TRACE_EVERY == 0 {
             // Nothing touches during a glide: the fingers press on nothing.
-            self.trace.push([self.steps as f64 * self.dt(), 0.0, 0.0]);
+            self.trace.push([self.sim_s, 0.0, 0.0]);
             if self.recorder.is_some() {
                 self.place_glided();
                 self.record_frame([0.0; 2]);
@@ -164,7 +184,7 @@ impl Run<'_> {
             lift_m: self.scene.object_pose().translation.z - self.rest_z,
             slip_m: self.held_at.map_or(0.0, |h| (self.object_in_gripper() - h).norm()),
         };
-        let t_s = self.steps as f64 * self.dt();
+        let t_s = self.sim_s;
         if let Some(r) = self.recorder.as_mut() {
             r.frame(&self.scene.world, t_s, state);
         }
@@ -246,6 +266,7 @@ impl Run<'_> {
                 self.gripper.command(&mut self.scene.world, i, max_travel, g.grip_force_n);
             }
         }
+        self.hold_step();
         self.wait(0.1)?;
         let f = self.object_forces();
         Ok([touched[0] || f[0] > 0.0, touched[1] || f[1] > 0.0])
