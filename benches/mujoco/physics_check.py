@@ -7,7 +7,8 @@ constant grip force), the same friction (pads 0.9, box 0.8, combined by the maxi
 is MuJoCo's rule too) and the same trapezoidal lift profile, in MuJoCo with elliptic
 friction cones (impratio 10). The scene values are read from the scene file (TOML) so both
 engines run one configuration. The pad under the box is a fixed table here (rapier's is a
-sprung foam pad); the gripper is a mocap palm carrying two slide-jointed fingers.
+sprung foam pad); the gripper is a mocap palm carrying two slide-jointed fingers. The model
+and the grasp's controls are gripper.py's (shared with trial_cost.py).
 
 Torsional friction: MuJoCo's condim 4 limits the torque about the contact normal by
 friction[1] * N (friction[1] a length); it is set to mu times the mean lever arm of the
@@ -32,92 +33,9 @@ except ImportError:  # Python < 3.11
 import mujoco
 import numpy as np
 
-G = 9.81
-BOX_MM = (40.0, 60.0, 100.0)
+from gripper import BOX_MM, G, STEP_ACCEL, BoxGrasp, continuum_lever, model_xml, patch
+
 TURN_LIMIT_DEG = 5.0
-# A scene without trial.lift_accel_m_s2 lifts with a velocity step (graspbench's STEP_ACCEL_M_S2).
-STEP_ACCEL = 1e5
-
-
-class Lift:
-    """The trapezoidal lift of graspbench's trial (src/trial/lift.rs)."""
-
-    def __init__(self, height, speed, accel):
-        self.h, self.a = height, accel
-        self.v = min(speed, math.sqrt(height * accel))
-        self.ramp = self.v / accel
-        self.total = 2 * self.ramp + max(height - self.v * self.v / accel, 0.0) / self.v
-
-    def at(self, t):
-        t = min(max(t, 0.0), self.total)
-        if t <= self.ramp:
-            return 0.5 * self.a * t * t
-        if t <= self.total - self.ramp:
-            return 0.5 * self.a * self.ramp ** 2 + self.v * (t - self.ramp)
-        left = self.total - t
-        return self.h - 0.5 * self.a * left * left
-
-
-def model_xml(scene, mass, mu_box, mu_pad, torsion, gripper=True, support_mu=None, box_z=None):
-    h, w, l = (v / 1000 for v in BOX_MM)
-    g = scene["gripper"]
-    integ = scene["integration"]
-    thick = g["finger_thickness_mm"] / 1000
-    width = g["finger_width_mm"] / 1000
-    length = g["finger_length_mm"] / 1000
-    half_open = g["max_opening_mm"] / 2000
-    fmass = g["finger_mass_kg"]
-    support = support_mu if support_mu is not None else scene["foam"]["friction"]
-    box_z = box_z if box_z is not None else h / 2
-    fingers = ""
-    if gripper:
-        travel = (g["max_opening_mm"] - g["min_opening_mm"]) / 2000
-        # Palm frame: origin at the finger tips' midpoint (graspbench's gripper frame), z down
-        # the approach; here the approach is straight down, so the palm's z points down.
-        for name, side in (("left", -1), ("right", 1)):
-            cx = side * (half_open + thick / 2)
-            fingers += f"""
-      <body name="{name}" pos="{cx} 0 {length / 2}">
-        <joint name="{name}" type="slide" axis="{-side} 0 0" range="-0.001 {travel + 0.001}" damping="0"/>
-        <geom name="{name}" type="box" size="{thick / 2} {width / 2} {length / 2}" mass="{fmass}"
-              friction="{mu_pad} {torsion} 0.0001" condim="4"/>
-      </body>"""
-        # A mocap target drags a dynamic palm through a stiff weld: a mocap body moved by hand
-        # teleports, and its children's contacts would see no velocity (no friction drag).
-        fingers = f"""
-    <body name="target" mocap="true" pos="0 0 {box_z}"/>
-    <body name="palm" pos="0 0 {box_z}" gravcomp="1">
-      <freejoint/>
-      <geom type="box" size="0.05 0.015 0.01" pos="0 0 {length + 0.01}" mass="2" contype="0" conaffinity="0"/>{fingers}
-    </body>"""
-    return f"""
-<mujoco>
-  <option timestep="{integ['dt_s']}" cone="elliptic" impratio="10" integrator="implicitfast" gravity="0 0 {-G}"/>
-  <worldbody>
-    <geom name="table" type="box" size="0.5 0.5 0.025" pos="0 0 -0.025" friction="{support} {torsion} 0.0001" condim="4"/>
-    <body name="box" pos="0 0 {box_z}">
-      <freejoint/>
-      <geom name="box" type="box" size="{w / 2} {l / 2} {h / 2}" mass="{mass}" friction="{mu_box} {torsion} 0.0001" condim="4"/>
-    </body>{fingers}
-  </worldbody>
-  <equality>
-    {'<weld body1="palm" body2="target" solref="0.004 1"/>' if gripper else ''}
-  </equality>
-  <actuator>
-    {'<motor name="left" joint="left"/><motor name="right" joint="right"/>' if gripper else ''}
-  </actuator>
-</mujoco>"""
-
-
-def contact_force(m, d, geom_a, geom_b):
-    total = 0.0
-    f6 = np.zeros(6)
-    for i in range(d.ncon):
-        c = d.contact[i]
-        if {c.geom1, c.geom2} == {geom_a, geom_b}:
-            mujoco.mj_contactForce(m, d, i, f6)
-            total += f6[0]
-    return total
 
 
 def quat_angle_deg(q):
@@ -126,91 +44,36 @@ def quat_angle_deg(q):
 
 def box_trial(scene, mass, offset=0.0, grip=None):
     """One grasp of the box from above: settle, close, wait 0.1 s, lift, hold; like graspbench's."""
-    g = scene["gripper"]
     t = scene["trial"]
-    mu_pad = max(g["pad_friction"], scene["object"]["friction"])
-    torsion = mu_pad * continuum_lever(patch(scene))
-    grip = g["grip_force_n"] if grip is None else grip
-    m = mujoco.MjModel.from_xml_string(model_xml(scene, mass, scene["object"]["friction"], g["pad_friction"], torsion))
-    d = mujoco.MjData(m)
-    dt = m.opt.timestep
+    grasp = BoxGrasp(scene, mass, grip=grip)
     h = BOX_MM[0] / 1000
-    gid = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n) for n in ("left", "right", "box")}
-    jid = [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in ("left", "right")]
-    vid = [m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in ("left", "right")]
-    box_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "box")
     # The grasp aims `offset` along the box's length (y) at its centroid height.
-    palm0 = np.array([0.0, offset, h / 2 + t["grasp_depth_m"] * 0 + 0.0])
-    d.mocap_pos[0] = palm0
-    d.mocap_quat[0] = [1, 0, 0, 0]
-    kp, kv = 4000.0, 40.0  # graspbench's finger servo (src/scene/gripper.rs)
-    travel_max = (g["max_opening_mm"] - g["min_opening_mm"]) / 2000
-    target = [0.0, 0.0]
-    holding = [False, False]
-
-    def servo(i, goal, limit):
-        q, v = d.qpos[jid[i]], d.qvel[vid[i]]
-        d.ctrl[i] = float(np.clip(kp * (goal - q) - kv * v, -limit, limit))
-
-    def step():
-        mujoco.mj_step(m, d)
-
-    for _ in range(int(math.ceil(t["settle_s"] / dt))):
-        for i in range(2):
-            servo(i, 0.0, g["motor_force_limit_n"])
-        step()
-    for _ in range(int(math.ceil(t["max_close_s"] / dt))):
-        for i in range(2):
-            if not holding[i] and contact_force(m, d, gid[("left", "right")[i]], gid["box"]) > scene["guards"]["close_contact_n"]:
-                holding[i] = True
-            if holding[i]:
-                servo(i, travel_max, grip)
-            else:
-                target[i] = min(target[i] + g["close_speed_m_s"] * dt, travel_max)
-                servo(i, target[i], g["motor_force_limit_n"])
-        if all(holding):
-            break
-        step()
-    for _ in range(int(math.ceil(0.1 / dt))):
-        for i in range(2):
-            servo(i, travel_max, grip)
-        step()
-
-    palm_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "palm")
-
-    def in_palm():
-        return d.xpos[box_body] - d.xpos[palm_body]
-
-    held_at = in_palm().copy()
-    held_quat = d.xquat[box_body].copy()
-    rest_z = d.xpos[box_body][2]
-    lift = Lift(t["lift_height_m"], t["lift_speed_m_s"], t.get("lift_accel_m_s2", STEP_ACCEL))
-    n = max(1, int(math.ceil(lift.total / dt)))
-    for k in range(1, n + 1):
-        d.mocap_pos[0] = palm0 + [0, 0, lift.h if k == n else lift.at(k * dt)]
-        for i in range(2):
-            servo(i, travel_max, grip)
-        step()
-    lift_slip = float(np.linalg.norm(in_palm() - held_at))
-    for _ in range(int(math.ceil(t["hold_s"] / dt))):
-        for i in range(2):
-            servo(i, travel_max, grip)
-        step()
-    forces = [contact_force(m, d, gid[f], gid["box"]) for f in ("left", "right")]
+    palm0 = np.array([0.0, offset, h / 2])
+    grasp.place(palm0)
+    grasp.settle()
+    grasp.close()
+    grasp.wait(0.1)
+    held_at = grasp.in_palm().copy()
+    held_quat = grasp.box_quat()
+    rest_z = grasp.box_z()
+    grasp.lift(palm0)
+    lift_slip = float(np.linalg.norm(grasp.in_palm() - held_at))
+    grasp.wait(t["hold_s"])
+    forces = [grasp.finger_force(i) for i in range(2)]
     rel = np.zeros(4)
     neg = np.zeros(4)
     mujoco.mju_negQuat(neg, held_quat)
-    mujoco.mju_mulQuat(rel, neg, d.xquat[box_body])
-    # (the palm does not turn: the weld holds it)
-    lifted = d.xpos[box_body][2] - rest_z
+    mujoco.mju_mulQuat(rel, neg, grasp.box_quat())
+    lifted = grasp.box_z() - rest_z
+    slip = float(np.linalg.norm(grasp.in_palm() - held_at))
     success = all(f > scene["guards"]["check_n"] for f in forces)
     return {
         "success": success,
         # graspbench's HOLD_SLIP_M: a box over the limit slips while the lift accelerates.
-        "held": success and lifted > 0.5 * t["lift_height_m"] and float(np.linalg.norm(in_palm() - held_at)) < 0.005,
+        "held": success and lifted > 0.5 * t["lift_height_m"] and slip < 0.005,
         "forces": forces,
         "lift_slip_m": lift_slip,
-        "slip_m": float(np.linalg.norm(in_palm() - held_at)),
+        "slip_m": slip,
         "turned_deg": quat_angle_deg(rel),
     }
 
@@ -223,18 +86,6 @@ def bisect(lo, hi, steps, ok):
         else:
             hi = mid
     return [lo, hi]
-
-
-def patch(scene):
-    g = scene["gripper"]
-    return (g["finger_width_mm"] / 1000, min(BOX_MM[0] / 2000 + scene["trial"]["grasp_depth_m"], g["finger_length_mm"] / 1000))
-
-
-def continuum_lever(p, n=200):
-    a, b = p
-    xs = ((np.arange(n) + 0.5) / n - 0.5) * a
-    ys = ((np.arange(n) + 0.5) / n - 0.5) * b
-    return float(np.hypot(xs[:, None], ys[None, :]).mean())
 
 
 def load_test(scene, steps, fractions):
