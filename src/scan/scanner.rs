@@ -10,6 +10,7 @@ use crate::seed::ExpRng;
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use rand::Rng;
 use rand_distr::StandardNormal;
+use rapier3d::parry::bounding_volume::{Aabb, BoundingVolume};
 use rapier3d::prelude::*;
 
 /// A range image and where the scanner was.
@@ -55,9 +56,7 @@ pub fn scan(
     let n_x = (2.0 * spec.half_window_m[0] / spec.resolution_m).round() as usize + 1;
     let n_y = (2.0 * spec.half_window_m[1] / spec.resolution_m).round() as usize + 1;
     let mut image = RangeImage::new(n_x, n_y, spec.resolution_m, [-spec.half_window_m[0], -spec.half_window_m[1]]);
-    // A predicate, not `exclude_collider`: a `QueryFilter` excludes one collider at most.
-    let sees = |h: ColliderHandle, co: &Collider| co.user_data & HIDDEN_FROM_SCANNER == 0 && !hidden.contains(&h);
-    let query = world.query_pipeline_with_filter(QueryFilter::default().predicate(&sees));
+    let query = Visible::of(world, hidden);
     let mut q = arm_spec.home_deg.map(f64::to_radians);
     let (mut rays, mut shadowed) = (0usize, 0usize);
     let mut first = None;
@@ -79,14 +78,13 @@ pub fn scan(
             let target = Vector3::new(x, y, 0.0);
             let dir = (target - laser).normalize();
             rays += 1;
-            let Some((_, toi)) = query.cast_ray(&Ray::new(to_vector(&laser), to_vector(&dir)), 10.0, true) else { continue };
+            let Some(toi) = query.cast_ray(&Ray::new(to_vector(&laser), to_vector(&dir)), 10.0) else { continue };
             let hit = laser + dir * f64::from(toi);
             // The camera must see the lit point: nothing between it and the point.
             let to_hit = hit - camera.coords;
             let dist = to_hit.norm();
             rays += 1;
-            let seen =
-                query.cast_ray(&Ray::new(to_vector(&camera.coords), to_vector(&(to_hit / dist))), (dist - 1e-4) as f32, true).is_none();
+            let seen = query.cast_ray(&Ray::new(to_vector(&camera.coords), to_vector(&(to_hit / dist))), (dist - 1e-4) as f32).is_none();
             if !seen {
                 shadowed += 1;
                 continue;
@@ -107,4 +105,45 @@ pub fn scan(
         }
     }
     Ok(ScanResult { image, head_to_world_first: first.unwrap_or_else(Iso::identity), rays, shadowed })
+}
+
+/// What the scanner sees: every enabled collider of the world but the `hidden` ones and those
+/// marked [`HIDDEN_FROM_SCANNER`] (sensors included), each with its bounding box.
+///
+/// A scene on the pad has three or four such colliders (the table, the pad, the object's
+/// surface), so a ray is cast on each shape directly rather than through rapier's query
+/// pipeline and its tree: the same nearest hit (the pipeline's answer is the least time of
+/// impact of the shapes it casts on, its boxes only skip shapes the ray cannot hit), at a
+/// fraction of the cost. A composite shape (the object's triangle mesh) is cast on only when
+/// the ray crosses its bounding box, which most rays of a sweep, meeting only the flat table
+/// and pad, do not.
+struct Visible<'a> {
+    /// Each visible collider, with its (slackened) box when it is worth testing first.
+    colliders: Vec<(&'a Collider, Option<Aabb>)>,
+}
+
+/// Slack on the boxes, m: a ray that grazes a box is cast on its shape (the test only saves
+/// work, it must never skip a hit).
+const BOX_SLACK_M: f32 = 1e-3;
+
+impl<'a> Visible<'a> {
+    fn of(world: &'a PhysicsWorld, hidden: &[ColliderHandle]) -> Self {
+        let colliders = world
+            .colliders
+            .iter()
+            .filter(|(h, co)| co.is_enabled() && co.user_data & HIDDEN_FROM_SCANNER == 0 && !hidden.contains(h))
+            .map(|(_, co)| (co, co.shape().as_composite_shape().map(|_| co.compute_aabb().loosened(BOX_SLACK_M))))
+            .collect();
+        Visible { colliders }
+    }
+
+    /// The least time of impact below `max_toi` of a solid cast of `ray` on the visible shapes.
+    fn cast_ray(&self, ray: &Ray, max_toi: f32) -> Option<f32> {
+        self.colliders
+            .iter()
+            .filter(|(_, aabb)| aabb.is_none_or(|b| b.intersects_local_ray(ray, max_toi)))
+            .filter_map(|(co, _)| co.shape().cast_ray(co.position(), ray, max_toi, true))
+            .filter(|&toi| toi < max_toi)
+            .min_by(f32::total_cmp)
+    }
 }
