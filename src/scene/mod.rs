@@ -86,9 +86,13 @@ impl Scene {
         let foam_body = world.insert_body(
             RigidBodyBuilder::dynamic()
                 .translation(Vector::new(0.0, 0.0, foam_centre_z as f32))
-                .can_sleep(false)
                 .additional_solver_iterations(f.extra_substeps),
         );
+        // The pad may sleep once nothing rests on it (an object on it never sleeps, so neither
+        // does their island): after a lift it is then no longer solved every step, and an
+        // object falling back onto it wakes it. It must first be still for longer than an
+        // object takes to land from its placement (0.5 mm: 10 ms).
+        world.bodies[foam_body].activation_mut().time_until_sleep = PAD_TIME_UNTIL_SLEEP_S;
         let foam_collider = world.insert_collider(
             ColliderBuilder::cuboid((f.size_m[0] / 2.0) as f32, (f.size_m[1] / 2.0) as f32, (f.size_m[2] / 2.0) as f32)
                 .mass(f.mass_kg as f32)
@@ -160,6 +164,9 @@ impl Scene {
         crate::math::from_pose(self.world.bodies[self.object.0].position())
     }
 }
+
+/// How long the pad must stay still before it sleeps, s (rapier's default is 0.5 s).
+const PAD_TIME_UNTIL_SLEEP_S: f32 = 0.05;
 
 /// rapier's integration parameters from the scene file (for any world that must step as the
 /// trial's does, such as the physics check's incline).

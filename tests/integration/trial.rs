@@ -287,3 +287,27 @@ fn the_held_phases_longer_step_keeps_the_grasp_and_its_time() {
         assert!((h.force_trace.last().unwrap()[0] - h.sim_s).abs() < 0.021, "{mount:?}: the trace keeps simulated time");
     }
 }
+
+#[test]
+fn the_pad_sleeps_once_unloaded_and_wakes_under_a_falling_object() {
+    let spec = lab();
+    let object = Primitive::parse("box:40x60x100").unwrap();
+    let mut scene = Scene::build(&spec, &object, &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 });
+    let steps = |seconds: f64| (seconds / spec.integration.dt_s).round() as usize;
+    scene.settle(steps(0.5));
+    let (pad, box_body) = (scene.foam.0, scene.object.0);
+    assert!(!scene.world.bodies[pad].is_sleeping(), "an object rests on the pad: their island stays awake");
+    let rest_z = scene.object_pose().translation.z;
+    // Lift the box 5 cm clear: the pad, alone, falls asleep.
+    let lifted = scene.world.bodies[box_body].translation() + rapier3d::prelude::Vector::new(0.0, 0.0, 0.05);
+    scene.world.bodies[box_body].set_body_type(rapier3d::prelude::RigidBodyType::KinematicPositionBased, true);
+    scene.world.bodies[box_body].set_next_kinematic_translation(lifted);
+    scene.settle(steps(0.3));
+    assert!(scene.world.bodies[pad].is_sleeping(), "nothing on the pad: it sleeps");
+    // Let it fall back: it wakes the pad and comes to rest where it rested before.
+    scene.world.bodies[box_body].set_body_type(rapier3d::prelude::RigidBodyType::Dynamic, true);
+    scene.settle(steps(0.6));
+    assert!(!scene.world.bodies[pad].is_sleeping(), "the landing woke the pad");
+    let z = scene.object_pose().translation.z;
+    assert!((z - rest_z).abs() < 2e-4, "the box rests at {z} m against {rest_z} m before");
+}
