@@ -10,7 +10,9 @@
 //!
 //! When a change moves the numbers on purpose, regenerate the references from a clean tree
 //! (`cargo run --release -- paper sim`, `paper sim --oracle physics --out results/paper/sim-physics`,
-//! `paper lab`, `crosscheck --per-band 500`), and commit only the files git already tracks.
+//! `paper lab`, `crosscheck --per-band 500`; the full-size `paper sim --oracle physics --full
+//! --out results/paper/sim-physics-full` takes 43 minutes on 2 cores, or shards), and commit
+//! only the files git already tracks.
 
 use super::util::temp_dir;
 use graspbench::experiment::{cross_check, summarize, summarize_cross_check, LabJob, LabStudy, SimStudy, SimSummary};
@@ -99,7 +101,22 @@ fn curves(summary: &Value, k: usize) -> Vec<(String, Vec<f64>)> {
 
 #[test]
 fn the_physics_sim_reference_is_reproduced_at_reduced_size() {
-    let folder = root().join("results/paper/sim-physics");
+    physics_sim_reference("results/paper/sim-physics", "paper sim --oracle physics --out results/paper/sim-physics", 4);
+}
+
+/// The full-size study (200 epochs × 300 interactions, 43 minutes on 2 cores) is rerun for
+/// the first interaction of each of its epochs (1,800 trials).
+#[test]
+fn the_full_size_physics_sim_reference_is_reproduced_at_reduced_size() {
+    physics_sim_reference("results/paper/sim-physics-full", "paper sim --oracle physics --full --out results/paper/sim-physics-full", 1);
+}
+
+/// Reruns the physics study of the reference `folder` (made by `command`) for the first
+/// `reduced` interactions of every epoch (all of them with `GRASPBENCH_FULL_REFERENCES=1`)
+/// and compares its curves with the committed summary's.
+fn physics_sim_reference(folder: &str, command: &str, reduced: usize) {
+    let name = folder;
+    let folder = root().join(folder);
     let config = json(&folder.join("manifest.json"))["config"].clone();
     let full: SimStudy = serde_json::from_value(config.clone()).unwrap();
     let physics = &config["physics"];
@@ -109,11 +126,11 @@ fn the_physics_sim_reference_is_reproduced_at_reduced_size() {
         mount: serde_json::from_value::<Mount>(physics["mount"].clone()).unwrap(),
         perception: serde_json::from_value::<Perception>(physics["perception"].clone()).unwrap(),
     };
-    let k = if full_size() { full.interactions } else { 4 };
+    let k = if full_size() { full.interactions } else { reduced };
     let study = SimStudy { interactions: k, classification_window: full.classification_window.min(k), ..full.clone() };
     let rerun = serde_json::to_value(summarize(&study, &study.run_on(&oracle, &full.objects, &|| {}).unwrap())).unwrap();
     let committed = json(&folder.join("summary.json"));
-    let hint = regenerate_hint("results/paper/sim-physics", "paper sim --oracle physics --out results/paper/sim-physics");
+    let hint = regenerate_hint(name, command);
     let (ours, theirs) = (curves(&rerun, k), curves(&committed, k));
     let moved: Vec<&str> = ours.iter().zip(&theirs).filter(|(a, b)| a != b).map(|(a, _)| a.0.as_str()).collect();
     assert!(ours.len() == theirs.len() && moved.is_empty(), "{hint}: the first {k} interactions of {moved:?} moved");
