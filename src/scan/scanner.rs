@@ -108,7 +108,7 @@ pub fn scan(
 }
 
 /// What the scanner sees: every enabled collider of the world but the `hidden` ones and those
-/// marked [`HIDDEN_FROM_SCANNER`] (sensors included), each with its bounding box.
+/// marked [`HIDDEN_FROM_SCANNER`] (sensors included), a composite shape with its bounding box.
 ///
 /// A scene on the pad has three or four such colliders (the table, the pad, the object's
 /// surface), so a ray is cast on each shape directly rather than through rapier's query

@@ -55,10 +55,6 @@ pub(super) enum Stop {
 const TRACE_EVERY: usize = 5;
 
 impl Run<'_> {
-    fn dt(&self) -> f64 {
-        self.dt_s
-    }
-
     /// From here on every step is the scene's `held_dt_s` long (the grip has closed: what
     /// follows is the settling of the grip, the lift and the hold, with no new contact to
     /// catch at its first instant). The force readouts divide by the world's step, so they
@@ -149,7 +145,7 @@ impl Run<'_> {
     }
 
     fn place_glided(&mut self) {
-        let dt = self.dt();
+        let dt = self.dt_s;
         self.gripper.place_open(&mut self.scene.world, &self.pose, &self.previous, dt);
         self.carrier.place(&mut self.scene.world);
     }
@@ -191,7 +187,7 @@ impl Run<'_> {
     }
 
     fn steps_for(&self, seconds: f64) -> usize {
-        (seconds / self.dt()).ceil().max(1.0) as usize
+        (seconds / self.dt_s).ceil().max(1.0) as usize
     }
 
     /// Holds the gripper still for `seconds`.
@@ -249,7 +245,7 @@ impl Run<'_> {
                     touched[i] = self.gripper.finger_force_on(&self.scene.world, i, self.scene.object.1) > 0.0;
                     self.gripper.command(&mut self.scene.world, i, max_travel, g.grip_force_n);
                 } else {
-                    target[i] = (target[i] + g.close_speed_m_s * self.dt()).min(max_travel);
+                    target[i] = (target[i] + g.close_speed_m_s * self.dt_s).min(max_travel);
                     self.gripper.command(&mut self.scene.world, i, target[i], g.motor_force_limit_n);
                 }
             }
@@ -319,7 +315,7 @@ impl Run<'_> {
             self.line_to(top, t.lift_speed_m_s, &|_| false)?;
             return Ok(());
         };
-        for height in profile.samples(self.dt()) {
+        for height in profile.samples(self.dt_s) {
             let pose = Iso::from_parts(Translation3::from(start.translation.vector + Vector3::z() * height), start.rotation);
             self.step_to(pose)?;
         }

@@ -111,12 +111,11 @@ fn the_full_size_physics_sim_reference_is_reproduced_at_reduced_size() {
     physics_sim_reference("results/paper/sim-physics-full", "paper sim --oracle physics --full --out results/paper/sim-physics-full", 1);
 }
 
-/// Reruns the physics study of the reference `folder` (made by `command`) for the first
+/// Reruns the physics study of the reference folder `name` (made by `command`) for the first
 /// `reduced` interactions of every epoch (all of them with `GRASPBENCH_FULL_REFERENCES=1`)
 /// and compares its curves with the committed summary's.
-fn physics_sim_reference(folder: &str, command: &str, reduced: usize) {
-    let name = folder;
-    let folder = root().join(folder);
+fn physics_sim_reference(name: &str, command: &str, reduced: usize) {
+    let folder = root().join(name);
     let config = json(&folder.join("manifest.json"))["config"].clone();
     let full: SimStudy = serde_json::from_value(config.clone()).unwrap();
     let physics = &config["physics"];
