@@ -152,20 +152,38 @@ const SPIKE_M: f64 = 0.005;
 
 /// Binary erosion (`erode`) or dilation of a mask with a square of radius `r`; outside the
 /// image counts as background.
+///
+/// A square is the product of two segments, so the square's erosion (dilation) is the
+/// segment's along the rows followed by the segment's along the columns: the same mask as
+/// testing every cell of the (2r + 1)² window, in time independent of `r`.
 fn morph(mask: &[bool], n_x: usize, n_y: usize, r: usize, erode: bool) -> Vec<bool> {
-    let r = r as isize;
-    let at = |x: isize, y: isize| x >= 0 && y >= 0 && (x as usize) < n_x && (y as usize) < n_y && mask[y as usize * n_x + x as usize];
-    (0..n_y as isize)
-        .flat_map(|y| (0..n_x as isize).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let mut window = (-r..=r).flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)));
-            if erode {
-                window.all(|(dx, dy)| at(x + dx, y + dy))
-            } else {
-                window.any(|(dx, dy)| at(x + dx, y + dy))
-            }
-        })
-        .collect()
+    let mut rows = vec![false; mask.len()];
+    for y in 0..n_y {
+        morph_line(mask, &mut rows, y * n_x, 1, n_x, r, erode);
+    }
+    let mut out = vec![false; mask.len()];
+    for x in 0..n_x {
+        morph_line(&rows, &mut out, x, n_x, n_y, r, erode);
+    }
+    out
+}
+
+/// The erosion (`erode`: every cell within `r` set, none of them outside the line) or the
+/// dilation (any cell within `r` set) of the line of `n` cells at `start`, `stride` apart, of
+/// `from` into the same cells of `to`, from a running count of the set cells in the window.
+fn morph_line(from: &[bool], to: &mut [bool], start: usize, stride: usize, n: usize, r: usize, erode: bool) {
+    let at = |i: usize| usize::from(from[start + i * stride]);
+    // The window [i − r, i + r] clipped to the line, counted for i = 0, then slid.
+    let mut set: usize = (0..n.min(r + 1)).map(at).sum();
+    for i in 0..n {
+        to[start + i * stride] = if erode { i >= r && i + r < n && set == 2 * r + 1 } else { set > 0 };
+        if i + r + 1 < n {
+            set += at(i + r + 1);
+        }
+        if i >= r {
+            set -= at(i - r);
+        }
+    }
 }
 
 /// Whether cell (ix, iy) is a spurious return: fewer than two of the object cells among its
@@ -229,5 +247,39 @@ mod tests {
         // the 6 × 6 object, 3 × 3 = 9 cells.
         let sub = process(&img, 0.0, 0.002, 1, 4);
         assert_eq!(sub.subsampled.len(), 9);
+    }
+
+    /// The separable opening against the (2r + 1)² window tested cell by cell, on random
+    /// masks of several sizes and radii, edges included.
+    #[test]
+    fn separable_morphology_equals_the_square_window() {
+        use rand::{Rng, SeedableRng};
+        let brute = |mask: &[bool], n_x: usize, n_y: usize, r: usize, erode: bool| -> Vec<bool> {
+            let r = r as isize;
+            let at =
+                |x: isize, y: isize| x >= 0 && y >= 0 && (x as usize) < n_x && (y as usize) < n_y && mask[y as usize * n_x + x as usize];
+            (0..n_y as isize)
+                .flat_map(|y| (0..n_x as isize).map(move |x| (x, y)))
+                .map(|(x, y)| {
+                    let mut window = (-r..=r).flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)));
+                    if erode {
+                        window.all(|(dx, dy)| at(x + dx, y + dy))
+                    } else {
+                        window.any(|(dx, dy)| at(x + dx, y + dy))
+                    }
+                })
+                .collect()
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for (n_x, n_y) in [(1, 1), (3, 7), (12, 9), (31, 20)] {
+            for density in [0.3, 0.8, 0.97] {
+                let mask: Vec<bool> = (0..n_x * n_y).map(|_| rng.random::<f64>() < density).collect();
+                for r in 0..4 {
+                    for erode in [true, false] {
+                        assert_eq!(morph(&mask, n_x, n_y, r, erode), brute(&mask, n_x, n_y, r, erode), "{n_x}×{n_y} r {r} erode {erode}");
+                    }
+                }
+            }
+        }
     }
 }
