@@ -476,6 +476,15 @@ pub struct LabSummary {
     pub perception: Perception,
     /// Worker threads.
     pub threads: usize,
+    /// The shard folders a `graspbench merge` joined into this run (0, and then not written:
+    /// run in one process). For a merge `wall_s` is the shards' wall times summed and
+    /// `trials_per_s` is per second of that sum, whatever ran side by side.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub merged_shards: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// mean ± t(0.975, n−1)·s·√`scale(n)` over the samples `x` (a point where there is one).
@@ -635,6 +644,7 @@ pub fn summarize_lab(study: &LabStudy, objects: &[String], trials: &[LabTrial], 
         resumed_jobs: 0,
         perception: study.perception,
         threads,
+        merged_shards: 0,
     }
 }
 

@@ -78,6 +78,15 @@ pub struct SimSummary {
     pub wall_s: f64,
     /// Attempts simulated per second of wall time (all roles, probes and independent cases).
     pub attempts_per_s: f64,
+    /// The shard folders a `graspbench merge` joined into this run (0, and then not written:
+    /// run in one process). For a merge `wall_s` is the shards' wall times summed and
+    /// `attempts_per_s` is per second of that sum, whatever ran side by side.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub merged_shards: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Mean over epochs of a per-interaction quantity.
@@ -228,6 +237,7 @@ pub fn summarize(study: &SimStudy, results: &[EpochResult]) -> SimSummary {
         seed: study.seed,
         wall_s: 0.0,
         attempts_per_s: 0.0,
+        merged_shards: 0,
     }
 }
 

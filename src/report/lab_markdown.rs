@@ -84,9 +84,20 @@ pub fn lab_report(summary: &LabSummary, trials: &[LabTrial], files: &[String]) -
         if summary.resumed_jobs > 0 { format!(" ({} runs loaded from a checkpoint)", summary.resumed_jobs) } else { String::new() };
     let conditions = if objects.iter().any(|(_, o)| o.learning_shape.is_some()) { 3 } else { 2 };
     let total = if trials.is_empty() { summary.runs * summary.trials * conditions * objects.len() } else { trials.len() };
+    let timing = if summary.merged_shards > 0 {
+        format!(
+            "they took {:.1} s wall summed over {} shards, {:.2} trials/s of that sum",
+            summary.wall_s, summary.merged_shards, summary.trials_per_s
+        )
+    } else {
+        format!(
+            "those run in this session took {:.1} s wall, {:.2} trials/s on {} threads",
+            summary.wall_s, summary.trials_per_s, summary.threads
+        )
+    };
     let _ = writeln!(
         md,
-        "{} objects × {conditions} conditions × {} runs × {} trials, hit-rate window {} trials, seed {}; the learner perceived {}. {total} grasp trials{resumed}; those run in this session took {:.1} s wall, {:.2} trials/s on {} threads.\n",
+        "{} objects × {conditions} conditions × {} runs × {} trials, hit-rate window {} trials, seed {}; the learner perceived {}. {total} grasp trials{resumed}; {timing}.\n",
         objects.len(),
         summary.runs,
         summary.trials,
@@ -96,9 +107,6 @@ pub fn lab_report(summary: &LabSummary, trials: &[LabTrial], files: &[String]) -
             Perception::Scan => "the extents of a laser scan before each trial, enclosed in the frame of a fitted superquadric",
             Perception::Truth => "the true extents (no scan)",
         },
-        summary.wall_s,
-        summary.trials_per_s,
-        summary.threads
     );
     write_cumulative(&mut md, &objects, summary);
     write_outcomes(&mut md, &objects);
@@ -486,6 +494,16 @@ mod tests {
 
     fn verdict_line(md: &str, name: &str) -> String {
         md.lines().find(|l| l.starts_with(&format!("- {name}: "))).unwrap_or_else(|| panic!("no verdict for {name}")).to_string()
+    }
+
+    #[test]
+    fn a_merged_run_says_its_wall_time_is_summed_over_its_shards() {
+        let (mut summary, md) = report_of(1.0);
+        assert!(md.contains("those run in this session took") && !md.contains("summed over"), "{md}");
+        let trials = synthetic_trials(&SIX, 6, 30, 1.0);
+        (summary.merged_shards, summary.wall_s, summary.trials_per_s) = (3, 300.0, 21.6);
+        let md = lab_report(&summary, &trials, &[]);
+        assert!(md.contains("; they took 300.0 s wall summed over 3 shards, 21.60 trials/s of that sum."), "{md}");
     }
 
     #[test]

@@ -28,10 +28,21 @@ pub fn sim_report(summary: &SimSummary, figures: &[String]) -> String {
     let mut md = String::new();
     let get = |k: &str| summary.learners.get(k);
     let _ = writeln!(md, "# Section 3.4 simulation study: IE-ID3 vs open loop vs random\n");
+    let timing = if summary.merged_shards > 0 {
+        format!(
+            "Simulated in {:.2} s wall summed over {} shards ({:.0} attempts/s of that sum, all roles, probes and independent cases)",
+            summary.wall_s, summary.merged_shards, summary.attempts_per_s
+        )
+    } else {
+        format!(
+            "Simulated in {:.2} s wall ({:.0} attempts/s, all roles, probes and independent cases)",
+            summary.wall_s, summary.attempts_per_s
+        )
+    };
     let _ = writeln!(
         md,
-        "{} epochs × {} interactions per learner, seed {}, oracle reading `{}`. Simulated in {:.2} s wall ({:.0} attempts/s, all roles, probes and independent cases).\n",
-        summary.epochs, summary.interactions, summary.seed, summary.oracle_reading, summary.wall_s, summary.attempts_per_s
+        "{} epochs × {} interactions per learner, seed {}, oracle reading `{}`. {timing}.\n",
+        summary.epochs, summary.interactions, summary.seed, summary.oracle_reading
     );
     write_performance(&mut md, summary, get("ie_id3"), get("open_loop"), get("random"));
     write_classification(&mut md, summary);
@@ -245,6 +256,7 @@ mod tests {
             seed: 1,
             wall_s: 1.0,
             attempts_per_s: 1.0,
+            merged_shards: 0,
         }
     }
 
@@ -280,6 +292,16 @@ mod tests {
             "{md}"
         );
         assert!(row(&md, "| ours, successful greedy grasps").ends_with("| not significant |"));
+    }
+
+    #[test]
+    fn a_merged_run_says_its_wall_time_is_summed_over_its_shards() {
+        let one = sim_report(&summary(), &[]);
+        assert!(one.contains("Simulated in 1.00 s wall (1 attempts/s,"), "{one}");
+        let mut s = summary();
+        (s.merged_shards, s.wall_s, s.attempts_per_s) = (4, 2053.0, 263.0);
+        let merged = sim_report(&s, &[]);
+        assert!(merged.contains("Simulated in 2053.00 s wall summed over 4 shards (263 attempts/s of that sum,"), "{merged}");
     }
 
     #[test]

@@ -245,6 +245,7 @@ mod tests {
             seed: 1,
             wall_s: 0.0,
             attempts_per_s: 0.0,
+            merged_shards: 0,
         }
     }
 

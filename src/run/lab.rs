@@ -145,6 +145,8 @@ struct LabWrite<'a> {
     threads: usize,
     ran_trials: usize,
     resumed_jobs: usize,
+    /// The shards a merge joined (0: one process).
+    merged_shards: usize,
     started: Instant,
 }
 
@@ -192,6 +194,7 @@ pub fn run_lab(
         threads: pool.current_num_threads(),
         ran_trials,
         resumed_jobs,
+        merged_shards: 0,
         started,
     };
     let output = write_lab(study, per_job, RunDir::with_lock(lock)?, &write)?;
@@ -229,8 +232,16 @@ pub fn merge_lab(shards: &[PathBuf], out: &Path) -> Result<LabRunOutput> {
     let jobs = LabJobs::new(study, &config.run.scene, &[], config.run.objects.len(), None);
     let per_job = set.collect_done(&jobs)?;
     let ran_trials = per_job.iter().map(Vec::len).sum();
-    let write =
-        LabWrite { config: &config.run, inputs: &config.inputs, wall_s: set.wall_s(), threads: 1, ran_trials, resumed_jobs: 0, started };
+    let write = LabWrite {
+        config: &config.run,
+        inputs: &config.inputs,
+        wall_s: set.wall_s(),
+        threads: 1,
+        ran_trials,
+        resumed_jobs: 0,
+        merged_shards: set.len(),
+        started,
+    };
     write_lab(study, per_job, RunDir::with_lock(lock)?, &write)
 }
 
@@ -241,6 +252,7 @@ fn write_lab(study: &LabStudy, per_job: Vec<Vec<LabTrial>>, run: RunDir, w: &Lab
     // Throughput of this session only: resumed jobs took no time here.
     summary.trials_per_s = w.ran_trials as f64 / w.wall_s.max(1e-9);
     summary.resumed_jobs = w.resumed_jobs;
+    summary.merged_shards = w.merged_shards;
     write_lab_trials_csv(&run.path().join("trials.csv"), &trials)?;
     run.write_json("summary.json", &summary)?;
     let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];

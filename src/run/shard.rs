@@ -416,6 +416,11 @@ impl<C: DeserializeOwned + PartialEq> ShardSet<C> {
         self.files.iter().map(|(d, _)| d.as_path())
     }
 
+    /// How many shards the set holds.
+    pub fn len(&self) -> usize {
+        self.files.len()
+    }
+
     /// The shards' summed wall time, seconds (one shard's worth of machine at a time).
     pub fn wall_s(&self) -> f64 {
         self.files.iter().map(|(_, f)| f.wall_s).sum()

@@ -84,7 +84,7 @@ pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() +
         (jobs.run_all(progress), t.elapsed().as_secs_f64())
     });
     let config = SimShardConfig::new(study, options);
-    let write = SimWrite { config: &config, wall_s: sim_s, threads: pool.current_num_threads(), started };
+    let write = SimWrite { config: &config, wall_s: sim_s, threads: pool.current_num_threads(), merged_shards: 0, started };
     write_sim(&results?, RunDir::with_lock(lock)?, &write)
 }
 
@@ -111,7 +111,8 @@ pub fn merge_sim(shards: &[PathBuf], out: &Path) -> Result<SimRunOutput> {
     let lock = OutputLock::acquire(out)?;
     let jobs = SimJobs::new(&config.study, &config.study.objects, None)?;
     let results = set.collect_done(&jobs)?;
-    write_sim(&results, RunDir::with_lock(lock)?, &SimWrite { config: &config, wall_s: set.wall_s(), threads: 1, started })
+    let write = SimWrite { config: &config, wall_s: set.wall_s(), threads: 1, merged_shards: set.len(), started };
+    write_sim(&results, RunDir::with_lock(lock)?, &write)
 }
 
 const CONFIG_FIELDS: &str = "study, oracle, objects or graspbench version";
@@ -215,6 +216,8 @@ struct SimWrite<'a> {
     config: &'a SimShardConfig,
     wall_s: f64,
     threads: usize,
+    /// The shards a merge joined (0: one process).
+    merged_shards: usize,
     started: Instant,
 }
 
@@ -225,6 +228,7 @@ fn write_sim(results: &[EpochResult], run: RunDir, w: &SimWrite) -> Result<SimRu
     summary.wall_s = w.wall_s;
     let attempts: usize = results.iter().map(|e| e.records.len()).sum();
     summary.attempts_per_s = attempts as f64 / w.wall_s.max(1e-9);
+    summary.merged_shards = w.merged_shards;
     let objects_label = &w.config.objects;
     match &study.oracle {
         OracleSpec::Kinematic(k) => summary.random_action_success_rate = random_rates(k, study),

@@ -22,7 +22,8 @@ use std::sync::Arc;
 const COUNTS: [usize; 4] = [1, 2, 3, 7];
 
 /// Fields that measure the machine or the command line, not the results.
-const TIMING: [&str; 7] = ["wall_s", "attempts_per_s", "trials_per_s", "threads", "finished_unix_s", "command", "resumed_jobs"];
+const TIMING: [&str; 8] =
+    ["wall_s", "attempts_per_s", "trials_per_s", "threads", "finished_unix_s", "command", "resumed_jobs", "merged_shards"];
 
 fn untimed(value: Value) -> Value {
     match value {
