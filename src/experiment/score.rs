@@ -68,6 +68,15 @@ pub struct BenchSummary {
     /// Epochs loaded from a checkpoint (`--resume`) rather than run.
     #[serde(default)]
     pub resumed_epochs: usize,
+    /// The shard folders a `graspbench merge` joined into this run (0, and then not written:
+    /// run in one process). For a merge `wall_s` is the shards' wall times summed and
+    /// `attempts_per_s` is per second of that sum, whatever ran side by side.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub merged_shards: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl BenchSummary {
@@ -175,6 +184,7 @@ pub fn bench_summary(
         wall_s,
         attempts_per_s: attempts as f64 / wall_s.max(1e-9),
         resumed_epochs,
+        merged_shards: 0,
     }
 }
 

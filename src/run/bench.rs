@@ -101,7 +101,8 @@ pub fn run_bench(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, 
     let (results, resumed) = pool.install(|| execute(&plan, &checkpoint, None, progress))?;
     let results: Vec<JobResult<JobOut>> = results.into_iter().flatten().collect();
     let wall_s = started.elapsed().as_secs_f64();
-    let summary = write_run(&plan, results, &run, wall_s, resumed, pool.current_num_threads())?;
+    let timing = Timing { wall_s, resumed, threads: pool.current_num_threads(), merged_shards: 0 };
+    let summary = write_run(&plan, results, &run, timing)?;
     copy_logs(&checkpoint.dir().join("logs"), &run.path().join("logs"))?;
     run.commit()?;
     if summary.failed_epochs() == 0 {
@@ -146,7 +147,7 @@ pub fn merge_bench(shards: &[PathBuf], out: &Path) -> Result<BenchSummary> {
     let results = set.collect(&plan, true)?;
     let run = RunDir::with_lock(lock)?;
     // The shards' summed wall time: attempts per second of one shard's worth of machine.
-    let summary = write_run(&plan, results, &run, set.wall_s(), 0, 1)?;
+    let summary = write_run(&plan, results, &run, Timing { wall_s: set.wall_s(), resumed: 0, threads: 1, merged_shards: set.len() })?;
     for dir in set.dirs() {
         copy_logs(&dir.join("logs"), &run.path().join("logs"))?;
     }
@@ -303,16 +304,19 @@ impl Kind {
     }
 }
 
-/// Scores the jobs' results and writes `trials.csv`, `summary.json`, `task.json` and
-/// `manifest.json` into `run`.
-fn write_run(
-    plan: &Plan,
-    results: Vec<JobResult<JobOut>>,
-    run: &RunDir,
+/// How a run's results were timed: its wall time, epochs resumed from a checkpoint, threads,
+/// and the shards a merge joined (0: one process).
+struct Timing {
     wall_s: f64,
     resumed: usize,
     threads: usize,
-) -> Result<BenchSummary> {
+    merged_shards: usize,
+}
+
+/// Scores the jobs' results and writes `trials.csv`, `summary.json`, `task.json` and
+/// `manifest.json` into `run`.
+fn write_run(plan: &Plan, results: Vec<JobResult<JobOut>>, run: &RunDir, timing: Timing) -> Result<BenchSummary> {
+    let Timing { wall_s, resumed, threads, merged_shards } = timing;
     let mut failures: BTreeMap<String, Vec<FailedEpoch>> = BTreeMap::new();
     for (&(l, epoch), r) in plan.jobs.iter().zip(&results) {
         if let Err(error) = r {
@@ -345,7 +349,8 @@ fn write_run(
             (score_lab(&plan.learners, &per_learner, failures, &plan.task.checkpoints), trials.len())
         }
     };
-    let summary = bench_summary(&plan.task, scores, attempts, wall_s, resumed);
+    let mut summary = bench_summary(&plan.task, scores, attempts, wall_s, resumed);
+    summary.merged_shards = merged_shards;
     run.write_json("summary.json", &summary)?;
     run.write_json("task.json", &plan.task)?;
     let files = ["summary.json", "trials.csv", "task.json", "manifest.json", "logs/"].map(String::from).to_vec();

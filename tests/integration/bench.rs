@@ -207,7 +207,7 @@ fn leaderboard_writes_markdown_json_and_a_figure() {
 
 /// A summary without its timing fields, which no two runs share.
 fn untimed(mut s: Value) -> Value {
-    for k in ["wall_s", "attempts_per_s", "resumed_epochs"] {
+    for k in ["wall_s", "attempts_per_s", "resumed_epochs", "merged_shards"] {
         s.as_object_mut().unwrap().remove(k);
     }
     s
@@ -234,6 +234,8 @@ fn shards_merge_into_exactly_the_unsharded_run() {
     let o = graspbench(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(o.status.success(), "{:?}", text(&o));
     assert_eq!(untimed(summary(&merged)), untimed(summary(&dir.join("whole"))));
+    // The merge says its wall time is summed over 4 shards; one process says nothing.
+    assert_eq!((summary(&merged)["merged_shards"].as_u64(), summary(&dir.join("whole")).get("merged_shards")), (Some(4), None));
     let csv = |d: &Path| std::fs::read_to_string(d.join("trials.csv")).unwrap();
     assert_eq!(csv(&merged), csv(&dir.join("whole")));
 
