@@ -38,6 +38,7 @@ use crate::error::{Error, Result};
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::fmt;
+use std::sync::LazyLock;
 
 /// One row of a standard Denavit–Hartenberg table: the link transform is
 /// A(θ) = Rz(θ) · Tz(d) · Tx(a) · Rx(α), from frame i−1 to frame i.
@@ -54,11 +55,25 @@ pub struct DhRow {
 impl DhRow {
     /// The link transform A(θ) for joint position `theta` (rad).
     pub fn transform(&self, theta: f64) -> Isometry3<f64> {
-        let (s, c) = theta.sin_cos();
-        let rotation =
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta) * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), self.alpha);
-        Isometry3::from_parts(Translation3::new(self.a * c, self.a * s, self.d), rotation)
+        self.transform_twisted(theta, &self.twist())
     }
+
+    /// Rx(α), the link's fixed twist.
+    fn twist(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), self.alpha)
+    }
+
+    /// A(θ) with Rx(α) given (the PUMA's are worked out once, in [`PUMA560_TWISTS`]).
+    fn transform_twisted(&self, theta: f64, twist: &UnitQuaternion<f64>) -> Isometry3<f64> {
+        let (s, c) = theta.sin_cos();
+        Isometry3::from_parts(Translation3::new(self.a * c, self.a * s, self.d), rotation_twisted(theta, twist))
+    }
+}
+
+/// The rotation of a link transform, Rz(θ) · Rx(α) with Rx(α) given: all that the wrist's
+/// inverse kinematics needs of the first three links.
+fn rotation_twisted(theta: f64, twist: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta) * twist
 }
 
 /// The PUMA 560 standard DH table of Corke's `mdl_puma560` (m, rad).
@@ -70,6 +85,22 @@ pub const PUMA560_DH: [DhRow; 6] = [
     DhRow { a: 0.0, d: 0.0, alpha: -FRAC_PI_2 },
     DhRow { a: 0.0, d: 0.0, alpha: 0.0 },
 ];
+
+/// Rx(α) of each row of [`PUMA560_DH`], worked out once: forward and inverse kinematics run
+/// on every tick of a trial with the arm, and these are a third of their sines and cosines.
+static PUMA560_TWISTS: LazyLock<[UnitQuaternion<f64>; 6]> = LazyLock::new(|| PUMA560_DH.map(|row| row.twist()));
+
+/// The forearm's reach from the elbow to the wrist centre, m, and its angle off the link-3 x
+/// axis, rad (|(a3, d4)| and atan2(d4, a3)), worked out once.
+static FOREARM: LazyLock<(f64, f64)> = LazyLock::new(|| {
+    let (a3, d4) = (PUMA560_DH[2].a, PUMA560_DH[3].d);
+    (a3.hypot(d4), d4.atan2(a3))
+});
+
+/// Link transform `i` of the PUMA 560, A_i(θ) (as [`DhRow::transform`], to the bit).
+fn puma_link(i: usize, theta: f64) -> Isometry3<f64> {
+    PUMA560_DH[i].transform_twisted(theta, &PUMA560_TWISTS[i])
+}
 
 /// The joint limits of Corke's `mdl_puma560`, degrees, `[min, max]` per joint.
 pub const PUMA560_LIMITS_DEG: [[f64; 2]; 6] =
@@ -241,7 +272,7 @@ impl Puma560 {
 
     /// The flange pose in the base frame for joint positions `q` (rad): A1(q1)···A6(q6).
     pub fn flange_pose(&self, q: &[f64; 6]) -> Isometry3<f64> {
-        PUMA560_DH.iter().zip(q).fold(Isometry3::identity(), |t, (row, &qi)| t * row.transform(qi))
+        q.iter().enumerate().fold(Isometry3::identity(), |t, (i, &qi)| t * puma_link(i, qi))
     }
 
     /// Forward kinematics: the tool pose in the base frame (m, rad), flange pose · tool.
@@ -263,8 +294,8 @@ impl Puma560 {
     /// frame 6 is the flange; the tool is not included), for placing link colliders.
     pub fn link_frames(&self, q: &[f64; 6]) -> [Isometry3<f64>; 7] {
         let mut frames = [self.base; 7];
-        for (i, (row, &qi)) in PUMA560_DH.iter().zip(q).enumerate() {
-            frames[i + 1] = frames[i] * row.transform(qi);
+        for (i, &qi) in q.iter().enumerate() {
+            frames[i + 1] = frames[i] * puma_link(i, qi);
         }
         frames
     }
@@ -276,7 +307,7 @@ impl Puma560 {
 
     /// Whether every joint of `q` (rad) is within its limits.
     pub fn within_limits(&self, q: &[f64; 6]) -> bool {
-        self.limit_violations(q).is_empty()
+        self.joint_limits.iter().zip(q).all(|(range, &qi)| range.contains(qi))
     }
 
     /// Closed-form inverse kinematics of a tool pose `target` in the base frame: all eight
@@ -290,19 +321,54 @@ impl Puma560 {
     /// The within-limits branch nearest to `current` (rad), or `None` if no branch is within
     /// the limits (or the input is not finite). Each joint is first moved by ±2π to the
     /// equivalent position nearest `current` that stays within its limit; the branch with the
-    /// smallest plain Euclidean joint-space distance (rad, all joints weighted 1) wins. At a
-    /// wrist singularity θ4 is kept at `current[3]`.
+    /// smallest plain Euclidean joint-space distance (rad, all joints weighted 1) wins (the
+    /// first in [`ArmConfig::ALL`] order on a tie). At a wrist singularity θ4 is kept at
+    /// `current[3]`.
+    ///
+    /// The answer is [`inverse`](Self::inverse)'s eight branches searched, to the bit, but the
+    /// wrist is solved only for arm branches that can still win: a branch's distance over
+    /// θ1..θ3 alone bounds its whole distance from below, and the arm's own branch is usually
+    /// the only one near `current`. The IK runs on every tick of a trial with the arm.
     pub fn nearest_solution(&self, target: &Isometry3<f64>, current: &[f64; 6]) -> Option<[f64; 6]> {
         if current.iter().any(|q| !q.is_finite()) {
             return None;
         }
-        let branches = self.inverse_with_hint(target, current[3]).ok()?;
-        let distance = |q: &[f64; 6]| q.iter().zip(current).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
-        branches
-            .iter()
-            .filter(|b| b.within_limits)
-            .map(|b| std::array::from_fn(|i| self.nearest_equivalent(i, b.joint_positions[i], current[i])))
-            .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+        let flange = self.flange_target(target).ok()?;
+        let arms = self.arm_solutions(&flange)?;
+        let distance = |q: &[f64]| q.iter().zip(current).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+        let equivalent = |q: &[f64; 6]| -> [f64; 6] { std::array::from_fn(|i| self.nearest_equivalent(i, q[i], current[i])) };
+        // Each arm branch's θ1..θ3 as the branches will have them, and their distance.
+        let shoulders: [[f64; 3]; 4] = arms.map(|(_, _, q)| std::array::from_fn(|i| self.normalise(i, q[i])));
+        let prefix: [f64; 4] = std::array::from_fn(|k| {
+            let near: [f64; 3] = std::array::from_fn(|i| self.nearest_equivalent(i, shoulders[k][i], current[i]));
+            distance(&near)
+        });
+        let mut order = [0, 1, 2, 3];
+        order.sort_by(|&a, &b| prefix[a].total_cmp(&prefix[b]));
+        let mut shoulder_rotations = [None; 2];
+        // The best so far: (distance, branch index in `ArmConfig::ALL` order, joints).
+        let mut best: Option<(f64, usize, [f64; 6])> = None;
+        for k in order {
+            if best.is_some_and(|(d, _, _)| prefix[k].total_cmp(&d).is_gt()) {
+                break;
+            }
+            let within = (0..3).all(|i| self.joint_limits[i].contains(shoulders[k][i]));
+            if !within {
+                continue;
+            }
+            let r01 = *shoulder_rotations[k / 2].get_or_insert_with(|| rotation_twisted(arms[k].2[0], &PUMA560_TWISTS[0]));
+            for (w, branch) in self.wrist_branches(arms[k], r01, &flange, current[3]).into_iter().enumerate() {
+                if !branch.within_limits {
+                    continue;
+                }
+                let q = equivalent(&branch.joint_positions);
+                let candidate = (distance(&q), 2 * k + w);
+                if best.is_none_or(|(d, i, _)| candidate.0.total_cmp(&d).then(candidate.1.cmp(&i)).is_lt()) {
+                    best = Some((candidate.0, candidate.1, q));
+                }
+            }
+        }
+        best.map(|(_, _, q)| q)
     }
 
     /// `q` or `q ± 2π`, whichever is within joint `i`'s limits and nearest `reference`.
@@ -316,12 +382,27 @@ impl Puma560 {
 
     /// `q` wrapped into (−π, π], then shifted by ±2π if that brings it within joint `i`'s limits.
     fn normalise(&self, i: usize, q: f64) -> f64 {
-        let wrapped = PI - (PI - q).rem_euclid(TAU);
+        let wrapped = PI - rem_tau(PI - q);
         [wrapped, wrapped + TAU, wrapped - TAU].into_iter().find(|&c| self.joint_limits[i].contains(c)).unwrap_or(wrapped)
     }
 
     /// All eight branches; `wrist_hint` is θ4 at a wrist singularity.
     fn inverse_with_hint(&self, target: &Isometry3<f64>, wrist_hint: f64) -> Result<Vec<IkBranch>> {
+        let flange = self.flange_target(target)?;
+        let Some(arms) = self.arm_solutions(&flange) else { return Ok(Vec::new()) };
+        let mut branches = Vec::with_capacity(8);
+        let mut shoulder_rotations = [None; 2];
+        for (k, arm) in arms.into_iter().enumerate() {
+            // Both elbows of a shoulder share θ1, and so its rotation.
+            let r01 = *shoulder_rotations[k / 2].get_or_insert_with(|| rotation_twisted(arm.2[0], &PUMA560_TWISTS[0]));
+            branches.extend(self.wrist_branches(arm, r01, &flange, wrist_hint));
+        }
+        Ok(branches)
+    }
+
+    /// The flange pose for the tool at `target` (base frame), or an error naming a
+    /// non-finite target.
+    fn flange_target(&self, target: &Isometry3<f64>) -> Result<Isometry3<f64>> {
         let finite = target.translation.vector.iter().chain(target.rotation.coords.iter()).all(|v| v.is_finite());
         if !finite {
             let t = target.translation.vector;
@@ -332,44 +413,50 @@ impl Puma560 {
                 expected: "finite numbers".into(),
             });
         }
-        let flange = target * self.tool.inverse();
-        let Some(arms) = self.arm_solutions(&flange) else { return Ok(Vec::new()) };
-        let mut branches = Vec::with_capacity(8);
-        for (shoulder, elbow, [q1, q2, q3]) in arms {
-            let r03 = (PUMA560_DH[0].transform(q1) * PUMA560_DH[1].transform(q2) * PUMA560_DH[2].transform(q3)).rotation;
-            let wrist = (r03.inverse() * flange.rotation).to_rotation_matrix();
-            let [q4, q5, q6] = wrist_noflip(&wrist, wrist_hint);
-            for (w, [q4, q5, q6]) in [(Wrist::NoFlip, [q4, q5, q6]), (Wrist::Flip, [q4 + PI, -q5, q6 + PI])] {
-                let raw = [q1, q2, q3, q4, q5, q6];
-                let joint_positions: [f64; 6] = std::array::from_fn(|i| self.normalise(i, raw[i]));
-                let config = ArmConfig { shoulder, elbow, wrist: w };
-                branches.push(IkBranch { config, joint_positions, within_limits: self.within_limits(&joint_positions) });
-            }
-        }
-        Ok(branches)
+        Ok(target * self.tool.inverse())
+    }
+
+    /// The no-flip and flip branches of one arm branch (θ1..θ3 from
+    /// [`arm_solutions`](Self::arm_solutions), `r01` the rotation of its first link).
+    fn wrist_branches(
+        &self,
+        (shoulder, elbow, [q1, q2, q3]): (Shoulder, Elbow, [f64; 3]),
+        r01: UnitQuaternion<f64>,
+        flange: &Isometry3<f64>,
+        wrist_hint: f64,
+    ) -> [IkBranch; 2] {
+        let r03 = r01 * rotation_twisted(q2, &PUMA560_TWISTS[1]) * rotation_twisted(q3, &PUMA560_TWISTS[2]);
+        let wrist = (r03.inverse() * flange.rotation).to_rotation_matrix();
+        let [q4, q5, q6] = wrist_noflip(&wrist, wrist_hint);
+        [(Wrist::NoFlip, [q4, q5, q6]), (Wrist::Flip, [q4 + PI, -q5, q6 + PI])].map(|(w, [q4, q5, q6])| {
+            let raw = [q1, q2, q3, q4, q5, q6];
+            let joint_positions: [f64; 6] = std::array::from_fn(|i| self.normalise(i, raw[i]));
+            let config = ArmConfig { shoulder, elbow, wrist: w };
+            IkBranch { config, joint_positions, within_limits: self.within_limits(&joint_positions) }
+        })
     }
 
     /// θ1..θ3 for the four arm branches placing the wrist centre at the flange origin, or
     /// `None` if it is out of reach.
-    fn arm_solutions(&self, flange: &Isometry3<f64>) -> Option<Vec<(Shoulder, Elbow, [f64; 3])>> {
-        let [l1, l2, l3, l4, ..] = PUMA560_DH;
-        let (a2, a3, d3, d4) = (l2.a, l3.a, l3.d, l4.d);
+    fn arm_solutions(&self, flange: &Isometry3<f64>) -> Option<[(Shoulder, Elbow, [f64; 3]); 4]> {
+        let [l1, l2, l3, ..] = PUMA560_DH;
+        let (a2, d3) = (l2.a, l3.d);
         // Spherical wrist (a4 = a5 = a6 = d5 = d6 = 0): the flange origin is the wrist centre.
         let p = flange.translation.vector;
         let (px, py, pz) = (p.x, p.y, p.z - l1.d);
         let r = px.hypot(py);
         let delta = clamped(d3 / r)?.asin();
         let phi = py.atan2(px);
-        let forearm = a3.hypot(d4);
-        let mut out = Vec::with_capacity(4);
-        for shoulder in [Shoulder::Left, Shoulder::Right] {
+        let (forearm, elbow_offset) = *FOREARM;
+        let mut out = [(Shoulder::Left, Elbow::Up, [0.0; 3]); 4];
+        for (k, shoulder) in [Shoulder::Left, Shoulder::Right].into_iter().enumerate() {
             let q1 = if shoulder == Shoulder::Left { phi + delta } else { phi + PI - delta };
             let (s1, c1) = q1.sin_cos();
             // The wrist centre in the arm's vertical plane: u along x1 (horizontal), v up.
             let u = c1 * px + s1 * py;
             let rho = u.hypot(pz);
             let psi = clamped((a2 * a2 + rho * rho - forearm * forearm) / (2.0 * a2 * rho))?.acos();
-            for elbow in [Elbow::Up, Elbow::Down] {
+            for (j, elbow) in [Elbow::Up, Elbow::Down].into_iter().enumerate() {
                 // Ψ turns the upper arm from the shoulder–wrist line toward +v; mirrored when the
                 // arm reaches back (right shoulder), so "up" stays above the line.
                 let above = (shoulder == Shoulder::Left) == (elbow == Elbow::Up);
@@ -377,11 +464,21 @@ impl Puma560 {
                 let (s2, c2) = q2.sin_cos();
                 // The wrist centre seen from the elbow, in frame 2: a3 along x, d4 along y (after θ3).
                 let (w1, w2) = (c2 * u + s2 * pz - a2, c2 * pz - s2 * u);
-                let q3 = w2.atan2(w1) - d4.atan2(a3);
-                out.push((shoulder, elbow, [q1, q2, q3]));
+                let q3 = w2.atan2(w1) - elbow_offset;
+                out[2 * k + j] = (shoulder, elbow, [q1, q2, q3]);
             }
         }
         Some(out)
+    }
+}
+
+/// `x.rem_euclid(TAU)`, without the division when `x` is already in [0, 2π) (almost every
+/// joint angle: the remainder is then `x` itself, to the bit).
+fn rem_tau(x: f64) -> f64 {
+    if (0.0..TAU).contains(&x) {
+        x
+    } else {
+        x.rem_euclid(TAU)
     }
 }
 

@@ -206,3 +206,60 @@ fn non_finite_input_is_an_error_not_a_panic() {
     let pose = arm.forward(&[0.1; 6]);
     assert_eq!(arm.nearest_solution(&pose, &[f64::NAN; 6]), None);
 }
+
+/// The search [`Puma560::nearest_solution`] stands for: every branch of
+/// [`Puma560::inverse_with_hint`] within the limits, each joint moved to its equivalent
+/// nearest `current`, the smallest distance winning (the first on a tie).
+fn nearest_of_all_branches(arm: &Puma560, target: &Isometry3<f64>, current: &[f64; 6]) -> Option<[f64; 6]> {
+    let distance = |q: &[f64; 6]| q.iter().zip(current).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+    arm.inverse_with_hint(target, current[3])
+        .ok()?
+        .iter()
+        .filter(|b| b.within_limits)
+        .map(|b| std::array::from_fn(|i| arm.nearest_equivalent(i, b.joint_positions[i], current[i])))
+        .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+}
+
+mod pruned_search {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A joint vector anywhere within Corke's limits (and a little past them, where branches
+    /// drop out).
+    fn joints() -> impl Strategy<Value = [f64; 6]> {
+        let arm = Puma560::new();
+        let ranges: Vec<_> = arm.joint_limits.iter().map(|r| (r.min - 0.2)..(r.max + 0.2)).collect();
+        ranges.prop_map(|v| <[f64; 6]>::try_from(v).unwrap())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// The pruned search gives the full search's answer to the bit: from near the target
+        /// (a step along a path), from anywhere, and at configurations where branches meet
+        /// (θ5 = 0, the stretched elbow, the upright arm).
+        #[test]
+        fn nearest_solution_equals_the_search_over_all_branches(
+            q in joints(),
+            from in joints(),
+            nudge in prop::array::uniform6(-0.05f64..0.05),
+            singular in 0usize..4,
+        ) {
+            let arm = Puma560::new().tool(Isometry3::translation(0.0, 0.0, 0.2));
+            let mut q = q;
+            match singular {
+                1 => q[4] = 0.0,
+                2 => q[2] = -(0.4318f64).atan2(0.0203),
+                3 => { q[1] = FRAC_PI_2; q[2] = -FRAC_PI_2; }
+                _ => {}
+            }
+            let target = arm.forward(&q);
+            let near: [f64; 6] = std::array::from_fn(|i| q[i] + nudge[i]);
+            for current in [near, from, q] {
+                let pruned = arm.nearest_solution(&target, &current).map(|s| s.map(f64::to_bits));
+                let full = nearest_of_all_branches(&arm, &target, &current).map(|s| s.map(f64::to_bits));
+                prop_assert_eq!(pruned, full, "target from q = {:?}, current = {:?}", q, current);
+            }
+        }
+    }
+}

@@ -28,6 +28,17 @@ pub struct ArmRig {
     /// The last IK problem solved (gripper pose, joints it started from) and its answer:
     /// a gripper held still asks the same question every step (the close, the hold).
     last_solve: Cell<Option<Solved>>,
+    /// The joints the links were last sent to with [`Carrier::follow`]: a still arm keeps
+    /// its links where they are (no kinematic target to set, and nothing for rapier to
+    /// update), as they would stay anyway.
+    placed: Option<[u64; 6]>,
+    /// The joint-space move to the stand-off, tick by tick: the gripper pose of each tick
+    /// (forward kinematics of its joints) and the joints themselves, so that following the
+    /// move takes the planned joints instead of solving the IK of their own pose again.
+    plan: Vec<(Iso, [f64; 6])>,
+    /// The plan's tick asked for last (a tick may be asked for twice: by a glide, then by
+    /// the step that ends it).
+    plan_tick: Cell<usize>,
 }
 
 /// One IK problem and its answer ([`ArmRig::solve`]).
@@ -94,7 +105,18 @@ impl ArmRig {
             links.push(body);
             link_colliders.push(collider);
         }
-        ArmRig { puma, q, links, link_colliders, pedestal, table, last_solve: Cell::new(None) }
+        ArmRig {
+            puma,
+            q,
+            links,
+            link_colliders,
+            pedestal,
+            table,
+            last_solve: Cell::new(None),
+            placed: None,
+            plan: Vec::new(),
+            plan_tick: Cell::new(0),
+        }
     }
 
     /// The gripper pose at the current joints (world).
@@ -119,6 +141,9 @@ impl ArmRig {
     /// The joints for the gripper at `pose`: the IK solution nearest the current joints;
     /// `Err` if none is within the limits or it is a jump to another branch.
     fn solve(&self, pose: &Iso) -> Result<[f64; 6], CarrierStop> {
+        if let Some(q) = self.planned(pose) {
+            return self.checked_step(q, pose);
+        }
         let start = self.q.map(f64::to_bits);
         if let Some(last) = self.last_solve.get() {
             if same_bits(&last.pose, pose) && last.from.map(f64::to_bits) == start {
@@ -131,6 +156,13 @@ impl ArmRig {
                 pose.translation.x, pose.translation.y, pose.translation.z
             ))
         })?;
+        let q = self.checked_step(q, pose)?;
+        self.last_solve.set(Some(Solved { pose: *pose, from: self.q, q }));
+        Ok(q)
+    }
+
+    /// `q` if it is no jump from the current joints to another IK branch.
+    fn checked_step(&self, q: [f64; 6], pose: &Iso) -> Result<[f64; 6], CarrierStop> {
         let jump = q.iter().zip(&self.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         if jump > MAX_JOINT_STEP_RAD {
             return Err(CarrierStop::Unreachable(format!(
@@ -138,8 +170,16 @@ impl ArmRig {
                 pose.translation.x, pose.translation.y, pose.translation.z
             )));
         }
-        self.last_solve.set(Some(Solved { pose: *pose, from: self.q, q }));
         Ok(q)
+    }
+
+    /// The planned joints of the move's tick at `pose`, if `pose` is (to the bit) the pose of
+    /// the tick asked for last or of the one after it.
+    fn planned(&self, pose: &Iso) -> Option<[f64; 6]> {
+        let tick = self.plan_tick.get();
+        let found = (tick..(tick + 2).min(self.plan.len())).find(|&k| same_bits(&self.plan[k].0, pose))?;
+        self.plan_tick.set(found);
+        Some(self.plan[found].1)
     }
 }
 
@@ -154,7 +194,14 @@ impl Carrier for ArmRig {
             .nearest_solution(&self.puma.to_base(pregrasp), &self.q)
             .ok_or_else(|| CarrierStop::Unreachable("the stand-off pose is outside the arm's workspace or joint limits".into()))?;
         let joint_move = JointMove::new(self.q, goal, 1.0).map_err(|e| CarrierStop::Unreachable(e.to_string()))?;
-        Ok((1..=steps).map(|k| self.puma.world_pose(&joint_move.sample(k as f64 / steps as f64))).collect())
+        self.plan = (1..=steps)
+            .map(|k| {
+                let q = joint_move.sample(k as f64 / steps as f64);
+                (self.puma.world_pose(&q), q)
+            })
+            .collect();
+        self.plan_tick.set(0);
+        Ok(self.plan.iter().map(|(pose, _)| *pose).collect())
     }
 
     fn follow(&mut self, world: &mut PhysicsWorld, pose: &Iso) -> Result<(), CarrierStop> {
@@ -162,7 +209,11 @@ impl Carrier for ArmRig {
             return Err(CarrierStop::Collision(format!("link {} of the arm hit the table", link + 1)));
         }
         self.q = self.solve(pose)?;
-        self.place_links(world);
+        let q = Some(self.q.map(f64::to_bits));
+        if self.placed != q {
+            self.place_links(world);
+            self.placed = q;
+        }
         Ok(())
     }
 
@@ -178,7 +229,8 @@ impl Carrier for ArmRig {
         }
     }
 
-    fn place(&self, world: &mut PhysicsWorld) {
+    fn place(&mut self, world: &mut PhysicsWorld) {
+        self.placed = None;
         let frames = self.puma.link_frames(&self.q);
         for (i, &h) in self.links.iter().enumerate() {
             world.bodies[h].set_position(to_pose(&frames[i + 1]), true);

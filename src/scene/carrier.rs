@@ -42,7 +42,7 @@ pub trait Carrier {
     /// without touching the world.
     fn adopt(&mut self, _reach: &Reach) {}
     /// Puts the carrier's bodies where its configuration says, at rest (after a glide).
-    fn place(&self, _world: &mut rapier3d::prelude::PhysicsWorld) {}
+    fn place(&mut self, _world: &mut rapier3d::prelude::PhysicsWorld) {}
     /// The carrier's own bodies and fixed colliders, named, for a replay to draw (none for a
     /// free-flying gripper).
     fn parts(&self) -> CarrierParts {
