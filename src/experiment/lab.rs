@@ -479,12 +479,8 @@ pub struct LabSummary {
     /// The shard folders a `graspbench merge` joined into this run (0, and then not written:
     /// run in one process). For a merge `wall_s` is the shards' wall times summed and
     /// `trials_per_s` is per second of that sum, whatever ran side by side.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "super::run_in_one_process")]
     pub merged_shards: usize,
-}
-
-fn is_zero(n: &usize) -> bool {
-    *n == 0
 }
 
 /// mean ± t(0.975, n−1)·s·√`scale(n)` over the samples `x` (a point where there is one).

@@ -81,12 +81,8 @@ pub struct SimSummary {
     /// The shard folders a `graspbench merge` joined into this run (0, and then not written:
     /// run in one process). For a merge `wall_s` is the shards' wall times summed and
     /// `attempts_per_s` is per second of that sum, whatever ran side by side.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "super::run_in_one_process")]
     pub merged_shards: usize,
-}
-
-fn is_zero(n: &usize) -> bool {
-    *n == 0
 }
 
 /// Mean over epochs of a per-interaction quantity.

@@ -41,6 +41,12 @@ use crate::scene::{Mount, SceneSpec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+/// Whether a summary's `merged_shards` says the run was not a merge (0: run in one process),
+/// so that the field is written only for merged runs (sim, lab and bench summaries).
+fn run_in_one_process(merged_shards: &usize) -> bool {
+    *merged_shards == 0
+}
+
 /// The section 3.4 simulation study as data.
 ///
 /// It serialises in the layout of the run manifests (the kinematic model under `oracle`, and

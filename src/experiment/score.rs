@@ -71,12 +71,8 @@ pub struct BenchSummary {
     /// The shard folders a `graspbench merge` joined into this run (0, and then not written:
     /// run in one process). For a merge `wall_s` is the shards' wall times summed and
     /// `attempts_per_s` is per second of that sum, whatever ran side by side.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "super::run_in_one_process")]
     pub merged_shards: usize,
-}
-
-fn is_zero(n: &usize) -> bool {
-    *n == 0
 }
 
 impl BenchSummary {
@@ -165,13 +161,15 @@ fn normalize(learners: &mut BTreeMap<String, LearnerScore>) {
     }
 }
 
-/// The summary of a benchmark run of `task` from its learners' scores.
+/// The summary of a benchmark run of `task` from its learners' scores; `merged_shards` is
+/// the number of shards a merge joined (0: run in one process, `wall_s` its own).
 pub fn bench_summary(
     task: &Task,
     learners: BTreeMap<String, LearnerScore>,
     attempts: usize,
     wall_s: f64,
     resumed_epochs: usize,
+    merged_shards: usize,
 ) -> BenchSummary {
     BenchSummary {
         task: task.id.clone(),
@@ -184,7 +182,7 @@ pub fn bench_summary(
         wall_s,
         attempts_per_s: attempts as f64 / wall_s.max(1e-9),
         resumed_epochs,
-        merged_shards: 0,
+        merged_shards,
     }
 }
 

@@ -349,8 +349,7 @@ fn write_run(plan: &Plan, results: Vec<JobResult<JobOut>>, run: &RunDir, timing:
             (score_lab(&plan.learners, &per_learner, failures, &plan.task.checkpoints), trials.len())
         }
     };
-    let mut summary = bench_summary(&plan.task, scores, attempts, wall_s, resumed);
-    summary.merged_shards = merged_shards;
+    let summary = bench_summary(&plan.task, scores, attempts, wall_s, resumed, merged_shards);
     run.write_json("summary.json", &summary)?;
     run.write_json("task.json", &plan.task)?;
     let files = ["summary.json", "trials.csv", "task.json", "manifest.json", "logs/"].map(String::from).to_vec();

@@ -14,6 +14,9 @@ use std::cell::Cell;
 /// to another IK branch, rad.
 const MAX_JOINT_STEP_RAD: f64 = 0.25;
 
+/// The collision group of the arm's links (the pedestal filters them out).
+const ARM_GROUP: Group = Group::GROUP_4;
+
 /// A PUMA 560 in the scene.
 pub struct ArmRig {
     /// The kinematics (base in the world, tool = the gripper frame on the flange).
@@ -83,8 +86,12 @@ impl ArmRig {
         // The pedestal: from the floor up to the shoulder.
         let floor_z = -0.75f32;
         let b = spec.base_xyz_m.map(|v| v as f32);
+        // The links never test contacts with it: the lower ones always touch it, and nothing
+        // reads those contacts (the arm's own fixed part, like a joint's housing).
         let pedestal = world.insert_collider(
-            ColliderBuilder::capsule_z((b[2] - floor_z) / 2.0, r).translation(Vector::new(b[0], b[1], (b[2] + floor_z) / 2.0)),
+            ColliderBuilder::capsule_z((b[2] - floor_z) / 2.0, r)
+                .translation(Vector::new(b[0], b[1], (b[2] + floor_z) / 2.0))
+                .collision_groups(InteractionGroups::new(Group::ALL, Group::ALL.difference(ARM_GROUP), InteractionTestMode::And)),
             None,
         );
         let mut links = Vec::new();
@@ -99,7 +106,9 @@ impl ArmRig {
                 ColliderBuilder::ball(r * 0.9)
             };
             let collider = world.insert_collider(
-                shape.active_collision_types(ActiveCollisionTypes::default() | ActiveCollisionTypes::KINEMATIC_FIXED),
+                shape
+                    .active_collision_types(ActiveCollisionTypes::default() | ActiveCollisionTypes::KINEMATIC_FIXED)
+                    .collision_groups(InteractionGroups::new(ARM_GROUP, Group::ALL, InteractionTestMode::And)),
                 Some(body),
             );
             links.push(body);
