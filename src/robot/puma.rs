@@ -293,9 +293,23 @@ impl Puma560 {
     /// The DH frames 0..6 in the world (frame 0 is the base, frame i moves with joint i,
     /// frame 6 is the flange; the tool is not included), for placing link colliders.
     pub fn link_frames(&self, q: &[f64; 6]) -> [Isometry3<f64>; 7] {
-        let mut frames = [self.base; 7];
-        for (i, &qi) in q.iter().enumerate() {
-            frames[i + 1] = frames[i] * puma_link(i, qi);
+        Self::chain(self.base, &std::array::from_fn(|i| puma_link(i, q[i])))
+    }
+
+    /// [`world_pose`](Self::world_pose) and [`link_frames`](Self::link_frames) of the same
+    /// joints, to the bit, with each link's transform worked out once for both (a planned
+    /// move needs both on every tick).
+    pub fn world_pose_and_link_frames(&self, q: &[f64; 6]) -> (Isometry3<f64>, [Isometry3<f64>; 7]) {
+        let links = std::array::from_fn(|i| puma_link(i, q[i]));
+        let flange = links.iter().fold(Isometry3::identity(), |t, a| t * a);
+        (self.base * (flange * self.tool), Self::chain(self.base, &links))
+    }
+
+    /// The frames `start`, `start`·A1, `start`·A1·A2, …
+    fn chain(start: Isometry3<f64>, links: &[Isometry3<f64>; 6]) -> [Isometry3<f64>; 7] {
+        let mut frames = [start; 7];
+        for (i, a) in links.iter().enumerate() {
+            frames[i + 1] = frames[i] * a;
         }
         frames
     }

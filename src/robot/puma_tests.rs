@@ -263,3 +263,21 @@ mod pruned_search {
         }
     }
 }
+
+#[test]
+fn world_pose_and_link_frames_together_equal_each_alone_to_the_bit() {
+    let arm = Puma560::new()
+        .base(Isometry3::new(Vector3::new(0.0, -0.62, 0.42), Vector3::new(0.0, 0.0, FRAC_PI_2)))
+        .tool(Isometry3::translation(0.0, 0.0, 0.125));
+    let bits = |p: &Isometry3<f64>| {
+        let (t, r) = (p.translation.vector, p.rotation.coords);
+        [t.x, t.y, t.z, r.x, r.y, r.z, r.w].map(f64::to_bits)
+    };
+    for q in random_configurations(50, 11) {
+        let (pose, frames) = arm.world_pose_and_link_frames(&q);
+        assert_eq!(bits(&pose), bits(&arm.world_pose(&q)));
+        for (a, b) in frames.iter().zip(arm.link_frames(&q)) {
+            assert_eq!(bits(a), bits(&b));
+        }
+    }
+}

@@ -36,12 +36,24 @@ pub struct ArmRig {
     /// update), as they would stay anyway.
     placed: Option<[u64; 6]>,
     /// The joint-space move to the stand-off, tick by tick: the gripper pose of each tick
-    /// (forward kinematics of its joints) and the joints themselves, so that following the
-    /// move takes the planned joints instead of solving the IK of their own pose again.
-    plan: Vec<(Iso, [f64; 6])>,
+    /// (forward kinematics of its joints), the joints themselves and the link frames, so
+    /// that following the move takes the planned joints instead of solving the IK of their
+    /// own pose again, and places the links without their forward kinematics again.
+    plan: Vec<Waypoint>,
     /// The plan's tick asked for last (a tick may be asked for twice: by a glide, then by
     /// the step that ends it).
     plan_tick: Cell<usize>,
+}
+
+/// One tick of a planned joint-space move ([`ArmRig::plan`]).
+#[derive(Debug, Clone, Copy)]
+struct Waypoint {
+    /// The gripper pose (world).
+    pose: Iso,
+    /// The joints, rad.
+    q: [f64; 6],
+    /// The DH frames 0..6 at `q` (world), as [`Puma560::link_frames`] gives them.
+    frames: [Iso; 7],
 }
 
 /// One IK problem and its answer ([`ArmRig::solve`]).
@@ -150,8 +162,8 @@ impl ArmRig {
     /// The joints for the gripper at `pose`: the IK solution nearest the current joints;
     /// `Err` if none is within the limits or it is a jump to another branch.
     fn solve(&self, pose: &Iso) -> Result<[f64; 6], CarrierStop> {
-        if let Some(q) = self.planned(pose) {
-            return self.checked_step(q, pose);
+        if let Some(w) = self.planned(pose) {
+            return self.checked_step(w.q, pose);
         }
         let start = self.q.map(f64::to_bits);
         if let Some(last) = self.last_solve.get() {
@@ -182,13 +194,13 @@ impl ArmRig {
         Ok(q)
     }
 
-    /// The planned joints of the move's tick at `pose`, if `pose` is (to the bit) the pose of
-    /// the tick asked for last or of the one after it.
-    fn planned(&self, pose: &Iso) -> Option<[f64; 6]> {
+    /// The planned tick of the move at `pose`, if `pose` is (to the bit) the pose of the tick
+    /// asked for last or of the one after it.
+    fn planned(&self, pose: &Iso) -> Option<&Waypoint> {
         let tick = self.plan_tick.get();
-        let found = (tick..(tick + 2).min(self.plan.len())).find(|&k| same_bits(&self.plan[k].0, pose))?;
+        let found = (tick..(tick + 2).min(self.plan.len())).find(|&k| same_bits(&self.plan[k].pose, pose))?;
         self.plan_tick.set(found);
-        Some(self.plan[found].1)
+        Some(&self.plan[found])
     }
 }
 
@@ -206,11 +218,12 @@ impl Carrier for ArmRig {
         self.plan = (1..=steps)
             .map(|k| {
                 let q = joint_move.sample(k as f64 / steps as f64);
-                (self.puma.world_pose(&q), q)
+                let (pose, frames) = self.puma.world_pose_and_link_frames(&q);
+                Waypoint { pose, q, frames }
             })
             .collect();
         self.plan_tick.set(0);
-        Ok(self.plan.iter().map(|(pose, _)| *pose).collect())
+        Ok(self.plan.iter().map(|w| w.pose).collect())
     }
 
     fn follow(&mut self, world: &mut PhysicsWorld, pose: &Iso) -> Result<(), CarrierStop> {
@@ -227,8 +240,13 @@ impl Carrier for ArmRig {
     }
 
     fn reach(&self, pose: &Iso) -> Result<Reach, CarrierStop> {
-        let q = self.solve(pose)?;
-        let frames = self.puma.link_frames(&q);
+        let (q, frames) = match self.planned(pose) {
+            Some(w) => (self.checked_step(w.q, pose)?, w.frames),
+            None => {
+                let q = self.solve(pose)?;
+                (q, self.puma.link_frames(&q))
+            }
+        };
         Ok(Reach { joints: q.to_vec(), bodies: self.links.iter().enumerate().map(|(i, &h)| (h, frames[i + 1])).collect() })
     }
 
