@@ -159,12 +159,19 @@ impl ArmRig {
 }
 
 impl ArmRig {
-    /// The joints for the gripper at `pose`: the IK solution nearest the current joints;
-    /// `Err` if none is within the limits or it is a jump to another branch.
+    /// The joints for the gripper at `pose`: the planned move's own where `pose` is one of its
+    /// ticks, else the IK solution nearest the current joints; `Err` if none is within the
+    /// limits or it is a jump to another branch.
     fn solve(&self, pose: &Iso) -> Result<[f64; 6], CarrierStop> {
-        if let Some(w) = self.planned(pose) {
-            return self.checked_step(w.q, pose);
+        match self.planned(pose) {
+            Some(w) => self.checked_step(w.q, pose),
+            None => self.solve_ik(pose),
         }
+    }
+
+    /// [`solve`](Self::solve) for a pose off the planned move: the IK (or the memo of the
+    /// last identical question).
+    fn solve_ik(&self, pose: &Iso) -> Result<[f64; 6], CarrierStop> {
         let start = self.q.map(f64::to_bits);
         if let Some(last) = self.last_solve.get() {
             if same_bits(&last.pose, pose) && last.from.map(f64::to_bits) == start {
@@ -243,7 +250,7 @@ impl Carrier for ArmRig {
         let (q, frames) = match self.planned(pose) {
             Some(w) => (self.checked_step(w.q, pose)?, w.frames),
             None => {
-                let q = self.solve(pose)?;
+                let q = self.solve_ik(pose)?;
                 (q, self.puma.link_frames(&q))
             }
         };
