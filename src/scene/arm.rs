@@ -3,10 +3,11 @@
 //! that meets the table is seen. It carries the gripper (it is the trial's [`Carrier`]).
 
 use super::spec::{ArmSpec, GripperSpec};
-use super::{Carrier, CarrierParts, CarrierStop, Reach};
+use super::{Carrier, CarrierParts, CarrierStop, Reach, ARM_GROUP};
 use crate::math::{to_pose, Iso};
 use crate::robot::{JointMove, Puma560};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use rapier3d::parry::bounding_volume::{Aabb, BoundingVolume};
 use rapier3d::prelude::*;
 use std::cell::Cell;
 
@@ -14,8 +15,33 @@ use std::cell::Cell;
 /// to another IK branch, rad.
 const MAX_JOINT_STEP_RAD: f64 = 0.25;
 
-/// The collision group of the arm's links (the pedestal filters them out).
-const ARM_GROUP: Group = Group::GROUP_4;
+/// How near a link may come to anything it could touch before it is simulated, m (beyond
+/// what that thing can travel in the step): ten times rapier's contact prediction distance
+/// in the lab scene, and more than a link moves in a step.
+const LINK_MARGIN_M: f32 = 0.02;
+
+/// The colliders in `world` an arm link could touch: rapier computes contacts between them
+/// and a kinematic link (collision groups, active collision types), the links themselves,
+/// the pedestal and sensors aside.
+fn touchable_by_links(world: &PhysicsWorld, links: &[ColliderHandle], pedestal: ColliderHandle) -> Vec<ColliderHandle> {
+    let link = &world.colliders[links[0]];
+    let touches = |c: &Collider| {
+        let ty = c.parent().map_or(RigidBodyType::Fixed, |b| world.bodies[b].body_type());
+        link.collision_groups().test(c.collision_groups())
+            && (link.active_collision_types() | c.active_collision_types()).test(RigidBodyType::KinematicPositionBased, ty)
+    };
+    world.colliders.iter().filter(|(h, c)| !links.contains(h) && *h != pedestal && !c.is_sensor() && touches(c)).map(|(h, _)| h).collect()
+}
+
+/// The box that collider `h` stays within over the next step of `dt_s`: its box now,
+/// loosened by how far its body's velocity takes any of its points in that time.
+fn reach_in_a_step(world: &PhysicsWorld, h: ColliderHandle, dt_s: f32) -> Aabb {
+    let c = &world.colliders[h];
+    let aabb = c.compute_aabb();
+    let Some(body) = c.parent().map(|b| &world.bodies[b]) else { return aabb };
+    let radius = aabb.half_extents().length() + (aabb.center() - body.center_of_mass()).length();
+    aabb.loosened((body.linvel().length() + body.angvel().length() * radius) * dt_s)
+}
 
 /// A PUMA 560 in the scene.
 pub struct ArmRig {
@@ -43,6 +69,15 @@ pub struct ArmRig {
     /// The plan's tick asked for last (a tick may be asked for twice: by a glide, then by
     /// the step that ends it).
     plan_tick: Cell<usize>,
+    /// What the links could touch, listed at the first step (when the scene is complete).
+    touchable: Option<Vec<ColliderHandle>>,
+    /// Whether each link's body is simulated ([`ArmRig::place_links`]).
+    live: [bool; 6],
+    /// The links' poses at the current joints (world), as last sent.
+    link_poses: [Pose; 6],
+    /// Where each of `touchable` can be within the step ([`reach_in_a_step`]), kept between
+    /// steps so that the step loop does not allocate.
+    reaches: Vec<Aabb>,
 }
 
 /// One tick of a planned joint-space move ([`ArmRig::plan`]).
@@ -137,6 +172,10 @@ impl ArmRig {
             placed: None,
             plan: Vec::new(),
             plan_tick: Cell::new(0),
+            touchable: None,
+            live: [true; 6],
+            link_poses: std::array::from_fn(|i| to_pose(&frames[i + 1])),
+            reaches: Vec::new(),
         }
     }
 
@@ -145,10 +184,40 @@ impl ArmRig {
         self.puma.world_pose(&self.q)
     }
 
-    fn place_links(&self, world: &mut PhysicsWorld) {
-        let frames = self.puma.link_frames(&self.q);
+    /// Sends the links toward their poses at the current joints (`moved`: the joints changed
+    /// since the last call), each simulated only while it is near something it could touch.
+    ///
+    /// A link farther than [`LINK_MARGIN_M`] from everything it could touch, beyond how far
+    /// that thing can travel in the step, can have no contact in the step (rapier predicts
+    /// contacts 2 mm ahead in the lab scene), so its body is disabled and only posed; the
+    /// first step it comes nearer, it is enabled where it stands. Rapier then keeps neither its
+    /// broad-phase entry nor its body in the step (six kinematic links cost more than a tenth
+    /// of a held step), and nothing it computes changes. Checked every step, the arm still or
+    /// not, since the object can move toward a still arm.
+    fn place_links(&mut self, world: &mut PhysicsWorld, moved: bool) {
+        if moved {
+            let frames = self.puma.link_frames(&self.q);
+            self.link_poses = std::array::from_fn(|i| to_pose(&frames[i + 1]));
+        }
+        let dt = world.integration_parameters.dt;
+        let touchable = self.touchable.get_or_insert_with(|| touchable_by_links(world, &self.link_colliders, self.pedestal));
+        self.reaches.clear();
+        self.reaches.extend(touchable.iter().map(|&h| reach_in_a_step(world, h, dt)));
         for (i, &h) in self.links.iter().enumerate() {
-            world.bodies[h].set_next_kinematic_position(to_pose(&frames[i + 1]));
+            let pose = self.link_poses[i];
+            let aabb = world.colliders[self.link_colliders[i]].shape().compute_aabb(&pose).loosened(LINK_MARGIN_M);
+            let near = self.reaches.iter().any(|o| aabb.intersects(o));
+            let body = &mut world.bodies[h];
+            let enabled = near && !self.live[i];
+            if near != self.live[i] {
+                body.set_enabled(near);
+                self.live[i] = near;
+            }
+            if near && (moved || enabled) {
+                body.set_next_kinematic_position(pose);
+            } else if !near && moved {
+                body.set_position(pose, false);
+            }
         }
     }
 
@@ -239,10 +308,9 @@ impl Carrier for ArmRig {
         }
         self.q = self.solve(pose)?;
         let q = Some(self.q.map(f64::to_bits));
-        if self.placed != q {
-            self.place_links(world);
-            self.placed = q;
-        }
+        let moved = self.placed != q;
+        self.place_links(world, moved);
+        self.placed = q;
         Ok(())
     }
 
@@ -300,5 +368,37 @@ mod tests {
             rig.q = q;
         }
         assert!(rig.last_solve.get().is_some());
+    }
+
+    #[test]
+    fn a_link_is_simulated_only_while_something_it_could_touch_is_near() {
+        let spec = SceneSpec::embedded();
+        let mut world = PhysicsWorld::new();
+        let table = world.insert_collider(ColliderBuilder::cuboid(0.6, 0.45, 0.025).translation(Vector::new(0.0, 0.0, -5.0)), None);
+        let mut rig = ArmRig::build(&mut world, &spec.grasp_arm, &spec.gripper, table);
+        let far = Vector::new(5.0, 5.0, 5.0);
+        let ball = world.insert_body(RigidBodyBuilder::dynamic().translation(far).gravity_scale(0.0));
+        let ball_collider = world.insert_collider(ColliderBuilder::ball(0.02), Some(ball));
+        let home = rig.gripper_pose();
+        rig.follow(&mut world, &home).unwrap();
+        assert_eq!(rig.live, [false; 6], "nothing near the arm at home but its pedestal");
+        assert!(rig.links.iter().all(|&h| !world.bodies[h].is_enabled()));
+
+        // The ball just beside the forearm's capsule (link 3 ends at the wrist centre).
+        let wrist = world.bodies[rig.links[3]].translation();
+        world.bodies[ball].set_translation(wrist + Vector::new(0.0, 0.0, spec.grasp_arm.link_radius_m as f32 + 0.021), true);
+        // (A step moves the ball's collider with its body, as every step of a trial does.)
+        world.step();
+        rig.follow(&mut world, &home).unwrap();
+        assert!(rig.live[3] && world.bodies[rig.links[3]].is_enabled(), "{:?}", rig.live);
+        assert!(!rig.live[0], "the base link is far from the wrist: {:?}", rig.live);
+        world.step();
+        assert!(world.narrow_phase.contact_pair(rig.link_colliders[3], ball_collider).is_some(), "the enabled link is in the physics");
+
+        world.bodies[ball].set_translation(far, true);
+        world.bodies[ball].set_linvel(Vector::ZERO, true);
+        world.step();
+        rig.follow(&mut world, &home).unwrap();
+        assert_eq!(rig.live, [false; 6], "the ball gone, the links are only posed again");
     }
 }

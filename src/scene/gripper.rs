@@ -7,6 +7,7 @@
 //! the approach (palm → object), x along the closing axis.
 
 use super::spec::GripperSpec;
+use super::ARM_GROUP;
 use crate::math::{to_pose, Iso};
 use nalgebra::{Translation3, Vector3};
 use rapier3d::prelude::*;
@@ -70,7 +71,8 @@ impl Gripper {
                 ColliderBuilder::cuboid((thickness / 2.0) as f32, (spec.finger_width_mm * mm / 2.0) as f32, (length / 2.0) as f32)
                     .density((spec.finger_mass_kg / volume) as f32)
                     .friction(spec.pad_friction as f32)
-                    .friction_combine_rule(CoefficientCombineRule::Max),
+                    .friction_combine_rule(CoefficientCombineRule::Max)
+                    .collision_groups(InteractionGroups::new(Group::ALL, Group::ALL.difference(ARM_GROUP), InteractionTestMode::And)),
                 Some(body),
             );
             // Anchor on the palm: the finger centre expressed in the palm frame.

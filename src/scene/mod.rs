@@ -28,6 +28,10 @@ pub const HIDDEN_FROM_SCANNER: u128 = 1 << 127;
 
 /// The table's collision group: everything touches it but the pad, which hangs on its spring.
 const TABLE_GROUP: Group = Group::GROUP_1;
+/// The collision group of the arm's links. What the arm is built from or carries filters it
+/// out: the pedestal (the lower links always touch it, like a joint's housing) and the
+/// gripper's fingers (mounted on the flange, one rigid assembly with the wrist).
+const ARM_GROUP: Group = Group::GROUP_4;
 
 /// The pose of an object on the pad: its yaw and offset from the pad's centre.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -204,7 +204,7 @@ pub struct IntegrationSpec {
     /// hold step with it (still `substeps` solver substeps each), so a quiet grasp costs
     /// fewer steps while the guarded approach and the guarded close, where contacts begin,
     /// keep `dt_s`. Absent (as in scene files and manifests written before it existed, and the
-    /// v1 benchmark tasks): `dt_s` throughout. `scenes/lab.toml` has 0.004, twice `dt_s`,
+    /// v1 benchmark tasks): `dt_s` throughout. `scenes/lab.toml` has 0.006, three times `dt_s`,
     /// checked against the closed-form answers of `graspbench physics-check`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub held_dt_s: Option<f64>,
@@ -568,13 +568,13 @@ mod tests {
 
     #[test]
     fn a_scene_file_from_before_the_held_step_keeps_one_step_throughout() {
-        assert_eq!(SceneSpec::embedded().integration.held_dt(), 0.004);
+        assert_eq!(SceneSpec::embedded().integration.held_dt(), 0.006);
         let line = EMBEDDED_SCENE.lines().find(|l| l.starts_with("held_dt_s")).unwrap();
         let spec = SceneSpec::parse(&EMBEDDED_SCENE.replacen(line, "", 1), Path::new("scenes/old.toml")).unwrap();
         assert_eq!((spec.integration.held_dt_s, spec.integration.held_dt()), (None, 0.002));
         assert!(!serde_json::to_string(&spec).unwrap().contains("held_dt"));
         for (value, expected) in [("0.0", "must be more than 0"), ("0.5", "at most 0.01"), ("nan", "not a finite number")] {
-            let bad = EMBEDDED_SCENE.replacen("held_dt_s = 0.004", &format!("held_dt_s = {value}"), 1);
+            let bad = EMBEDDED_SCENE.replacen("held_dt_s = 0.006", &format!("held_dt_s = {value}"), 1);
             let e = SceneSpec::parse(&bad, Path::new("scenes/bad.toml")).unwrap_err().to_string();
             assert!(e.contains("integration.held_dt_s") && e.contains(expected), "{value}: {e}");
         }

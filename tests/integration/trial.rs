@@ -252,9 +252,9 @@ fn the_free_space_glide_skips_steps_and_keeps_the_grasp() {
         for (a, b) in g.finger_forces_n.iter().zip(s.finger_forces_n) {
             assert!((a - b).abs() < 0.002 * b, "{mount:?}: {a} N glided, {b} N stepped");
         }
-        // The slip in the grasp is a few tenths of a millimetre either way (the held phases'
-        // 4 mm step lets the box creep about 0.3 mm): the glide may move it by a fraction.
-        assert!((g.lift_m - s.lift_m).abs() < 1e-4 && (g.slip_m - s.slip_m).abs() < 2.5e-4, "{mount:?}: {g:?} vs {s:?}");
+        // The slip in the grasp is under a millimetre either way (the held phases' 6 ms
+        // step lets the box creep about half a millimetre): the glide may move it by a fraction.
+        assert!((g.lift_m - s.lift_m).abs() < 1e-4 && (g.slip_m - s.slip_m).abs() < 5e-4, "{mount:?}: {g:?} vs {s:?}");
     }
     // Across the 100 mm length the fingers land on the box: the glide ends before they
     // touch, and the stepped rest of the approach still trips the guard.
@@ -269,7 +269,7 @@ fn the_held_phases_longer_step_keeps_the_grasp_and_its_time() {
     let object = Primitive::parse("box:40x60x100").unwrap();
     let at = Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 };
     let held = lab();
-    assert_eq!(held.integration.held_dt(), 2.0 * held.integration.dt_s, "scenes/lab.toml: a 4 mm step once held");
+    assert_eq!(held.integration.held_dt(), 3.0 * held.integration.dt_s, "scenes/lab.toml: a 6 ms step once held");
     let mut one_step = lab();
     one_step.integration.held_dt_s = None;
     for mount in [Mount::Arm, Mount::Free] {
@@ -277,9 +277,10 @@ fn the_held_phases_longer_step_keeps_the_grasp_and_its_time() {
         let o = run_trial(&one_step, &object, &at, 0.0, 0.0, mount, None);
         assert_eq!((h.outcome.name(), o.outcome.name()), ("Success", "Success"), "{mount:?}");
         // The grip's 0.1 s settling, the 0.45 s lift and the 0.2 s hold: 375 steps of 2 ms,
-        // 188 of 4 ms (the lift's 112.5 rounded up), over the same simulated time.
-        assert_eq!(o.steps - h.steps, 187, "{mount:?}: {} vs {} steps", h.steps, o.steps);
-        assert!((h.sim_s - o.sim_s).abs() < 0.0025, "{mount:?}: {} vs {} s", h.sim_s, o.sim_s);
+        // 126 of 6 ms (17 + 75 + 34, the settling and the hold rounded up to whole steps),
+        // over the same simulated time to within those roundings.
+        assert_eq!(o.steps - h.steps, 249, "{mount:?}: {} vs {} steps", h.steps, o.steps);
+        assert!((h.sim_s - o.sim_s).abs() < 0.0065, "{mount:?}: {} vs {} s", h.sim_s, o.sim_s);
         for (a, b) in h.finger_forces_n.iter().zip(o.finger_forces_n) {
             assert!((a - 10.0).abs() < 0.02 && (b - 10.0).abs() < 0.02, "{mount:?}: {a} N, {b} N against the 10 N grip");
         }
