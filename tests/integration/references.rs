@@ -11,7 +11,7 @@
 //! When a change moves the numbers on purpose, regenerate the references from a clean tree
 //! (`cargo run --release -- paper sim`, `paper sim --oracle physics --out results/paper/sim-physics`,
 //! `paper lab`, `crosscheck --per-band 500`; the full-size `paper sim --oracle physics --full
-//! --out results/paper/sim-physics-full` takes 43 minutes on 2 cores, or shards), and commit
+//! --out results/paper/sim-physics-full` takes 20 minutes on 2 cores, or shards), and commit
 //! only the files git already tracks.
 
 use super::util::temp_dir;
@@ -104,7 +104,7 @@ fn the_physics_sim_reference_is_reproduced_at_reduced_size() {
     physics_sim_reference("results/paper/sim-physics", "paper sim --oracle physics --out results/paper/sim-physics", 4);
 }
 
-/// The full-size study (200 epochs × 300 interactions, 43 minutes on 2 cores) is rerun for
+/// The full-size study (200 epochs × 300 interactions, 20 minutes on 2 cores) is rerun for
 /// the first interaction of each of its epochs (1,800 trials).
 #[test]
 fn the_full_size_physics_sim_reference_is_reproduced_at_reduced_size() {
