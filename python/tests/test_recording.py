@@ -179,5 +179,10 @@ def test_a_study_writes_recordings_that_verify(tmp_path):
         outcome = replay["report"]["outcome"]
         assert rrd.stem.endswith("-" + re.sub(r"(?<!^)(?=[A-Z])", "_", outcome).lower()), (rrd, outcome)
         rows = _chunks(rrd)
-        assert rows[("/world/object", "Transform3D")] == len(replay["frames"]) > 50
+        # A frame every fifth tick from the end of the settle: 39 for the shorter of these two
+        # trials (247 ticks, 50 of them the settle); the last within five ticks of the end.
+        frames = replay["frames"]
+        assert rows[("/world/object", "Transform3D")] == len(frames) > 30
+        times = [f["t_s"] for f in frames]
+        assert times == sorted(set(times)) and replay["report"]["sim_s"] - times[-1] <= 5 * 0.006 + 1e-9
     assert not list(replays.glob(".*.partial"))
