@@ -17,8 +17,16 @@ const MAX_JOINT_STEP_RAD: f64 = 0.25;
 
 /// How near a link may come to anything it could touch before it is simulated, m (beyond
 /// what that thing can travel in the step): ten times rapier's contact prediction distance
-/// in the lab scene, and more than a link moves in a step.
+/// in the lab scene, and more than a link moves in a step. A scene of a larger length unit
+/// gets twice its prediction distance instead ([`link_margin`]).
 const LINK_MARGIN_M: f32 = 0.02;
+
+/// The margin of the link gate in `world`: [`LINK_MARGIN_M`], or twice rapier's contact
+/// prediction distance where that is more, so that no contact can begin on a disabled link
+/// whatever the scene's length unit.
+fn link_margin(world: &PhysicsWorld) -> f32 {
+    LINK_MARGIN_M.max(2.0 * world.integration_parameters.prediction_distance())
+}
 
 /// The colliders in `world` an arm link could touch: rapier computes contacts between them
 /// and a kinematic link (collision groups, active collision types), the links themselves,
@@ -187,7 +195,7 @@ impl ArmRig {
     /// Sends the links toward their poses at the current joints (`moved`: the joints changed
     /// since the last call), each simulated only while it is near something it could touch.
     ///
-    /// A link farther than [`LINK_MARGIN_M`] from everything it could touch, beyond how far
+    /// A link farther than [`link_margin`] from everything it could touch, beyond how far
     /// that thing can travel in the step, can have no contact in the step (rapier predicts
     /// contacts 2 mm ahead in the lab scene), so its body is disabled and only posed; the
     /// first step it comes nearer, it is enabled where it stands. Rapier then keeps neither its
@@ -200,12 +208,13 @@ impl ArmRig {
             self.link_poses = std::array::from_fn(|i| to_pose(&frames[i + 1]));
         }
         let dt = world.integration_parameters.dt;
+        let margin = link_margin(world);
         let touchable = self.touchable.get_or_insert_with(|| touchable_by_links(world, &self.link_colliders, self.pedestal));
         self.reaches.clear();
         self.reaches.extend(touchable.iter().map(|&h| reach_in_a_step(world, h, dt)));
         for (i, &h) in self.links.iter().enumerate() {
             let pose = self.link_poses[i];
-            let aabb = world.colliders[self.link_colliders[i]].shape().compute_aabb(&pose).loosened(LINK_MARGIN_M);
+            let aabb = world.colliders[self.link_colliders[i]].shape().compute_aabb(&pose).loosened(margin);
             let near = self.reaches.iter().any(|o| aabb.intersects(o));
             let body = &mut world.bodies[h];
             let enabled = near && !self.live[i];
@@ -400,5 +409,15 @@ mod tests {
         world.step();
         rig.follow(&mut world, &home).unwrap();
         assert_eq!(rig.live, [false; 6], "the ball gone, the links are only posed again");
+    }
+
+    #[test]
+    fn the_link_gate_keeps_clear_of_rapiers_contact_prediction_at_any_length_unit() {
+        let mut world = PhysicsWorld::new();
+        world.integration_parameters.length_unit = 0.1;
+        assert_eq!(link_margin(&world), LINK_MARGIN_M, "the lab scene: 2 mm prediction");
+        world.integration_parameters.length_unit = 5.0;
+        let predicted = world.integration_parameters.prediction_distance();
+        assert!(predicted > LINK_MARGIN_M && link_margin(&world) == 2.0 * predicted);
     }
 }
