@@ -3,7 +3,7 @@
 //! that meets the table is seen. It carries the gripper (it is the trial's [`Carrier`]).
 
 use super::spec::{ArmSpec, GripperSpec};
-use super::{Carrier, CarrierParts, CarrierStop, Reach, ARM_GROUP};
+use super::{body_type, interacts, Carrier, CarrierParts, CarrierStop, Reach, ARM_GROUP};
 use crate::math::{to_pose, Iso};
 use crate::robot::{JointMove, Puma560};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
@@ -32,12 +32,9 @@ fn link_margin(world: &PhysicsWorld) -> f32 {
 /// and a kinematic link (collision groups, active collision types), the links themselves,
 /// the pedestal and sensors aside.
 fn touchable_by_links(world: &PhysicsWorld, links: &[ColliderHandle], pedestal: ColliderHandle) -> Vec<ColliderHandle> {
+    // Every link has the same collision groups and active collision types.
     let link = &world.colliders[links[0]];
-    let touches = |c: &Collider| {
-        let ty = c.parent().map_or(RigidBodyType::Fixed, |b| world.bodies[b].body_type());
-        link.collision_groups().test(c.collision_groups())
-            && (link.active_collision_types() | c.active_collision_types()).test(RigidBodyType::KinematicPositionBased, ty)
-    };
+    let touches = |c: &Collider| interacts(link, RigidBodyType::KinematicPositionBased, c, body_type(world, c));
     world.colliders.iter().filter(|(h, c)| !links.contains(h) && *h != pedestal && !c.is_sensor() && touches(c)).map(|(h, _)| h).collect()
 }
 

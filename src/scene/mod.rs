@@ -4,6 +4,7 @@
 
 pub use arm::{tool_transform, ArmRig};
 pub use carrier::{Carrier, CarrierParts, CarrierStop, FreeGripper, Mount, Reach};
+pub use contact_rule::{body_type, interacts};
 pub use gripper::Gripper;
 pub use object::{check_name, check_object_arg, ObjectGeometry, Primitive};
 pub use spec::{PerceptAttributes, SceneSpec, DEFAULT_SCENE, EMBEDDED, EMBEDDED_SCENE};
@@ -11,6 +12,7 @@ pub use triangles::{shape_meshes, TriangleMesh};
 
 mod arm;
 mod carrier;
+mod contact_rule;
 mod gripper;
 mod object;
 pub mod spec;

@@ -11,6 +11,7 @@
 //! parry's exact distance after a cheap bounding-box cull.
 
 use crate::math::{to_pose, Iso};
+use crate::scene::{body_type, interacts};
 use rapier3d::parry::bounding_volume::{Aabb, BoundingVolume};
 use rapier3d::parry::query;
 use rapier3d::prelude::*;
@@ -85,14 +86,4 @@ impl FreeSpace {
     fn apart(&self, a: &Collider, pa: &Pose, b: &Collider, pb: &Pose) -> bool {
         query::distance(pa, a.shape(), pb, b.shape()).is_ok_and(|d| d.distance >= self.clearance)
     }
-}
-
-/// The type of the body `c` is on (a collider without one is fixed).
-fn body_type(world: &PhysicsWorld, c: &Collider) -> RigidBodyType {
-    c.parent().map_or(RigidBodyType::Fixed, |b| world.bodies[b].body_type())
-}
-
-/// Whether rapier computes contacts between `a` on a body of type `ta` and `b` on `tb`.
-fn interacts(a: &Collider, ta: RigidBodyType, b: &Collider, tb: RigidBodyType) -> bool {
-    a.collision_groups().test(b.collision_groups()) && (a.active_collision_types() | b.active_collision_types()).test(ta, tb)
 }
