@@ -1,11 +1,11 @@
 //! `graspbench bench` and `graspbench leaderboard`: any learners on a versioned task, and the
 //! ranking of finished runs.
 
-use super::flags::{print_replays, ReplayFlags, ShardFlag};
-use super::merge::finish_shard;
+use super::flags::{positive_seconds, StudyFlags};
+use super::output::{finish_shard, first_failure, print_bench_summary, print_replays, progress_bar};
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use graspbench::bench::{leaderboard, run_bench, write_leaderboard, BenchOptions, BenchSummary, Task};
+use graspbench::bench::{leaderboard, run_bench, write_leaderboard, BenchOptions, Task};
 use graspbench::learn::LearnerSpec;
 use graspbench::run::run_bench_shard;
 use std::path::PathBuf;
@@ -40,18 +40,11 @@ pub struct BenchArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Longest wait for one answer of an exec: learner, seconds.
-    #[arg(long, default_value_t = 30.0, value_parser = super::paper::positive_seconds)]
+    #[arg(long, default_value_t = 30.0, value_parser = positive_seconds)]
     pub learner_timeout: f64,
-    /// Finish an earlier run of the same task and learners from its checkpoint: only the
-    /// epochs that failed or never finished run again.
-    #[arg(long)]
-    pub resume: bool,
-    /// --shard I/N.
+    /// --shard I/N, --resume, --replay-dir and its selection (physics tasks).
     #[command(flatten)]
-    pub shard: ShardFlag,
-    /// --replay-dir and its selection (physics tasks).
-    #[command(flatten)]
-    pub replays: ReplayFlags,
+    pub flags: StudyFlags,
     /// Print the tasks and the built-in learners, and exit.
     #[arg(long)]
     pub list: bool,
@@ -90,11 +83,11 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
         out: out.clone(),
         threads: args.threads,
         learner_timeout: Duration::from_secs_f64(args.learner_timeout),
-        resume: args.resume,
-        replays: args.replays.options(),
+        resume: args.flags.resume,
+        replays: args.flags.replays.options(),
     };
-    let bar = super::paper::progress_bar((task.epochs() * task.interactions() * args.learners.len()) as u64, "benchmark", "interactions");
-    if let Some(shard) = args.shard.shard {
+    let bar = progress_bar((task.epochs() * task.interactions() * args.learners.len()) as u64, "benchmark", "interactions");
+    if let Some(shard) = args.flags.shard {
         let report = run_bench_shard(&task, &args.learners, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
         print_replays(options.replays.as_ref());
@@ -102,7 +95,7 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
     }
     let summary = run_bench(&task, &args.learners, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    print_summary(&summary, &out);
+    print_bench_summary(&summary, &out);
     print_replays(options.replays.as_ref());
     if summary.failed_epochs() > 0 {
         bail!(
@@ -113,10 +106,6 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
         );
     }
     Ok(())
-}
-
-pub(super) fn first_failure(summary: &BenchSummary) -> String {
-    summary.learners.values().flat_map(|l| &l.failures).map(|f| f.error.clone()).next().unwrap_or_default()
 }
 
 fn list() {
@@ -131,18 +120,6 @@ fn list() {
             println!("  {:<14}   {}: {}", "", k.name, k.doc);
         }
     }
-}
-
-pub(super) fn print_summary(s: &BenchSummary, out: &std::path::Path) {
-    println!("{} ({} epochs, seed {}, hash {})", s.task, s.epochs, s.seed, &s.task_hash[..12.min(s.task_hash.len())]);
-    println!("{:<40} {:>14} {:>20} {:>11} {:>7}", "learner", "mean hit rate", "95% CI", "normalised", "failed");
-    for (k, l) in &s.learners {
-        let normalized = l.normalized_score.map_or("—".to_string(), |v| format!("{v:.3}"));
-        let ci = format!("[{:.3}, {:.3}]", l.hit_rate_ci95[0], l.hit_rate_ci95[1]);
-        println!("{k:<40} {:>14.3} {ci:>20} {normalized:>11} {:>7}", l.mean_hit_rate, l.failed_epochs);
-    }
-    let resumed = if s.resumed_epochs > 0 { format!(", {} epochs resumed from the checkpoint", s.resumed_epochs) } else { String::new() };
-    println!("{:.2} s wall ({:.0} attempts/s{resumed}); results in {}", s.wall_s, s.attempts_per_s, out.display());
 }
 
 pub(super) fn leaderboard_cmd(args: &LeaderboardArgs) -> Result<()> {

@@ -1,11 +1,10 @@
 //! `graspbench crosscheck`: physics against the kinematic model on random boxes.
 
-use super::flags::{RunFlags, SceneFlag, ShardFlag};
-use super::merge::finish_shard;
-use super::paper::progress_bar;
+use super::flags::{SceneFlag, SeedThreadFlags, StudyFlags};
+use super::output::{finish_shard, print_crosscheck, progress_bar};
 use anyhow::Result;
 use clap::Args;
-use graspbench::run::{run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
+use graspbench::run::{run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, BANDS};
 use graspbench::scene::{Mount, SceneSpec};
 use std::path::PathBuf;
 
@@ -23,19 +22,17 @@ pub struct CrossCheckArgs {
     pub mount: Mount,
     /// Seed and threads.
     #[command(flatten)]
-    pub run: RunFlags,
+    pub run: SeedThreadFlags,
     /// The run folder to write (replaced if it exists); a shard's folder with --shard.
     #[arg(long, default_value = "results/crosscheck")]
     pub out: PathBuf,
-    /// --shard I/N.
+    /// --shard I/N and --resume (of a shard).
     #[command(flatten)]
-    pub shard: ShardFlag,
-    /// Finish an interrupted shard from its checkpoint (the same options are required).
-    #[arg(long, requires = "shard")]
-    pub resume: bool,
+    pub flags: StudyFlags,
 }
 
 pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
+    args.flags.check("crosscheck", false, false)?;
     let (spec, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
     let options = CrossCheckRunOptions {
         per_band: args.per_band,
@@ -44,10 +41,10 @@ pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
         threads: args.run.threads,
         out: args.out.clone(),
         scene_label: scene_source,
-        resume: args.resume,
+        resume: args.flags.resume,
     };
     let bar = progress_bar((args.per_band * BANDS.len()) as u64, "cross-check", "trials");
-    if let Some(shard) = args.shard.shard {
+    if let Some(shard) = args.flags.shard {
         let report = run_crosscheck_shard(&spec, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
         return finish_shard(&report, "the cross-check");
@@ -56,26 +53,4 @@ pub(super) fn crosscheck(args: &CrossCheckArgs) -> Result<()> {
     bar.finish_and_clear();
     print_crosscheck(&out);
     Ok(())
-}
-
-/// Prints a finished cross-check's agreement per band.
-pub(super) fn print_crosscheck(out: &CrossCheckRunOutput) {
-    for b in &out.bands {
-        println!(
-            "φ in [{:.0}°, {:.0}°]: {} trials, agreement with the kinematic rule {:.1}%, with the width-aware rule {:.1}%",
-            b.band_deg[0],
-            b.band_deg[1],
-            b.kinematic.n,
-            100.0 * b.kinematic.agreement,
-            100.0 * b.band_rule.agreement
-        );
-    }
-    println!(
-        "{} trials in {:.1} s ({:.1} trials/s on {} threads); report in {}",
-        out.trials,
-        out.wall_s,
-        out.trials as f64 / out.wall_s,
-        out.threads,
-        out.path.join("REPORT.md").display()
-    );
 }

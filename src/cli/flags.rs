@@ -9,18 +9,41 @@ use graspbench::run::{ReplayOptions, Shard};
 use graspbench::trial::OutcomeFilter;
 use std::path::PathBuf;
 
-/// `--shard I/N`: every study's, to split one run across machines.
+/// `--shard I/N`, `--resume` and `--replay-dir` with its selection: how every study's run is
+/// split across machines, continued after a kill, and recorded.
 #[derive(Debug, Clone, Args)]
-pub struct ShardFlag {
+pub struct StudyFlags {
     /// Run only shard I of N (0-based): the jobs at positions I, I+N, I+2N, … of the run's
     /// fixed job list, into a shard folder at --out; `graspbench merge` joins the shards.
     #[arg(long, value_name = "I/N", value_parser = Shard::parse)]
     pub shard: Option<Shard>,
+    /// Finish an interrupted run (or shard) from its checkpoint: only the jobs that failed or
+    /// never finished run again (the same options are required). Studies that run in minutes
+    /// (paper sim, paper perception, crosscheck) checkpoint only shards.
+    #[arg(long)]
+    pub resume: bool,
+    /// --replay-dir and its selection (studies graded by the physics trial).
+    #[command(flatten)]
+    pub replays: ReplayFlags,
+}
+
+impl StudyFlags {
+    /// Refuses what `command` cannot do: `--resume` of a whole run when only its shards are
+    /// checkpointed (`resumable` false), `--replay-dir` when it records no replays.
+    pub fn check(&self, command: &str, resumable: bool, records: bool) -> anyhow::Result<()> {
+        if self.resume && self.shard.is_none() && !resumable {
+            anyhow::bail!("--resume needs --shard I/N: a whole `{command}` run is not checkpointed (rerun it)");
+        }
+        if self.replays.replay_dir.is_some() && !records {
+            anyhow::bail!("--replay-dir: `{command}` records no replays (paper lab, paper sim --oracle physics and bench do)");
+        }
+        Ok(())
+    }
 }
 
 /// `--seed` and `--threads`: every study's.
 #[derive(Debug, Clone, Args)]
-pub struct RunFlags {
+pub struct SeedThreadFlags {
     /// Master seed of every random stream.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -106,15 +129,10 @@ impl ReplayFlags {
     }
 }
 
-/// Prints where the replays went (stderr: stdout stays the study's summary).
-pub fn print_replays(replays: Option<&ReplayOptions>) {
-    let Some(replays) = replays else { return };
-    let files = replays.written();
-    let trials = files.iter().filter(|f| f.extension().is_some_and(|x| x == "json")).count();
-    eprintln!("replays: {trials} trials in {} ({} files)", replays.dir().display(), files.len());
-    // The files to open: the recordings if any, else the SVG strips.
-    let shown = if files.iter().any(|f| f.extension().is_some_and(|x| x == "rrd")) { "rrd" } else { "svg" };
-    for file in files.iter().filter(|f| f.extension().is_some_and(|x| x == shown)) {
-        eprintln!("  {}", file.display());
+/// A positive, finite number of seconds.
+pub fn positive_seconds(text: &str) -> std::result::Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v < 1e9 => Ok(v),
+        _ => Err(format!("'{text}' is not a positive number of seconds")),
     }
 }

@@ -8,6 +8,7 @@ mod fit;
 mod flags;
 mod merge;
 mod objects;
+mod output;
 mod paper;
 mod perception;
 mod physics_check;

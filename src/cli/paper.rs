@@ -1,19 +1,18 @@
 //! `graspbench paper` and `graspbench figures`: the paper's studies and redrawing their figures.
 
-use super::flags::{print_replays, ReplayFlags, RunFlags, SceneFlag, ShardFlag};
-use super::merge::finish_shard;
+use super::flags::{positive_seconds, SceneFlag, SeedThreadFlags, StudyFlags};
+use super::output::{finish_shard, print_lab_summary, print_replays, print_sim_summary, progress_bar};
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
-use graspbench::experiment::{LabStudy, LabSummary, SimStudy, SimSummary};
-use graspbench::learn::{Id3Params, LearnerParams, LearnerSpec, RunSettings};
+use graspbench::experiment::{LabStudy, SimStudy};
+use graspbench::learn::{HostSettings, Id3Params, LearnerParams, LearnerSpec};
 use graspbench::objects::{LoadOptions, ObjectCatalog, ObjectsDir, TableObject, PAPER_OBJECTS};
 use graspbench::oracle::{KinematicOracle, OracleReading, OracleSpec, Perception};
 use graspbench::report::{self, InputSources};
 use graspbench::run::{self, LabRunOptions, SimObjects, SimRunOptions};
 use graspbench::scene::Mount;
 use graspbench::scene::{PerceptAttributes, SceneSpec};
-use indicatif::{ProgressBar, ProgressStyle};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// `graspbench paper`.
@@ -28,7 +27,7 @@ pub struct PaperArgs {
     pub out: PathBuf,
     /// Seed and threads.
     #[command(flatten)]
-    pub run: RunFlags,
+    pub run: SeedThreadFlags,
 }
 
 /// The paper's studies.
@@ -60,19 +59,13 @@ pub struct LabArgs {
     pub trials: usize,
     /// Seed and threads.
     #[command(flatten)]
-    pub run: RunFlags,
+    pub run: SeedThreadFlags,
     /// The run folder to write (replaced if it exists).
     #[arg(long, default_value = "results/paper/lab")]
     pub out: PathBuf,
-    /// Finish an interrupted run (or shard) from its checkpoint (the same options are required).
-    #[arg(long)]
-    pub resume: bool,
-    /// --shard I/N.
+    /// --shard I/N, --resume, --replay-dir and its selection.
     #[command(flatten)]
-    pub shard: ShardFlag,
-    /// --replay-dir and its selection.
-    #[command(flatten)]
-    pub replays: ReplayFlags,
+    pub flags: StudyFlags,
     /// The scene.
     #[command(flatten)]
     pub scene: SceneFlag,
@@ -120,7 +113,7 @@ impl LabArgs {
             lab: LabArgs,
         }
         let mut args = Wrapper::parse_from(["lab"]).lab;
-        args.run = RunFlags { seed, threads };
+        args.run = SeedThreadFlags { seed, threads };
         args.out = out;
         args
     }
@@ -202,7 +195,7 @@ pub struct SimArgs {
     pub full: bool,
     /// Seed and threads.
     #[command(flatten)]
-    pub run: RunFlags,
+    pub run: SeedThreadFlags,
     /// The run folder to write (replaced if it exists). Default: results/paper/sim, or
     /// results/paper/sim-physics with --oracle physics.
     #[arg(long)]
@@ -251,21 +244,15 @@ pub struct SimArgs {
     /// Epochs whose learned actions are drawn in figure 15.
     #[arg(long, default_value_t = 5)]
     pub scatter_epochs: u32,
-    /// --shard I/N.
+    /// --shard I/N, --resume (of a shard), --replay-dir and its selection (physics oracle).
     #[command(flatten)]
-    pub shard: ShardFlag,
-    /// Finish an interrupted shard from its checkpoint (the same options are required).
-    #[arg(long, requires = "shard")]
-    pub resume: bool,
-    /// --replay-dir and its selection (physics oracle).
-    #[command(flatten)]
-    pub replays: ReplayFlags,
+    pub flags: StudyFlags,
 }
 
 impl SimArgs {
     fn defaults_with(seed: u64, threads: usize, out: PathBuf) -> Self {
         let mut args = SimArgs::parse_from_defaults();
-        args.run = RunFlags { seed, threads };
+        args.run = SeedThreadFlags { seed, threads };
         args.out = Some(out);
         args
     }
@@ -316,7 +303,7 @@ impl SimArgs {
     /// The learners, hosted with --learner-timeout.
     fn learner_specs(&self) -> Vec<LearnerSpec> {
         let specs = if self.learner.is_empty() { &self.learners } else { &self.learner };
-        let settings = RunSettings { timeout: std::time::Duration::from_secs_f64(self.learner_timeout), ..RunSettings::default() };
+        let settings = HostSettings { timeout: std::time::Duration::from_secs_f64(self.learner_timeout), ..HostSettings::default() };
         specs.iter().map(|s| s.clone().with_settings(settings.clone())).collect()
     }
 
@@ -343,14 +330,6 @@ impl SimArgs {
     }
 }
 
-/// A positive, finite number of seconds.
-pub(super) fn positive_seconds(text: &str) -> std::result::Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v < 1e9 => Ok(v),
-        _ => Err(format!("'{text}' is not a positive number of seconds")),
-    }
-}
-
 /// `graspbench figures`.
 #[derive(Debug, Args)]
 pub struct FiguresArgs {
@@ -374,17 +353,8 @@ pub(super) fn paper_all(args: &PaperArgs) -> Result<()> {
     Ok(())
 }
 
-pub(super) fn progress_bar(len: u64, what: &str, unit: &str) -> ProgressBar {
-    let bar = ProgressBar::new(len);
-    bar.set_style(
-        ProgressStyle::with_template(&format!("{{spinner}} {what} [{{bar:40}}] {{pos}}/{{len}} {unit} ({{elapsed}}, eta {{eta}})"))
-            .expect("invariant: the template is valid")
-            .progress_chars("=> "),
-    );
-    bar
-}
-
 pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
+    args.flags.check("paper sim", false, true)?;
     // One scene for both oracles: the kinematic one takes its gripper span from it.
     let (scene, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
     let study = args.study(&scene);
@@ -398,10 +368,10 @@ pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
         scatter_epochs: args.scatter_epochs,
         objects,
         inputs,
-        resume: args.resume,
-        replays: args.replays.options(),
+        resume: args.flags.resume,
+        replays: args.flags.replays.options(),
     };
-    if let Some(shard) = args.shard.shard {
+    if let Some(shard) = args.flags.shard {
         let report = run::run_sim_shard(&study, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
         print_replays(options.replays.as_ref());
@@ -421,9 +391,14 @@ pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
     let inputs = InputSources::from([("scene".to_string(), scene_source), ("objects".to_string(), objects_source)]);
     let total = (objects.len() * study.condition_count() * study.runs * study.trials) as u64;
     let bar = progress_bar(total, "laboratory experiment", "trials");
-    let options =
-        LabRunOptions { out: args.out.clone(), threads: args.run.threads, resume: args.resume, inputs, replays: args.replays.options() };
-    if let Some(shard) = args.shard.shard {
+    let options = LabRunOptions {
+        out: args.out.clone(),
+        threads: args.run.threads,
+        resume: args.flags.resume,
+        inputs,
+        replays: args.flags.replays.options(),
+    };
+    if let Some(shard) = args.flags.shard {
         let report = run::run_lab_shard(&study, &spec, &objects, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
         print_replays(options.replays.as_ref());
@@ -434,63 +409,6 @@ pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
     print_lab_summary(&output.summary, &output.path, output.resumed_jobs);
     print_replays(options.replays.as_ref());
     Ok(())
-}
-
-pub(super) fn print_lab_summary(s: &LabSummary, path: &Path, resumed: usize) {
-    println!(
-        "Sections 3.2–3.3 laboratory experiment in physics: {} runs × {} trials per object and condition, seed {}",
-        s.runs, s.trials, s.seed
-    );
-    println!("{:<12} {:>22} {:>22} {:>14} {:>22}", "object", "learning (95% CI)", "random (95% CI)", "paper", "learning + shape");
-    for name in &s.object_order {
-        let o = &s.objects[name];
-        let cell = |c: &graspbench::experiment::LabConditionSummary| format!("{:.2} [{:.2}, {:.2}]", c.cumulative, c.ci95[0], c.ci95[1]);
-        let paper = o.paper.map_or("—".to_string(), |p| format!("{:.2} / {:.2}", p[0], p[1]));
-        let shape = o.learning_shape.as_ref().map_or("—".to_string(), cell);
-        println!("{:<12} {:>22} {:>22} {:>14} {:>22}", name, cell(&o.learning), cell(&o.random), paper, shape);
-    }
-    let resumed = if resumed > 0 { format!(", {resumed} jobs from the checkpoint") } else { String::new() };
-    println!(
-        "{:.1} s wall for the trials on {} threads ({:.1} trials/s{resumed}); results in {}",
-        s.wall_s,
-        s.threads,
-        s.trials_per_s,
-        path.display()
-    );
-}
-
-pub(super) fn print_sim_summary(s: &SimSummary, path: &Path) {
-    println!(
-        "Section 3.4 simulation study: {} epochs × {} interactions, seed {}, reading {}",
-        s.epochs, s.interactions, s.seed, s.oracle_reading
-    );
-    println!("{:<10} {:>14} {:>26}", "learner", "mean hit rate", "cumulative successes @end");
-    for (k, l) in &s.learners {
-        println!("{:<10} {:>14.3} {:>26.1}", k, l.mean_hit_rate, l.cumulative_successes.last().copied().unwrap_or(f64::NAN));
-    }
-    if let (Some(ie), Some(ol)) = (s.learners.get("ie_id3"), s.learners.get("open_loop")) {
-        println!("IE-ID3 / open loop mean hit rate: {:.2}× (paper: \"almost twice\")", ie.mean_hit_rate / ol.mean_hit_rate);
-    }
-    if let Some(c) = &s.greedy_successes {
-        let p = report::markdown::PAPER_CLASSIFICATION;
-        println!(
-            "successful greedy grasps, first {} interactions: IE-ID3 {:.2}, open loop {:.2}, 99% CI of the difference [{:.2}, {:.2}] (paper, first {}: {:.2}, {:.2}, [{:.2}, {:.2}])",
-            c.window, c.mean_ie_id3, c.mean_open_loop, c.ci99[0], c.ci99[1], p.window, p.mean_ie_id3, p.mean_open_loop, p.ci99[0], p.ci99[1]
-        );
-    }
-    if let Some(c) = &s.classification {
-        println!(
-            "correct classifications, first {} interactions: IE-ID3 {:.2}, open loop {:.2}, 99% CI of the difference [{:.2}, {:.2}]",
-            c.window, c.mean_ie_id3, c.mean_open_loop, c.ci99[0], c.ci99[1]
-        );
-    }
-    if let Some(c) = &s.classification_independent {
-        println!(
-            "classification, independent uniform cases: IE-ID3 {:.2}, open loop {:.2}, 99% CI [{:.2}, {:.2}]",
-            c.mean_ie_id3, c.mean_open_loop, c.ci99[0], c.ci99[1]
-        );
-    }
-    println!("simulated in {:.2} s wall ({:.0} attempts/s); results in {}", s.wall_s, s.attempts_per_s, path.display());
 }
 
 pub(super) fn figures(args: &FiguresArgs) -> Result<()> {

@@ -1,12 +1,12 @@
 //! `graspbench paper perception`: the perception study (per object, the scan percept over
 //! yaws and noise seeds against the true extents).
 
-use super::flags::SceneFlag;
+use super::flags::{SceneFlag, StudyFlags};
 use super::objects::LoadArgs;
-use super::paper::progress_bar;
+use super::output::{finish_shard, print_perception_summary, progress_bar};
 use anyhow::{Context, Result};
 use clap::Args;
-use graspbench::experiment::{PerceptionStudy, PerceptionSummary};
+use graspbench::experiment::PerceptionStudy;
 use graspbench::objects::{resolve_object, ObjectsDir, TableObject, PAPER_OBJECTS};
 use graspbench::report::InputSources;
 use graspbench::run::{self, PerceptionRunOptions};
@@ -46,9 +46,12 @@ pub struct PerceptionArgs {
     /// Worker threads; 0 uses one per core.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// The run folder to write (replaced if it exists).
+    /// The run folder to write (replaced if it exists); a shard's folder with --shard.
     #[arg(long, default_value = "results/paper/perception")]
     pub out: PathBuf,
+    /// --shard I/N and --resume (of a shard).
+    #[command(flatten)]
+    pub flags: StudyFlags,
 }
 
 impl PerceptionArgs {
@@ -90,56 +93,22 @@ impl PerceptionArgs {
 }
 
 pub(super) fn perception(args: &PerceptionArgs) -> Result<()> {
+    args.flags.check("paper perception", false, false)?;
     let study = args.study();
     let (spec, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
     let dir = ObjectsDir::locate(args.objects.as_deref())?;
     let objects = args.load_objects(dir.path())?;
     let inputs = InputSources::from([("scene".to_string(), scene_source), ("objects".to_string(), dir.source().to_string())]);
     let bar = progress_bar(study.jobs(objects.len()).len() as u64, "perception study", "scans");
-    let options = PerceptionRunOptions { out: args.out.clone(), threads: args.threads, inputs };
+    let options = PerceptionRunOptions { out: args.out.clone(), threads: args.threads, inputs, resume: args.flags.resume };
+    if let Some(shard) = args.flags.shard {
+        let report = run::run_perception_shard(&study, &spec, &objects, &options, shard, &|| bar.inc(1))?;
+        bar.finish_and_clear();
+        return finish_shard(&report, "the perception study");
+    }
     let output = run::run_perception(&study, &spec, &objects, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    print_summary(&output.summary, &output.path);
+    print_perception_summary(&output.summary, &output.path);
     anyhow::ensure!(output.summary.passed, "not every object met the perception criteria (see {}/REPORT.md)", output.path.display());
     Ok(())
-}
-
-fn print_summary(s: &PerceptionSummary, path: &Path) {
-    let st = &s.study;
-    println!(
-        "Perception study: yaws 0–{}° every {}°, seeds {:?}; spread = sd over yaws and seeds, % of the true extent",
-        st.yaw_max_deg, st.yaw_step_deg, st.seeds
-    );
-    println!(
-        "{:<12} {:>20} {:>20} {:>20} {:>20} {:>8}",
-        "object", "true h/w/l mm", "mean h/w/l mm", "spread h/w/l %", "worst err h/w/l %", "passes"
-    );
-    for o in &s.objects {
-        let three = |v: [f64; 3], d: usize| format!("{:.d$}/{:.d$}/{:.d$}", v[0], v[1], v[2]);
-        let passes = if o.accurate && o.steady { "yes" } else { "no" };
-        if o.failed == o.scans {
-            println!("{:<12} {:>20} {:>20} {:>20} {:>20} {:>8}", o.object, three(o.true_hwl_mm, 1), "no percept", "—", "—", passes);
-            println!("  {}: {}", o.object, o.failure.as_deref().unwrap_or_default());
-            continue;
-        }
-        println!(
-            "{:<12} {:>20} {:>20} {:>20} {:>20} {:>8}",
-            o.object,
-            three(o.true_hwl_mm, 1),
-            three(o.mean_hwl_mm, 1),
-            three(o.spread_pct, 2),
-            three(o.worst_error_pct, 1),
-            passes
-        );
-        if let Some(f) = &o.failure {
-            println!("  {}: {} of {} scans gave no percept: {f}", o.object, o.failed, o.scans);
-        }
-    }
-    println!(
-        "{} scans in {:.1} s wall on {} threads; results in {}",
-        s.objects.iter().map(|o| o.scans).sum::<usize>(),
-        s.wall_s,
-        s.threads,
-        path.display()
-    );
 }

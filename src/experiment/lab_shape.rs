@@ -3,8 +3,8 @@
 //! extents and the scan's ε1, ε2 and concavity, paired run by run (both meet the same
 //! placements and scans), and the paper's φ < 30° region of the spool both ways.
 
-use super::lab::{mean_ci95, LabTrial, LOW_PHI_LIMIT_DEG};
-use super::metrics::mean_var;
+use super::lab_trial::{LabTrial, LOW_PHI_LIMIT_DEG};
+use super::metrics::{mean_ci95, mean_var};
 use serde::{Deserialize, Serialize};
 
 /// One measure of both learning conditions over runs, and their paired difference.

@@ -22,8 +22,8 @@ use crate::trial::{PreparedTrial, TrialReport};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Standard gravity, m/s² (the scene's).
-pub const G: f64 = 9.81;
+/// Standard gravity, m/s²: the scene's ([`crate::scene::GRAVITY_M_S2`]).
+pub const G: f64 = crate::scene::GRAVITY_M_S2;
 
 /// The box every test holds: 40 mm high, 60 mm across the closing axis, 100 mm long.
 pub const TEST_BOX_MM: [f64; 3] = [40.0, 60.0, 100.0];

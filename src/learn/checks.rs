@@ -1,8 +1,9 @@
 //! What can go wrong with a learner, and the checks every learner's answers pass before the
 //! protocol uses them: an action must have one finite value per attribute inside the action
-//! space, a probability must lie in [0, 1].
+//! space, a probability must lie in [0, 1]. [`Checked`] wraps any learner in them.
 
-use super::{Action, ActionSpace};
+use super::{Action, ActionSpace, Learner, Outcome, Percept, Role};
+use crate::seed::ExpRng;
 
 /// Longest excerpt of a learner's text quoted in an error message, in characters.
 const EXCERPT_CHARS: usize = 120;
@@ -87,6 +88,55 @@ pub fn check_probability(p: f64) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!("p = {p} is outside [0, 1]"))
+    }
+}
+
+/// Any learner with its answers checked: actions inside the space, probabilities in [0, 1].
+pub(super) struct Checked {
+    /// The learner.
+    pub(super) inner: Box<dyn Learner>,
+    /// The space its actions must lie in.
+    pub(super) space: ActionSpace,
+}
+
+impl Checked {
+    fn action(&self, op: &str, action: Action) -> Result<Action, LearnerError> {
+        check_action(&self.space, &action).map_err(|reason| LearnerError::call(op, reason))?;
+        Ok(action)
+    }
+}
+
+impl Learner for Checked {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn schedule(&self) -> &[Role] {
+        self.inner.schedule()
+    }
+    fn select(&mut self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Result<Action, LearnerError> {
+        let action = self.inner.select(percept, space, rng)?;
+        self.action("select", action)
+    }
+    fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome) -> Result<(), LearnerError> {
+        self.inner.observe(percept, action, outcome)
+    }
+    fn predict(&mut self, percept: &Percept, action: &Action) -> Result<f64, LearnerError> {
+        let p = self.inner.predict(percept, action)?;
+        check_probability(p).map_err(|reason| LearnerError::call("predict", reason))?;
+        Ok(p)
+    }
+    fn exploit(&mut self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Result<Action, LearnerError> {
+        let action = self.inner.exploit(percept, space, rng)?;
+        self.action("exploit", action)
+    }
+    fn propensity(&self) -> Option<f64> {
+        self.inner.propensity()
+    }
+    fn n_observed(&self) -> usize {
+        self.inner.n_observed()
+    }
+    fn end(&mut self) -> Result<(), LearnerError> {
+        self.inner.end()
     }
 }
 

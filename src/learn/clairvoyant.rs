@@ -1,7 +1,7 @@
 //! The clairvoyant ceiling: a learner that knows the task's [`SuccessRule`] and picks an
 //! action the rule says succeeds. A leaderboard normalises scores between random and it.
 
-use super::spec::SuccessRule;
+use super::context::SuccessRule;
 use super::{Action, ActionSpace, Learner, LearnerError, Outcome, Percept};
 use crate::seed::ExpRng;
 use std::sync::Arc;

@@ -11,7 +11,7 @@
 //! child is killed when the learner is dropped, which the protocol does on any failure.
 
 use super::checks::{check_action, check_probability, LearnerError};
-use super::spec::{LearnerContext, RunSettings};
+use super::context::{HostSettings, LearnerContext};
 use super::{Action, ActionSpace, HostedSchedule, Learner, Outcome, Percept, Role};
 use crate::seed::ExpRng;
 use serde_json::{json, Map, Value};
@@ -46,7 +46,7 @@ pub struct ExecLearner {
 impl ExecLearner {
     /// Starts `argv` for one epoch and exchanges `hello`. Its stderr goes to a file in
     /// `settings.stderr_dir` named after `key` and the epoch (discarded without a folder).
-    pub fn spawn(argv: &[String], ctx: &LearnerContext, settings: &RunSettings, key: &str) -> Result<Self, LearnerError> {
+    pub fn spawn(argv: &[String], ctx: &LearnerContext, settings: &HostSettings, key: &str) -> Result<Self, LearnerError> {
         let program = argv.first().ok_or_else(|| LearnerError::spec(key, "exec: needs a command"))?;
         let stderr = match &settings.stderr_dir {
             Some(dir) => Stdio::from(stderr_file(dir, key, ctx.epoch)?),

@@ -11,16 +11,20 @@
 //! A learner may fail (a child process can crash or answer nonsense), so its methods return
 //! [`LearnerError`]; the protocol turns that into a failed epoch, never a corrupt result.
 
+pub use builtins::{BuiltinInfo, KeyInfo};
 pub use checks::{check_action, check_probability, excerpt, LearnerError};
+pub use context::{Factory, HostSettings, LearnerContext, LearnerParams, SuccessRule};
 pub use dataset::Dataset;
 pub use id3::{prune, Id3Params, Tree, TreeNode};
 pub use interval::{wilson_interval, wilson_upper, z_two_sided};
-pub use spec::{BuiltinInfo, Factory, KeyInfo, LearnerContext, LearnerParams, LearnerSpec, RunSettings, SuccessRule};
+pub use spec::LearnerSpec;
 
 pub mod bandits;
 pub mod baselines;
+mod builtins;
 mod checks;
 pub mod clairvoyant;
+mod context;
 pub mod csv_data;
 mod dataset;
 pub mod exec;

@@ -1,291 +1,17 @@
 //! Choosing learners by data: a [`LearnerSpec`] is a built-in name with optional parameters
 //! (`ie_id3:alpha=0.05`), a child process speaking the JSON-lines protocol
 //! (`exec:CMD ARGS…`), or a library user's own factory ([`LearnerSpec::custom`]). A spec
-//! builds a fresh learner per epoch from a [`LearnerContext`]; no enum lists the learners.
+//! builds a fresh learner per epoch from a [`LearnerContext`] (context.rs); the built-ins are
+//! data (builtins.rs), and every learner's answers are checked (checks.rs); no enum lists
+//! the learners.
 
-use super::bandits::{ThompsonTree, UcbGrid, UcbGridParams};
-use super::baselines::{OpenLoop, RandomLearner};
-use super::checks::{check_action, check_probability, LearnerError};
-use super::clairvoyant::Clairvoyant;
+use super::builtins::{parse_values, BuiltinInfo, Values, BUILTINS};
+use super::checks::{Checked, LearnerError};
+use super::context::{Factory, HostSettings, LearnerContext};
 use super::exec::ExecLearner;
-use super::id3::Id3Params;
-use super::ie_id3::{IeId3, IeId3Params};
-use super::kernel_beta::{KernelBeta, KernelBetaParams};
-use super::{Action, ActionSpace, Learner, Outcome, Percept, Role};
-use crate::seed::ExpRng;
+use super::Learner;
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::Duration;
-
-/// Settings shared by the learners (the paper's command-line flags `--ie-alpha`,
-/// `--prune-alpha`); a spec's own keys override them.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct LearnerParams {
-    /// Interval-estimation α (0.125 in the paper).
-    pub ie_alpha: f64,
-    /// The tree builder (pruning confidence 0.025 in the paper).
-    pub tree: Id3Params,
-}
-
-impl LearnerParams {
-    /// Rejects interval-estimation and pruning levels outside (0, 1), naming the field.
-    pub fn check(&self) -> crate::Result<()> {
-        let bad = |name: &str, value: f64, expected: &str| {
-            Err(crate::Error::InvalidParam { name: name.into(), value: value.to_string(), expected: expected.into() })
-        };
-        if !(self.ie_alpha > 0.0 && self.ie_alpha < 1.0) {
-            return bad("ie_alpha", self.ie_alpha, "a confidence level strictly between 0 and 1");
-        }
-        match self.tree.prune_confidence {
-            Some(cf) if !(cf > 0.0 && cf < 1.0) => bad("tree.prune_confidence", cf, "a confidence factor strictly between 0 and 1"),
-            _ => Ok(()),
-        }
-    }
-}
-
-impl Default for LearnerParams {
-    fn default() -> Self {
-        LearnerParams { ie_alpha: 0.125, tree: Id3Params::default() }
-    }
-}
-
-/// A task's rule of success, for learners allowed to know it (the clairvoyant ceiling). An
-/// oracle whose outcome is a function of what the learner perceives implements it.
-pub trait SuccessRule: Send + Sync {
-    /// The probability that `action` succeeds on an object perceived as `percept` (0 or 1
-    /// for a deterministic rule).
-    fn success_probability(&self, percept: &Percept, action: &Action) -> f64;
-}
-
-/// Everything a learner is built from at the start of an epoch.
-#[derive(Clone)]
-pub struct LearnerContext<'a> {
-    /// The perceptual attributes, in percept order.
-    pub percept_names: &'a [String],
-    /// The allowed actions.
-    pub space: &'a ActionSpace,
-    /// The run's master seed (the learner's draws still come through the `rng` arguments).
-    pub seed: u64,
-    /// The epoch (a fresh learner per epoch).
-    pub epoch: u32,
-    /// The task's id, when the run is a versioned task.
-    pub task: Option<&'a str>,
-    /// The shared tree and interval-estimation settings.
-    pub params: &'a LearnerParams,
-    /// The task's success rule, where one exists.
-    pub success_rule: Option<Arc<dyn SuccessRule>>,
-}
-
-/// How a run hosts its learners: the task id sent in `hello`, how long a child process may
-/// take to answer, and where its stderr goes. Not part of a spec's identity.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunSettings {
-    /// The task's id, when the run is a versioned task.
-    pub task: Option<String>,
-    /// Longest wait for one answer of a child process (`--learner-timeout`).
-    pub timeout: Duration,
-    /// Folder receiving each child process's stderr, one file per epoch; `None` discards it.
-    pub stderr_dir: Option<PathBuf>,
-}
-
-impl Default for RunSettings {
-    fn default() -> Self {
-        RunSettings { task: None, timeout: Duration::from_secs(30), stderr_dir: None }
-    }
-}
-
-/// A builder of learners from a context.
-pub type Factory = Arc<dyn Fn(&LearnerContext) -> Result<Box<dyn Learner>, LearnerError> + Send + Sync>;
-
-/// The values a built-in parameter accepts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Range {
-    /// Strictly between 0 and 1.
-    Open01,
-    /// Strictly positive and finite.
-    Positive,
-    /// An integer in `[lo, hi]`.
-    Count(u32, u32),
-}
-
-impl Range {
-    /// `Err(what would be accepted)` when `v` is out of range.
-    fn check(self, v: f64) -> Result<(), String> {
-        let ok = match self {
-            Range::Open01 => v > 0.0 && v < 1.0,
-            Range::Positive => v.is_finite() && v > 0.0,
-            Range::Count(lo, hi) => v.fract() == 0.0 && v >= f64::from(lo) && v <= f64::from(hi),
-        };
-        ok.then_some(()).ok_or_else(|| match self {
-            Range::Open01 => "a number strictly between 0 and 1".to_string(),
-            Range::Positive => "a finite number above 0".to_string(),
-            Range::Count(lo, hi) => format!("a whole number from {lo} to {hi}"),
-        })
-    }
-}
-
-/// A parameter of a built-in learner.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KeyInfo {
-    /// Its name in a spec (`alpha`).
-    pub name: &'static str,
-    /// What it sets, with its default.
-    pub doc: &'static str,
-    range: Range,
-}
-
-/// The parameter values given in a spec.
-#[derive(Debug, Clone, PartialEq, Default)]
-struct Values(Vec<(&'static str, f64)>);
-
-impl Values {
-    fn get(&self, key: &str) -> Option<f64> {
-        self.0.iter().find(|(k, _)| *k == key).map(|&(_, v)| v)
-    }
-    fn or(&self, key: &str, default: f64) -> f64 {
-        self.get(key).unwrap_or(default)
-    }
-    /// The shared tree settings with `prune` overriding the pruning confidence.
-    fn tree(&self, ctx: &LearnerContext) -> Id3Params {
-        let mut tree = ctx.params.tree;
-        if let Some(cf) = self.get("prune") {
-            tree.prune_confidence = Some(cf);
-        }
-        tree
-    }
-}
-
-type Build = fn(&Values, &LearnerContext) -> Result<Box<dyn Learner>, String>;
-
-/// A built-in learner: its name, figure label, parameters and builder.
-#[derive(Clone, Copy)]
-pub struct BuiltinInfo {
-    /// The name in specs and results (`ie_id3`).
-    pub name: &'static str,
-    /// The label in figures (`IE-ID3`).
-    pub label: &'static str,
-    /// One sentence on what it does.
-    pub doc: &'static str,
-    /// Its parameters.
-    pub keys: &'static [KeyInfo],
-    build: Build,
-}
-
-impl std::fmt::Debug for BuiltinInfo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("BuiltinInfo").field("name", &self.name).finish_non_exhaustive()
-    }
-}
-
-const PRUNE: KeyInfo =
-    KeyInfo { name: "prune", doc: "C4.5 pruning confidence (default: the run's --prune-alpha, 0.025)", range: Range::Open01 };
-
-const BUILTINS: &[BuiltinInfo] = &[
-    BuiltinInfo {
-        name: "ie_id3",
-        label: "IE-ID3",
-        doc: "Interval Estimation over an ID3 tree of the joint perception–action space (the paper's method)",
-        keys: &[
-            KeyInfo { name: "alpha", doc: "interval-estimation α (default: the run's --ie-alpha, 0.125)", range: Range::Open01 },
-            PRUNE,
-        ],
-        build: |v, ctx| {
-            let params = IeId3Params { alpha: v.or("alpha", ctx.params.ie_alpha), tree: v.tree(ctx) };
-            Ok(Box::new(IeId3::new(params, ctx.percept_names, ctx.space)))
-        },
-    },
-    BuiltinInfo {
-        name: "open_loop",
-        label: "open loop",
-        doc: "alternating random exploration and a greedy test on the same tree (the paper's baseline)",
-        keys: &[PRUNE],
-        build: |v, ctx| Ok(Box::new(OpenLoop::new(v.tree(ctx), ctx.percept_names, ctx.space))),
-    },
-    BuiltinInfo {
-        name: "random",
-        label: "random",
-        doc: "uniformly random actions",
-        keys: &[],
-        build: |_, _| Ok(Box::new(RandomLearner::default())),
-    },
-    BuiltinInfo {
-        name: "thompson_tree",
-        label: "Thompson tree",
-        doc: "Beta-posterior (Thompson) sampling over the same tree's feasible leaves",
-        keys: &[
-            PRUNE,
-            KeyInfo { name: "prior_a", doc: "Beta prior successes (default 1)", range: Range::Positive },
-            KeyInfo { name: "prior_b", doc: "Beta prior failures (default 1)", range: Range::Positive },
-        ],
-        build: |v, ctx| {
-            let prior = (v.or("prior_a", 1.0), v.or("prior_b", 1.0));
-            Ok(Box::new(ThompsonTree::new(v.tree(ctx), prior, ctx.percept_names, ctx.space)))
-        },
-    },
-    BuiltinInfo {
-        name: "ucb_grid",
-        label: "UCB grid",
-        doc: "UCB1 over a fixed grid of action cells per percept cell",
-        keys: &[
-            KeyInfo { name: "bins", doc: "action cells per action attribute (default 6)", range: Range::Count(1, 64) },
-            KeyInfo { name: "percept_cell", doc: "width of a percept cell, in the percept's units (default 15)", range: Range::Positive },
-            KeyInfo { name: "c", doc: "exploration constant of UCB1 (default √2)", range: Range::Positive },
-        ],
-        build: |v, ctx| {
-            let params = UcbGridParams {
-                bins: v.or("bins", 6.0) as usize,
-                percept_cell: v.or("percept_cell", 15.0),
-                c: v.or("c", std::f64::consts::SQRT_2),
-            };
-            Ok(Box::new(UcbGrid::new(params, ctx.space)))
-        },
-    },
-    BuiltinInfo {
-        name: "kernel_beta",
-        label: "kernel Beta",
-        doc: "kernel-smoothed Beta posterior with an upper confidence bound (after Montesano & Lopes 2012)",
-        keys: &[
-            KeyInfo {
-                name: "bandwidth",
-                doc: "kernel width over the actions, as a fraction of each range (default 0.1)",
-                range: Range::Positive,
-            },
-            KeyInfo {
-                name: "percept_bandwidth",
-                doc: "kernel width over the percepts, in their units (default 10)",
-                range: Range::Positive,
-            },
-            KeyInfo { name: "alpha", doc: "confidence of the upper bound (default 0.125, as IE-ID3)", range: Range::Open01 },
-            KeyInfo { name: "candidates", doc: "candidate actions scored per choice (default 64)", range: Range::Count(1, 100_000) },
-        ],
-        build: |v, ctx| {
-            let params = KernelBetaParams {
-                bandwidth: v.or("bandwidth", 0.1),
-                percept_bandwidth: v.or("percept_bandwidth", 10.0),
-                alpha: v.or("alpha", 0.125),
-                candidates: v.or("candidates", 64.0) as usize,
-            };
-            Ok(Box::new(KernelBeta::new(params, ctx.percept_names, ctx.space)))
-        },
-    },
-    BuiltinInfo {
-        name: "clairvoyant",
-        label: "clairvoyant",
-        doc: "knows the task's success rule: the ceiling a leaderboard normalises against",
-        keys: &[KeyInfo {
-            name: "candidates",
-            doc: "actions tried against the rule per choice (default 1000)",
-            range: Range::Count(1, 1_000_000),
-        }],
-        build: |v, ctx| {
-            let rule = ctx.success_rule.clone().ok_or_else(|| {
-                "this oracle has no success rule a learner may know (the kinematic oracle has one; physics does not)".to_string()
-            })?;
-            Ok(Box::new(Clairvoyant::new(rule, v.or("candidates", 1000.0) as usize)))
-        },
-    },
-];
 
 /// What a spec names.
 #[derive(Clone)]
@@ -301,7 +27,7 @@ enum Kind {
 pub struct LearnerSpec {
     text: Arc<str>,
     kind: Arc<Kind>,
-    settings: Arc<RunSettings>,
+    settings: Arc<HostSettings>,
 }
 
 impl LearnerSpec {
@@ -345,7 +71,7 @@ impl LearnerSpec {
     }
 
     fn of(text: &str, kind: Kind) -> LearnerSpec {
-        LearnerSpec { text: Arc::from(text), kind: Arc::new(kind), settings: Arc::new(RunSettings::default()) }
+        LearnerSpec { text: Arc::from(text), kind: Arc::new(kind), settings: Arc::new(HostSettings::default()) }
     }
 
     /// The paper's three learners, in the order reports list them.
@@ -377,13 +103,13 @@ impl LearnerSpec {
     }
 
     /// The same spec hosted with `settings` (task id, timeout, stderr folder).
-    pub fn with_settings(mut self, settings: RunSettings) -> LearnerSpec {
+    pub fn with_settings(mut self, settings: HostSettings) -> LearnerSpec {
         self.settings = Arc::new(settings);
         self
     }
 
     /// How the run hosts this learner.
-    pub fn settings(&self) -> &RunSettings {
+    pub fn settings(&self) -> &HostSettings {
         &self.settings
     }
 
@@ -397,29 +123,6 @@ impl LearnerSpec {
         };
         Ok(Box::new(Checked { inner, space: ctx.space.clone() }))
     }
-}
-
-/// Parses `key=value,…` for `builtin`.
-fn parse_values(text: &str, builtin: &BuiltinInfo, rest: &str) -> Result<Values, LearnerError> {
-    let mut values = Values::default();
-    for pair in rest.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let (key, value) = pair
-            .split_once('=')
-            .map(|(k, v)| (k.trim(), v.trim()))
-            .ok_or_else(|| LearnerError::spec(text, format!("'{pair}' is not key=value")))?;
-        let info = builtin.keys.iter().find(|k| k.name == key).ok_or_else(|| {
-            let keys: Vec<&str> = builtin.keys.iter().map(|k| k.name).collect();
-            let known = if keys.is_empty() { "it takes none".to_string() } else { format!("its keys are: {}", keys.join(", ")) };
-            LearnerError::spec(text, format!("unknown key '{key}' for {}; {known}", builtin.name))
-        })?;
-        let v: f64 = value.parse().map_err(|_| LearnerError::spec(text, format!("key {key}: '{value}' is not a number")))?;
-        info.range.check(v).map_err(|expected| LearnerError::spec(text, format!("key {key} = {value}: expected {expected}")))?;
-        if values.get(key).is_some() {
-            return Err(LearnerError::spec(text, format!("key {key} is given twice")));
-        }
-        values.0.push((info.name, v));
-    }
-    Ok(values)
 }
 
 impl PartialEq for LearnerSpec {
@@ -460,56 +163,11 @@ impl<'de> Deserialize<'de> for LearnerSpec {
     }
 }
 
-/// Any learner with its answers checked: actions inside the space, probabilities in [0, 1].
-struct Checked {
-    inner: Box<dyn Learner>,
-    space: ActionSpace,
-}
-
-impl Checked {
-    fn action(&self, op: &str, action: Action) -> Result<Action, LearnerError> {
-        check_action(&self.space, &action).map_err(|reason| LearnerError::call(op, reason))?;
-        Ok(action)
-    }
-}
-
-impl Learner for Checked {
-    fn name(&self) -> &str {
-        self.inner.name()
-    }
-    fn schedule(&self) -> &[Role] {
-        self.inner.schedule()
-    }
-    fn select(&mut self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Result<Action, LearnerError> {
-        let action = self.inner.select(percept, space, rng)?;
-        self.action("select", action)
-    }
-    fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome) -> Result<(), LearnerError> {
-        self.inner.observe(percept, action, outcome)
-    }
-    fn predict(&mut self, percept: &Percept, action: &Action) -> Result<f64, LearnerError> {
-        let p = self.inner.predict(percept, action)?;
-        check_probability(p).map_err(|reason| LearnerError::call("predict", reason))?;
-        Ok(p)
-    }
-    fn exploit(&mut self, percept: &Percept, space: &ActionSpace, rng: &mut ExpRng) -> Result<Action, LearnerError> {
-        let action = self.inner.exploit(percept, space, rng)?;
-        self.action("exploit", action)
-    }
-    fn propensity(&self) -> Option<f64> {
-        self.inner.propensity()
-    }
-    fn n_observed(&self) -> usize {
-        self.inner.n_observed()
-    }
-    fn end(&mut self) -> Result<(), LearnerError> {
-        self.inner.end()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learn::baselines::RandomLearner;
+    use crate::learn::{ActionSpace, LearnerParams};
 
     fn err(text: &str) -> String {
         LearnerSpec::parse(text).unwrap_err().to_string()

@@ -9,13 +9,12 @@
 use super::{Attempt, GraspOracle, Sight};
 use crate::learn::{Action, ActionSpace, Percept};
 use crate::objects::{ObjectDims, TableObject};
-use crate::scan::{beyond_outline, no_percept_reason, perceive};
+use crate::scan::{no_percept_reason, perceive};
 use crate::scene::Mount;
 use crate::scene::{ObjectGeometry, PerceptAttributes, Placement, Primitive, SceneSpec};
 use crate::seed::ExpRng;
-use crate::shape::{enclose, moments, ActionFrame, SweepGrid, MIN_POINTS};
+use crate::shape::ActionFrame;
 use crate::trial::{PreparedTrial, Replay, TrialOutcome, TrialReport};
-use nalgebra::Point3;
 use rand::Rng;
 use rand_distr::StandardNormal;
 use std::sync::Arc;
@@ -74,8 +73,9 @@ impl PhysicsOracle {
     }
 
     /// Scans the settled scene of `prepared` and fits a superquadric ([`perceive`]). Noise
-    /// comes from `rng`. Where the fit fails the percept is the enclosure of the object's
-    /// points in their principal frame (still what the robot saw); where the sweep fails or
+    /// comes from `rng`. Where the fit fails the percept is perception's fallback, the
+    /// enclosure of the object's points in their principal frame ([`crate::scan::Perceived::fallback`]:
+    /// still what the robot saw); where the sweep fails or
     /// sees too few object points of `geometry` (the object scanned) there is no percept, and the error says why, naming the
     /// object and its size: the robot never falls back on the true pose.
     pub fn scan_prepared(&self, prepared: &PreparedTrial, geometry: &dyn ObjectGeometry, rng: &mut ExpRng) -> Result<ScanPercept, String> {
@@ -101,18 +101,7 @@ impl PhysicsOracle {
                 crate::error::Error::InvalidParam { name: "fit".into(), value: fit_error.clone(), expected: "a superquadric".into() };
             no_percept_reason(&geometry.name(), geometry.extents(), self.spec.scanner.resolution_m, seen.points.eroded.len(), &error)
         };
-        if seen.points.eroded.len() < MIN_POINTS {
-            return Err(reason());
-        }
-        let yaw = principal_yaw(&seen.points.eroded);
-        let grid = SweepGrid { resolution_m: self.spec.scanner.resolution_m, height_m: self.spec.scanner.height_m };
-        let beyond = beyond_outline(&seen.scan.image, &seen.points, self.spec.scanner.height_m);
-        let e = enclose(&seen.points.eroded, &beyond, scene.foam_top_z, yaw, &grid).ok_or_else(reason)?;
-        let mut values = e.hwl_m.map(|v| v * 1e3).to_vec();
-        if attributes == PerceptAttributes::ExtentsAndShape {
-            values.extend([1.0, 1.0, e.concavity]);
-        }
-        let frame = ActionFrame { centroid_m: [e.centre.x, e.centre.y, e.centre.z], w_yaw_rad: e.w_yaw };
+        let (values, frame) = seen.fallback_percept(attributes).ok_or_else(reason)?;
         Ok(ScanPercept { values, superquadric_hwl_mm: None, frame, fitted: false, points: seen.points.eroded.len() })
     }
 
@@ -150,13 +139,6 @@ fn geometry_of(object: &TableObject) -> Arc<dyn ObjectGeometry> {
             Arc::new(Primitive::Box { h: h_mm / 1000.0, w: w_mm / 1000.0, l: l_mm / 1000.0 })
         }
     }
-}
-
-/// The yaw (rad) of the widest horizontal principal axis of `points`.
-fn principal_yaw(points: &[Point3<f64>]) -> f64 {
-    let m = moments(points);
-    let axis = m.axes.column(0);
-    axis.y.atan2(axis.x)
 }
 
 impl GraspOracle for PhysicsOracle {

@@ -4,7 +4,7 @@
 //! φ < 30° region both ways. Every sentence is generated from the numbers.
 
 use super::lab_figures::{display_name, lab_figure_stem};
-use super::lab_markdown::{signed_interval, verdict_of, Verdict};
+use super::wording::{signed_interval, verdict_of, Verdict};
 use crate::experiment::{LabObjectSummary, LabSummary, PairedDifference, PhiRegion, ShapeComparison};
 use std::fmt::Write as _;
 

@@ -31,3 +31,4 @@ pub mod replay_svg;
 pub mod replays;
 pub mod scan_figure;
 pub mod sim_figures;
+pub mod wording;

@@ -14,10 +14,12 @@
 //! assert!((arm.forward(&q).translation.vector - pose.translation.vector).norm() < 1e-12);
 //! ```
 
+pub mod branch;
 pub mod puma;
 pub mod trajectory;
 
-pub use puma::{ArmConfig, DhRow, Elbow, IkBranch, JointRange, Puma560, Shoulder, Wrist};
+pub use branch::{ArmConfig, Elbow, IkBranch, Shoulder, Wrist};
+pub use puma::{DhRow, JointRange, Puma560};
 pub use trajectory::{quintic, CartesianPath, JointMove, JointPath, PathParams};
 
 use crate::error::{Error, Result};

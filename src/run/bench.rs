@@ -3,7 +3,7 @@
 //! stream per epoch (common random numbers), so their differences pair.
 //!
 //! A run is a fixed list of (learner, epoch) jobs that depends only on the configuration.
-//! Every job is checkpointed ([`CheckpointDir`]) as it finishes. A job that fails (a learner
+//! Every job is checkpointed ([`super::CheckpointDir`]) as it finishes. A job that fails (a learner
 //! that crashes, hangs or lies) is recorded in the summary, never fatal to the others; the
 //! checkpoint is kept while any job failed, so `--resume` reruns exactly the failed and the
 //! unfinished jobs and writes what an uninterrupted, successful run writes.
@@ -12,17 +12,18 @@
 //! and writes a shard folder; [`merge_bench`] checks that shards of one configuration cover
 //! every job exactly once and writes the run folder the unsharded run writes.
 
-use super::checkpoint::CheckpointDir;
+use super::build::Build;
+use super::jobs::{JobResult, Jobs, Shard};
 use super::replays::{needs_physics, run_replayed, ReplayOptions};
-use super::shard::{copy_logs, execute, run_shard, Build, JobResult, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
-use super::{thread_pool, Shard};
+use super::runner::{merge_study, run_study, run_study_shard, RunPlace};
+use super::shard::{copy_logs, ShardReport};
+use super::study::{RunMade, Study};
 use crate::error::{Error, Result};
 use crate::experiment::{
     bench_summary, run_epoch_with, score_lab, score_sim, BenchSummary, EpochResult, FailedEpoch, LabStudy, LabTrial, LearnerScore,
     Protocol, SimStudy, Task, TaskStudy,
 };
-use crate::files::OutputLock;
-use crate::learn::{LearnerSpec, RunSettings};
+use crate::learn::{HostSettings, LearnerSpec};
 use crate::objects::{LoadOptions, ObjectCatalog, ObjectsDir, RandomBoxes, TableObject};
 use crate::oracle::{GraspOracle, PhysicsOracle};
 use crate::report::replays::ReplayJob;
@@ -30,7 +31,7 @@ use crate::report::{write_lab_trials_csv, write_trials_csv, Manifest, RunDir};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// How to run a benchmark.
 #[derive(Debug, Clone)]
@@ -50,7 +51,7 @@ pub struct BenchOptions {
 
 /// What a run is made with: a resume or a merge must match it exactly.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct BenchConfig {
+pub struct BenchConfig {
     task: Task,
     learners: Vec<String>,
     crate_version: String,
@@ -60,7 +61,7 @@ struct BenchConfig {
 /// What one job produces, by kind of task.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-enum JobOut {
+pub enum JobOut {
     /// An epoch of the section 3.4 protocol.
     Sim(EpochResult),
     /// A laboratory run's trials.
@@ -74,7 +75,7 @@ enum Kind {
 }
 
 /// Everything a run of `task` needs before its jobs start.
-struct Plan {
+pub struct Plan {
     task: Task,
     config: BenchConfig,
     learners: Vec<LearnerSpec>,
@@ -86,29 +87,12 @@ struct Plan {
     replays: Option<ReplayOptions>,
 }
 
-const CONFIG_FIELDS: &str = "task definition, learners or graspbench version";
-
 /// Runs `learners` on `task` and writes `summary.json`, `trials.csv` (completed epochs),
 /// `task.json`, `manifest.json` and each child learner's stderr under `logs/` into the run
 /// folder, atomically. `progress` is called once per interaction (laboratory: per trial). A
 /// failed epoch is recorded, never fatal: check [`BenchSummary::failed_epochs`].
 pub fn run_bench(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, progress: &(dyn Fn() + Sync)) -> Result<BenchSummary> {
-    let lock = OutputLock::acquire(&options.out)?;
-    let pool = thread_pool(options.threads)?;
-    let (plan, checkpoint) = prepare(task, learners, options, true)?;
-    let run = RunDir::with_lock(lock)?;
-    let started = Instant::now();
-    let (results, resumed) = pool.install(|| execute(&plan, &checkpoint, None, progress))?;
-    let results: Vec<JobResult<JobOut>> = results.into_iter().flatten().collect();
-    let wall_s = started.elapsed().as_secs_f64();
-    let timing = Timing { wall_s, resumed, threads: pool.current_num_threads(), merged_shards: 0 };
-    let summary = write_run(&plan, results, &run, timing)?;
-    copy_logs(&checkpoint.dir().join("logs"), &run.path().join("logs"))?;
-    run.commit()?;
-    if summary.failed_epochs() == 0 {
-        checkpoint.remove()?;
-    }
-    Ok(summary)
+    run_study(&BenchStudy::new(task, learners, options)?, &place(options), progress)
 }
 
 /// Runs shard `shard` of the run [`run_bench`] would make and writes its shard folder
@@ -121,12 +105,7 @@ pub fn run_bench_shard(
     shard: Shard,
     progress: &(dyn Fn() + Sync),
 ) -> Result<ShardReport> {
-    let lock = OutputLock::acquire(&options.out)?;
-    let pool = thread_pool(options.threads)?;
-    let (plan, checkpoint) = prepare(task, learners, options, true)?;
-    let run = RunDir::with_lock(lock)?;
-    let head = ShardHead { study: StudyKind::Bench, config: &plan.config, shard, seed: task.seed() };
-    run_shard(&head, &plan, checkpoint, run, &pool, progress)
+    run_study_shard(&BenchStudy::new(task, learners, options)?, &place(options), shard, progress)
 }
 
 /// Merges shard folders of one benchmark run into the run folder at `out`: the same
@@ -134,54 +113,123 @@ pub fn run_bench_shard(
 /// writes. A shard of another configuration, a shard given twice, a missing shard or a shard
 /// that lacks one of its jobs is an error naming it.
 pub fn merge_bench(shards: &[PathBuf], out: &Path) -> Result<BenchSummary> {
-    let set: ShardSet<BenchConfig> = ShardSet::read(shards, StudyKind::Bench)?;
-    let config = set.config().clone();
-    let learners = config
-        .learners
-        .iter()
-        .map(|key| LearnerSpec::parse(key).map_err(|e| Error::Results { path: set.first_dir().to_path_buf(), reason: e.to_string() }))
-        .collect::<Result<Vec<_>>>()?;
-    let lock = OutputLock::acquire(out)?;
-    let plan = plan(&config.task, &learners, false)?;
-    set.check_build(&Build { crate_version: config.crate_version.clone(), commit: config.commit.clone() })?;
-    let results = set.collect(&plan, true)?;
-    let run = RunDir::with_lock(lock)?;
-    // The shards' summed wall time: attempts per second of one shard's worth of machine.
-    let summary = write_run(&plan, results, &run, Timing { wall_s: set.wall_s(), resumed: 0, threads: 1, merged_shards: set.len() })?;
-    for dir in set.dirs() {
-        copy_logs(&dir.join("logs"), &run.path().join("logs"))?;
-    }
-    run.commit()?;
-    Ok(summary)
+    merge_study::<BenchStudy>(shards, out)
 }
 
-/// Checks the configuration, opens the checkpoint and plans the jobs.
-fn prepare(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, load_objects: bool) -> Result<(Plan, CheckpointDir)> {
-    let mut plan = plan(task, learners, load_objects)?;
-    if let Some(replays) = &options.replays {
-        if matches!(plan.kind, Kind::Sim { physics: None, .. }) {
-            return Err(needs_physics(&format!("task {}", task.id)));
-        }
-        replays.check()?;
-        plan.replays = Some(replays.clone());
+fn place(options: &BenchOptions) -> RunPlace {
+    RunPlace { out: options.out.clone(), threads: options.threads, resume: options.resume }
+}
+
+/// A benchmark as the run layer runs it: the task and learners (its configuration), how
+/// child learners are hosted, and which trials are recorded.
+pub struct BenchStudy {
+    config: BenchConfig,
+    task: Task,
+    learners: Vec<LearnerSpec>,
+    learner_timeout: Duration,
+    replays: Option<ReplayOptions>,
+    /// Whether the jobs load the task's objects (a merge runs none).
+    load_objects: bool,
+}
+
+impl BenchStudy {
+    fn new(task: &Task, learners: &[LearnerSpec], options: &BenchOptions) -> Result<Self> {
+        Ok(BenchStudy {
+            config: bench_config(task, learners),
+            task: task.clone(),
+            learners: learners.to_vec(),
+            learner_timeout: options.learner_timeout,
+            replays: options.replays.clone(),
+            load_objects: true,
+        })
     }
-    let checkpoint = CheckpointDir::open(&options.out, &plan.config, options.resume, CONFIG_FIELDS)?;
-    let settings =
-        RunSettings { task: Some(task.id.clone()), timeout: options.learner_timeout, stderr_dir: Some(checkpoint.dir().join("logs")) };
-    plan.learners = plan.learners.into_iter().map(|l| l.with_settings(settings.clone())).collect();
-    Ok((plan, checkpoint))
+}
+
+impl Study for BenchStudy {
+    type Config = BenchConfig;
+    type Out = JobOut;
+    type Jobs<'a> = Plan;
+    type Output = BenchSummary;
+    const KIND: &'static str = "bench";
+    const SHARD_STUDY: &'static str = "bench-shard";
+    const COMMAND: &'static str = "bench";
+    const CONFIG_FIELDS: &'static str = "task definition, learners or graspbench version";
+    const RESUMABLE: bool = true;
+    const KEEPS_FAILURES: bool = true;
+
+    fn check(&self) -> Result<()> {
+        check(&self.task, &self.learners)?;
+        let Some(replays) = &self.replays else { return Ok(()) };
+        if matches!(&self.task.study, TaskStudy::Sim { oracle, .. } if oracle.physics().is_none()) {
+            return Err(needs_physics(&format!("task {}", self.task.id)));
+        }
+        replays.check()
+    }
+
+    fn config(&self) -> &BenchConfig {
+        &self.config
+    }
+
+    fn from_config(config: BenchConfig) -> Result<Self> {
+        let learners = config
+            .learners
+            .iter()
+            .map(|key| {
+                LearnerSpec::parse(key).map_err(|e| Error::InvalidParam {
+                    name: "learner".into(),
+                    value: key.clone(),
+                    expected: e.to_string(),
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let task = config.task.clone();
+        Ok(BenchStudy { config, task, learners, learner_timeout: Duration::ZERO, replays: None, load_objects: false })
+    }
+
+    fn build(config: &BenchConfig) -> Build {
+        Build { crate_version: config.crate_version.clone(), commit: config.commit.clone() }
+    }
+
+    fn seed(&self) -> u64 {
+        self.task.seed()
+    }
+
+    fn jobs(&self, logs: Option<&Path>) -> Result<Plan> {
+        let mut plan = plan(&self.task, &self.learners, self.load_objects)?;
+        plan.replays = self.replays.clone();
+        let settings =
+            HostSettings { task: Some(self.task.id.clone()), timeout: self.learner_timeout, stderr_dir: logs.map(Path::to_path_buf) };
+        plan.learners = plan.learners.into_iter().map(|l| l.with_settings(settings.clone())).collect();
+        Ok(plan)
+    }
+
+    fn write(&self, results: Vec<JobResult<JobOut>>, run: RunDir, made: &RunMade) -> Result<BenchSummary> {
+        let plan = plan(&self.task, &self.learners, false)?;
+        // A merge's wall time is the shards' summed: attempts per second of one shard's worth of machine.
+        let summary = write_run(&plan, results, &run, made)?;
+        for dir in &made.logs {
+            copy_logs(dir, &run.path().join("logs"))?;
+        }
+        run.commit()?;
+        Ok(summary)
+    }
+}
+
+/// What a run of `learners` on `task` is made with.
+fn bench_config(task: &Task, learners: &[LearnerSpec]) -> BenchConfig {
+    let build = Build::current();
+    BenchConfig {
+        task: task.clone(),
+        learners: learners.iter().map(|l| l.key().to_string()).collect(),
+        crate_version: build.crate_version,
+        commit: build.commit,
+    }
 }
 
 /// The run's configuration, its job list (learner-major) and how its jobs run.
 fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Plan> {
     check(task, learners)?;
-    let build = Build::current();
-    let config = BenchConfig {
-        task: task.clone(),
-        learners: learners.iter().map(|l| l.key().to_string()).collect(),
-        crate_version: build.crate_version,
-        commit: build.commit,
-    };
+    let config = bench_config(task, learners);
     let jobs: Vec<(usize, u32)> = (0..learners.len()).flat_map(|l| (0..task.epochs() as u32).map(move |e| (l, e))).collect();
     let names = jobs.iter().map(|&(l, e)| format!("l{l}-e{e}")).collect();
     let kind = match (&task.study, task.sim_study()) {
@@ -304,19 +352,10 @@ impl Kind {
     }
 }
 
-/// How a run's results were timed: its wall time, epochs resumed from a checkpoint, threads,
-/// and the shards a merge joined (0: one process).
-struct Timing {
-    wall_s: f64,
-    resumed: usize,
-    threads: usize,
-    merged_shards: usize,
-}
-
 /// Scores the jobs' results and writes `trials.csv`, `summary.json`, `task.json` and
 /// `manifest.json` into `run`.
-fn write_run(plan: &Plan, results: Vec<JobResult<JobOut>>, run: &RunDir, timing: Timing) -> Result<BenchSummary> {
-    let Timing { wall_s, resumed, threads, merged_shards } = timing;
+fn write_run(plan: &Plan, results: Vec<JobResult<JobOut>>, run: &RunDir, made: &RunMade) -> Result<BenchSummary> {
+    let RunMade { wall_s, resumed_jobs: resumed, threads, merged_shards, .. } = *made;
     let mut failures: BTreeMap<String, Vec<FailedEpoch>> = BTreeMap::new();
     for (&(l, epoch), r) in plan.jobs.iter().zip(&results) {
         if let Err(error) = r {

@@ -1,17 +1,18 @@
 //! The cross-check of physics against the kinematic model, from options to a committed run
 //! folder (`rows.csv`, `summary.json`, `REPORT.md`).
 
-use super::shard::{open_shard, run_shard, Build, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
-use super::{thread_pool, Shard};
+use super::build::Build;
+use super::jobs::{JobResult, Jobs, Shard};
+use super::runner::{merge_study, run_study, run_study_shard, RunPlace};
+use super::shard::ShardReport;
+use super::study::{finished, RunMade, Study};
 use crate::error::Result;
-use crate::experiment::{cross_check, summarize_cross_check, BandSummary, CrossCheckRow, CrossCheckTrials};
-use crate::files::OutputLock;
+use crate::experiment::{summarize_cross_check, BandSummary, CrossCheckRow, CrossCheckTrials};
 use crate::report::crosscheck::{crosscheck_report, write_crosscheck_rows, CrossCheckConfig};
 use crate::report::RunDir;
 use crate::scene::{Mount, SceneSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// The bands of φ the cross-check compares, degrees.
 pub const BANDS: [[f64; 2]; 2] = [[0.0, 45.0], [45.0, 90.0]];
@@ -53,12 +54,7 @@ pub struct CrossCheckRunOutput {
 /// Runs the cross-check in scene `spec` and writes its run folder. `tick` is called after
 /// every trial.
 pub fn run_crosscheck(spec: &SceneSpec, options: &CrossCheckRunOptions, tick: &(dyn Fn() + Sync)) -> Result<CrossCheckRunOutput> {
-    let config = CrossCheckShardConfig::new(spec, options)?;
-    let pool = thread_pool(options.threads)?;
-    let threads = pool.current_num_threads();
-    let started = Instant::now();
-    let rows = pool.install(|| cross_check(spec, options.mount, options.per_band, &BANDS, options.seed, tick));
-    write_crosscheck(&config, &rows, RunDir::create(&options.out)?, started.elapsed().as_secs_f64(), threads)
+    run_study(&CrossCheckStudy::new(spec, options)?, &place(options), tick)
 }
 
 /// Runs shard `shard` of the cross-check into a shard folder at `options.out` (resumable
@@ -69,28 +65,72 @@ pub fn run_crosscheck_shard(
     shard: Shard,
     tick: &(dyn Fn() + Sync),
 ) -> Result<ShardReport> {
-    let config = CrossCheckShardConfig::new(spec, options)?;
-    let fields = "scene, mount, trials per band or seed";
-    let (run, pool, checkpoint) = open_shard(&options.out, options.threads, &config, shard, options.resume, fields)?;
-    let jobs = CrossCheckJobs::new(&config);
-    let head = ShardHead { study: StudyKind::CrossCheck, config: &config, shard, seed: options.seed };
-    run_shard(&head, &jobs, checkpoint, run, &pool, tick)
+    run_study_shard(&CrossCheckStudy::new(spec, options)?, &place(options), shard, tick)
 }
 
 /// Merges the shard folders of one cross-check into the run folder at `out`: the one
 /// [`run_crosscheck`] writes (timing aside).
 pub fn merge_crosscheck(shards: &[PathBuf], out: &Path) -> Result<CrossCheckRunOutput> {
-    let set: ShardSet<CrossCheckShardConfig> = ShardSet::read(shards, StudyKind::CrossCheck)?;
-    let config = set.config().clone();
-    set.check_build(&config.build)?;
-    let lock = OutputLock::acquire(out)?;
-    let rows = set.collect_done(&CrossCheckJobs::new(&config))?;
-    write_crosscheck(&config, &rows, RunDir::with_lock(lock)?, set.wall_s(), 1)
+    merge_study::<CrossCheckStudy>(shards, out)
+}
+
+fn place(options: &CrossCheckRunOptions) -> RunPlace {
+    RunPlace { out: options.out.clone(), threads: options.threads, resume: options.resume }
+}
+
+/// The cross-check as the run layer runs it: its configuration is all it needs.
+pub struct CrossCheckStudy {
+    config: CrossCheckShardConfig,
+}
+
+impl CrossCheckStudy {
+    fn new(spec: &SceneSpec, options: &CrossCheckRunOptions) -> Result<Self> {
+        Ok(CrossCheckStudy { config: CrossCheckShardConfig::new(spec, options)? })
+    }
+}
+
+impl Study for CrossCheckStudy {
+    type Config = CrossCheckShardConfig;
+    type Out = CrossCheckRow;
+    type Jobs<'a> = CrossCheckJobs;
+    type Output = CrossCheckRunOutput;
+    const KIND: &'static str = "crosscheck";
+    const SHARD_STUDY: &'static str = "crosscheck-shard";
+    const COMMAND: &'static str = "crosscheck";
+    const CONFIG_FIELDS: &'static str = "scene, mount, trials per band or seed";
+
+    fn check(&self) -> Result<()> {
+        Ok(())
+    }
+
+    fn config(&self) -> &CrossCheckShardConfig {
+        &self.config
+    }
+
+    fn from_config(config: CrossCheckShardConfig) -> Result<Self> {
+        Ok(CrossCheckStudy { config })
+    }
+
+    fn build(config: &CrossCheckShardConfig) -> Build {
+        config.build.clone()
+    }
+
+    fn seed(&self) -> u64 {
+        self.config.seed
+    }
+
+    fn jobs(&self, _logs: Option<&Path>) -> Result<CrossCheckJobs> {
+        Ok(CrossCheckJobs::new(&self.config))
+    }
+
+    fn write(&self, results: Vec<JobResult<CrossCheckRow>>, run: RunDir, made: &RunMade) -> Result<CrossCheckRunOutput> {
+        write_crosscheck(&self.config, &finished(results), run, made.wall_s, made.threads)
+    }
 }
 
 /// A cross-check's configuration, which every shard of it shares.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct CrossCheckShardConfig {
+pub struct CrossCheckShardConfig {
     scene: SceneSpec,
     /// Where the scene came from, for the report.
     scene_label: String,
@@ -117,7 +157,7 @@ impl CrossCheckShardConfig {
 }
 
 /// The cross-check's trials as shard jobs (`t<k>`).
-struct CrossCheckJobs {
+pub struct CrossCheckJobs {
     trials: CrossCheckTrials,
     names: Vec<String>,
 }

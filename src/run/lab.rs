@@ -4,13 +4,14 @@
 //! killed run leaves only the hidden checkpoint, and `--resume` finishes it with the results
 //! an uninterrupted run writes, because every job is deterministic from (seed, object, run).
 
-use super::checkpoint::CheckpointDir;
+use super::build::Build;
+use super::jobs::{JobResult, Jobs, Shard};
 use super::replays::{run_replayed, ReplayOptions};
-use super::shard::{all_done, execute, open_shard, run_shard, Build, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
-use super::{thread_pool, Shard};
+use super::runner::{merge_study, run_study, run_study_shard, RunPlace};
+use super::shard::ShardReport;
+use super::study::{finished, RunMade, Study};
 use crate::error::{Error, Result};
 use crate::experiment::{summarize_lab, LabJob, LabStudy, LabSummary, LabTrial};
-use crate::files::OutputLock;
 use crate::objects::TableObject;
 use crate::oracle::PhysicsOracle;
 use crate::report::replays::ReplayJob;
@@ -18,7 +19,6 @@ use crate::report::{lab_report, write_lab_figures, write_lab_trials_csv, InputSo
 use crate::scene::SceneSpec;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Where and how to run.
 #[derive(Debug, Clone)]
@@ -51,7 +51,7 @@ pub struct LabRunOutput {
 /// What a checkpoint was made with: a resume must match it exactly, down to the program that
 /// wrote it and the objects' shapes and materials.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct CheckpointConfig {
+pub struct CheckpointConfig {
     study: LabStudy,
     scene: SceneSpec,
     objects: Vec<String>,
@@ -73,7 +73,7 @@ fn job_name(job: &LabJob) -> String {
 }
 
 /// A laboratory study's jobs: one condition's run on one object each, object-major.
-struct LabJobs<'a> {
+pub struct LabJobs<'a> {
     study: &'a LabStudy,
     oracle: PhysicsOracle,
     /// The objects (empty in a merge, which runs nothing).
@@ -132,22 +132,9 @@ impl Jobs for LabJobs<'_> {
 /// A laboratory shard's configuration: the run's, and where its inputs came from (the
 /// merged manifest names them).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct LabShardConfig {
+pub struct LabShardConfig {
     run: CheckpointConfig,
     inputs: InputSources,
-}
-
-/// What a run writes besides its trials: the configuration and timing.
-struct LabWrite<'a> {
-    config: &'a CheckpointConfig,
-    inputs: &'a InputSources,
-    wall_s: f64,
-    threads: usize,
-    ran_trials: usize,
-    resumed_jobs: usize,
-    /// The shards a merge joined (0: one process).
-    merged_shards: usize,
-    started: Instant,
 }
 
 fn checkpoint_config(study: &LabStudy, spec: &SceneSpec, objects: &[TableObject]) -> CheckpointConfig {
@@ -162,8 +149,6 @@ fn checkpoint_config(study: &LabStudy, spec: &SceneSpec, objects: &[TableObject]
     }
 }
 
-const CONFIG_FIELDS: &str = "seed, runs, trials, scene or objects";
-
 /// Runs the study on `objects` in scene `spec`, checkpointing each job, then writes
 /// `trials.csv`, `summary.json`, the figures, `REPORT.md` and `manifest.json` into
 /// `options.out` atomically. `tick` is called after every trial.
@@ -174,32 +159,7 @@ pub fn run_lab(
     options: &LabRunOptions,
     tick: &(dyn Fn() + Sync),
 ) -> Result<LabRunOutput> {
-    validate(study, spec, objects, options)?;
-    // Locked before the checkpoint is touched: a second run for this folder stops here.
-    let lock = OutputLock::acquire(&options.out)?;
-    let started = Instant::now();
-    let pool = thread_pool(options.threads)?;
-    let config = checkpoint_config(study, spec, objects);
-    let checkpoint = CheckpointDir::open(&options.out, &config, options.resume, CONFIG_FIELDS)?;
-    let jobs = LabJobs::new(study, spec, objects, objects.len(), options.replays.as_ref());
-    let ran_started = Instant::now();
-    let (results, resumed_jobs) = pool.install(|| execute(&jobs, &checkpoint, None, tick))?;
-    let wall_s = ran_started.elapsed().as_secs_f64();
-    let per_job = all_done(results, &jobs.names)?;
-    let ran_trials = (per_job.len() - resumed_jobs) * study.trials;
-    let write = LabWrite {
-        config: &config,
-        inputs: &options.inputs,
-        wall_s,
-        threads: pool.current_num_threads(),
-        ran_trials,
-        resumed_jobs,
-        merged_shards: 0,
-        started,
-    };
-    let output = write_lab(study, per_job, RunDir::with_lock(lock)?, &write)?;
-    checkpoint.remove()?;
-    Ok(output)
+    run_study(&LabRunStudy::new(study, spec, objects, options), &place(options), tick)
 }
 
 /// Runs shard `shard` of the run [`run_lab`] would make into a shard folder at
@@ -212,67 +172,106 @@ pub fn run_lab_shard(
     shard: Shard,
     tick: &(dyn Fn() + Sync),
 ) -> Result<ShardReport> {
-    validate(study, spec, objects, options)?;
-    let config = LabShardConfig { run: checkpoint_config(study, spec, objects), inputs: options.inputs.clone() };
-    let (run, pool, checkpoint) = open_shard(&options.out, options.threads, &config, shard, options.resume, CONFIG_FIELDS)?;
-    let jobs = LabJobs::new(study, spec, objects, objects.len(), options.replays.as_ref());
-    let head = ShardHead { study: StudyKind::Lab, config: &config, shard, seed: study.seed };
-    run_shard(&head, &jobs, checkpoint, run, &pool, tick)
+    run_study_shard(&LabRunStudy::new(study, spec, objects, options), &place(options), shard, tick)
 }
 
 /// Merges the shard folders of one laboratory run into the run folder at `out`: the one
 /// [`run_lab`] writes (timing aside).
 pub fn merge_lab(shards: &[PathBuf], out: &Path) -> Result<LabRunOutput> {
-    let started = Instant::now();
-    let set: ShardSet<LabShardConfig> = ShardSet::read(shards, StudyKind::Lab)?;
-    let config = set.config().clone();
-    set.check_build(&Build { crate_version: config.run.crate_version.clone(), commit: config.run.commit.clone() })?;
-    let lock = OutputLock::acquire(out)?;
-    let study = &config.run.study;
-    let jobs = LabJobs::new(study, &config.run.scene, &[], config.run.objects.len(), None);
-    let per_job = set.collect_done(&jobs)?;
-    let ran_trials = per_job.iter().map(Vec::len).sum();
-    let write = LabWrite {
-        config: &config.run,
-        inputs: &config.inputs,
-        wall_s: set.wall_s(),
-        threads: 1,
-        ran_trials,
-        resumed_jobs: 0,
-        merged_shards: set.len(),
-        started,
-    };
-    write_lab(study, per_job, RunDir::with_lock(lock)?, &write)
+    merge_study::<LabRunStudy>(shards, out)
+}
+
+fn place(options: &LabRunOptions) -> RunPlace {
+    RunPlace { out: options.out.clone(), threads: options.threads, resume: options.resume }
+}
+
+/// The laboratory experiment as the run layer runs it: its configuration, the objects it
+/// grasps (none in a merge) and the trials it records.
+pub struct LabRunStudy {
+    config: LabShardConfig,
+    objects: Vec<TableObject>,
+    replays: Option<ReplayOptions>,
+}
+
+impl LabRunStudy {
+    fn new(study: &LabStudy, spec: &SceneSpec, objects: &[TableObject], options: &LabRunOptions) -> Self {
+        let config = LabShardConfig { run: checkpoint_config(study, spec, objects), inputs: options.inputs.clone() };
+        LabRunStudy { config, objects: objects.to_vec(), replays: options.replays.clone() }
+    }
+}
+
+impl Study for LabRunStudy {
+    type Config = LabShardConfig;
+    type Out = Vec<LabTrial>;
+    type Jobs<'a> = LabJobs<'a>;
+    type Output = LabRunOutput;
+    const KIND: &'static str = "lab";
+    const SHARD_STUDY: &'static str = "lab-shard";
+    const COMMAND: &'static str = "paper lab";
+    const CONFIG_FIELDS: &'static str = "seed, runs, trials, scene or objects";
+    const RESUMABLE: bool = true;
+
+    fn check(&self) -> Result<()> {
+        let run = &self.config.run;
+        validate(&run.study, &run.scene, &self.objects, self.replays.as_ref())
+    }
+
+    fn config(&self) -> &LabShardConfig {
+        &self.config
+    }
+
+    fn from_config(config: LabShardConfig) -> Result<Self> {
+        Ok(LabRunStudy { config, objects: Vec::new(), replays: None })
+    }
+
+    fn build(config: &LabShardConfig) -> Build {
+        Build { crate_version: config.run.crate_version.clone(), commit: config.run.commit.clone() }
+    }
+
+    fn seed(&self) -> u64 {
+        self.config.run.study.seed
+    }
+
+    fn jobs(&self, _logs: Option<&Path>) -> Result<LabJobs<'_>> {
+        let run = &self.config.run;
+        Ok(LabJobs::new(&run.study, &run.scene, &self.objects, run.objects.len(), self.replays.as_ref()))
+    }
+
+    fn write(&self, results: Vec<JobResult<Vec<LabTrial>>>, run: RunDir, made: &RunMade) -> Result<LabRunOutput> {
+        write_lab(&self.config, finished(results), run, made)
+    }
 }
 
 /// Summarises the jobs' trials (in job order) and writes the run folder.
-fn write_lab(study: &LabStudy, per_job: Vec<Vec<LabTrial>>, run: RunDir, w: &LabWrite) -> Result<LabRunOutput> {
-    let trials: Vec<LabTrial> = per_job.into_iter().flatten().collect();
-    let mut summary = summarize_lab(study, &w.config.objects, &trials, w.wall_s, w.threads);
+fn write_lab(config: &LabShardConfig, per_job: Vec<Vec<LabTrial>>, run: RunDir, made: &RunMade) -> Result<LabRunOutput> {
+    let study = &config.run.study;
     // Throughput of this session only: resumed jobs took no time here.
-    summary.trials_per_s = w.ran_trials as f64 / w.wall_s.max(1e-9);
-    summary.resumed_jobs = w.resumed_jobs;
-    summary.merged_shards = w.merged_shards;
+    let ran_trials = (per_job.len() - made.resumed_jobs) * study.trials;
+    let trials: Vec<LabTrial> = per_job.into_iter().flatten().collect();
+    let mut summary = summarize_lab(study, &config.run.objects, &trials, made.wall_s, made.threads);
+    summary.trials_per_s = ran_trials as f64 / made.wall_s.max(1e-9);
+    summary.resumed_jobs = made.resumed_jobs;
+    summary.merged_shards = made.merged_shards;
     write_lab_trials_csv(&run.path().join("trials.csv"), &trials)?;
     run.write_json("summary.json", &summary)?;
     let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];
     files.extend(write_lab_figures(run.path(), &summary, &trials)?);
     run.write_text("REPORT.md", &lab_report(&summary, &trials, &files))?;
     files.extend(["REPORT.md".to_string(), "manifest.json".to_string()]);
-    let manifest =
-        Manifest::new("lab", w.config, study.seed, w.threads, w.started.elapsed().as_secs_f64(), files.clone()).with_inputs(w.inputs);
+    let elapsed = made.started.elapsed().as_secs_f64();
+    let manifest = Manifest::new("lab", &config.run, study.seed, made.threads, elapsed, files.clone()).with_inputs(&config.inputs);
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
-    Ok(LabRunOutput { path, summary, files, resumed_jobs: w.resumed_jobs })
+    Ok(LabRunOutput { path, summary, files, resumed_jobs: made.resumed_jobs })
 }
 
 /// Rejects configurations that cannot run: the study's own parameters and scene, the
 /// replays asked for, then the objects (at least one, each once, with random streams of
 /// their own).
-fn validate(study: &LabStudy, spec: &SceneSpec, objects: &[TableObject], options: &LabRunOptions) -> Result<()> {
+fn validate(study: &LabStudy, spec: &SceneSpec, objects: &[TableObject], replays: Option<&ReplayOptions>) -> Result<()> {
     study.check()?;
     study.check_scene(spec)?;
-    if let Some(replays) = &options.replays {
+    if let Some(replays) = replays {
         replays.check()?;
     }
     let bad = |value: String, expected: &str| Err(Error::InvalidParam { name: "objects".into(), value, expected: expected.into() });

@@ -1,61 +1,55 @@
-//! The run layer: from a whole configuration to a committed run folder. Each entry point
-//! checks the configuration first (every parameter by the `check()` of the type that owns
-//! it, so a bad value fails before any work and names the field), builds the one thread pool
-//! ([`thread_pool`]), runs the study's jobs on it, checkpoints where a study is long
-//! ([`run_lab`]), and hands the results to [`crate::report`] to be written atomically.
+//! The run layer: from a whole configuration to a committed run folder, for every study in
+//! one shape. A study implements [`Study`] (its configuration and `check()`, its [`Jobs`],
+//! how their results are summarised and written, its kind); [`run_study`] checks it, locks
+//! the folder, builds the one thread pool ([`thread_pool`]), runs the jobs on it (checkpointed
+//! when the study is resumable) and hands the results to the study's writer, which writes
+//! through [`crate::report`] atomically. [`run_study_shard`] runs one shard of the jobs into a
+//! shard folder and [`merge_study`] joins a complete set; `graspbench merge` finds the study
+//! by the kind its shards name, in one [`Registry`].
 //!
-//! The command line only parses arguments into these options and prints what comes back;
-//! the studies in [`crate::experiment`] only compute.
+//! Each study's file holds its `Study` and the entry points that build it (`run_sim`,
+//! `run_sim_shard`, `merge_sim`, …). The command line only parses arguments into these
+//! options and prints what comes back; the studies in [`crate::experiment`] only compute.
 
-pub use bench::{merge_bench, run_bench, run_bench_shard, BenchOptions};
+pub use bench::{merge_bench, run_bench, run_bench_shard, BenchOptions, BenchStudy};
+pub use build::Build;
 pub use checkpoint::CheckpointDir;
-pub use crosscheck::{merge_crosscheck, run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, CrossCheckRunOutput, BANDS};
-pub use lab::{merge_lab, run_lab, run_lab_shard, LabRunOptions, LabRunOutput};
-pub use perception::{run_perception, PerceptionRunOptions, PerceptionRunOutput};
+pub use crosscheck::{
+    merge_crosscheck, run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, CrossCheckRunOutput, CrossCheckStudy, BANDS,
+};
+pub use jobs::{JobResult, Jobs, Shard};
+pub use lab::{merge_lab, run_lab, run_lab_shard, LabRunOptions, LabRunOutput, LabRunStudy};
+pub use perception::{run_perception, run_perception_shard, PerceptionRunOptions, PerceptionRunOutput, PerceptionRunStudy};
 pub use physics_check::{run_physics_check, PhysicsCheckRunOptions, PhysicsCheckRunOutput};
+pub use registry::{Merged, Registry};
 pub use replays::ReplayOptions;
-pub use shard::{machine_type, shard_machines, shard_study, Build, Shard, ShardReport, StudyKind};
-pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput};
+pub use runner::{merge_study, run_study, run_study_shard, RunPlace};
+pub use shard::{machine_type, shard_machines, shard_study, ShardReport};
+pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput, SimRunStudy};
+pub use study::{finished, RunMade, Study};
 
 mod bench;
+mod build;
 mod checkpoint;
 mod crosscheck;
+mod jobs;
 mod lab;
 mod perception;
 mod physics_check;
+mod registry;
 mod replays;
+mod runner;
 mod shard;
 mod sim;
+mod study;
 
 use crate::error::{Error, Result};
-use crate::experiment::BenchSummary;
 use std::path::{Path, PathBuf};
 
-/// What a merge wrote, by study.
-#[derive(Debug, Clone)]
-pub enum Merged {
-    /// A benchmark run's summary.
-    Bench(Box<BenchSummary>),
-    /// A simulation run.
-    Sim(Box<SimRunOutput>),
-    /// A laboratory run.
-    Lab(Box<LabRunOutput>),
-    /// A cross-check.
-    CrossCheck(Box<CrossCheckRunOutput>),
-}
-
-/// Merges the shard folders of one sharded run, of any study (each `shard.json` says which),
-/// into the run folder at `out` that the unsharded run writes.
+/// Merges the shard folders of one sharded run, of any of graspbench's studies (each
+/// `shard.json` says which), into the run folder at `out` that the unsharded run writes.
 pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Merged> {
-    let Some(first) = shards.first() else {
-        return Err(Error::InvalidParam { name: "shards".into(), value: "none".into(), expected: "at least one shard folder".into() });
-    };
-    Ok(match shard_study(first)? {
-        StudyKind::Bench => Merged::Bench(Box::new(merge_bench(shards, out)?)),
-        StudyKind::Sim => Merged::Sim(Box::new(merge_sim(shards, out)?)),
-        StudyKind::Lab => Merged::Lab(Box::new(merge_lab(shards, out)?)),
-        StudyKind::CrossCheck => Merged::CrossCheck(Box::new(merge_crosscheck(shards, out)?)),
-    })
+    Registry::builtin().merge(shards, out)
 }
 
 /// A rayon pool of `threads` workers (0: one per core). Every study runs on one, built here

@@ -14,101 +14,16 @@
 //! one configuration's complete set with every job exactly once, and hands each study the
 //! results in job order, from which it writes the run folder its unsharded run writes.
 
+use super::build::Build;
 use super::checkpoint::CheckpointDir;
-use super::thread_pool;
+use super::jobs::{JobResult, Jobs, Shard};
 use crate::error::{Error, Result};
-use crate::files::OutputLock;
 use crate::report::{Manifest, RunDir};
-use rayon::prelude::*;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
-
-/// One part of a run split across machines: shard `index` of `count` (0-based) runs the jobs
-/// whose position in the run's job list is `index` modulo `count`, so shards are balanced and
-/// their jobs depend only on the configuration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// This shard, from 0.
-    pub index: usize,
-    /// How many shards the run is split into.
-    pub count: usize,
-}
-
-impl Shard {
-    /// Parses `I/N` (0 ≤ I < N).
-    ///
-    /// ```
-    /// use graspbench::run::Shard;
-    /// assert_eq!(Shard::parse("2/4").unwrap(), Shard { index: 2, count: 4 });
-    /// assert_eq!(Shard::parse("4/4").unwrap_err(), "shard '4/4': the index must be below the count (0/4 … 3/4)");
-    /// ```
-    pub fn parse(text: &str) -> std::result::Result<Shard, String> {
-        let bad = |why: &str| format!("shard '{text}': {why}");
-        let (i, n) = text.split_once('/').ok_or_else(|| bad("expected I/N, e.g. 0/4"))?;
-        let index: usize = i.trim().parse().map_err(|_| bad("I is not a whole number"))?;
-        let count: usize = n.trim().parse().map_err(|_| bad("N is not a whole number"))?;
-        if count == 0 {
-            return Err(bad("N must be at least 1"));
-        }
-        if index >= count {
-            return Err(bad(&format!("the index must be below the count (0/{count} … {}/{count})", count - 1)));
-        }
-        Ok(Shard { index, count })
-    }
-
-    /// Whether the job at position `k` of the run's job list is this shard's.
-    pub fn owns(&self, k: usize) -> bool {
-        k % self.count == self.index
-    }
-}
-
-impl std::fmt::Display for Shard {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
-
-/// Which study a shard folder holds (`shard.json`'s `study`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StudyKind {
-    /// `graspbench bench` (shards written before the field existed are benchmarks).
-    #[default]
-    Bench,
-    /// `graspbench paper sim`, either oracle.
-    Sim,
-    /// `graspbench paper lab`.
-    Lab,
-    /// `graspbench crosscheck`.
-    #[serde(rename = "crosscheck")]
-    CrossCheck,
-}
-
-impl StudyKind {
-    /// The command that makes such shards, for messages.
-    pub fn command(self) -> &'static str {
-        match self {
-            StudyKind::Bench => "bench",
-            StudyKind::Sim => "paper sim",
-            StudyKind::Lab => "paper lab",
-            StudyKind::CrossCheck => "crosscheck",
-        }
-    }
-
-    /// The shard manifest's `study`.
-    fn manifest_study(self) -> &'static str {
-        match self {
-            StudyKind::Bench => "bench-shard",
-            StudyKind::Sim => "sim-shard",
-            StudyKind::Lab => "lab-shard",
-            StudyKind::CrossCheck => "crosscheck-shard",
-        }
-    }
-}
 
 /// What a finished shard holds.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,31 +38,13 @@ pub struct ShardReport {
     pub failed: Vec<String>,
 }
 
-/// The graspbench that made a run: a resume or a merge must be made by the same.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Build {
-    /// The crate version.
-    pub crate_version: String,
-    /// The git commit it was built from, when known.
-    pub commit: Option<String>,
-}
-
-impl Build {
-    /// This binary's.
-    pub fn current() -> Build {
-        Build {
-            crate_version: env!("CARGO_PKG_VERSION").to_string(),
-            commit: option_env!("GRASPBENCH_GIT_COMMIT").filter(|c| !c.is_empty()).map(String::from),
-        }
-    }
-}
-
 /// `shard.json`, the index of a shard folder.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(super) struct ShardFile<C> {
-    /// Which study.
-    #[serde(default)]
-    pub study: StudyKind,
+    /// Which study ([`super::Study::KIND`]; shards written before the field existed are
+    /// benchmarks').
+    #[serde(default = "bench_kind")]
+    pub study: String,
     /// The run's whole configuration.
     pub config: C,
     /// Which shard.
@@ -164,11 +61,16 @@ pub(super) struct ShardFile<C> {
     pub machine: String,
 }
 
+/// The kind of a shard that does not say (benchmark shards came first).
+fn bench_kind() -> String {
+    "bench".into()
+}
+
 /// Just the study and machine of a `shard.json`, to tell which merge reads it.
 #[derive(Deserialize)]
 struct StudyOnly {
-    #[serde(default)]
-    study: StudyKind,
+    #[serde(default = "bench_kind")]
+    study: String,
     #[serde(default)]
     machine: String,
 }
@@ -202,130 +104,43 @@ pub fn shard_machines(dirs: &[PathBuf]) -> Result<BTreeMap<String, Vec<PathBuf>>
     Ok(kinds)
 }
 
-/// One job's result: what it produced, or why it failed.
-pub(super) type JobResult<T> = std::result::Result<T, String>;
-
-/// Every job's result in job order (`None` for other shards' jobs), and how many were loaded
-/// from the checkpoint.
-pub(super) type Executed<T> = (Vec<Option<JobResult<T>>>, usize);
-
-/// A study's fixed list of independent jobs, as shards and checkpoints see it.
-pub(super) trait Jobs: Sync {
-    /// What one job produces (a job file's content).
-    type Out: Serialize + DeserializeOwned + Send;
-    /// The jobs' names in job order (job files are `<name>.toml`).
-    fn names(&self) -> &[String];
-    /// Runs job `k`, calling `progress` as it goes. An error fails this job only.
-    fn run(&self, k: usize, progress: &(dyn Fn() + Sync)) -> Result<Self::Out>;
-    /// Whether a stored result is the one job `k` of this run produces.
-    fn valid(&self, k: usize, out: &Self::Out) -> bool;
-    /// Progress ticks one finished job stands for (loaded jobs tick at once).
-    fn ticks(&self, out: &Self::Out) -> usize;
-}
-
-/// Runs (or loads from `checkpoint`) every job of `shard` (all without one), in job order,
-/// saving each into the checkpoint as it finishes; `None` for other shards' jobs. A job that
-/// fails is recorded, never fatal to the others; a checkpoint that cannot be written stops
-/// the run. Also returns how many jobs were loaded.
-pub(super) fn execute<J: Jobs>(
-    jobs: &J,
-    checkpoint: &CheckpointDir,
-    shard: Option<Shard>,
-    progress: &(dyn Fn() + Sync),
-) -> Result<Executed<J::Out>> {
-    let mine = |k: usize| shard.is_none_or(|s| s.owns(k));
-    let names = jobs.names();
-    let loaded: Vec<Option<J::Out>> =
-        (0..names.len()).map(|k| mine(k).then(|| checkpoint.load(&names[k], |o| jobs.valid(k, o))).flatten()).collect();
-    let resumed = loaded.iter().flatten().count();
-    for _ in 0..loaded.iter().flatten().map(|o| jobs.ticks(o)).sum::<usize>() {
-        progress();
-    }
-    let results = loaded
-        .into_par_iter()
-        .enumerate()
-        .map(|(k, loaded)| match loaded {
-            Some(done) => Ok(Some(Ok(done))),
-            None if !mine(k) => Ok(None),
-            None => match jobs.run(k, progress) {
-                Ok(done) => {
-                    checkpoint.save(&names[k], &done)?;
-                    Ok(Some(Ok(done)))
-                }
-                Err(e) => Ok(Some(Err(e.to_string()))),
-            },
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Ok((results, resumed))
-}
-
-/// The results of a whole (unsharded) run, or the first failure as the error.
-pub(super) fn all_done<T>(results: Vec<Option<JobResult<T>>>, names: &[String]) -> Result<Vec<T>> {
-    results
-        .into_iter()
-        .zip(names)
-        .map(|(r, name)| match r {
-            Some(Ok(out)) => Ok(out),
-            Some(Err(why)) => Err(Error::JobFailed { job: name.clone(), reason: why }),
-            None => Err(Error::JobFailed { job: name.clone(), reason: "it did not run".into() }),
-        })
-        .collect()
-}
-
 /// What identifies a shard's run: its study and configuration, and the seed for the manifest.
 pub(super) struct ShardHead<'a, C> {
-    /// Which study.
-    pub study: StudyKind,
+    /// Which study ([`super::Study::KIND`]).
+    pub kind: &'static str,
+    /// Its shard manifest's `study` ([`super::Study::SHARD_STUDY`]).
+    pub manifest_study: &'static str,
     /// The whole configuration (with [`Build`]).
     pub config: &'a C,
     /// Which shard.
     pub shard: Shard,
     /// Master seed, for the manifest.
     pub seed: u64,
+    /// Wall time of the shard's jobs, s.
+    pub wall_s: f64,
 }
 
-/// Starts a shard at `out`: locks the folder, builds the pool of `threads` and opens the
-/// checkpoint, which a resume must have made with the same `config` and shard (`fields`
-/// names, for the error, what the configuration holds).
-pub(super) fn open_shard<C: Serialize + DeserializeOwned + PartialEq + Clone>(
-    out: &Path,
-    threads: usize,
-    config: &C,
-    shard: Shard,
-    resume: bool,
-    fields: &str,
-) -> Result<(RunDir, rayon::ThreadPool, CheckpointDir)> {
-    let lock = OutputLock::acquire(out)?;
-    let pool = thread_pool(threads)?;
-    let checkpoint = CheckpointDir::open(out, &(config.clone(), shard), resume, fields)?;
-    Ok((RunDir::with_lock(lock)?, pool, checkpoint))
-}
-
-/// Runs `head.shard`'s jobs on `pool`, resuming what `checkpoint` holds, and commits the
-/// shard folder at `run`; the checkpoint is removed unless a job failed (so `--resume` reruns
-/// just those).
-pub(super) fn run_shard<C: Serialize + Sync, J: Jobs>(
+/// Writes the shard folder at `run` from its jobs' `results` (in job order, `None` for other
+/// shards' jobs) and the child learners' logs in `logs`, and commits it.
+pub(super) fn write_shard<C: Serialize, T: Serialize>(
     head: &ShardHead<C>,
-    jobs: &J,
-    checkpoint: CheckpointDir,
+    names: &[String],
+    results: Vec<Option<JobResult<T>>>,
+    logs: &Path,
     run: RunDir,
-    pool: &rayon::ThreadPool,
-    progress: &(dyn Fn() + Sync),
+    threads: usize,
 ) -> Result<ShardReport> {
-    let started = Instant::now();
-    let (results, _) = pool.install(|| execute(jobs, &checkpoint, Some(head.shard), progress))?;
-    let wall_s = started.elapsed().as_secs_f64();
     let store = CheckpointDir::at(run.path().join("jobs"))?;
     let mut file = ShardFile {
-        study: head.study,
+        study: head.kind.to_string(),
         config: head.config,
         shard: head.shard,
         done: vec![],
         failed: BTreeMap::new(),
-        wall_s,
+        wall_s: head.wall_s,
         machine: machine_type(),
     };
-    for (name, result) in jobs.names().iter().zip(results) {
+    for (name, result) in names.iter().zip(results) {
         match result {
             Some(Ok(out)) => {
                 store.save(name, &out)?;
@@ -338,19 +153,16 @@ pub(super) fn run_shard<C: Serialize + Sync, J: Jobs>(
         }
     }
     run.write_json("shard.json", &file)?;
-    copy_logs(&checkpoint.dir().join("logs"), &run.path().join("logs"))?;
+    copy_logs(logs, &run.path().join("logs"))?;
     let files = ["shard.json", "jobs/", "logs/", "manifest.json"].map(String::from).to_vec();
-    let manifest = Manifest::new(head.study.manifest_study(), head.config, head.seed, pool.current_num_threads(), wall_s, files);
+    let manifest = Manifest::new(head.manifest_study, head.config, head.seed, threads, head.wall_s, files);
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
-    if file.failed.is_empty() {
-        checkpoint.remove()?;
-    }
     Ok(ShardReport { path, shard: head.shard, done: file.done.len(), failed: file.failed.into_values().collect() })
 }
 
 /// The study the shard folder `dir` holds.
-pub fn shard_study(dir: &Path) -> Result<StudyKind> {
+pub fn shard_study(dir: &Path) -> Result<String> {
     let path = dir.join("shard.json");
     let text = fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     let head: StudyOnly = serde_json::from_str(&text)
@@ -365,12 +177,13 @@ pub(super) struct ShardSet<C> {
 }
 
 impl<C: DeserializeOwned + PartialEq> ShardSet<C> {
-    /// Reads `dirs` as shards of a `study` run. A shard of another study or configuration, a
-    /// shard given twice or a missing shard is an error naming the folder.
-    pub fn read(dirs: &[PathBuf], study: StudyKind) -> Result<ShardSet<C>> {
+    /// Reads `dirs` as shards of a run of the study of kind `kind` (run by `command`). A
+    /// shard of another study or configuration, a shard given twice or a missing shard is an
+    /// error naming the folder.
+    pub fn read(dirs: &[PathBuf], kind: &str, command: &str) -> Result<ShardSet<C>> {
         let mut files: Vec<(PathBuf, ShardFile<C>)> = Vec::new();
         for dir in dirs {
-            let file = read_shard_file::<C>(dir, study)?;
+            let file = read_shard_file::<C>(dir, kind, command)?;
             if let Some((first, f)) = files.first() {
                 if f.config != file.config || f.shard.count != file.shard.count {
                     return Err(Error::Results {
@@ -484,30 +297,24 @@ impl<C: DeserializeOwned + PartialEq> ShardSet<C> {
             })
             .collect()
     }
-
-    /// [`collect`](Self::collect) without failures: every job's output.
-    pub fn collect_done<J: Jobs>(&self, jobs: &J) -> Result<Vec<J::Out>> {
-        Ok(self.collect(jobs, false)?.into_iter().filter_map(|r| r.ok()).collect())
-    }
 }
 
-/// Reads `dir/shard.json` as a `study` shard.
-fn read_shard_file<C: DeserializeOwned>(dir: &Path, study: StudyKind) -> Result<ShardFile<C>> {
+/// Reads `dir/shard.json` as a shard of the study of kind `kind` (run by `command`).
+fn read_shard_file<C: DeserializeOwned>(dir: &Path, kind: &str, command: &str) -> Result<ShardFile<C>> {
     let path = dir.join("shard.json");
     let found = shard_study(dir)?;
-    if found != study {
+    if found != kind {
         return Err(Error::Results {
             path: dir.to_path_buf(),
-            reason: format!("a shard of `{}`, not of `{}`: merge the shards of one run", found.command(), study.command()),
+            reason: format!("a shard of study `{found}`, not of `{command}`: merge the shards of one run"),
         });
     }
     let text = fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-    serde_json::from_str(&text)
-        .map_err(|e| Error::Results { path, reason: format!("not a `{}` shard of this graspbench: {e}", study.command()) })
+    serde_json::from_str(&text).map_err(|e| Error::Results { path, reason: format!("not a `{command}` shard of this graspbench: {e}") })
 }
 
 /// Copies the child learners' stderr logs into a run folder (an empty `logs/` when none ran).
-pub(super) fn copy_logs(from: &Path, to: &Path) -> Result<()> {
+pub(crate) fn copy_logs(from: &Path, to: &Path) -> Result<()> {
     fs::create_dir_all(to).map_err(|e| Error::io(to, e))?;
     let Ok(entries) = fs::read_dir(from) else { return Ok(()) };
     for entry in entries.flatten() {

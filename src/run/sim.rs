@@ -1,11 +1,13 @@
 //! One simulation-study run from configuration to a committed run folder.
 
+use super::build::Build;
+use super::jobs::{JobResult, Jobs, Shard};
 use super::replays::{needs_physics, run_replayed, ReplayOptions};
-use super::shard::{open_shard, run_shard, Build, Jobs, ShardHead, ShardReport, ShardSet, StudyKind};
-use super::{thread_pool, Shard};
+use super::runner::{merge_study, run_study, run_study_shard, RunPlace};
+use super::shard::ShardReport;
+use super::study::{finished, RunMade, Study};
 use crate::error::{Error, Result};
 use crate::experiment::{run_epoch_with, summarize, EpochResult, Protocol, SimStudy, SimSummary, RANDOM_BOXES_LABEL};
-use crate::files::OutputLock;
 use crate::objects::ObjectSource;
 use crate::oracle::{GraspOracle, KinematicOracle, OracleReading, OracleSpec, PhysicsOracle};
 use crate::report::markdown::sim_report;
@@ -13,12 +15,10 @@ use crate::report::replays::ReplayJob;
 use crate::report::sim_figures::write_sim_figures;
 use crate::report::{scatter_from_results, write_trials_csv, InputSources, Manifest, RunDir};
 use crate::seed::{Purpose, SeedStream};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::Instant;
 
 /// Where and how to run.
 #[derive(Debug, Clone)]
@@ -72,55 +72,87 @@ const RANDOM_RATE_SAMPLES: usize = 200_000;
 /// Runs `study` and writes `trials.csv`, `summary.json`, `manifest.json`, the figures and
 /// `REPORT.md` into `options.out`, atomically.
 pub fn run_sim(study: &SimStudy, options: &SimRunOptions, progress: &(dyn Fn() + Sync)) -> Result<SimRunOutput> {
-    check(study, options)?;
-    // Locked before the study runs: a second run for this folder stops here, not at the end.
-    let lock = OutputLock::acquire(&options.out)?;
-    let started = Instant::now();
-    let pool = thread_pool(options.threads)?;
-    let objects: &dyn ObjectSource = options.objects.as_ref().map_or(&study.objects, |o| o.source.as_ref());
-    let jobs = SimJobs::new(study, objects, options.replays.as_ref())?;
-    let (results, sim_s) = pool.install(|| {
-        let t = Instant::now();
-        (jobs.run_all(progress), t.elapsed().as_secs_f64())
-    });
-    let config = SimShardConfig::new(study, options);
-    let write = SimWrite { config: &config, wall_s: sim_s, threads: pool.current_num_threads(), merged_shards: 0, started };
-    write_sim(&results?, RunDir::with_lock(lock)?, &write)
+    run_study(&SimRunStudy::new(study, options), &place(options), progress)
 }
 
 /// Runs shard `shard` of the run [`run_sim`] would make into a shard folder at
 /// `options.out`, checkpointing each epoch (`options.resume` continues a killed shard);
 /// [`merge_sim`] joins the shards.
 pub fn run_sim_shard(study: &SimStudy, options: &SimRunOptions, shard: Shard, progress: &(dyn Fn() + Sync)) -> Result<ShardReport> {
-    check(study, options)?;
-    let config = SimShardConfig::new(study, options);
-    let (run, pool, checkpoint) = open_shard(&options.out, options.threads, &config, shard, options.resume, CONFIG_FIELDS)?;
-    let objects: &dyn ObjectSource = options.objects.as_ref().map_or(&study.objects, |o| o.source.as_ref());
-    let jobs = SimJobs::new(study, objects, options.replays.as_ref())?;
-    let head = ShardHead { study: StudyKind::Sim, config: &config, shard, seed: study.seed };
-    run_shard(&head, &jobs, checkpoint, run, &pool, progress)
+    run_study_shard(&SimRunStudy::new(study, options), &place(options), shard, progress)
 }
 
 /// Merges the shard folders of one simulation run into the run folder at `out`: the one
 /// [`run_sim`] writes (timing aside).
 pub fn merge_sim(shards: &[PathBuf], out: &Path) -> Result<SimRunOutput> {
-    let started = Instant::now();
-    let set: ShardSet<SimShardConfig> = ShardSet::read(shards, StudyKind::Sim)?;
-    let config = set.config().clone();
-    set.check_build(&config.build)?;
-    let lock = OutputLock::acquire(out)?;
-    let jobs = SimJobs::new(&config.study, &config.study.objects, None)?;
-    let results = set.collect_done(&jobs)?;
-    let write = SimWrite { config: &config, wall_s: set.wall_s(), threads: 1, merged_shards: set.len(), started };
-    write_sim(&results, RunDir::with_lock(lock)?, &write)
+    merge_study::<SimRunStudy>(shards, out)
 }
 
-const CONFIG_FIELDS: &str = "study, oracle, objects or graspbench version";
+fn place(options: &SimRunOptions) -> RunPlace {
+    RunPlace { out: options.out.clone(), threads: options.threads, resume: options.resume }
+}
+
+/// The simulation study as the run layer runs it: its configuration, and what grasps and
+/// records (neither is part of the configuration a merge reads back).
+pub struct SimRunStudy {
+    config: SimShardConfig,
+    /// What the physics oracle grasps instead of the study's random boxes.
+    objects: Option<SimObjects>,
+    /// Which trials to record.
+    replays: Option<ReplayOptions>,
+}
+
+impl SimRunStudy {
+    fn new(study: &SimStudy, options: &SimRunOptions) -> Self {
+        SimRunStudy { config: SimShardConfig::new(study, options), objects: options.objects.clone(), replays: options.replays.clone() }
+    }
+}
+
+impl Study for SimRunStudy {
+    type Config = SimShardConfig;
+    type Out = EpochResult;
+    type Jobs<'a> = SimJobs<'a>;
+    type Output = SimRunOutput;
+    const KIND: &'static str = "sim";
+    const SHARD_STUDY: &'static str = "sim-shard";
+    const COMMAND: &'static str = "paper sim";
+    const CONFIG_FIELDS: &'static str = "study, oracle, objects or graspbench version";
+
+    fn check(&self) -> Result<()> {
+        check(&self.config.study, self.replays.as_ref())
+    }
+
+    fn config(&self) -> &SimShardConfig {
+        &self.config
+    }
+
+    fn from_config(config: SimShardConfig) -> Result<Self> {
+        Ok(SimRunStudy { config, objects: None, replays: None })
+    }
+
+    fn build(config: &SimShardConfig) -> Build {
+        config.build.clone()
+    }
+
+    fn seed(&self) -> u64 {
+        self.config.study.seed
+    }
+
+    fn jobs(&self, _logs: Option<&Path>) -> Result<SimJobs<'_>> {
+        let study = &self.config.study;
+        let objects: &dyn ObjectSource = self.objects.as_ref().map_or(&study.objects, |o| o.source.as_ref());
+        SimJobs::new(study, objects, self.replays.as_ref())
+    }
+
+    fn write(&self, results: Vec<JobResult<EpochResult>>, run: RunDir, made: &RunMade) -> Result<SimRunOutput> {
+        write_sim(&self.config, &finished(results), run, made)
+    }
+}
 
 /// The study's own check, then the replays': they need the physics oracle.
-fn check(study: &SimStudy, options: &SimRunOptions) -> Result<()> {
+fn check(study: &SimStudy, replays: Option<&ReplayOptions>) -> Result<()> {
     study.check()?;
-    let Some(replays) = &options.replays else { return Ok(()) };
+    let Some(replays) = replays else { return Ok(()) };
     if study.oracle.physics().is_none() {
         return Err(needs_physics(&format!("paper sim on the {} oracle", study.oracle.label())));
     }
@@ -130,7 +162,7 @@ fn check(study: &SimStudy, options: &SimRunOptions) -> Result<()> {
 /// Everything a simulation run's folder records about how it was made: a shard's
 /// configuration, which every shard of a run shares.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct SimShardConfig {
+pub struct SimShardConfig {
     study: SimStudy,
     scatter_epochs: u32,
     /// What the physics oracle grasped.
@@ -153,7 +185,7 @@ impl SimShardConfig {
 
 /// A simulation study's jobs: (learner, epoch), learner-major, as [`SimStudy::run_on`] orders
 /// its results.
-struct SimJobs<'a> {
+pub struct SimJobs<'a> {
     study: &'a SimStudy,
     protocol: Protocol,
     oracle: Box<dyn GraspOracle>,
@@ -174,13 +206,6 @@ impl<'a> SimJobs<'a> {
             None => None,
         };
         Ok(SimJobs { study, protocol: study.protocol(), oracle: study.oracle.build(), objects, jobs, names, replays })
-    }
-
-    /// Every job, in parallel on the current pool, in job order (the first failure in job
-    /// order is the error).
-    fn run_all(&self, progress: &(dyn Fn() + Sync)) -> Result<Vec<EpochResult>> {
-        let each: Vec<Result<EpochResult>> = (0..self.jobs.len()).into_par_iter().map(|k| self.run(k, progress)).collect();
-        each.into_iter().collect()
     }
 }
 
@@ -211,25 +236,15 @@ impl Jobs for SimJobs<'_> {
     }
 }
 
-/// How a run folder's results were made: the configuration and timing.
-struct SimWrite<'a> {
-    config: &'a SimShardConfig,
-    wall_s: f64,
-    threads: usize,
-    /// The shards a merge joined (0: one process).
-    merged_shards: usize,
-    started: Instant,
-}
-
 /// Summarises the epochs (in job order) and writes the run folder.
-fn write_sim(results: &[EpochResult], run: RunDir, w: &SimWrite) -> Result<SimRunOutput> {
-    let study = &w.config.study;
+fn write_sim(w: &SimShardConfig, results: &[EpochResult], run: RunDir, made: &RunMade) -> Result<SimRunOutput> {
+    let study = &w.study;
     let mut summary = summarize(study, results);
-    summary.wall_s = w.wall_s;
+    summary.wall_s = made.wall_s;
     let attempts: usize = results.iter().map(|e| e.records.len()).sum();
-    summary.attempts_per_s = attempts as f64 / w.wall_s.max(1e-9);
-    summary.merged_shards = w.merged_shards;
-    let objects_label = &w.config.objects;
+    summary.attempts_per_s = attempts as f64 / made.wall_s.max(1e-9);
+    summary.merged_shards = made.merged_shards;
+    let objects_label = &w.objects;
     match &study.oracle {
         OracleSpec::Kinematic(k) => summary.random_action_success_rate = random_rates(k, study),
         OracleSpec::Physics { mount, perception, .. } => {
@@ -239,7 +254,7 @@ fn write_sim(results: &[EpochResult], run: RunDir, w: &SimWrite) -> Result<SimRu
     let oracle = study.oracle.build();
     write_trials_csv(&run.path().join("trials.csv"), results, &oracle.percept_names(), &oracle.action_space().names)?;
     run.write_json("summary.json", &summary)?;
-    let scatter = scatter_from_results(results, w.config.scatter_epochs);
+    let scatter = scatter_from_results(results, w.scatter_epochs);
     let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];
     files.extend(write_sim_figures(run.path(), &summary, &scatter)?);
     run.write_text("REPORT.md", &sim_report(&summary, &files))?;
@@ -249,8 +264,8 @@ fn write_sim(results: &[EpochResult], run: RunDir, w: &SimWrite) -> Result<SimRu
     if let Some(physics) = config.get_mut("physics").and_then(|p| p.as_object_mut()) {
         physics.insert("objects".into(), objects_label.as_str().into());
     }
-    let manifest =
-        Manifest::new("sim", config, study.seed, w.threads, w.started.elapsed().as_secs_f64(), files.clone()).with_inputs(&w.config.inputs);
+    let elapsed = made.started.elapsed().as_secs_f64();
+    let manifest = Manifest::new("sim", config, study.seed, made.threads, elapsed, files.clone()).with_inputs(&w.inputs);
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;
     Ok(SimRunOutput { path, summary, files })

@@ -8,7 +8,8 @@ use super::scanner::{scan, ScanResult};
 use crate::error::{Error, Result};
 use crate::scene::{PerceptAttributes, Scene, SceneSpec};
 use crate::seed::ExpRng;
-use crate::shape::{enclose, fit_superquadric, ActionFrame, Enclosure, FitOptions, SuperquadricFit, SweepGrid, MIN_POINTS};
+use crate::shape::{enclose, fit_superquadric, moments, ActionFrame, Enclosure, FitOptions, SuperquadricFit, SweepGrid, MIN_POINTS};
+use nalgebra::Point3;
 use std::time::Instant;
 
 /// What one pass of the chain made of the scene.
@@ -23,6 +24,10 @@ pub struct Perceived {
     /// The box enclosing the cleaned (eroded) points in the fitted frame (`None` where the
     /// fit failed): the percept's extents (see [`crate::shape::enclose`] for why).
     pub enclosure: Option<Enclosure>,
+    /// Where there is no percept (the fit failed, or left nothing to enclose) but enough
+    /// object points remain: the box enclosing the cleaned points in their principal frame,
+    /// still what the robot saw, with no shape recovered. `None` otherwise.
+    pub fallback: Option<Enclosure>,
     /// Wall time of the sweep and the processing, s.
     pub sweep_s: f64,
     /// Wall time of the fit and the enclosure, s.
@@ -71,6 +76,18 @@ impl Perceived {
             frame: ActionFrame { centroid_m: [c.x, c.y, c.z], w_yaw_rad: e.w_yaw },
         })
     }
+
+    /// Where there is no percept: the [`fallback`](Perceived::fallback) enclosure's values
+    /// for `attributes` (its extents, mm, and with the shape attributes ε1 = ε2 = 1, the fit's
+    /// ellipsoid start, and its concavity) and its action frame; `None` without one.
+    pub fn fallback_percept(&self, attributes: PerceptAttributes) -> Option<(Vec<f64>, ActionFrame)> {
+        let e = self.fallback?;
+        let mut values = e.hwl_m.map(|v| v * 1e3).to_vec();
+        if attributes == PerceptAttributes::ExtentsAndShape {
+            values.extend([1.0, 1.0, e.concavity]);
+        }
+        Some((values, ActionFrame { centroid_m: [e.centre.x, e.centre.y, e.centre.z], w_yaw_rad: e.w_yaw }))
+    }
 }
 
 /// Sweeps the scene file's scanner (`spec.scanner`, carried by `spec.scan_arm`) over
@@ -91,8 +108,28 @@ pub fn perceive(scene: &Scene, spec: &SceneSpec, rng: &mut ExpRng) -> Result<Per
         let grid = SweepGrid { resolution_m: sc.resolution_m, height_m: sc.height_m };
         enclose(&points.eroded, &beyond, scene.foam_top_z, f.canonical().w_yaw, &grid)
     });
+    let fallback = if fit.is_ok() && enclosure.is_some() { None } else { principal_enclosure(&scan, &points, scene.foam_top_z, spec) };
     let fit_s = started.elapsed().as_secs_f64() - sweep_s;
-    Ok(Perceived { scan, points, fit, enclosure, sweep_s, fit_s })
+    Ok(Perceived { scan, points, fit, enclosure, fallback, sweep_s, fit_s })
+}
+
+/// The box enclosing the cleaned points in their principal frame (the widest horizontal
+/// principal axis as w), when there are enough of them.
+fn principal_enclosure(scan: &ScanResult, points: &ProcessedScan, foam_top_z: f64, spec: &SceneSpec) -> Option<Enclosure> {
+    if points.eroded.len() < MIN_POINTS {
+        return None;
+    }
+    let sc = &spec.scanner;
+    let grid = SweepGrid { resolution_m: sc.resolution_m, height_m: sc.height_m };
+    let beyond = beyond_outline(&scan.image, points, sc.height_m);
+    enclose(&points.eroded, &beyond, foam_top_z, principal_yaw(&points.eroded), &grid)
+}
+
+/// The yaw (rad) of the widest horizontal principal axis of `points`.
+fn principal_yaw(points: &[Point3<f64>]) -> f64 {
+    let m = moments(points);
+    let axis = m.axes.column(0);
+    axis.y.atan2(axis.x)
 }
 
 /// Why a scan of `name` (true extents `extents_m`, (h, w, l) in m) gave no percept when the

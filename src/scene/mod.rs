@@ -67,6 +67,10 @@ pub struct Scene {
     pub foam_top_z: f64,
 }
 
+/// Standard gravity, m/s²: the world is built with it (along −z) and the closed-form answers
+/// of the physics check use it, so the two never disagree.
+pub const GRAVITY_M_S2: f64 = 9.81;
+
 impl Scene {
     /// Builds table, pad and object (resting on the pad at `placement`), in a fixed order
     /// so that the world is the same whatever thread builds it. The object's mass and friction
@@ -75,7 +79,7 @@ impl Scene {
     /// [`Scene::object_visual`].
     pub fn build(spec: &SceneSpec, object: &dyn ObjectGeometry, placement: &Placement) -> Scene {
         let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -9.81);
+        world.gravity = Vector::new(0.0, 0.0, -GRAVITY_M_S2 as f32);
         configure_integration(&mut world.integration_parameters, spec);
 
         let t = &spec.table;

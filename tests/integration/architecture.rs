@@ -1,6 +1,6 @@
 //! The design's promises that a reader could otherwise only check by hand: layers import
-//! downwards only (docs/ARCHITECTURE.md), and the scene file is the one source of the
-//! gripper's span.
+//! downwards only (docs/ARCHITECTURE.md), no two files import each other, no source file is
+//! over 500 lines, and the scene file is the one source of the gripper's span.
 
 use super::util::{graspbench, temp_dir, text};
 use std::collections::BTreeMap;
@@ -139,4 +139,100 @@ fn the_scene_files_gripper_span_drives_the_kinematic_study() {
         let hit = |s: &serde_json::Value| s[learner]["mean_hit_rate"].as_f64().unwrap();
         assert_ne!(hit(&narrow), hit(&wide), "{learner}");
     }
+}
+
+/// Files longer than 500 lines that other work splits (issue 28 leaves them to it).
+const LONG_FILES: [&str; 3] = ["scene/spec.rs", "shape/superquadric_fit.rs", "experiment/physics_check.rs"];
+
+/// Pairs of files that still import each other, left to the work that owns them.
+const MUTUAL_IMPORTS: [[&str; 2]; 1] = [["trial/outcome.rs", "trial/phases.rs"]];
+
+/// A file's name under `src/`, with `/` between folders.
+fn relative(src: &Path, file: &Path) -> String {
+    file.strip_prefix(src).unwrap().components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect::<Vec<_>>().join("/")
+}
+
+/// The module path of a file under `src/` (`run/shard.rs`: run, shard; `run/mod.rs`: run).
+fn module_path(rel: &str) -> Vec<String> {
+    let mut parts: Vec<String> = rel.trim_end_matches(".rs").split('/').map(String::from).collect();
+    if matches!(parts.last().map(String::as_str), Some("mod" | "lib" | "main")) {
+        parts.pop();
+    }
+    parts
+}
+
+/// The file under `src/` that holds the longest prefix of module path `path`, if any.
+fn file_of(src: &Path, path: &[String]) -> Option<String> {
+    (1..=path.len()).rev().find_map(|n| {
+        let dir = path[..n].join("/");
+        [format!("{dir}.rs"), format!("{dir}/mod.rs")].into_iter().find(|f| src.join(f).is_file())
+    })
+}
+
+/// The files a file imports (`super::x::…` and `crate::x::…`, outside comments and tests).
+fn imported_files(src: &Path, rel: &str, text: &str) -> std::collections::BTreeSet<String> {
+    let me = module_path(rel);
+    let parent: Vec<String> = me[..me.len().saturating_sub(1)].to_vec();
+    let code = text.split("#[cfg(test)]").next().unwrap_or(text);
+    let mut found = std::collections::BTreeSet::new();
+    for line in code.lines().map(str::trim_start).filter(|l| !l.starts_with("//")) {
+        for (prefix, base) in [("crate::", Vec::new()), ("super::", parent.clone())] {
+            let mut rest = line;
+            while let Some(at) = rest.find(prefix) {
+                rest = &rest[at + prefix.len()..];
+                let names: Vec<String> = rest
+                    .split("::")
+                    .map(|p| p.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect::<String>())
+                    .take_while(|p| p.chars().next().is_some_and(|c| c.is_ascii_lowercase()))
+                    .collect();
+                let path: Vec<String> = base.iter().cloned().chain(names).collect();
+                if let Some(file) = file_of(src, &path).filter(|f| f != rel) {
+                    found.insert(file);
+                }
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn no_source_file_is_over_500_lines() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let long: Vec<String> = files
+        .iter()
+        .map(|f| (relative(&src, f), fs::read_to_string(f).unwrap().lines().count()))
+        .filter(|(rel, n)| *n > 500 && !LONG_FILES.contains(&rel.as_str()))
+        .map(|(rel, n)| format!("{rel}: {n} lines"))
+        .collect();
+    assert!(long.is_empty(), "files over 500 lines (split them by concept):\n{}", long.join("\n"));
+}
+
+#[test]
+fn no_two_files_import_each_other() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let hub = |rel: &str| rel.ends_with("mod.rs") || rel == "lib.rs" || rel == "main.rs";
+    let imports: BTreeMap<String, std::collections::BTreeSet<String>> = files
+        .iter()
+        .map(|f| relative(&src, f))
+        .filter(|rel| !hub(rel))
+        .map(|rel| {
+            let found = imported_files(&src, &rel, &fs::read_to_string(src.join(&rel)).unwrap());
+            (rel, found)
+        })
+        .collect();
+    let mut pairs = Vec::new();
+    for (a, theirs) in &imports {
+        for b in theirs.iter().filter(|b| a < *b) {
+            let allowed = MUTUAL_IMPORTS.iter().any(|p| (p[0] == a && p[1] == b) || (p[1] == a && p[0] == b));
+            if imports.get(b).is_some_and(|back| back.contains(a)) && !allowed {
+                pairs.push(format!("{a} <-> {b}"));
+            }
+        }
+    }
+    assert!(pairs.is_empty(), "files that import each other (move what both need into a file of its own):\n{}", pairs.join("\n"));
+    assert!(imports["run/runner.rs"].contains("run/shard.rs"), "{:?}", imports["run/runner.rs"]);
 }

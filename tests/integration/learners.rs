@@ -2,7 +2,7 @@
 //! `exec:` learner fails that learner's epoch with one exact line, and nothing else.
 
 use graspbench::experiment::{run_epoch, summarize, SimStudy};
-use graspbench::learn::{LearnerSpec, RunSettings};
+use graspbench::learn::{HostSettings, LearnerSpec};
 use std::time::Duration;
 
 /// The spec of the misbehaving fixture learner in `mode` (with its extra arguments).
@@ -16,7 +16,7 @@ fn small() -> SimStudy {
 
 /// The error of epoch 0 of `spec` with a `timeout_s` answer timeout.
 fn failure(spec: &str, timeout_s: f64) -> String {
-    let settings = RunSettings { timeout: Duration::from_secs_f64(timeout_s), ..RunSettings::default() };
+    let settings = HostSettings { timeout: Duration::from_secs_f64(timeout_s), ..HostSettings::default() };
     let spec = LearnerSpec::parse(spec).unwrap().with_settings(settings);
     let study = small();
     run_epoch(&study.protocol(), &spec, 0, study.oracle.build().as_ref(), &study.objects).unwrap_err().to_string()

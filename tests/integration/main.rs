@@ -8,6 +8,7 @@ mod determinism;
 mod lab;
 mod learners;
 mod objects;
+mod own_study;
 mod paper_sim;
 mod perception;
 mod physics_check;

@@ -1,0 +1,90 @@
+//! What a learner is built from: the run's shared learner settings, the success rule a
+//! clairvoyant learner may consult, the learner's context (percept names, action space,
+//! epoch), and how a child learner's process is hosted.
+
+use super::id3::Id3Params;
+use super::{Action, ActionSpace, Learner, LearnerError, Percept};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Settings shared by the learners (the paper's command-line flags `--ie-alpha`,
+/// `--prune-alpha`); a spec's own keys override them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LearnerParams {
+    /// Interval-estimation α (0.125 in the paper).
+    pub ie_alpha: f64,
+    /// The tree builder (pruning confidence 0.025 in the paper).
+    pub tree: Id3Params,
+}
+
+impl LearnerParams {
+    /// Rejects interval-estimation and pruning levels outside (0, 1), naming the field.
+    pub fn check(&self) -> crate::Result<()> {
+        let bad = |name: &str, value: f64, expected: &str| {
+            Err(crate::Error::InvalidParam { name: name.into(), value: value.to_string(), expected: expected.into() })
+        };
+        if !(self.ie_alpha > 0.0 && self.ie_alpha < 1.0) {
+            return bad("ie_alpha", self.ie_alpha, "a confidence level strictly between 0 and 1");
+        }
+        match self.tree.prune_confidence {
+            Some(cf) if !(cf > 0.0 && cf < 1.0) => bad("tree.prune_confidence", cf, "a confidence factor strictly between 0 and 1"),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl Default for LearnerParams {
+    fn default() -> Self {
+        LearnerParams { ie_alpha: 0.125, tree: Id3Params::default() }
+    }
+}
+
+/// A task's rule of success, for learners allowed to know it (the clairvoyant ceiling). An
+/// oracle whose outcome is a function of what the learner perceives implements it.
+pub trait SuccessRule: Send + Sync {
+    /// The probability that `action` succeeds on an object perceived as `percept` (0 or 1
+    /// for a deterministic rule).
+    fn success_probability(&self, percept: &Percept, action: &Action) -> f64;
+}
+
+/// Everything a learner is built from at the start of an epoch.
+#[derive(Clone)]
+pub struct LearnerContext<'a> {
+    /// The perceptual attributes, in percept order.
+    pub percept_names: &'a [String],
+    /// The allowed actions.
+    pub space: &'a ActionSpace,
+    /// The run's master seed (the learner's draws still come through the `rng` arguments).
+    pub seed: u64,
+    /// The epoch (a fresh learner per epoch).
+    pub epoch: u32,
+    /// The task's id, when the run is a versioned task.
+    pub task: Option<&'a str>,
+    /// The shared tree and interval-estimation settings.
+    pub params: &'a LearnerParams,
+    /// The task's success rule, where one exists.
+    pub success_rule: Option<Arc<dyn SuccessRule>>,
+}
+
+/// How a run hosts its learners: the task id sent in `hello`, how long a child process may
+/// take to answer, and where its stderr goes. Not part of a spec's identity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HostSettings {
+    /// The task's id, when the run is a versioned task.
+    pub task: Option<String>,
+    /// Longest wait for one answer of a child process (`--learner-timeout`).
+    pub timeout: Duration,
+    /// Folder receiving each child process's stderr, one file per epoch; `None` discards it.
+    pub stderr_dir: Option<PathBuf>,
+}
+
+impl Default for HostSettings {
+    fn default() -> Self {
+        HostSettings { task: None, timeout: Duration::from_secs(30), stderr_dir: None }
+    }
+}
+
+/// A builder of learners from a context.
+pub type Factory = Arc<dyn Fn(&LearnerContext) -> Result<Box<dyn Learner>, LearnerError> + Send + Sync>;
