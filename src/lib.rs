@@ -3,6 +3,34 @@
 //! A benchmark for learning to grasp, reproducing and extending Salganicoff, Ungar and
 //! Bajcsy, *Active Learning for Vision-Based Robot Grasping* (IE-ID3).
 //!
+//! ## What a user's crate needs
+//!
+//! The names re-exported at the top of the crate: the learner interface ([`Learner`], its
+//! [`Percept`], [`Action`], [`ActionSpace`], [`Outcome`]) and how learners are chosen
+//! ([`LearnerSpec`], including [`LearnerSpec::custom`] for your own); the versioned benchmark
+//! [`Task`]s and [`run_bench`]; the scene file ([`SceneSpec`]) and one grasp trial
+//! ([`PreparedTrial`], [`TrialReport`]); the studies ([`SimStudy`], [`LabStudy`],
+//! [`PerceptionStudy`]) and the run layer's one shape for them ([`Study`], [`run_study`],
+//! [`run_study_shard`], [`merge_study`], [`Registry`]). The modules below hold the rest.
+//!
+//! ```
+//! use graspbench::{LearnerSpec, SimStudy};
+//!
+//! // Section 3.4's study, small: IE-ID3 against random on the kinematic oracle.
+//! let study = SimStudy {
+//!     epochs: 2,
+//!     interactions: 20,
+//!     classification_window: 10,
+//!     learners: vec![LearnerSpec::parse("ie_id3").unwrap(), LearnerSpec::parse("random").unwrap()],
+//!     ..SimStudy::default()
+//! };
+//! study.check().unwrap();
+//! let epochs = study.run(&|| {}).unwrap();
+//! let summary = graspbench::experiment::summarize(&study, &epochs);
+//! assert_eq!(summary.learners.len(), 2);
+//! assert!(summary.learners["ie_id3"].mean_hit_rate > 0.0);
+//! ```
+//!
 //! ## The pipeline
 //!
 //! ```text
@@ -67,3 +95,8 @@ pub mod shape;
 pub mod trial;
 
 pub use error::{Error, Result};
+pub use experiment::{LabStudy, PerceptionStudy, SimStudy, Task};
+pub use learn::{Action, ActionSpace, Learner, LearnerContext, LearnerParams, LearnerSpec, Outcome, Percept};
+pub use run::{merge_study, run_bench, run_study, run_study_shard, Registry, RunPlace, Study};
+pub use scene::SceneSpec;
+pub use trial::{PreparedTrial, TrialOutcome, TrialReport};

@@ -93,7 +93,8 @@ fn a_study_of_its_own_shards_resumes_and_merges_with_one_registration_line() {
     let place = |name: &str, resume: bool| RunPlace { out: dir.join(name), threads: 2, resume };
     let whole = run_study(&study, &place("whole", false), &|| {}).unwrap();
     let summary = std::fs::read_to_string(whole.join("summary.json")).unwrap();
-    assert!(summary.contains("\"sum\":285"), "{summary}");
+    let sum: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    assert_eq!(sum["sum"], 285, "{summary}");
 
     // Shard 1/3 (jobs 1, 4, 7) fails job 4; the rerun with --resume runs only that one.
     FAIL_JOB_4.store(true, Ordering::SeqCst);
