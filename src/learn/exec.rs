@@ -221,7 +221,8 @@ fn parse_answer(line: &str) -> Result<Map<String, Value>, String> {
     })?;
     let Value::Object(map) = value else { return Err("the answer is not a JSON object".into()) };
     match map.get("error") {
-        Some(Value::String(message)) => Err(format!("the learner reported an error: {message}")),
+        // On one line: the message is quoted into graspbench's own one-line error.
+        Some(Value::String(message)) => Err(format!("the learner reported an error: {}", super::excerpt(message))),
         Some(other) => Err(format!("the learner reported an error: {other}")),
         None => Ok(map),
     }
@@ -343,6 +344,11 @@ impl Drop for ExecLearner {
         let _ = self.child.wait();
     }
 }
+
+/// The protocol's parsers under fuzzed lines (bounded by case count).
+#[cfg(test)]
+#[path = "exec_fuzz.rs"]
+mod fuzz;
 
 #[cfg(test)]
 mod tests {

@@ -6,6 +6,9 @@ use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+mod limits;
+pub use limits::{PhaseWork, TrialWork, MAX_SCAN_SAMPLES, MAX_TRIAL_STEPS, MAX_TRIAL_SUBSTEPS, MIN_DT_S};
+
 /// A whole scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -280,12 +283,14 @@ impl SceneSpec {
 
     /// Checks every value; the error names the field as it is spelled in the file. Every
     /// numeric field (each element of an array) goes through one rule, so NaN is refused
-    /// everywhere; then the relations between fields.
+    /// everywhere; then the relations between fields; then the work a trial and a scan would
+    /// do, against the caps of [`TrialWork::check`].
     pub fn validate(&self) -> std::result::Result<(), (String, String)> {
         for (field, value, rule) in self.numeric_fields() {
             check_field(&field, value, rule)?;
         }
-        self.check_relations()
+        self.check_relations()?;
+        TrialWork::of(self).check()
     }
 
     /// Every numeric field with its rule, named as in the file.
@@ -330,7 +335,7 @@ impl SceneSpec {
             ("trial.lift_speed_m_s", tr.lift_speed_m_s, Positive),
             ("trial.hold_s", tr.hold_s, NonNegative),
             ("trial.max_body_speed_m_s", tr.max_body_speed_m_s, Positive),
-            ("integration.dt_s", i.dt_s, Rule::AboveUpTo(0.0, MAX_DT_S)),
+            ("integration.dt_s", i.dt_s, Within(MIN_DT_S, MAX_DT_S)),
             ("integration.substeps", i.substeps as f64, Within(1.0, MAX_SUBSTEPS)),
             ("integration.contact_frequency_hz", i.contact_frequency_hz, Positive),
             ("integration.contact_damping_ratio", i.contact_damping_ratio, Positive),
@@ -354,7 +359,7 @@ impl SceneSpec {
             fields.push(("trial.lift_accel_m_s2".to_string(), a, Positive));
         }
         if let Some(dt) = i.held_dt_s {
-            fields.push(("integration.held_dt_s".to_string(), dt, Rule::AboveUpTo(0.0, MAX_DT_S)));
+            fields.push(("integration.held_dt_s".to_string(), dt, Within(MIN_DT_S, MAX_DT_S)));
         }
         let arrays: [(&str, &[f64], Rule); 5] = [
             ("table.size_m", &t.size_m, Positive),
@@ -395,13 +400,7 @@ impl SceneSpec {
                 return Err((name.into(), format!("{r:?} must be an increasing pair of angles")));
             }
         }
-        super::check_object_arg(&self.object.shape).map_err(|e| ("object.shape".to_string(), e))?;
-        let sc = &self.scanner;
-        let cells = (2.0 * sc.half_window_m[0] / sc.resolution_m) * (2.0 * sc.half_window_m[1] / sc.resolution_m);
-        if cells > 4e6 {
-            return Err(("scanner.resolution_m".into(), format!("{} m gives {cells:.0} samples: at most 4 million", sc.resolution_m)));
-        }
-        Ok(())
+        super::check_object_arg(&self.object.shape).map_err(|e| ("object.shape".to_string(), e))
     }
 }
 
@@ -449,8 +448,6 @@ enum Rule {
     NonNegative,
     /// From the first to the second bound, both included.
     Within(f64, f64),
-    /// More than the first bound, at most the second.
-    AboveUpTo(f64, f64),
 }
 
 impl Rule {
@@ -460,7 +457,6 @@ impl Rule {
             Rule::Positive if v <= 0.0 => Err("must be positive".into()),
             Rule::NonNegative if v < 0.0 => Err("must not be negative".into()),
             Rule::Within(lo, hi) if !(lo..=hi).contains(&v) => Err(format!("must be from {lo} to {hi}")),
-            Rule::AboveUpTo(lo, hi) if !(v > lo && v <= hi) => Err(format!("must be more than {lo} and at most {hi}")),
             _ => Ok(()),
         }
     }
@@ -573,7 +569,7 @@ mod tests {
         let spec = SceneSpec::parse(&EMBEDDED_SCENE.replacen(line, "", 1), Path::new("scenes/old.toml")).unwrap();
         assert_eq!((spec.integration.held_dt_s, spec.integration.held_dt()), (None, 0.002));
         assert!(!serde_json::to_string(&spec).unwrap().contains("held_dt"));
-        for (value, expected) in [("0.0", "must be more than 0"), ("0.5", "at most 0.01"), ("nan", "not a finite number")] {
+        for (value, expected) in [("0.0", "must be from 0.00001 to 0.01"), ("0.5", "to 0.01"), ("nan", "not a finite number")] {
             let bad = EMBEDDED_SCENE.replacen("held_dt_s = 0.006", &format!("held_dt_s = {value}"), 1);
             let e = SceneSpec::parse(&bad, Path::new("scenes/bad.toml")).unwrap_err().to_string();
             assert!(e.contains("integration.held_dt_s") && e.contains(expected), "{value}: {e}");
@@ -604,7 +600,7 @@ mod tests {
             (("extra_substeps = 0", "extra_substeps = 1000"), "field `foam.extra_substeps`: 1000 must be from 0 to 32"),
             (("substeps = 4", "substeps = 100000"), "field `integration.substeps`: 100000 must be from 1 to 64"),
             (("substeps = 4", "substeps = 0"), "field `integration.substeps`: 0 must be from 1 to 64"),
-            (("dt_s = 0.002", "dt_s = 0.5"), "field `integration.dt_s`: 0.5 must be more than 0 and at most 0.01"),
+            (("dt_s = 0.002", "dt_s = 0.5"), "field `integration.dt_s`: 0.5 must be from 0.00001 to 0.01"),
             (("dt_s = 0.002", "dt_s = nan"), "field `integration.dt_s`: NaN is not a finite number"),
             (("pad_friction = 0.9", "pad_friction = 50.0"), "field `gripper.pad_friction`: 50 must be from 0 to 3"),
             (("theta_deg = [0.0, 90.0]", "theta_deg = [nan, 90.0]"), "field `action_space.theta_deg`: NaN is not a finite number"),

@@ -5,6 +5,7 @@ mod architecture;
 mod bench;
 mod cli;
 mod determinism;
+mod fuzz;
 mod lab;
 mod learners;
 mod objects;

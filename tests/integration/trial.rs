@@ -312,3 +312,20 @@ fn the_pad_sleeps_once_unloaded_and_wakes_under_a_falling_object() {
     let z = scene.object_pose().translation.z;
     assert!((z - rest_z).abs() < 2e-4, "the box rests at {z} m against {rest_z} m before");
 }
+
+#[test]
+fn a_scene_that_would_take_forever_is_refused_by_the_cli_before_any_work() {
+    // dt_s = 1e-12 once passed validation and `trial` ran until killed; a settle of a
+    // million seconds is within every field's own bound but over the trial's step cap.
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab.toml")).unwrap();
+    let dir = super::util::temp_dir("forever-scene");
+    for (from, to, field) in [("dt_s = 0.002", "dt_s = 1e-12", "integration.dt_s"), ("settle_s = 0.1", "settle_s = 1e6", "trial.settle_s")]
+    {
+        let path = dir.join("forever.toml");
+        std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+        let out = super::util::graspbench(&["trial", "--scene", path.to_str().unwrap(), "--object", "box:40x60x100", "--json"]);
+        let (stdout, stderr) = super::util::text(&out);
+        assert!(!out.status.success() && stdout.is_empty(), "{to}: {stdout}");
+        assert!(stderr.contains("forever.toml") && stderr.contains(&format!("field `{field}`")), "{to}: {stderr}");
+    }
+}
