@@ -21,7 +21,7 @@ pub use outline::convex_hull_2d;
 pub use percept::{axis_angle, CanonicalForm};
 pub use superquadric::{Axis, Superquadric};
 pub use superquadric_cost::{A_BOUNDS, EPS_BOUNDS};
-pub use superquadric_fit::{fit_superquadric, FitOptions, SuperquadricFit, RESTING_EPS_BOUNDS, START_TIE};
+pub use superquadric_fit::{fit_superquadric, FitOptions, SuperquadricFit, AT_BOUND, FAMILY_PENALTY, RESTING_EPS_BOUNDS, START_TIE};
 pub use top_view::{TopView, TopViewGrid};
 
 mod cloud;

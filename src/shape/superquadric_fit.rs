@@ -27,8 +27,9 @@
 //!    footprint's long and its short principal axis): the order follows the cloud's own axes,
 //!    so the choice does not depend on where the object points, and a noise draw cannot flip
 //!    it between near-equal minima. Resting on a table, ε is bounded by
-//!    [`RESTING_EPS_BOUNDS`] (0.1 to 1), so the solid cannot pinch and trade extent for it.
-//! 5. **Refinement**: iteratively reweighted runs, the last on every point. The weights are
+//!    [`RESTING_EPS_BOUNDS`] (0.1 to 1) here and in step 5, so the solid cannot pinch and trade
+//!    extent for it; step 6 opens the rest of the family.
+//! 5. **Refinement** (`refine.rs`): iteratively reweighted runs, the last on every point. The weights are
 //!    renewed before each run from the current fit: a Cauchy weight `1/(1 + (d/c)²)` of each
 //!    point's distance d to the surface, scale `c = 2.5 · 1.4826 · median |d|`, so that spurious
 //!    returns stop pulling the fit; and (with [`FitOptions::geometric`]) the factor that turns
@@ -39,6 +40,10 @@
 //!    ε ≥ 0.1 superquadric covers only by growing: about 5% noise-free, more with noise, and
 //!    without bound on an exact plane), the refinement is redone from the chosen start with
 //!    stiff free-space residuals.
+//! 6. **The whole family** (`refine.rs`): a resting fit that ends at ε = 1 is refined again
+//!    with ε up to 1.9 and that fit kept if it stays inside the outline and lowers the robust
+//!    loss by more than [`FAMILY_PENALTY`] (10%): pinched and generic superquadrics get their
+//!    own shape, boxes, cylinders and ellipsoids keep theirs.
 //!
 //! **The volume factor's bias.** With noisy points the factor also pulls every fit inwards:
 //! the cost is the factor times the residual sum of squares, so shrinking by δa saves
@@ -59,6 +64,9 @@ use crate::error::{Error, Result};
 use crate::math::Iso;
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use rmpfit::MPFitter;
+
+mod refine;
+pub use refine::{AT_BOUND, FAMILY_PENALTY};
 
 /// How to fit. A plain settings struct; [`FitOptions::default`] lists the defaults.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,6 +102,10 @@ pub struct FitOptions {
     /// Bounds on ε1 and ε2. Default [`EPS_BOUNDS`]; resting on a table ([`FitOptions::on_table`])
     /// [`RESTING_EPS_BOUNDS`].
     pub eps_bounds: [f64; 2],
+    /// Resting on a table with `eps_bounds` = [`RESTING_EPS_BOUNDS`]: the bounds of the whole
+    /// family, tried when the resting fit ends at ε = 1 (module docs, step 6). Default `None`;
+    /// [`FitOptions::on_table`]: [`EPS_BOUNDS`].
+    pub family_eps_bounds: Option<[f64; 2]>,
 }
 
 /// The bounds on ε of an object resting on a table: 0.1 to 1. Above 1 the superquadric
@@ -116,6 +128,7 @@ impl Default for FitOptions {
             max_points: Some(1000),
             max_iterations: 50,
             eps_bounds: EPS_BOUNDS,
+            family_eps_bounds: None,
         }
     }
 }
@@ -123,7 +136,7 @@ impl Default for FitOptions {
 impl FitOptions {
     /// The defaults, resting on the table z = `table_z` (m).
     pub fn on_table(table_z: f64) -> Self {
-        FitOptions { table_z: Some(table_z), eps_bounds: RESTING_EPS_BOUNDS, ..FitOptions::default() }
+        FitOptions { table_z: Some(table_z), eps_bounds: RESTING_EPS_BOUNDS, family_eps_bounds: Some(EPS_BOUNDS), ..FitOptions::default() }
     }
 }
 
@@ -287,7 +300,7 @@ fn run(
 pub fn fit_superquadric(points: &[Point3<f64>], options: &FitOptions) -> Result<SuperquadricFit> {
     let scene = Scene::new(points, options)?;
     let (start, p0, start_iterations) = scene.select_start()?;
-    let (p, cost, refine_iterations) = scene.refine(start, p0);
+    let (p, cost, refine_iterations) = scene.widen(start, scene.refine(start, p0, options));
     let sq = superquadric_of(&p, start);
     let q = sq.pose.rotation.into_inner();
     let sign = if q.w < 0.0 { -1.0 } else { 1.0 };
@@ -384,41 +397,6 @@ impl<'a> Scene<'a> {
             expected: "points a superquadric can be fitted to (every start gave non-finite residuals)".into(),
         })?;
         Ok((start, p, iterations))
-    }
-
-    /// Module docs, step 5, from `p0`: the parameters, the last run's cost and the iterations.
-    fn refine(&self, start: &Start, p0: [f64; N_PARAMS]) -> ([f64; N_PARAMS], f64, usize) {
-        let (p, cost, iterations) = self.refine_runs(start, p0, false);
-        // The refinement only feels the outline when the fit overshoots it on every side, as
-        // on the flat top of a real, sharp-edged box, which no ε ≥ 0.1 superquadric covers
-        // without growing (by about 5%, more with noise). Held in always, the outline would
-        // pull rounded rims in by the grid's quantisation, and read a side the camera did not
-        // see (no data) as free space; such a side overshoots alone.
-        match &self.outline {
-            Some(o) if o.axis_overshoot(&superquadric_of(&p, start)).iter().all(|x| *x > 0.75 * o.spacing) => {
-                let (p, cost, more) = self.refine_runs(start, p0, true);
-                (p, cost, iterations + more)
-            }
-            _ => (p, cost, iterations),
-        }
-    }
-
-    fn refine_runs(&self, start: &Start, mut p: [f64; N_PARAMS], hold: bool) -> ([f64; N_PARAMS], f64, usize) {
-        let o = self.options;
-        let rounds = o.refine_rounds.max(1);
-        let middle = subsample(self.points, o.refine_points);
-        let last = o.max_points.map(|n| subsample(self.points, n));
-        let (mut cost, mut iterations) = (f64::INFINITY, 0);
-        for round in 0..rounds {
-            let cloud = if round + 1 < rounds { &middle[..] } else { last.as_deref().unwrap_or(self.points) };
-            let free = if hold { held(&self.fine, cloud.len(), 10.0) } else { None };
-            let (c, it) = run(cloud, start, &mut p, o.max_iterations, o, o.refine_volume_factor, free);
-            iterations += it;
-            if c.is_finite() {
-                cost = c;
-            }
-        }
-        (p, cost, iterations)
     }
 }
 

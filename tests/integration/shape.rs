@@ -216,6 +216,75 @@ fn shape_fit_recovers_hwl_of_objects_on_a_table() {
     }
 }
 
+/// The kinds of the whole-family check: the resting range's shapes and those above it.
+#[derive(Debug, Clone, Copy)]
+enum Family {
+    Box,
+    Cylinder,
+    Ellipsoid,
+    /// ε1 or ε2 (or both) from 1.2 to 1.9: octahedron-like, diamond-shaped or pinched solids.
+    Pinched,
+    /// ε1 and ε2 anywhere from 0.1 to 1.9.
+    Generic,
+}
+
+/// A random member of `family` resting on the table (semi-axes 15–60 mm, random yaw, a
+/// sub-cell offset, lying on local x or standing on local z by turns).
+fn family_object(family: Family, i: u64, rng: &mut ExpRng) -> Superquadric {
+    let mut a = || rng.random_range(0.015..0.060);
+    let sizes = [a(), a(), a()];
+    let vertical = if i % 2 == 0 { Axis::Z } else { Axis::X };
+    let eps = match family {
+        Family::Box => [0.1, 0.1],
+        Family::Cylinder => [0.1, 1.0],
+        Family::Ellipsoid => [1.0, 1.0],
+        Family::Pinched => {
+            let (e1, e2) = (rng.random_range(1.2..1.9), rng.random_range(0.1..1.9));
+            [[e1, e2], [e2, e1], [e1, rng.random_range(1.2..1.9)]][(i % 3) as usize]
+        }
+        Family::Generic => [rng.random_range(0.1..1.9), rng.random_range(0.1..1.9)],
+    };
+    let sizes = if matches!(family, Family::Cylinder) { [sizes[0], sizes[0], sizes[2]] } else { sizes };
+    let yaw = rng.random_range(0.0..std::f64::consts::PI);
+    let (x, y) = (rng.random_range(0.0..STEP), rng.random_range(0.0..STEP));
+    Superquadric::resting(sizes, eps, vertical, yaw, TABLE_Z, x, y).unwrap()
+}
+
+#[test]
+fn the_whole_superquadric_family_is_recovered_from_40_held_out_clean_clouds() {
+    // Issue 29: with ε bounded to [0.1, 1] for resting fits, 9 of 40 such clouds came out
+    // 5–20 mm off, every one with an ε above 1. Seed 2029 was never used to tune the fit.
+    let seeds = SeedStream::new(2029);
+    let options = FitOptions::on_table(TABLE_Z);
+    let mut all = Vec::new();
+    let mut resting_only = Vec::new();
+    for (k, family) in [Family::Box, Family::Cylinder, Family::Ellipsoid, Family::Pinched, Family::Generic].into_iter().enumerate() {
+        let errs: Vec<[f64; 3]> = (0..8)
+            .map(|i| {
+                let index = k as u64 * 100 + i;
+                let sq = family_object(family, i, &mut seeds.stream(index, Purpose::Objects));
+                let cloud = noisy(&sq.top_view(&TopViewGrid::covering(&sq, STEP)).points(), &mut seeds.stream(index, Purpose::Oracle));
+                let truth = CanonicalForm::of(&sq).hwl_m;
+                // For comparison, printed only: the resting range alone, as before issue 29.
+                resting_only.push(errors(&cloud, truth, &FitOptions { family_eps_bounds: None, ..options }));
+                let e = errors(&cloud, truth, &options);
+                if e.iter().any(|x| *x > 1.5e-3) {
+                    println!("  {family:?} ε {:.2?}: errors {:.2?} mm", sq.eps, e.map(|x| x * 1e3));
+                }
+                e
+            })
+            .collect();
+        report(&format!("  whole family, {family:?}"), &errs);
+        all.extend(errs);
+    }
+    report("resting range alone, all 40", &resting_only);
+    let s = report("whole family, clean, all 40", &all);
+    for (k, name) in ["h", "w", "l"].iter().enumerate() {
+        assert!(s[k][0] <= 0.5, "median {name} error {:.3} mm", s[k][0]);
+        assert!(s[k][1] <= 1.5, "90th percentile {name} error {:.3} mm", s[k][1]);
+    }
+}
+
 /// A cloud file: one `x y z` line per point (with a comment line first).
 fn write_cloud(path: &Path, points: &[Point3<f64>]) {
     let body: String = points.iter().map(|p| format!("{:.7} {:.7} {:.7}\n", p.x, p.y, p.z)).collect();
