@@ -4,7 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use graspbench::objects::generate::{write_paper_objects, GENERATED_SOURCE};
 use graspbench::objects::{
-    check_path, check_scale, mesh_files, resolve_object, CheckLine, LoadOptions, Mesh, MeshObject, ObjectsDir, ReadLimits, ResolvedObject,
+    check_path, mesh_files, resolve_object, CheckLine, LoadOptions, Mesh, MeshObject, ObjectsDir, ReadLimits, ResolvedObject, Scale,
     Sidecar, Units, Verdict, VhacdParams,
 };
 use graspbench::scene::{ObjectGeometry, SceneSpec};
@@ -99,11 +99,11 @@ pub struct CheckArgs {
     /// Also drop each object on this scene's foam pad and check that it comes to rest.
     #[arg(long, value_name = "SCENE")]
     pub settle: Option<PathBuf>,
-    /// Multiply the meshes' coordinates by S before reading them in their units, in place of
-    /// a sidecar's `scale` (the URDF `<mesh scale>` convention: a unitless 1-unit mesh meant
-    /// 50 mm across needs --scale 50).
-    #[arg(long, value_name = "S", value_parser = parse_scale)]
-    pub scale: Option<f64>,
+    /// Multiply the meshes' coordinates by S (or by X, Y, Z along each axis: `--scale 1,1,2`)
+    /// before reading them in their units, in place of a sidecar's `scale` (the URDF `<mesh
+    /// scale>` convention: a unitless 1-unit mesh meant 50 mm across needs --scale 50).
+    #[arg(long, value_name = "S|X,Y,Z", value_parser = parse_scale)]
+    pub scale: Option<Scale>,
     /// Loading options.
     #[command(flatten)]
     pub load: LoadArgs,
@@ -120,10 +120,11 @@ pub struct AddArgs {
     /// Units of the mesh's coordinates (after --scale).
     #[arg(long, value_parser = parse_units)]
     pub units: Units,
-    /// Multiply the mesh's coordinates by S before reading them in --units (the URDF `<mesh
-    /// scale>` convention; recorded as `scale` in the sidecar).
-    #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = parse_scale)]
-    pub scale: f64,
+    /// Multiply the mesh's coordinates by S (or by X, Y, Z along each axis: `--scale
+    /// 0.015,0.015,0.03`) before reading them in --units (the URDF `<mesh scale>` convention;
+    /// recorded as `scale` in the sidecar, a number or `[x, y, z]`).
+    #[arg(long, value_name = "S|X,Y,Z", default_value = "1", value_parser = parse_scale)]
+    pub scale: Scale,
     /// Mass, kg.
     #[arg(long, value_name = "KG", conflicts_with = "density")]
     pub mass: Option<f64>,
@@ -168,9 +169,8 @@ fn parse_units(s: &str) -> std::result::Result<Units, String> {
     s.parse()
 }
 
-fn parse_scale(s: &str) -> std::result::Result<f64, String> {
-    let scale: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
-    check_scale(scale).map(|()| scale)
+fn parse_scale(s: &str) -> std::result::Result<Scale, String> {
+    s.parse()
 }
 
 pub(super) fn objects(args: &ObjectsArgs) -> Result<()> {
@@ -314,7 +314,7 @@ fn add(args: &AddArgs) -> Result<()> {
         c[0],
         c[1],
         c[2],
-        if args.scale == 1.0 { args.units.as_str() } else { "units" }
+        if args.scale.is_one() { args.units.as_str() } else { "units" }
     );
     println!(
         "  decomposition: {} hull{}, hull/mesh volume {:.2} (convex hull {:.2}), {:.2} s{}",

@@ -88,9 +88,13 @@ pub fn cache_key(mesh: &Mesh, params: &VhacdParams) -> String {
     h.update(format!("graspbench-vhacd-{CACHE_VERSION}").as_bytes());
     h.update(&mesh.source_hash);
     h.update(mesh.units.as_str().as_bytes());
-    // Keys of unscaled meshes are unchanged from before scales existed.
-    if mesh.scale != 1.0 {
-        h.update(&mesh.scale.to_le_bytes());
+    // Keys of unscaled meshes are unchanged from before scales existed, and those of uniformly
+    // scaled ones from before per-axis scales.
+    if !mesh.scale.is_one() {
+        let factors: &[f64] = if mesh.scale.is_uniform() { &mesh.scale.0[..1] } else { &mesh.scale.0 };
+        factors.iter().for_each(|s| {
+            h.update(&s.to_le_bytes());
+        });
     }
     h.update(serde_json::to_string(params).unwrap_or_default().as_bytes());
     h.finalize().to_hex().to_string()

@@ -9,6 +9,7 @@
 
 use super::mesh::{Mesh, Units};
 use super::read::ReadLimits;
+use super::scale::Scale;
 use super::sidecar::{Sidecar, VhacdParams};
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
@@ -124,7 +125,7 @@ fn object(name: &str, mass_kg: f64, friction: f64, notes: &str, (positions_mm, t
         name: name.into(),
         mesh: format!("{name}.obj"),
         units: Units::Mm,
-        scale: 1.0,
+        scale: Scale::ONE,
         mass_kg: Some(mass_kg),
         density_kg_per_m3: None,
         friction,

@@ -7,6 +7,7 @@
 //! re-wound faces, an implausible size for a 70 mm gripper).
 
 use super::read::{read_raw, RawMesh, ReadLimits};
+use super::scale::Scale;
 use super::topology::{bodies, orient, weld};
 use crate::error::{Error, Result};
 use nalgebra::{Matrix3, Vector3};
@@ -111,9 +112,9 @@ pub struct Mesh {
     pub centroid_offset: [f64; 3],
     /// The file's units.
     pub units: Units,
-    /// The factor the file's coordinates were multiplied by before being read in `units` (the
-    /// URDF `<mesh scale>` convention; 1 for most meshes).
-    pub scale: f64,
+    /// The factors the file's coordinates were multiplied by (along x, y, z) before being read
+    /// in `units` (the URDF `<mesh scale>` convention; 1 for most meshes).
+    pub scale: Scale,
     /// What loading found.
     pub stats: MeshStats,
     /// Problems that do not make the mesh unusable.
@@ -127,11 +128,11 @@ pub struct Mesh {
 impl Mesh {
     /// Reads and validates a mesh file whose coordinates are in `units`.
     pub fn load(path: &Path, units: Units, limits: &ReadLimits) -> Result<Mesh> {
-        Mesh::load_scaled(path, units, 1.0, limits)
+        Mesh::load_scaled(path, units, Scale::ONE, limits)
     }
 
     /// Reads and validates a mesh file whose coordinates times `scale` are in `units`.
-    pub fn load_scaled(path: &Path, units: Units, scale: f64, limits: &ReadLimits) -> Result<Mesh> {
+    pub fn load_scaled(path: &Path, units: Units, scale: Scale, limits: &ReadLimits) -> Result<Mesh> {
         let raw = read_raw(path, limits)?;
         Mesh::from_raw_scaled(raw, units, scale).map_err(|reason| Error::Mesh { path: path.to_path_buf(), reason })
     }
@@ -151,12 +152,12 @@ impl Mesh {
 
     /// Validates a raw mesh; the error is the one-line reason it is unusable.
     pub fn from_raw(raw: RawMesh, units: Units) -> std::result::Result<Mesh, String> {
-        Mesh::from_raw_scaled(raw, units, 1.0)
+        Mesh::from_raw_scaled(raw, units, Scale::ONE)
     }
 
     /// Validates a raw mesh whose coordinates times `scale` are in `units`.
-    pub fn from_raw_scaled(raw: RawMesh, units: Units, file_scale: f64) -> std::result::Result<Mesh, String> {
-        check_scale(file_scale)?;
+    pub fn from_raw_scaled(raw: RawMesh, units: Units, file_scale: Scale) -> std::result::Result<Mesh, String> {
+        file_scale.check()?;
         let n = raw.positions.len();
         if let Some(i) = raw.positions.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
             return Err(format!("vertex {} of {n} has a non-finite coordinate {:?}", i + 1, raw.positions[i]));
@@ -166,7 +167,7 @@ impl Mesh {
         {
             return Err(format!("triangle {} refers to vertex {} but there are {n}", t + 1, bad as u64 + 1));
         }
-        let scale = units.scale() * file_scale;
+        let scale = file_scale.times(units.scale()).0;
         let (mut vertices, triangles) = weld(&raw.positions, &raw.triangles, scale);
         let (min, max) = bounds(&vertices);
         let largest = (0..3).map(|k| max[k] - min[k]).fold(0.0, f64::max);
@@ -254,7 +255,7 @@ impl Mesh {
         Ok(Mesh {
             vertices,
             triangles,
-            centroid_offset: centroid.map(|c| c / scale),
+            centroid_offset: std::array::from_fn(|k| centroid[k] / scale[k]),
             units,
             scale: file_scale,
             stats,
@@ -275,23 +276,15 @@ impl Mesh {
     }
 }
 
-/// Largest `scale` factor accepted, and the inverse of the smallest.
-pub const MAX_SCALE: f64 = 1e6;
-
-/// Refuses scale factors that cannot be meant: not finite, not positive, or beyond a factor of
-/// a million either way.
-pub fn check_scale(scale: f64) -> std::result::Result<(), String> {
-    if scale.is_finite() && (1.0 / MAX_SCALE..=MAX_SCALE).contains(&scale) {
-        Ok(())
+/// The scale that makes a mesh whose largest extent is `largest_m` (read in its units,
+/// already times `scale`) about `target_m` across (`50`, or `X,Y,Z` per axis).
+fn scale_for(largest_m: f64, scale: Scale, target_m: f64) -> String {
+    let k = target_m / largest_m;
+    if scale.is_uniform() {
+        short_number(scale.0[0] * k)
     } else {
-        Err(format!("scale {scale}: expected a positive factor from {} to {MAX_SCALE}", 1.0 / MAX_SCALE))
+        scale.0.map(|s| short_number(s * k)).join(",")
     }
-}
-
-/// The scale factor that makes a mesh whose largest extent is `largest_m` (read in its units,
-/// already times `scale`) about `target_m` across.
-fn scale_for(largest_m: f64, scale: f64, target_m: f64) -> String {
-    short_number(scale * target_m / largest_m)
 }
 
 /// `x` to three significant digits, without trailing zeros (`50`, `0.05`, `1000`, `1.27`).
@@ -313,15 +306,15 @@ const HINT_SIZE_M: f64 = 0.05;
 
 /// Refuses sizes that only make sense in other units or at another scale, saying which
 /// sidecar field or flag fixes it.
-fn check_size(largest: f64, units: Units, scale: f64) -> std::result::Result<(), String> {
+fn check_size(largest: f64, units: Units, scale: Scale) -> std::result::Result<(), String> {
     let mm = largest * 1000.0;
-    let across = short_number(largest / (units.scale() * scale));
+    let across = short_number(largest / (units.scale() * scale.largest()));
     let other = match units {
         Units::Mm => largest * 1000.0,
         Units::M => largest / 1000.0,
     };
     let plausible_other = (MIN_PLAUSIBLE_M..=MAX_PLAUSIBLE_M).contains(&other);
-    let scaled = if scale == 1.0 { String::new() } else { format!(" at scale {scale}") };
+    let scaled = if scale.is_one() { String::new() } else { format!(" at scale {scale}") };
     let hint = |u: &str| {
         let short = if u == "metres" { "m" } else { "mm" };
         if plausible_other {

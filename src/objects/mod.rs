@@ -27,9 +27,10 @@ pub use catalog::{ObjectCatalog, PAPER_OBJECTS};
 pub use check::{check_file, check_path, mesh_files, CheckLine, Verdict};
 pub use decompose::{decompose, Decomposition, DecompositionReport, Hull};
 pub use embedded::{user_cache_dir, ObjectsDir, DEFAULT_OBJECTS, EMBEDDED_OBJECTS};
-pub use mesh::{check_scale, Mesh, MeshStats, Units, GRIPPER_MAX_OPENING_M};
+pub use mesh::{Mesh, MeshStats, Units, GRIPPER_MAX_OPENING_M};
 pub use read::{Format, RawMesh, ReadLimits};
 pub use resolve::{resolve_object, ResolvedObject};
+pub use scale::{check_factor as check_scale, Scale, MAX_SCALE};
 pub use settle::{settle, settle_at, SettleReport};
 pub use sidecar::{Sidecar, VhacdParams, DEFAULT_DENSITY_KG_PER_M3, DEFAULT_FRICTION};
 pub use source::{ObjectDims, ObjectSource, RandomBoxes, TableObject};
@@ -42,6 +43,7 @@ pub mod generate;
 mod mesh;
 mod read;
 mod resolve;
+mod scale;
 mod settle;
 mod shapes;
 mod sidecar;
@@ -62,9 +64,10 @@ pub struct LoadOptions {
     pub cache_dir: Option<PathBuf>,
     /// Neither read nor write the cache.
     pub no_cache: bool,
-    /// Multiply every mesh's coordinates by this before reading them in its units, in place of
-    /// its sidecar's `scale` (the URDF `<mesh scale>` convention; `objects check --scale`).
-    pub scale: Option<f64>,
+    /// Multiply every mesh's coordinates by this (one factor, or one per axis) before reading
+    /// them in its units, in place of its sidecar's `scale` (the URDF `<mesh scale>`
+    /// convention; `objects check --scale`).
+    pub scale: Option<Scale>,
 }
 
 impl LoadOptions {
@@ -123,7 +126,7 @@ impl MeshObject {
             }
             (s, true)
         } else {
-            let scale = options.scale.unwrap_or(1.0);
+            let scale = options.scale.unwrap_or(Scale::ONE);
             let units = guess_units(&raw, scale);
             if units == Units::M {
                 warnings.push("no sidecar, and in millimetres it would be under 5 mm across: read as metres".to_string());
@@ -135,7 +138,7 @@ impl MeshObject {
         if let Some(scale) = options.scale {
             sidecar.scale = scale;
         }
-        if sidecar.scale != 1.0 {
+        if !sidecar.scale.is_one() {
             notes.push(format!("coordinates times {}", sidecar.scale));
         }
         let mesh = Mesh::from_raw_scaled(raw, sidecar.units, sidecar.scale).map_err(fail)?;
@@ -143,8 +146,8 @@ impl MeshObject {
             notes.push(format!("{} quads or polygons split", mesh.stats.polygons_split));
         }
         if let Some(recorded) = sidecar.centroid_offset {
-            let moved =
-                (0..3).map(|k| (recorded[k] - mesh.centroid_offset[k]).powi(2)).sum::<f64>().sqrt() * sidecar.units.scale() * sidecar.scale;
+            let moved = (0..3).map(|k| ((recorded[k] - mesh.centroid_offset[k]) * sidecar.scale.0[k]).powi(2)).sum::<f64>().sqrt()
+                * sidecar.units.scale();
             if moved > 1e-4 {
                 warnings.push(format!(
                     "the centroid is {:.1} mm from the centroid_offset recorded in the sidecar: the mesh changed since it was added",
@@ -243,7 +246,7 @@ impl ObjectGeometry for MeshObject {
 
 /// The units of a mesh without a sidecar, whose coordinates are multiplied by `scale`:
 /// millimetres, unless it would then be under 5 mm across and in metres it is a plausible size.
-pub fn guess_units(raw: &RawMesh, scale: f64) -> Units {
+pub fn guess_units(raw: &RawMesh, scale: Scale) -> Units {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in raw.positions.iter().filter(|p| p.iter().all(|c| c.is_finite())) {
         for k in 0..3 {
@@ -251,7 +254,7 @@ pub fn guess_units(raw: &RawMesh, scale: f64) -> Units {
             hi[k] = hi[k].max(p[k]);
         }
     }
-    let largest = scale * (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let largest = (0..3).map(|k| scale.0[k] * (hi[k] - lo[k])).fold(0.0, f64::max);
     if largest * 0.001 < mesh::MIN_PLAUSIBLE_M && (mesh::MIN_PLAUSIBLE_M..=mesh::MAX_PLAUSIBLE_M).contains(&largest) {
         Units::M
     } else {

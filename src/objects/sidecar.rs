@@ -3,6 +3,7 @@
 //! added, and optional VHACD parameters. Unknown fields are errors.
 
 use super::mesh::Units;
+use super::scale::Scale;
 use crate::error::{Error, Result};
 use crate::scene::check_name;
 use serde::{Deserialize, Serialize};
@@ -25,9 +26,9 @@ pub struct Sidecar {
     pub units: Units,
     /// The factor the file's coordinates are multiplied by before they are read in `units`
     /// (the URDF `<mesh scale>` convention: a unitless mesh meant 50 mm across has
-    /// `scale = 50` in mm); 1 when absent.
-    #[serde(default = "unit_scale", skip_serializing_if = "is_unit_scale")]
-    pub scale: f64,
+    /// `scale = 50` in mm), or one per axis (`scale = [0.015, 0.015, 0.03]`); 1 when absent.
+    #[serde(default = "unit_scale", skip_serializing_if = "Scale::is_one")]
+    pub scale: Scale,
     /// Mass, kg (give this or `density_kg_per_m3`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_kg: Option<f64>,
@@ -123,7 +124,7 @@ impl Sidecar {
             name: stem,
             mesh: file,
             units,
-            scale: 1.0,
+            scale: Scale::ONE,
             mass_kg: None,
             density_kg_per_m3: Some(DEFAULT_DENSITY_KG_PER_M3),
             friction: DEFAULT_FRICTION,
@@ -173,7 +174,7 @@ impl Sidecar {
             }
             _ => {}
         }
-        if let Err(r) = super::mesh::check_scale(self.scale) {
+        if let Err(r) = self.scale.check() {
             return err("scale", r);
         }
         if !(self.friction.is_finite() && (0.0..=3.0).contains(&self.friction)) {
@@ -199,12 +200,8 @@ impl Sidecar {
     }
 }
 
-fn unit_scale() -> f64 {
-    1.0
-}
-
-fn is_unit_scale(s: &f64) -> bool {
-    *s == 1.0
+fn unit_scale() -> Scale {
+    Scale::ONE
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 /// Scales to metres, merges bit-identical vertices and drops unused ones.
-pub(super) fn weld(positions: &[[f64; 3]], triangles: &[[u32; 3]], scale: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+pub(super) fn weld(positions: &[[f64; 3]], triangles: &[[u32; 3]], scale: [f64; 3]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     let mut index: HashMap<[u64; 3], u32> = HashMap::with_capacity(positions.len());
     let mut remap = vec![u32::MAX; positions.len()];
     let mut vertices = Vec::with_capacity(positions.len());
@@ -16,7 +16,7 @@ pub(super) fn weld(positions: &[[f64; 3]], triangles: &[[u32; 3]], scale: f64) -
                 // `+ 0.0` turns −0 into +0 so the two weld.
                 let key = positions[i].map(|c| (c + 0.0).to_bits());
                 remap[i] = *index.entry(key).or_insert_with(|| {
-                    vertices.push(positions[i].map(|c| c * scale));
+                    vertices.push(std::array::from_fn(|k| positions[i][k] * scale[k]));
                     (vertices.len() - 1) as u32
                 });
             }

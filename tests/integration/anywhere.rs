@@ -130,3 +130,53 @@ fn third_party_meshes_take_a_scale() {
     let o = graspbench_in(&dir, &["objects", "check", cube_arg, "--scale", "nan"]);
     assert!(text(&o).1.contains("scale NaN: expected a positive factor"), "{:?}", text(&o));
 }
+
+#[test]
+fn a_scale_per_axis_is_taken_by_check_and_add_and_recorded_in_the_sidecar() {
+    let dir = temp_dir("scale-xyz");
+    let cube = unit_cube(&dir);
+    let cube_arg = cube.to_str().unwrap();
+    // h is along z, w ≤ l horizontal: 30 mm in x, 50 in y, 20 in z.
+    let o = graspbench_in(&dir, &["objects", "check", cube_arg, "--no-cache", "--scale", "30,50,20"]);
+    assert!(o.status.success() && text(&o).0.contains("unit_cube: 20.0 x 30.0 x 50.0 mm"), "{:?}", text(&o));
+    let objects = dir.join("objects");
+    let add = |scale: &str| {
+        graspbench_in(
+            &dir,
+            &[
+                "objects",
+                "add",
+                cube_arg,
+                "--name",
+                "brick",
+                "--units",
+                "mm",
+                "--scale",
+                scale,
+                "--dir",
+                objects.to_str().unwrap(),
+                "--force",
+            ],
+        )
+    };
+    let o = add("30,50,20");
+    assert!(o.status.success(), "{:?}", text(&o));
+    let sidecar = fs::read_to_string(objects.join("brick.toml")).unwrap();
+    assert!(sidecar.contains("\nscale = [30.0, 50.0, 20.0]\n"), "{sidecar}");
+    let o = graspbench_in(&dir, &["objects", "check", objects.to_str().unwrap()]);
+    assert!(o.status.success() && text(&o).0.contains("brick: 20.0 x 30.0 x 50.0 mm"), "{:?}", text(&o));
+    // One factor is still one number in the sidecar.
+    assert!(add("40").status.success());
+    assert!(fs::read_to_string(objects.join("brick.toml")).unwrap().contains("\nscale = 40.0\n"));
+    for (bad, expected) in [
+        ("1,2", "'1,2': expected one factor (S) or three (X,Y,Z), got 2"),
+        ("0,1,1", "'0,1,1': x: scale 0: expected a positive factor"),
+        ("1,1,1e9", "'1,1,1e9': z: scale 1000000000: expected a positive factor"),
+        ("1;2;3", "'1;2;3': '1;2;3' is not a number"),
+    ] {
+        for o in [add(bad), graspbench_in(&dir, &["objects", "check", cube_arg, "--no-cache", "--scale", bad])] {
+            assert_eq!(o.status.code(), Some(2), "{bad}: {:?}", text(&o));
+            assert!(text(&o).1.contains(expected), "{bad}: {:?}", text(&o));
+        }
+    }
+}
