@@ -5,17 +5,25 @@
 Instructions per trial are callgrind's, the marginal cost of N more trials in one process:
 (Ir of N+1 trials - Ir of 1 trial) / N, so process start-up, model loading and Python's
 imports cancel out. graspbench runs `trial --object box:40x60x100 --repeat K` with the arm
-and with `--mount free`; MuJoCo runs trial_cost.py (the gripper alone, the same phases, dt
-and scene values). MuJoCo's figure is the whole trial: MuJoCo's step plus the Python loop
-that drives the fingers and reads the contact forces, as a MuJoCo user runs it; the
-inclusive cost of mj_step alone is printed beside it.
+and with `--mount free`; MuJoCo runs trial_cost.py (the gripper alone, the same phases and
+simulated durations, the same scene values). Each engine's whole trial includes its
+controller (MuJoCo's: the Python loop that drives the fingers and reads the contact forces,
+as a MuJoCo user runs it); the engine alone is the inclusive cost of its step function
+(MuJoCo's mj_step, rapier's PhysicsPipeline::step), counted apart by callgrind_annotate, and
+the engine-only ratio compares those two.
+
+Two configurations: at an equal step (both engines 2 ms throughout: graspbench's scene
+without its held step) and at each engine's validated step (graspbench's scene as it is, the
+held step included, checked by `graspbench physics-check`; MuJoCo at --mujoco-dt, by default
+the largest step at which it passes every criterion of the physics check, which
+validated_step.py searches first).
 
 The wall-time ratio alternates the engines: K pairs, each running graspbench (arm, then free
 gripper) and then MuJoCo in fresh processes, each with 1 and with N+1 trials; a trial's wall
 time is the marginal (t of N+1 - t of 1) / N. On a shared machine wall time swings; the
 instruction counts are the number to quote.
 
-Usage: compare_cost.py [--trials N] [--pairs K] [--scene FILE] [--no-wall] [--out FILE]
+Usage: compare_cost.py [--trials N] [--pairs K] [--scene FILE] [--mujoco-dt S] [--mujoco-held-dt S] [--no-wall] [--out FILE]
 """
 
 import argparse
@@ -46,12 +54,47 @@ class BenchError(Exception):
     """A run failed or its result makes the comparison meaningless; the message says which."""
 
 
-def command(engine, trials, args):
-    """The command line that runs `trials` trials of `engine` and prints a JSON."""
+CONFIGS = ("equal_step", "validated_step")
+CONFIG_LABELS = {"equal_step": "equal step", "validated_step": "validated steps"}
+# The inclusive cost of each engine's step function (callgrind_annotate's function names).
+ENGINE_STEP = {"mujoco": r":mj_step \[", "graspbench": r"PhysicsPipeline>?::step\b"}
+
+
+def mujoco_validated_dt(args):
+    """MuJoCo's validated step: --mujoco-dt, or validated_step.py's search on the scene (with
+    its table of criteria); BenchError if no step passes."""
+    if args.mujoco_dt:
+        return args.mujoco_dt, None
+    print("  MuJoCo's physics check at each candidate step (validated_step.py) ...", file=sys.stderr, flush=True)
+    found, _ = run([args.python, str(HERE / "validated_step.py"), "--scene", args.scene])
+    if found["validated_dt_s"] is None:
+        raise BenchError("MuJoCo passes the physics check at none of the steps tried: no validated step")
+    return found["validated_dt_s"], found
+
+
+def configurations(args, workdir):
+    """Each configuration's graspbench scene file and MuJoCo time steps (dt, held dt), and the
+    validated-step search (None with --mujoco-dt)."""
+    text = Path(args.scene).read_text()
+    equal = Path(workdir) / "equal-step.toml"
+    equal.write_text(re.sub(r"(?m)^held_dt_s\s*=.*$", "", text))
+    dt = scene_value(args.scene, "integration", "dt_s")
+    validated, search = mujoco_validated_dt(args)
+    held = args.mujoco_held_dt or validated
+    return {
+        "equal_step": {"scene": str(equal), "mujoco_dt": (dt, dt)},
+        "validated_step": {"scene": args.scene, "mujoco_dt": (validated, held)},
+    }, search
+
+
+def command(engine, trials, args, config):
+    """The command line that runs `trials` trials of `engine` in `config` and prints a JSON."""
     if engine == "mujoco":
-        return [args.python, str(HERE / "trial_cost.py"), "--trials", str(trials), "--scene", args.scene]
+        dt, held = config["mujoco_dt"]
+        return [args.python, str(HERE / "trial_cost.py"), "--trials", str(trials), "--scene", args.scene,
+                "--dt", repr(dt), "--held-dt", repr(held)]
     mount = "arm" if engine == "graspbench_arm" else "free"
-    return [args.graspbench, "trial", "--object", OBJECT, "--scene", args.scene, "--mount", mount,
+    return [args.graspbench, "trial", "--object", OBJECT, "--scene", config["scene"], "--mount", mount,
             "--repeat", str(trials), "--json"]
 
 
@@ -70,25 +113,26 @@ def run(cmd, prefix=()):
         raise BenchError(f"`{' '.join(cmd)}` printed no JSON ({e}):\n{proc.stdout[:500]}") from e
 
 
-def callgrind(cmd, out_file):
+def callgrind(cmd, out_file, step_pattern):
     """Runs `cmd` under callgrind; its JSON, the total instructions (the out file's `totals:`
-    line) and the inclusive instructions of mj_step (None if the program has none)."""
+    line) and the inclusive instructions of the engine's step function (`step_pattern`)."""
     result, _ = run(cmd, ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out_file}"])
     text = Path(out_file).read_text(errors="replace")
     found = re.search(r"^totals:\s+(\d+)", text, re.M) or re.search(r"^summary:\s+(\d+)", text, re.M)
     if not found:
         raise BenchError(f"no totals in the callgrind file {out_file}")
-    return result, int(found.group(1)), mj_step_inclusive(out_file)
+    return result, int(found.group(1)), inclusive(out_file, step_pattern)
 
 
-def mj_step_inclusive(out_file):
-    """The inclusive instructions of mj_step in a callgrind file (callgrind_annotate), or None."""
-    annotated = subprocess.run(["callgrind_annotate", "--inclusive=yes", str(out_file)],
+def inclusive(out_file, pattern):
+    """The inclusive instructions of the first function matching `pattern` in a callgrind file
+    (callgrind_annotate lists them by inclusive cost); BenchError if there is none."""
+    annotated = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(out_file)],
                                capture_output=True, text=True).stdout
     for line in annotated.splitlines():
-        if re.search(r":mj_step \[", line):
+        if re.search(pattern, line):
             return int(line.split()[0].replace(",", ""))
-    return None
+    raise BenchError(f"no function matching {pattern!r} in {out_file}: the engine-only count needs it")
 
 
 def marginal(many, one, n):
@@ -107,49 +151,53 @@ def check_outcome(engine, result, scene_lift_m):
         raise BenchError(f"MuJoCo: only {result['same_outcome']} of {result['trials']} trials had the first one's outcome")
 
 
-def instructions(args, scene_lift_m, workdir):
-    """Callgrind's instructions per trial for each engine, with the outcome and steps of its
-    trial: a dict by engine."""
+def instructions(args, scene_lift_m, workdir, config, name):
+    """Callgrind's instructions per trial for each engine in `config` (whole trial and engine
+    step alone), with the outcome, steps and simulated time of its trial: a dict by engine."""
     n = args.trials
     rows = {}
     for engine in ENGINES:
         runs = {}
+        pattern = ENGINE_STEP["mujoco" if engine == "mujoco" else "graspbench"]
         for trials in (1, n + 1):
-            print(f"  callgrind: {LABELS[engine]}, {trials} trial(s) ...", file=sys.stderr, flush=True)
+            print(f"  callgrind, {CONFIG_LABELS[name]}: {LABELS[engine]}, {trials} trial(s) ...", file=sys.stderr, flush=True)
             started = time.perf_counter()
-            result, total, step = callgrind(command(engine, trials, args), Path(workdir) / f"{engine}.{trials}.out")
-            runs[trials] = {"ir": total, "mj_step_ir": step, "seconds": time.perf_counter() - started}
+            out_file = Path(workdir) / f"{name}.{engine}.{trials}.out"
+            result, total, step = callgrind(command(engine, trials, args, config), out_file, pattern)
+            runs[trials] = {"ir": total, "step_ir": step, "seconds": time.perf_counter() - started}
         check_outcome(engine, result, scene_lift_m)
         one, many = runs[1], runs[n + 1]
         row = {
             "ir_1_trial": one["ir"], f"ir_{n + 1}_trials": many["ir"],
             "ir_per_trial": marginal(many["ir"], one["ir"], n),
+            "engine_ir_per_trial": marginal(many["step_ir"], one["step_ir"], n),
             "callgrind_s": one["seconds"] + many["seconds"],
             "outcome": result["outcome"], "steps": result["steps"], "glided_steps": result.get("glided_steps", 0),
+            "sim_s": result["sim_s"],
             "finger_forces_n": result["finger_forces_n"], "lift_m": result["lift_m"], "slip_m": result["slip_m"],
         }
         if engine == "mujoco":
             row["engine"] = result["engine"]
-            row["mj_step_ir_per_trial"] = marginal(many["mj_step_ir"], one["mj_step_ir"], n)
             row["phase_steps"] = result["phase_steps"]
+            row["dt_s"], row["held_dt_s"] = result["dt_s"], result["held_dt_s"]
         rows[engine] = row
     return rows
 
 
-def wall_pairs(args):
+def wall_pairs(args, config):
     """The alternated wall-time pairs, after one untimed warm-up run of each engine: for each
     pair, every engine's marginal wall time per trial (fresh processes of 1 and N+1 trials,
     graspbench first) and the ratios MuJoCo / graspbench; also each process's own per-trial
     time (graspbench's median, MuJoCo's loop / trials), which has no process start-up in it."""
     n = args.trials
     for engine in ENGINES:  # a warm-up: the first run of each reads its files from disk
-        run(command(engine, 1, args))
+        run(command(engine, 1, args, config))
     pairs = []
     for _ in range(args.pairs):
         pair = {}
         for engine in ENGINES:
-            _, t1 = run(command(engine, 1, args))
-            result, tn = run(command(engine, n + 1, args))
+            _, t1 = run(command(engine, 1, args, config))
+            result, tn = run(command(engine, n + 1, args, config))
             inside = result["wall_ms_per_trial"] if engine == "mujoco" else result["median_wall_ms"]
             pair[engine] = {"marginal_ms": marginal(tn, t1, n) * 1e3, "in_process_ms": inside}
         for engine in ENGINES[:2]:
@@ -165,36 +213,40 @@ def spread(values):
 
 
 def ratios(rows):
-    """Instruction ratios MuJoCo / graspbench, for the whole trial and for mj_step alone."""
+    """Instruction ratios MuJoCo / graspbench: whole trial over whole trial, mj_step over
+    graspbench's whole trial, and engine over engine (mj_step over rapier's step)."""
     mj = rows["mujoco"]
     return {
         f"mujoco_over_{e}": {"whole_trial": mj["ir_per_trial"] / rows[e]["ir_per_trial"],
-                             "mj_step_only": mj["mj_step_ir_per_trial"] / rows[e]["ir_per_trial"]}
+                             "mj_step_over_whole_trial": mj["engine_ir_per_trial"] / rows[e]["ir_per_trial"],
+                             "engine_only": mj["engine_ir_per_trial"] / rows[e]["engine_ir_per_trial"]}
         for e in ENGINES[:2]
     }
 
 
-def print_instructions(rows, n):
-    """The instruction table."""
-    print(f"\nInstructions per trial (callgrind; marginal: (Ir of {n + 1} trials - Ir of 1) / {n})")
-    print(f"{'engine':<36} {'Ir, 1 trial':>13} {f'Ir, {n + 1} trials':>14} {'per trial':>11} {'steps (glided)':>15}  outcome")
+def print_instructions(rows, n, name):
+    """The instruction table of one configuration."""
+    mj = rows["mujoco"]
+    print(f"\n{CONFIG_LABELS[name]}: instructions per trial (callgrind; marginal: (Ir of {n + 1} trials - Ir of 1) / {n}); "
+          f"MuJoCo at {mj['dt_s'] * 1e3:g} ms, {mj['held_dt_s'] * 1e3:g} ms once held")
+    print(f"{'engine':<36} {'whole trial':>12} {'engine step':>12} {'steps (glided)':>15} {'sim s':>6}  outcome")
     for e in ENGINES:
         r = rows[e]
         label = f"{LABELS[e]} ({r['engine']})" if e == "mujoco" else LABELS[e]
-        print(f"{label:<36} {r['ir_1_trial'] / 1e6:>11.1f} M {r[f'ir_{n + 1}_trials'] / 1e6:>12.1f} M "
-              f"{r['ir_per_trial'] / 1e6:>9.1f} M {r['steps']:>8} ({r['glided_steps']:>3})  {r['outcome']}, "
+        print(f"{label:<36} {r['ir_per_trial'] / 1e6:>10.1f} M {r['engine_ir_per_trial'] / 1e6:>10.1f} M "
+              f"{r['steps']:>8} ({r['glided_steps']:>3}) {r['sim_s']:>6.3f}  {r['outcome']}, "
               f"forces {r['finger_forces_n'][0]:.2f}/{r['finger_forces_n'][1]:.2f} N, lift {r['lift_m'] * 1e3:.1f} mm")
-    print(f"{'  of it in mj_step':<36} {'':>13} {'':>14} {rows['mujoco']['mj_step_ir_per_trial'] / 1e6:>9.1f} M"
-          "   (the rest: the Python loop driving the fingers, reading contact forces)")
+    print("  (engine step: mj_step, or rapier's PhysicsPipeline::step, inclusive; the rest of the whole trial is the\n"
+          "   controller: MuJoCo's Python loop driving the fingers and reading contact forces, graspbench's trial code)")
 
 
-def print_ratios(r):
-    """The instruction ratios."""
-    print("\nRatio of instructions per trial, MuJoCo gripper only / graspbench:")
-    print(f"{'':<34} {'whole trial':>12} {'mj_step only':>13}")
+def print_ratios(r, name):
+    """The instruction ratios of one configuration."""
+    print(f"{CONFIG_LABELS[name]}: ratio of instructions per trial, MuJoCo gripper only / graspbench")
+    print(f"{'':<34} {'whole trial':>12} {'mj_step / whole':>16} {'engine only':>12}")
     for e, label in (("graspbench_arm", "/ graspbench with the arm"), ("graspbench_free", "/ graspbench free gripper")):
         x = r[f"mujoco_over_{e}"]
-        print(f"  {label:<32} {x['whole_trial']:>12.2f} {x['mj_step_only']:>13.2f}")
+        print(f"  {label:<32} {x['whole_trial']:>12.2f} {x['mj_step_over_whole_trial']:>16.2f} {x['engine_only']:>12.2f}")
 
 
 def print_wall(pairs, n):
@@ -221,14 +273,14 @@ def print_wall(pairs, n):
           f"{os.cpu_count()} cores); the instruction counts above are the number.")
 
 
-def lift_height(scene_file):
-    """The scene's lift height, m (for the outcome check)."""
+def scene_value(scene_file, table, key):
+    """A value of the scene file (`[table] key`)."""
     try:
         import tomllib
     except ImportError:  # Python < 3.11
         import tomli as tomllib
     with open(scene_file, "rb") as f:
-        return tomllib.load(f)["trial"]["lift_height_m"]
+        return tomllib.load(f)[table][key]
 
 
 def git_commit():
@@ -242,6 +294,8 @@ def parse_args():
     ap.add_argument("--trials", type=int, default=5, help="N: the marginal is over N more trials (default 5)")
     ap.add_argument("--pairs", type=int, default=5, help="K alternated wall-time pairs (default 5)")
     ap.add_argument("--scene", default="scenes/lab.toml", help="the scene file, for both engines")
+    ap.add_argument("--mujoco-dt", type=float, help="MuJoCo's validated time step, s (default: searched, validated_step.py)")
+    ap.add_argument("--mujoco-held-dt", type=float, help="MuJoCo's validated held time step, s (default --mujoco-dt)")
     ap.add_argument("--no-wall", action="store_true", help="skip the wall-time pairs")
     ap.add_argument("--out", help="write the results as JSON here")
     ap.add_argument("--graspbench", default=str(ROOT / "target/release/graspbench"))
@@ -259,16 +313,18 @@ def main():
     n = args.trials
     started = time.perf_counter()
     try:
-        scene_lift = lift_height(args.scene)
+        scene_lift = scene_value(args.scene, "trial", "lift_height_m")
         with tempfile.TemporaryDirectory(prefix="mujoco-trial-cost.") as workdir:
-            rows = instructions(args, scene_lift, workdir)
-        pairs = [] if args.no_wall else wall_pairs(args)
+            configs, search = configurations(args, workdir)
+            rows = {name: instructions(args, scene_lift, workdir, configs[name], name) for name in CONFIGS}
+            pairs = [] if args.no_wall else wall_pairs(args, configs["validated_step"])
     except (BenchError, OSError, KeyError) as e:
         print(f"mujoco-trial-cost: {e}", file=sys.stderr)
         return 1
     out = {
         "object": OBJECT, "scene": args.scene, "trials": n, "source_commit": git_commit(),
-        "instructions": rows, "instruction_ratios": ratios(rows),
+        "mujoco_validated_step": search,
+        "instructions": rows, "instruction_ratios": {name: ratios(rows[name]) for name in CONFIGS},
         "wall": None if args.no_wall else {
             "method": f"marginal: (t of {n + 1} trials - t of 1) / {n}, fresh processes, graspbench (arm, free) then MuJoCo, "
                       "after one warm-up run of each; in_process: graspbench's median trial, MuJoCo's trial loop / trials",
@@ -278,8 +334,15 @@ def main():
         },
         "seconds": None,
     }
-    print_instructions(rows, n)
-    print_ratios(out["instruction_ratios"])
+    if search:
+        print("MuJoCo's physics check (graspbench's criteria; validated_step.py) by time step:")
+        for t in search["tried"]:
+            failed = [f"{c['name']} ({c['detail']})" for c in t["criteria"] if not c["pass"]]
+            print(f"  {t['dt_s'] * 1e3:>5g} ms  {'pass' if t['pass'] else 'FAIL: ' + '; '.join(failed)}")
+        print(f"  validated: {search['validated_dt_s'] * 1e3:g} ms (the largest with every smaller step passing)")
+    for name in CONFIGS:
+        print_instructions(rows[name], n, name)
+        print_ratios(out["instruction_ratios"][name], name)
     if not args.no_wall:
         print_wall(pairs, n)
     out["seconds"] = time.perf_counter() - started

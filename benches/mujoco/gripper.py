@@ -181,6 +181,11 @@ class BoxGrasp:
         self.palm_body = mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_BODY, "palm")
         self.steps = 0
 
+    def set_dt(self, dt):
+        """The time step of the following steps, s (MuJoCo reads it at every step)."""
+        self.m.opt.timestep = dt
+        self.dt = dt
+
     def reset(self):
         """Back to the model's initial state (box, palm and target where the model put them)."""
         mujoco.mj_resetData(self.m, self.d)
