@@ -9,7 +9,7 @@ and with `--mount free`; MuJoCo runs trial_cost.py (the gripper alone, the same 
 simulated durations, the same scene values). Each engine's whole trial includes its
 controller (MuJoCo's: the Python loop that drives the fingers and reads the contact forces,
 as a MuJoCo user runs it); the engine alone is the inclusive cost of its step function
-(MuJoCo's mj_step, rapier's PhysicsPipeline::step), counted apart by callgrind_annotate, and
+(MuJoCo's mj_step, rapier's PhysicsPipeline::step, inlined into its step_inner), counted apart by callgrind_annotate, and
 the engine-only ratio compares those two.
 
 Two configurations: at an equal step (both engines 2 ms throughout: graspbench's scene
@@ -57,7 +57,9 @@ class BenchError(Exception):
 CONFIGS = ("equal_step", "validated_step")
 CONFIG_LABELS = {"equal_step": "equal step", "validated_step": "validated steps"}
 # The inclusive cost of each engine's step function (callgrind_annotate's function names).
-ENGINE_STEP = {"mujoco": r":mj_step \[", "graspbench": r"PhysicsPipeline>?::step\b"}
+# rapier 0.36's PhysicsPipeline::step is inlined into its step_inner (substep.rs), which is the
+# whole step.
+ENGINE_STEP = {"mujoco": r":mj_step \[", "graspbench": r"PhysicsPipeline>::step_inner \["}
 
 
 def mujoco_validated_dt(args):
@@ -130,8 +132,9 @@ def inclusive(out_file, pattern):
     annotated = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(out_file)],
                                capture_output=True, text=True).stdout
     for line in annotated.splitlines():
-        if re.search(pattern, line):
-            return int(line.split()[0].replace(",", ""))
+        count = re.match(r"\s*([\d,]+)\s", line)
+        if count and re.search(pattern, line):
+            return int(count.group(1).replace(",", ""))
     raise BenchError(f"no function matching {pattern!r} in {out_file}: the engine-only count needs it")
 
 
