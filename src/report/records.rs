@@ -114,7 +114,7 @@ fn clear_stale_partials(parent: &Path, name: &str) {
 /// Where a run's inputs came from, by input (`scene`, `objects`): a path or `"embedded"`.
 pub type InputSources = BTreeMap<String, String>;
 
-/// Whether the build's working tree was dirty, as `build.rs` recorded it.
+/// Whether the build's sources had uncommitted changes, as `build.rs` recorded it.
 pub fn build_dirty() -> Option<bool> {
     option_env!("GRASPBENCH_GIT_DIRTY").and_then(|d| d.parse().ok())
 }
@@ -126,8 +126,10 @@ pub struct Manifest<C: Serialize> {
     pub crate_version: &'static str,
     /// The git commit graspbench was built from, when known.
     pub commit: Option<&'static str>,
-    /// Whether the working tree had uncommitted changes to tracked files when the binary was
-    /// built (so `commit` alone does not reproduce it); `null` when built outside git.
+    /// Whether the sources the binary was built from (`src/`, the Cargo files, `build.rs`,
+    /// `scenes/`, `objects/`, the embedded recording script) had uncommitted changes when it
+    /// was built (so `commit` alone does not reproduce it); results and docs do not count;
+    /// `null` when built outside git.
     pub dirty: Option<bool>,
     /// Where each input came from: `scene` and `objects` map to the path read or to
     /// `"embedded"` (the copies built into the binary). Empty when the study reads no files.

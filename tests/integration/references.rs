@@ -8,11 +8,14 @@
 //! one object, the cross-check at full size only on request. Set `GRASPBENCH_FULL_REFERENCES=1`
 //! to rerun every physics reference at full size (minutes).
 //!
+//! The references live in `results/reference/`, where no run writes by default (runs write
+//! `results/paper/`, which git ignores), so the README's main job leaves the checkout clean.
 //! When a change moves the numbers on purpose, regenerate the references from a clean tree
-//! (`cargo run --release -- paper sim`, `paper sim --oracle physics --out results/paper/sim-physics`,
-//! `paper lab`, `crosscheck --per-band 500`; the full-size `paper sim --oracle physics --full
-//! --out results/paper/sim-physics-full` takes 20 minutes on 2 cores, or shards), and commit
-//! only the files git already tracks.
+//! (`cargo run --release -- paper sim --out results/reference/sim`, `paper sim --oracle physics
+//! --out results/reference/sim-physics`, `paper lab --out results/reference/lab`, `paper
+//! perception --out results/reference/perception`, `crosscheck --per-band 500`; the full-size
+//! `paper sim --oracle physics --full --out results/reference/sim-physics-full` takes 20 minutes
+//! on 2 cores, or shards), and commit only the files git already tracks.
 
 use super::util::temp_dir;
 use graspbench::experiment::{cross_check, summarize, summarize_cross_check, LabJob, LabStudy, SimStudy, SimSummary};
@@ -55,7 +58,7 @@ fn regenerate_hint(folder: &str, command: &str) -> String {
 
 #[test]
 fn the_kinematic_sim_reference_is_reproduced() {
-    let folder = root().join("results/paper/sim");
+    let folder = root().join("results/reference/sim");
     let manifest = json(&folder.join("manifest.json"));
     let study: SimStudy = serde_json::from_value(manifest["config"].clone()).unwrap();
     let out = temp_dir("reference-sim").join("run");
@@ -71,12 +74,16 @@ fn the_kinematic_sim_reference_is_reproduced() {
     let run = run_sim(&study, &options, &|| {}).unwrap();
     let committed = without_timings(json(&folder.join("summary.json")));
     let rerun = without_timings(serde_json::to_value(&run.summary).unwrap());
-    assert!(committed == rerun, "{}", regenerate_hint("results/paper/sim", "paper sim"));
+    assert!(committed == rerun, "{}", regenerate_hint("results/reference/sim", "paper sim --out results/reference/sim"));
     // The committed report is the report of the committed summary.
     let summary: SimSummary = serde_json::from_value(json(&folder.join("summary.json"))).unwrap();
     let files: Vec<String> = serde_json::from_value(manifest["files"].clone()).unwrap();
     let report = std::fs::read_to_string(folder.join("REPORT.md")).unwrap();
-    assert!(sim_report(&summary, &files) == report, "{}", regenerate_hint("results/paper/sim/REPORT.md", "paper sim"));
+    assert!(
+        sim_report(&summary, &files) == report,
+        "{}",
+        regenerate_hint("results/reference/sim/REPORT.md", "paper sim --out results/reference/sim")
+    );
 }
 
 /// The first `k` entries of every per-interaction curve of every learner.
@@ -101,14 +108,18 @@ fn curves(summary: &Value, k: usize) -> Vec<(String, Vec<f64>)> {
 
 #[test]
 fn the_physics_sim_reference_is_reproduced_at_reduced_size() {
-    physics_sim_reference("results/paper/sim-physics", "paper sim --oracle physics --out results/paper/sim-physics", 4);
+    physics_sim_reference("results/reference/sim-physics", "paper sim --oracle physics --out results/reference/sim-physics", 4);
 }
 
 /// The full-size study (200 epochs × 300 interactions, 20 minutes on 2 cores) is rerun for
 /// the first interaction of each of its epochs (1,800 trials).
 #[test]
 fn the_full_size_physics_sim_reference_is_reproduced_at_reduced_size() {
-    physics_sim_reference("results/paper/sim-physics-full", "paper sim --oracle physics --full --out results/paper/sim-physics-full", 1);
+    physics_sim_reference(
+        "results/reference/sim-physics-full",
+        "paper sim --oracle physics --full --out results/reference/sim-physics-full",
+        1,
+    );
 }
 
 /// Reruns the physics study of the reference folder `name` (made by `command`) for the first
@@ -146,7 +157,7 @@ fn lab_object(name: &str) -> TableObject {
 
 #[test]
 fn the_lab_reference_is_reproduced_at_reduced_size() {
-    let folder = root().join("results/paper/lab");
+    let folder = root().join("results/reference/lab");
     let config = json(&folder.join("manifest.json"))["config"].clone();
     let study: LabStudy = serde_json::from_value(config["study"].clone()).unwrap();
     let spec: SceneSpec = serde_json::from_value(config["scene"].clone()).unwrap();
@@ -164,7 +175,12 @@ fn the_lab_reference_is_reproduced_at_reduced_size() {
                 let trials = study.run_job(job_oracle.as_ref(), &object, LabJob { object: 0, condition, run }, &|| {}).unwrap();
                 let cumulative = trials.iter().filter(|t| t.success).count() as f64 / trials.len() as f64;
                 let committed = summary["objects"][name][key]["per_run"][run as usize].as_f64().unwrap();
-                assert_eq!(cumulative, committed, "{name} {key} run {run}: {}", regenerate_hint("results/paper/lab", "paper lab"));
+                assert_eq!(
+                    cumulative,
+                    committed,
+                    "{name} {key} run {run}: {}",
+                    regenerate_hint("results/reference/lab", "paper lab --out results/reference/lab")
+                );
             }
         }
     }
@@ -201,4 +217,36 @@ fn the_reference_leaderboards_match_todays_task_definitions() {
         let task = graspbench::bench::Task::find(id).unwrap();
         assert_eq!(summary["task_hash"].as_str(), Some(task.hash().as_str()), "{id}: the definition changed; make {id} a new version");
     }
+}
+
+/// `git ARGS` in `dir`, its stdout; `None` when git is missing or fails.
+fn git(dir: &Path, args: &[&str]) -> Option<String> {
+    let o = std::process::Command::new("git").args(args).current_dir(dir).output().ok()?;
+    o.status.success().then(|| String::from_utf8_lossy(&o.stdout).into_owned())
+}
+
+#[test]
+fn the_main_job_leaves_a_fresh_clone_clean() {
+    let dir = temp_dir("fresh-clone");
+    let clone = dir.join("clone");
+    if git(&dir, &["clone", "--quiet", root().to_str().unwrap(), clone.to_str().unwrap()]).is_none() {
+        eprintln!("skipped: no git, or the source tree is not a repository");
+        return;
+    }
+    // The paper job's simulation study, shortened, from the clone: it writes its default
+    // folder, results/paper/sim, as `cargo run --release -- paper` does.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_graspbench"))
+        .args(["paper", "sim", "--epochs", "2", "--interactions", "20", "--threads", "1"])
+        .current_dir(&clone)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(clone.join("results/paper/sim/summary.json").is_file());
+    assert_eq!(git(&clone, &["status", "--porcelain"]).unwrap(), "", "the run changed the checkout");
+    // Every folder the paper job writes by default is ignored; the references are tracked elsewhere.
+    for out in ["results/paper/sim", "results/paper/lab", "results/paper/perception", "results/paper/sim-physics"] {
+        assert!(git(&clone, &["check-ignore", "-q", out]).is_some(), "{out} is not ignored");
+    }
+    let tracked = git(&clone, &["ls-files", "results/reference/sim/REPORT.md", "results/paper"]).unwrap();
+    assert_eq!(tracked.trim(), "results/reference/sim/REPORT.md");
 }
