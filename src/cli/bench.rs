@@ -6,7 +6,10 @@ use super::merge::finish_shard;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use graspbench::bench::{leaderboard, run_bench, write_leaderboard, BenchOptions, BenchSummary, Task};
-use graspbench::learn::LearnerSpec;
+use graspbench::learn::{LearnerContext, LearnerParams, LearnerSpec};
+use graspbench::oracle::GraspOracle;
+use graspbench::report::hit_rate_cell;
+use graspbench::report::text_table::{text_table, Align::Left, Align::Right};
 use graspbench::run::run_bench_shard;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -42,6 +45,11 @@ pub struct BenchArgs {
     /// Longest wait for one answer of an exec: learner, seconds.
     #[arg(long, default_value_t = 30.0, value_parser = super::paper::positive_seconds)]
     pub learner_timeout: f64,
+    /// Threads an exec: learner's maths libraries start with: OMP_NUM_THREADS,
+    /// OPENBLAS_NUM_THREADS, MKL_NUM_THREADS and the like are set to N where you have not set
+    /// them (epochs already run in parallel, a child each); 0 leaves its environment as it is.
+    #[arg(long, default_value_t = 1)]
+    pub learner_threads: u32,
     /// Finish an earlier run of the same task and learners from its checkpoint: only the
     /// epochs that failed or never finished run again.
     #[arg(long)]
@@ -85,22 +93,27 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
     if let Some(n) = args.interactions {
         task = task.with_interactions(n as usize);
     }
+    if let Some(notice) = task.changed_notice() {
+        eprintln!("{notice}");
+    }
+    let learners = named_learners(&args.learners, &|| task.grader(), task.seed(), Some(&task.id))?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("results/bench").join(&task.id));
     let options = BenchOptions {
         out: out.clone(),
         threads: args.threads,
         learner_timeout: Duration::from_secs_f64(args.learner_timeout),
+        learner_threads: (args.learner_threads > 0).then_some(args.learner_threads),
         resume: args.resume,
         replays: args.replays.options(),
     };
-    let bar = super::paper::progress_bar((task.epochs() * task.interactions() * args.learners.len()) as u64, "benchmark", "interactions");
+    let bar = super::paper::progress_bar((task.epochs() * task.interactions() * learners.len()) as u64, "benchmark", "interactions");
     if let Some(shard) = args.shard.shard {
-        let report = run_bench_shard(&task, &args.learners, &options, shard, &|| bar.inc(1))?;
+        let report = run_bench_shard(&task, &learners, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
         print_replays(options.replays.as_ref());
         return finish_shard(&report, &task.id);
     }
-    let summary = run_bench(&task, &args.learners, &options, &|| bar.inc(1))?;
+    let summary = run_bench(&task, &learners, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_summary(&summary, &out);
     print_replays(options.replays.as_ref());
@@ -113,6 +126,24 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The learners with every unlabelled `exec:` learner named by its `hello` answer
+/// ([`LearnerSpec::named_by_learners`], asked for epoch 0 of `seed` on `oracle`'s percepts and
+/// actions); specs without one are returned as they are, and no child is started.
+pub(super) fn named_learners(
+    specs: &[LearnerSpec],
+    oracle: &dyn Fn() -> std::sync::Arc<dyn GraspOracle>,
+    seed: u64,
+    task: Option<&str>,
+) -> Result<Vec<LearnerSpec>> {
+    if !specs.iter().any(|s| s.is_exec() && s.key() == s.text()) {
+        return Ok(specs.to_vec());
+    }
+    let oracle = oracle();
+    let (names, space, params) = (oracle.percept_names(), oracle.action_space(), LearnerParams::default());
+    let ctx = LearnerContext { percept_names: &names, space: &space, seed, epoch: 0, task, params: &params, success_rule: None };
+    Ok(LearnerSpec::named_by_learners(specs, &ctx)?)
 }
 
 pub(super) fn first_failure(summary: &BenchSummary) -> String {
@@ -135,11 +166,18 @@ fn list() {
 
 pub(super) fn print_summary(s: &BenchSummary, out: &std::path::Path) {
     println!("{} ({} epochs, seed {}, hash {})", s.task, s.epochs, s.seed, &s.task_hash[..12.min(s.task_hash.len())]);
-    println!("{:<40} {:>14} {:>20} {:>11} {:>7}", "learner", "mean hit rate", "95% CI", "normalised", "failed");
-    for (k, l) in &s.learners {
-        let normalized = l.normalized_score.map_or("—".to_string(), |v| format!("{v:.3}"));
-        let ci = format!("[{:.3}, {:.3}]", l.hit_rate_ci95[0], l.hit_rate_ci95[1]);
-        println!("{k:<40} {:>14.3} {ci:>20} {normalized:>11} {:>7}", l.mean_hit_rate, l.failed_epochs);
+    let rows: Vec<Vec<String>> = s
+        .learners
+        .iter()
+        .map(|(k, l)| {
+            let normalized = l.normalized_score.map_or("—".to_string(), |v| format!("{v:.3}"));
+            let score = hit_rate_cell(l.mean_hit_rate, l.hit_rate_ci95, l.failed_epochs, s.epochs);
+            vec![k.clone(), score, normalized, l.failed_epochs.to_string()]
+        })
+        .collect();
+    print!("{}", text_table(&["learner", "mean hit rate [95% CI]", "normalised", "failed"], &rows, &[Left, Right, Right, Right]));
+    if s.learners.values().any(|l| l.normalized_score.is_none()) {
+        println!("(normalised —: the run needs both random and clairvoyant, the range it normalises by, without failures)");
     }
     let resumed = if s.resumed_epochs > 0 { format!(", {} epochs resumed from the checkpoint", s.resumed_epochs) } else { String::new() };
     println!("{:.2} s wall ({:.0} attempts/s{resumed}); results in {}", s.wall_s, s.attempts_per_s, out.display());

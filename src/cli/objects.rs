@@ -7,13 +7,16 @@ use graspbench::objects::{
     check_path, check_scale, mesh_files, resolve_object, CheckLine, LoadOptions, Mesh, MeshObject, ObjectsDir, ReadLimits, ResolvedObject,
     Sidecar, Units, Verdict, VhacdParams,
 };
-use graspbench::scene::{ObjectGeometry, SceneSpec};
+use graspbench::scene::SceneSpec;
 use std::path::{Path, PathBuf};
 
 /// `graspbench objects`.
 #[derive(Debug, Args)]
 #[command(after_help = "Layout: objects/<name>.obj (or .stl, .ply) beside objects/<name>.toml, its sidecar; \
-                        decompositions are cached in objects/.cache/.\n\nExamples:\n  graspbench objects check objects/\n  \
+                        decompositions are cached in objects/.cache/.\n\nAxes: z is up (the mesh rests on its lowest face as \
+                        written), x and y horizontal. Sizes are printed h x w x l: h along z, w <= l the shorter and \
+                        the longer horizontal extent, as the learners perceive them (at theta = 0, phi = 0 the fingers \
+                        close across w).\n\nExamples:\n  graspbench objects check objects/\n  \
                         graspbench objects add scan.stl --name mug --units mm --mass 0.3\n  \
                         graspbench objects add duck.obj --name duck --units m --scale 0.05   # a unitless mesh, URDF scale 0.05")]
 pub struct ObjectsArgs {
@@ -26,6 +29,8 @@ pub struct ObjectsArgs {
 #[derive(Debug, Subcommand)]
 pub enum ObjectsCommand {
     /// List the objects in a folder: name, mesh, units, size, mass, friction, source, licence.
+    /// Sizes are h x w x l mm as the learners perceive them: h vertical, w ≤ l the shorter and
+    /// the longer horizontal extent.
     List(ListArgs),
     /// Check meshes (a file, a sidecar or a folder): one line per mesh, `ok`, `warning: ...` or
     /// `error: ...`; exits 1 if any mesh is unusable.
@@ -96,9 +101,11 @@ pub struct ListArgs {
 pub struct CheckArgs {
     /// A mesh, a sidecar or a folder of meshes.
     pub path: PathBuf,
-    /// Also drop each object on this scene's foam pad and check that it comes to rest.
-    #[arg(long, value_name = "SCENE")]
-    pub settle: Option<PathBuf>,
+    /// Also drop each object on the foam pad and check that it comes to rest: on SCENE's pad,
+    /// or without a value (`DIR --settle`) on the default scene's (scenes/lab.toml here, else
+    /// the built-in one), as `trial` does.
+    #[arg(long, value_name = "SCENE", num_args = 0..=1)]
+    pub settle: Option<Option<PathBuf>>,
     /// Multiply the meshes' coordinates by S before reading them in their units, in place of
     /// a sidecar's `scale` (the URDF `<mesh scale>` convention: a unitless 1-unit mesh meant
     /// 50 mm across needs --scale 50).
@@ -206,14 +213,14 @@ fn list(args: &ListArgs) -> Result<()> {
         };
         match Mesh::load_scaled(&f, sidecar.units, sidecar.scale, &limits) {
             Ok(mesh) => {
-                let e = mesh.stats.extents_m().map(|v| v * 1000.0);
+                let [h, w, l] = mesh.stats.hwl_mm();
                 let mass = sidecar.mass_kg.unwrap_or_else(|| sidecar.density_kg_per_m3.unwrap_or(0.0) * mesh.stats.volume_m3);
                 println!(
                     "{:<16} {:<20} {:<5} {:>22} {:>8.3} {:>8} {:>9}  {}; {}{note}",
                     sidecar.name,
                     file,
                     sidecar.units.as_str(),
-                    format!("{:.1} x {:.1} x {:.1}", e[2], e[0], e[1]),
+                    format!("{h:.1} x {w:.1} x {l:.1}"),
                     mass,
                     sidecar.friction,
                     mesh.stats.triangles,
@@ -229,7 +236,7 @@ fn list(args: &ListArgs) -> Result<()> {
 
 fn check(args: &CheckArgs) -> Result<()> {
     let scene = match &args.settle {
-        Some(p) => Some(SceneSpec::load(p)?),
+        Some(path) => Some(SceneSpec::locate(path.as_deref())?.0),
         None => None,
     };
     // A panic inside a dependency is reported on the mesh's line; keep its message off stderr.
@@ -305,7 +312,7 @@ fn add(args: &AddArgs) -> Result<()> {
         }
     };
     let c = object.mesh.centroid_offset;
-    let [h, w, l] = object.extents().map(|e| e * 1000.0);
+    let [h, w, l] = object.mesh.stats.hwl_mm();
     let r = &object.decomposition.report;
     println!("added {} as {} with {}", args.mesh.display(), dest.display(), sidecar_path.display());
     println!("  size {h:.1} x {w:.1} x {l:.1} mm (h x w x l), mass {:.3} kg, {} triangles", object.mass_kg, object.mesh.stats.triangles);

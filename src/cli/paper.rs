@@ -8,6 +8,7 @@ use graspbench::experiment::{LabStudy, LabSummary, SimStudy, SimSummary};
 use graspbench::learn::{Id3Params, LearnerParams, LearnerSpec, RunSettings};
 use graspbench::objects::{LoadOptions, ObjectCatalog, ObjectsDir, TableObject, PAPER_OBJECTS};
 use graspbench::oracle::{KinematicOracle, OracleReading, OracleSpec, Perception};
+use graspbench::report::text_table::{text_table, Align};
 use graspbench::report::{self, InputSources};
 use graspbench::run::{self, LabRunOptions, SimObjects, SimRunOptions};
 use graspbench::scene::Mount;
@@ -236,6 +237,11 @@ pub struct SimArgs {
     /// Longest wait for one answer of an exec: learner, seconds.
     #[arg(long, default_value_t = 30.0, value_parser = positive_seconds)]
     pub learner_timeout: f64,
+    /// Threads an exec: learner's maths libraries start with: OMP_NUM_THREADS,
+    /// OPENBLAS_NUM_THREADS, MKL_NUM_THREADS and the like are set to N where you have not set
+    /// them (epochs already run in parallel, a child each); 0 leaves its environment as it is.
+    #[arg(long, default_value_t = 1)]
+    pub learner_threads: u32,
     /// Interval-estimation α (the paper: 0.125).
     #[arg(long, default_value_t = 0.125)]
     pub ie_alpha: f64,
@@ -313,10 +319,14 @@ impl SimArgs {
         }
     }
 
-    /// The learners, hosted with --learner-timeout.
+    /// The learners, hosted with --learner-timeout and --learner-threads.
     fn learner_specs(&self) -> Vec<LearnerSpec> {
         let specs = if self.learner.is_empty() { &self.learners } else { &self.learner };
-        let settings = RunSettings { timeout: std::time::Duration::from_secs_f64(self.learner_timeout), ..RunSettings::default() };
+        let settings = RunSettings {
+            timeout: std::time::Duration::from_secs_f64(self.learner_timeout),
+            child_threads: (self.learner_threads > 0).then_some(self.learner_threads),
+            ..RunSettings::default()
+        };
         specs.iter().map(|s| s.clone().with_settings(settings.clone())).collect()
     }
 
@@ -387,7 +397,8 @@ pub(super) fn progress_bar(len: u64, what: &str, unit: &str) -> ProgressBar {
 pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     // One scene for both oracles: the kinematic one takes its gripper span from it.
     let (scene, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
-    let study = args.study(&scene);
+    let mut study = args.study(&scene);
+    study.learners = super::bench::named_learners(&study.learners, &|| Arc::from(study.oracle.build()), study.seed, None)?;
     let mut inputs = InputSources::from([("scene".to_string(), scene_source)]);
     let objects = args.objects(&mut inputs)?;
     let what = if study.oracle.label() == "physics" { "simulation study (physics)" } else { "simulation study" };
@@ -464,14 +475,20 @@ pub(super) fn print_sim_summary(s: &SimSummary, path: &Path) {
         "Section 3.4 simulation study: {} epochs × {} interactions, seed {}, reading {}",
         s.epochs, s.interactions, s.seed, s.oracle_reading
     );
-    println!("{:<10} {:>14} {:>26}", "learner", "mean hit rate", "cumulative successes @end");
-    for (k, l) in &s.learners {
-        println!("{:<10} {:>14.3} {:>26.1}", k, l.mean_hit_rate, l.cumulative_successes.last().copied().unwrap_or(f64::NAN));
-    }
+    let rows: Vec<Vec<String>> = s
+        .learners
+        .iter()
+        .map(|(k, l)| {
+            let end = l.cumulative_successes.last().map_or("—".to_string(), |c| format!("{c:.1}"));
+            vec![k.clone(), format!("{:.3}", l.mean_hit_rate), end]
+        })
+        .collect();
+    let align = [Align::Left, Align::Right, Align::Right];
+    print!("{}", text_table(&["learner", "mean hit rate", "cumulative successes @end"], &rows, &align));
     if let (Some(ie), Some(ol)) = (s.learners.get("ie_id3"), s.learners.get("open_loop")) {
         println!("IE-ID3 / open loop mean hit rate: {:.2}× (paper: \"almost twice\")", ie.mean_hit_rate / ol.mean_hit_rate);
     }
-    if let Some(c) = &s.greedy_successes {
+    if let Some(c) = s.greedy_successes.as_ref().filter(|_| report::markdown::on_the_papers_objects(s)) {
         let p = report::markdown::PAPER_CLASSIFICATION;
         println!(
             "successful greedy grasps, first {} interactions: IE-ID3 {:.2}, open loop {:.2}, 99% CI of the difference [{:.2}, {:.2}] (paper, first {}: {:.2}, {:.2}, [{:.2}, {:.2}])",

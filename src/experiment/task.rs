@@ -184,14 +184,61 @@ impl Task {
         }
     }
 
-    /// The same task with `epochs` epochs (laboratory: runs per object). It changes the
-    /// definition, so the hash.
-    pub fn with_epochs(mut self, n: usize) -> Task {
-        match &mut self.study {
-            TaskStudy::Sim { epochs, .. } => *epochs = n,
-            TaskStudy::Lab { study, .. } => study.runs = n,
+    /// The size of a run of this definition in words: `200 epochs × 300 interactions`
+    /// (laboratory: `20 runs × 30 trials per object`), as the shipped descriptions end.
+    pub fn size_phrase(&self) -> String {
+        match &self.study {
+            TaskStudy::Sim { epochs, protocol, .. } => format!("{epochs} epochs × {} interactions", protocol.interactions),
+            TaskStudy::Lab { study, .. } => format!("{} runs × {} trials per object", study.runs, study.trials),
+        }
+    }
+
+    /// Applies `change` to the definition and rewrites the description's size to match:
+    /// the shipped sentence's own size phrase replaced (or, where it has none, appended).
+    fn resized(mut self, change: impl FnOnce(&mut TaskStudy)) -> Task {
+        let before = self.size_phrase();
+        change(&mut self.study);
+        let after = self.size_phrase();
+        if after != before {
+            let what = self.description.strip_suffix(&format!(", {before}")).unwrap_or(&self.description);
+            self.description = format!("{what}, {after}");
         }
         self
+    }
+
+    /// The shipped task this one was made from by `--epochs`, `--seed` or `--interactions`
+    /// (`None` when it is the shipped definition itself, or no task of its id ships).
+    pub fn changed_from_shipped(&self) -> Option<Task> {
+        Task::find(&self.id).ok().filter(|shipped| shipped.hash() != self.hash())
+    }
+
+    /// What a user is told when their run's definition is not the shipped task's: its scores
+    /// rank only beside runs of the same definition (hash), never beside the reference
+    /// results; `None` for the shipped definition.
+    pub fn changed_notice(&self) -> Option<String> {
+        let shipped = self.changed_from_shipped()?;
+        let short = |h: String| h[..12].to_string();
+        Some(format!(
+            "note: this run of {} ({}, seed {}; hash {}) is not the shipped definition ({}, seed {}; hash {}): \
+             its scores rank only beside runs of the same settings, never beside the reference results of {}",
+            self.id,
+            self.size_phrase(),
+            self.seed(),
+            short(self.hash()),
+            shipped.size_phrase(),
+            shipped.seed(),
+            short(shipped.hash()),
+            self.id
+        ))
+    }
+
+    /// The same task with `epochs` epochs (laboratory: runs per object). It changes the
+    /// definition, so the hash, and the description's size.
+    pub fn with_epochs(self, n: usize) -> Task {
+        self.resized(|study| match study {
+            TaskStudy::Sim { epochs, .. } => *epochs = n,
+            TaskStudy::Lab { study, .. } => study.runs = n,
+        })
     }
 
     /// The same task with another master seed.
@@ -205,8 +252,8 @@ impl Task {
 
     /// The same task with `n` interactions per epoch (laboratory: trials per run), for quick
     /// checks; windows shrink to fit and checkpoints beyond `n` are dropped.
-    pub fn with_interactions(mut self, n: usize) -> Task {
-        match &mut self.study {
+    pub fn with_interactions(self, n: usize) -> Task {
+        let mut task = self.resized(|study| match study {
             TaskStudy::Sim { protocol, .. } => {
                 protocol.interactions = n;
                 protocol.classification_window = protocol.classification_window.min(n);
@@ -215,9 +262,9 @@ impl Task {
                 study.trials = n;
                 study.window = study.window.min(n);
             }
-        }
-        self.checkpoints.retain(|&c| c <= n);
-        self
+        });
+        task.checkpoints.retain(|&c| c <= n);
+        task
     }
 
     /// The oracle that grades this task's grasps (a laboratory task's: its scene with the
@@ -298,6 +345,29 @@ mod tests {
             Task::find("nope").unwrap_err(),
             "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-physics-v1, lab-v1, lab-shape-v1"
         );
+    }
+
+    #[test]
+    fn descriptions_follow_the_definition_and_a_changed_one_is_told() {
+        let shipped = Task::find("sim-kinematic-v1").unwrap();
+        assert!(shipped.description.ends_with(&shipped.size_phrase()), "the shipped sentence is the generated one");
+        assert!(shipped.changed_notice().is_none());
+        let short = shipped.clone().with_epochs(20);
+        assert_eq!(short.description, "the section 3.4 study: random boxes, the kinematic oracle, 20 epochs × 300 interactions");
+        assert!(!short.description.contains("200 epochs"));
+        let notice = short.changed_notice().unwrap();
+        assert!(notice.contains("20 epochs × 300 interactions") && notice.contains("200 epochs × 300 interactions"), "{notice}");
+        assert!(notice.contains("never beside the reference results"), "{notice}");
+        let quick = Task::find("lab-shape-v1").unwrap().with_epochs(2).with_interactions(12);
+        assert!(quick.description.ends_with(", 2 runs × 12 trials per object"), "{}", quick.description);
+        let lab = Task::find("lab-v1").unwrap().with_interactions(12);
+        assert_eq!(lab.description, "the laboratory experiment: the paper's six objects, scanned, 20 runs × 12 trials per object");
+        // A seed changes the hash but not the size.
+        let seeded = shipped.clone().with_seed(7);
+        assert_eq!(seeded.description, shipped.description);
+        assert!(seeded.changed_notice().unwrap().contains("seed 7"));
+        // Resized back to the shipped size, the task is the shipped one again.
+        assert_eq!(short.with_epochs(200).hash(), shipped.hash());
     }
 
     #[test]

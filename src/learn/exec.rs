@@ -25,6 +25,32 @@ use std::time::{Duration, Instant};
 /// The protocol version sent in `hello`.
 pub const PROTOCOL_VERSION: u32 = 1;
 
+/// The variables that size the thread pools of the usual maths libraries (OpenMP, OpenBLAS,
+/// MKL, BLIS, Accelerate, numexpr, Numba, Rayon, Polars, PyTorch's interop pool, TensorFlow).
+/// Each sizes its pool by the machine's cores when unset, so N epochs in parallel would start
+/// N pools of one thread per core: a child gets `RunSettings::child_threads` in every one
+/// the user has not set.
+pub const THREAD_VARIABLES: [&str; 11] = [
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "BLIS_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+    "NUMBA_NUM_THREADS",
+    "RAYON_NUM_THREADS",
+    "POLARS_MAX_THREADS",
+    "TF_NUM_INTEROP_THREADS",
+    "TF_NUM_INTRAOP_THREADS",
+];
+
+/// The variables of [`THREAD_VARIABLES`] a child is started with: `threads` in every one
+/// `parent` (the environment graspbench runs in) leaves unset; nothing for `None`.
+pub fn thread_environment(threads: Option<u32>, parent: impl Fn(&str) -> Option<std::ffi::OsString>) -> Vec<(&'static str, String)> {
+    let Some(n) = threads else { return Vec::new() };
+    THREAD_VARIABLES.iter().filter(|v| parent(v).is_none()).map(|v| (*v, n.to_string())).collect()
+}
+
 /// How long a child that closed its stdout may take to exit before it is killed.
 const EXIT_GRACE: Duration = Duration::from_secs(5);
 
@@ -54,6 +80,7 @@ impl ExecLearner {
         };
         let mut child = Command::new(program)
             .args(&argv[1..])
+            .envs(thread_environment(settings.child_threads, |v| std::env::var_os(v)))
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(stderr)
@@ -347,6 +374,19 @@ impl Drop for ExecLearner {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn children_get_one_thread_per_maths_library_unless_the_user_chose() {
+        let unset = |_: &str| None;
+        let all = thread_environment(Some(1), unset);
+        assert_eq!(all.len(), THREAD_VARIABLES.len());
+        assert!(all.iter().all(|(_, v)| v == "1"));
+        let user = |v: &str| (v == "OMP_NUM_THREADS").then(|| std::ffi::OsString::from("4"));
+        let rest = thread_environment(Some(2), user);
+        assert!(!rest.iter().any(|(k, _)| *k == "OMP_NUM_THREADS"), "the user's choice is kept");
+        assert!(rest.contains(&("MKL_NUM_THREADS", "2".to_string())));
+        assert!(thread_environment(None, unset).is_empty());
+    }
 
     #[test]
     fn answers_are_parsed_strictly() {

@@ -87,11 +87,16 @@ pub struct RunSettings {
     pub timeout: Duration,
     /// Folder receiving each child process's stderr, one file per epoch; `None` discards it.
     pub stderr_dir: Option<PathBuf>,
+    /// The thread count a child process's maths libraries start with (`--learner-threads`,
+    /// default 1: graspbench already runs epochs in parallel, one child each), set in the
+    /// variables of [`crate::learn::exec::THREAD_VARIABLES`] the user has not set; `None`
+    /// leaves the child's environment as it is.
+    pub child_threads: Option<u32>,
 }
 
 impl Default for RunSettings {
     fn default() -> Self {
-        RunSettings { task: None, timeout: Duration::from_secs(30), stderr_dir: None }
+        RunSettings { task: None, timeout: Duration::from_secs(30), stderr_dir: None, child_threads: Some(1) }
     }
 }
 
@@ -300,6 +305,8 @@ enum Kind {
 #[derive(Clone)]
 pub struct LearnerSpec {
     text: Arc<str>,
+    /// The name of a `label=SPEC` spec, or the one a learner gave itself.
+    label: Option<Arc<str>>,
     kind: Arc<Kind>,
     settings: Arc<RunSettings>,
 }
@@ -323,6 +330,14 @@ impl LearnerSpec {
     /// ```
     pub fn parse(text: &str) -> Result<LearnerSpec, LearnerError> {
         let text = text.trim();
+        let Some((label, spec)) = split_label(text) else { return Self::parse_unlabelled(text) };
+        check_label(label).map_err(|reason| LearnerError::spec(text, reason))?;
+        let inner = Self::parse_unlabelled(spec.trim())?;
+        Ok(LearnerSpec { text: Arc::from(text), label: Some(Arc::from(label)), ..inner })
+    }
+
+    /// The spec without a `label=` in front.
+    fn parse_unlabelled(text: &str) -> Result<LearnerSpec, LearnerError> {
         if let Some(command) = text.strip_prefix("exec:") {
             let argv: Vec<String> = command.split_whitespace().map(String::from).collect();
             if argv.is_empty() {
@@ -345,7 +360,7 @@ impl LearnerSpec {
     }
 
     fn of(text: &str, kind: Kind) -> LearnerSpec {
-        LearnerSpec { text: Arc::from(text), kind: Arc::new(kind), settings: Arc::new(RunSettings::default()) }
+        LearnerSpec { text: Arc::from(text), label: None, kind: Arc::new(kind), settings: Arc::new(RunSettings::default()) }
     }
 
     /// The paper's three learners, in the order reports list them.
@@ -358,17 +373,57 @@ impl LearnerSpec {
         BUILTINS
     }
 
-    /// The key in results files: the spec's text.
+    /// The key in results files: the label of a `label=SPEC` spec (or the name an `exec:`
+    /// learner gave itself, [`LearnerSpec::named_by_learners`]), else the spec's text.
     pub fn key(&self) -> &str {
+        self.label.as_deref().unwrap_or(&self.text)
+    }
+
+    /// The spec as written, `label=` included: what a manifest records and what
+    /// [`LearnerSpec::parse`] reads back into the same spec.
+    pub fn text(&self) -> &str {
         &self.text
     }
 
     /// The label in figures: a built-in's label without parameters, the key otherwise.
     pub fn label(&self) -> &str {
         match self.kind.as_ref() {
-            Kind::Builtin(b, values) if values.0.is_empty() => b.label,
-            _ => &self.text,
+            Kind::Builtin(b, values) if values.0.is_empty() && self.label.is_none() => b.label,
+            _ => self.key(),
         }
+    }
+
+    /// The specs with every unlabelled `exec:` learner named by itself: each is started once
+    /// for `ctx`'s epoch, its `hello` answer's `name` read (characters other than letters,
+    /// digits, `_`, `-` and `.` made `_`) and the child ended, so results are keyed by what
+    /// the learner calls itself rather than by its command line (which stays in the spec's
+    /// [`text`](LearnerSpec::text)). Names are made unique within the run (`-2`, `-3`, …)
+    /// and never taken from a built-in's; labelled specs and the built-ins keep their keys.
+    pub fn named_by_learners(specs: &[LearnerSpec], ctx: &LearnerContext) -> Result<Vec<LearnerSpec>, LearnerError> {
+        let mut named: Vec<LearnerSpec> = Vec::with_capacity(specs.len());
+        for (i, spec) in specs.iter().enumerate() {
+            let Kind::Exec(_) = spec.kind.as_ref() else {
+                named.push(spec.clone());
+                continue;
+            };
+            if spec.label.is_some() {
+                named.push(spec.clone());
+                continue;
+            }
+            let mut learner = spec.build(ctx).map_err(|cause| LearnerError::spec(&spec.text, format!("asking its name: {cause}")))?;
+            let wanted = sanitized_label(learner.name());
+            let _ = learner.end();
+            let taken = |l: &str| named.iter().chain(&specs[i + 1..]).any(|o| o.key() == l) || BUILTINS.iter().any(|b| b.name == l);
+            let mut label = wanted.clone();
+            for n in 2.. {
+                if !taken(&label) {
+                    break;
+                }
+                label = format!("{wanted}-{n}");
+            }
+            named.push(LearnerSpec { text: Arc::from(format!("{label}={}", spec.text)), label: Some(Arc::from(label)), ..spec.clone() });
+        }
+        Ok(named)
     }
 
     /// Whether the learner runs in a child process (`exec:`).
@@ -396,6 +451,35 @@ impl LearnerSpec {
             Kind::Custom(factory) => factory(ctx)?,
         };
         Ok(Box::new(Checked { inner, space: ctx.space.clone() }))
+    }
+}
+
+/// `(label, spec)` of a `label=SPEC` spec: the text before the first `=` holds no `:` and
+/// no whitespace (a built-in's `name:key=value` and an `exec:` command are never split).
+fn split_label(text: &str) -> Option<(&str, &str)> {
+    let (label, spec) = text.split_once('=')?;
+    (!label.contains(':') && !label.contains(char::is_whitespace) && !text.starts_with("exec:")).then_some((label, spec))
+}
+
+/// A label is a name in results and on the command line: letters, digits, `_`, `-`, `.`,
+/// and not a built-in's name (which reports treat as that built-in).
+fn check_label(label: &str) -> Result<(), String> {
+    if label.is_empty() || !label.chars().all(|c| c.is_alphanumeric() || "_-.".contains(c)) {
+        return Err(format!("label '{label}' must be letters, digits, '_', '-' or '.' (label=SPEC names a learner in results)"));
+    }
+    if BUILTINS.iter().any(|b| b.name == label) {
+        return Err(format!("label '{label}' is a built-in learner's name; choose another"));
+    }
+    Ok(())
+}
+
+/// `name` as a label: other characters made `_`, and `exec` for an empty name.
+fn sanitized_label(name: &str) -> String {
+    let label: String = name.trim().chars().map(|c| if c.is_alphanumeric() || "_-.".contains(c) { c } else { '_' }).collect();
+    if label.is_empty() {
+        "exec".into()
+    } else {
+        label
     }
 }
 
@@ -540,6 +624,25 @@ mod tests {
         assert_eq!(err("ie_id3:alpha"), "learner spec 'ie_id3:alpha': 'alpha' is not key=value");
         assert_eq!(err("ie_id3:alpha=0.1,alpha=0.2"), "learner spec 'ie_id3:alpha=0.1,alpha=0.2': key alpha is given twice");
         assert_eq!(err("exec:  "), "learner spec 'exec:': exec: needs a command, e.g. exec:python3 my_learner.py");
+    }
+
+    #[test]
+    fn a_label_renames_a_learner_and_keeps_its_spec() {
+        let spec = LearnerSpec::parse("strict=ie_id3:alpha=0.05").unwrap();
+        assert_eq!((spec.key(), spec.label(), spec.text()), ("strict", "strict", "strict=ie_id3:alpha=0.05"));
+        assert_eq!(LearnerSpec::parse(spec.text()).unwrap(), spec);
+        let exec = LearnerSpec::parse("knn=exec:python3 /home/me/knn.py --k=3").unwrap();
+        assert_eq!(exec.key(), "knn");
+        assert!(exec.is_exec());
+        // `=` after a `:` or a space is a built-in's key or an argument, never a label.
+        assert_eq!(LearnerSpec::parse("ie_id3:alpha=0.05").unwrap().key(), "ie_id3:alpha=0.05");
+        assert_eq!(LearnerSpec::parse("exec:python3 a.py --k=3").unwrap().key(), "exec:python3 a.py --k=3");
+        assert_eq!(err("random=ie_id3"), "learner spec 'random=ie_id3': label 'random' is a built-in learner's name; choose another");
+        assert_eq!(
+            err("a/b=ie_id3"),
+            "learner spec 'a/b=ie_id3': label 'a/b' must be letters, digits, '_', '-' or '.' (label=SPEC names a learner in results)"
+        );
+        assert_eq!(sanitized_label("k-NN UCB (k=7)"), "k-NN_UCB__k_7_");
     }
 
     #[test]

@@ -4,10 +4,10 @@
 
 use super::decompose::panic_text;
 use super::read::Format;
-use super::settle::settle;
+use super::settle::{settle, SettleReport};
 use super::{LoadOptions, MeshObject};
 use crate::error::{Error, Result};
-use crate::scene::{ObjectGeometry, SceneSpec};
+use crate::scene::SceneSpec;
 use rayon::prelude::*;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -107,19 +107,34 @@ pub fn check_file(path: &Path, options: &LoadOptions, scene: Option<&SceneSpec>)
     let mut summary = summary(&object);
     let mut warnings = object.warnings.clone();
     if let Some(r) = rest {
-        if r.settled {
-            summary.push_str(&format!(", rests tilted {:.1} deg after {:.2} s", r.tilt_deg, r.rest_time_s));
-        } else {
-            warnings.push(format!(
-                "does not come to rest on the pad: up to {:.1} mm/s and {:.1} deg/s in the last 0.5 s (jitter?)",
-                r.late_max_speed_mm_s, r.late_max_spin_deg_s
-            ));
-        }
+        settle_verdict(&r, &mut summary, &mut warnings);
     }
     if warnings.is_empty() {
         line(Verdict::Ok, summary)
     } else {
         line(Verdict::Warning, format!("{} [{summary}]", warnings.join("; ")))
+    }
+}
+
+/// What the drop test says, judged as a trial meets the object: at rest over the span of a
+/// trial that needs it still is fine (a later roll is noted: the trial never sees it), moving
+/// in that span is a warning.
+fn settle_verdict(r: &SettleReport, summary: &mut String, warnings: &mut Vec<String>) {
+    let [from, to] = r.trial_window_s;
+    if r.settled {
+        summary.push_str(&format!(", rests tilted {:.1} deg after {:.2} s", r.tilt_deg, r.rest_time_s));
+    } else if r.still_for_a_trial() {
+        summary.push_str(&format!(
+            ", at rest through a trial's approach ({from:.2}-{to:.2} s), then moves: up to {:.1} mm/s and {:.1} deg/s in the last 0.5 s of 2 s \
+             (a round section resting on an edge rolls once disturbed; a flat facet at its bottom keeps it still)",
+            r.late_max_speed_mm_s, r.late_max_spin_deg_s
+        ));
+    } else {
+        warnings.push(format!(
+            "does not come to rest on the pad: up to {:.1} mm/s and {:.1} deg/s while a trial approaches it ({from:.2}-{to:.2} s), \
+             {:.1} mm/s and {:.1} deg/s in the last 0.5 s of 2 s",
+            r.trial_max_speed_mm_s, r.trial_max_spin_deg_s, r.late_max_speed_mm_s, r.late_max_spin_deg_s
+        ));
     }
 }
 
@@ -133,7 +148,7 @@ fn reason(e: &Error, path: &Path) -> String {
 
 /// `stapler: 40 x 40 x 150 mm (h x w x l), 0.250 kg, 612 triangles, 3 hulls (hull/mesh volume 1.01)`.
 fn summary(o: &MeshObject) -> String {
-    let [h, w, l] = o.extents().map(|e| e * 1000.0);
+    let [h, w, l] = o.mesh.stats.hwl_mm();
     let r = &o.decomposition.report;
     let ratio = if o.mesh.stats.closed && r.volume_ratio.is_finite() {
         format!("{:.2}, its convex hull {:.2}", r.volume_ratio, r.convex_hull_ratio)

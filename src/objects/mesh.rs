@@ -96,6 +96,14 @@ impl MeshStats {
     pub fn extents_m(&self) -> [f64; 3] {
         [0, 1, 2].map(|k| self.max_m[k] - self.min_m[k])
     }
+
+    /// The extents as the percept reports them, `[h, w, l]` in mm: h vertical (z), w ≤ l the
+    /// shorter and the longer horizontal extent, whichever of x and y each lies along (the
+    /// convention of `shape::percept`, of the learners' percepts and of every listing).
+    pub fn hwl_mm(&self) -> [f64; 3] {
+        let [x, y, z] = self.extents_m().map(|e| e * 1000.0);
+        [z, x.min(y), x.max(y)]
+    }
 }
 
 /// A validated triangle mesh in metres, its origin at the centroid (the volume centroid of a

@@ -37,6 +37,30 @@ pub struct SettleReport {
     pub origin_height_mm: f64,
     /// Half the object's height h, mm (the origin height when it rests as placed).
     pub half_height_mm: f64,
+    /// The span of a trial that needs the object still, s: from the end of the scene's
+    /// `trial.settle_s` (where the trial starts moving the gripper) to the approach's end
+    /// (`settle_s + move_s + standoff_m / approach_speed_m_s`), where the fingers close.
+    pub trial_window_s: [f64; 2],
+    /// Highest speed over that span, mm/s.
+    pub trial_max_speed_mm_s: f64,
+    /// Highest rotation rate over that span, °/s.
+    pub trial_max_spin_deg_s: f64,
+}
+
+impl SettleReport {
+    /// Whether the object stays at rest (slower than 1 mm/s and 1°/s) over the span of a
+    /// trial that needs it still: what `trial` meets, whether or not it moves later (a round
+    /// section balanced on an edge may roll away after a second).
+    pub fn still_for_a_trial(&self) -> bool {
+        self.trial_max_speed_mm_s < REST_SPEED_M_S * 1000.0 && self.trial_max_spin_deg_s < REST_SPIN_RAD_S.to_degrees()
+    }
+}
+
+/// The span of a trial of `spec` that needs the object still, s (see
+/// [`SettleReport::trial_window_s`]).
+fn trial_window(spec: &SceneSpec) -> [f64; 2] {
+    let t = &spec.trial;
+    [t.settle_s, t.settle_s + t.move_s + t.standoff_m / t.approach_speed_m_s]
 }
 
 /// Drops `object` on the pad of `spec` (at the pad's centre, yaw 0; the scene applies the
@@ -53,6 +77,8 @@ pub fn settle_at(spec: &SceneSpec, object: &MeshObject, placement: &Placement, s
     let steps = (seconds / dt).ceil().max(1.0) as usize;
     let window = ((REST_WINDOW_S / dt).round() as usize).clamp(1, steps);
     let (mut rest_step, mut late_speed, mut late_spin) = (0, 0.0f64, 0.0f64);
+    let (mut trial_speed, mut trial_spin) = (0.0f64, 0.0f64);
+    let trial_window_s = trial_window(spec);
     let mut window_start = scene.object_pose();
     for step in 0..steps {
         if step == steps - window {
@@ -68,6 +94,11 @@ pub fn settle_at(spec: &SceneSpec, object: &MeshObject, placement: &Placement, s
         if step >= steps - window {
             late_speed = late_speed.max(speed);
             late_spin = late_spin.max(spin);
+        }
+        let t = (step + 1) as f64 * dt;
+        if t > trial_window_s[0] && t <= trial_window_s[1] {
+            trial_speed = trial_speed.max(speed);
+            trial_spin = trial_spin.max(spin);
         }
     }
     let pose = scene.object_pose();
@@ -89,5 +120,8 @@ pub fn settle_at(spec: &SceneSpec, object: &MeshObject, placement: &Placement, s
         yaw_deg: across.y.atan2(across.x).to_degrees(),
         origin_height_mm: (pose.translation.vector.z - pad_top) * 1000.0,
         half_height_mm: scene.object_extents[0] * 500.0,
+        trial_window_s,
+        trial_max_speed_mm_s: trial_speed * 1000.0,
+        trial_max_spin_deg_s: trial_spin.to_degrees(),
     }
 }

@@ -5,7 +5,7 @@
 use super::plot::draw::write_both;
 use super::plot::model::{label, Figure, IntervalFigure, IntervalRow, INK, LINE_SIZE, MID_GRAY, VERMILLION};
 use crate::error::{Error, Result};
-use crate::experiment::{mean_ci95, BenchSummary};
+use crate::experiment::{mean_ci95, BenchSummary, LearnerScore};
 use crate::learn::LearnerSpec;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -15,18 +15,38 @@ use std::path::{Path, PathBuf};
 pub struct Row {
     /// The learner's key.
     pub learner: String,
-    /// The run folder it comes from.
+    /// The run folder it comes from (the first, where several hold the same results).
     pub run: PathBuf,
-    /// Its mean hit rate and interval.
+    /// Every run folder holding this learner's results (identical results of one task
+    /// definition are one row).
+    pub runs: Vec<PathBuf>,
+    /// Its mean hit rate (`null` when every epoch failed).
     pub mean_hit_rate: f64,
     /// 95% interval over epochs.
     pub hit_rate_ci95: [f64; 2],
-    /// Normalised score, where the run had both references.
+    /// Normalised score, `(learner − random) / (clairvoyant − random)`, where the runs ranked
+    /// together hold both references (in any of their folders).
     pub normalized_score: Option<f64>,
-    /// Mean and 95% paired interval of (learner − IE-ID3) per epoch, where the run has IE-ID3.
+    /// Mean and 95% paired interval of (learner − IE-ID3) per epoch, where the runs hold
+    /// IE-ID3 (in any folder: one task definition meets the same objects epoch by epoch).
     pub versus_ie_id3: Option<(f64, [f64; 2])>,
     /// Failed epochs.
     pub failed_epochs: usize,
+    /// Epochs of the task.
+    pub epochs: usize,
+    /// Why `normalized_score` is empty, when it is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normalized_note: Option<String>,
+    /// Why `versus_ie_id3` is empty, when it is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub versus_note: Option<String>,
+}
+
+impl Row {
+    /// Whether every epoch failed, so there is no score to rank.
+    pub fn failed(&self) -> bool {
+        self.failed_epochs >= self.epochs
+    }
 }
 
 /// A ranked table of learners on one task.
@@ -36,35 +56,47 @@ pub struct Leaderboard {
     pub task: String,
     /// The hash of its definition.
     pub task_hash: String,
-    /// Rows, best mean hit rate first.
+    /// Rows, best mean hit rate first (learners whose every epoch failed last).
     pub rows: Vec<Row>,
 }
 
+/// One learner's results as read from a run folder.
+struct Entry {
+    learner: String,
+    runs: Vec<PathBuf>,
+    score: LearnerScore,
+}
+
 /// Reads the runs' `summary.json` files; they must share one task definition (id and hash).
+/// A learner found in several folders with the same results is one row; with different
+/// results (another build, say) each keeps a row of its own, its folder named.
 pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
-    let mut board: Option<Leaderboard> = None;
+    let mut head: Option<(String, String, usize)> = None;
+    let mut entries: Vec<Entry> = Vec::new();
     for dir in runs {
         let summary = read_summary(dir)?;
-        let board =
-            board.get_or_insert_with(|| Leaderboard { task: summary.task.clone(), task_hash: summary.task_hash.clone(), rows: Vec::new() });
-        if (summary.task.as_str(), summary.task_hash.as_str()) != (board.task.as_str(), board.task_hash.as_str()) {
+        let (task, hash, _) = head.get_or_insert_with(|| (summary.task.clone(), summary.task_hash.clone(), summary.epochs));
+        if (summary.task.as_str(), summary.task_hash.as_str()) != (task.as_str(), hash.as_str()) {
             return Err(Error::Results {
                 path: dir.clone(),
                 reason: format!(
                     "task {} (hash {}) is not the task of the first run, {} (hash {}); scores of different definitions are never ranked together",
-                    summary.task, summary.task_hash, board.task, board.task_hash
+                    summary.task, summary.task_hash, task, hash
                 ),
             });
         }
-        board.rows.extend(rows_of(&summary, dir));
+        for (key, score) in summary.learners {
+            match entries.iter_mut().find(|e| e.learner == key && e.score == score) {
+                Some(same) => same.runs.push(dir.clone()),
+                None => entries.push(Entry { learner: key, runs: vec![dir.clone()], score }),
+            }
+        }
     }
-    let mut board = board.ok_or_else(|| Error::InvalidParam {
-        name: "runs".into(),
-        value: "none".into(),
-        expected: "at least one run folder".into(),
-    })?;
-    board.rows.sort_by(|a, b| b.mean_hit_rate.total_cmp(&a.mean_hit_rate));
-    Ok(board)
+    let (task, task_hash, epochs) =
+        head.ok_or_else(|| Error::InvalidParam { name: "runs".into(), value: "none".into(), expected: "at least one run folder".into() })?;
+    let mut rows = rows_of(&entries, epochs);
+    rows.sort_by(|a, b| a.failed().cmp(&b.failed()).then(b.mean_hit_rate.total_cmp(&a.mean_hit_rate)));
+    Ok(Leaderboard { task, task_hash, rows })
 }
 
 fn read_summary(dir: &Path) -> Result<BenchSummary> {
@@ -73,53 +105,135 @@ fn read_summary(dir: &Path) -> Result<BenchSummary> {
     serde_json::from_str(&text).map_err(|e| Error::Results { path, reason: format!("not a benchmark summary: {e}") })
 }
 
-fn rows_of(summary: &BenchSummary, dir: &Path) -> Vec<Row> {
-    let ie = summary.learners.get(LearnerSpec::IE_ID3);
-    summary
-        .learners
+/// The one entry of `key` usable as a reference: present once and without a failed epoch.
+fn reference<'a>(entries: &'a [Entry], key: &str) -> std::result::Result<&'a Entry, String> {
+    let found: Vec<&Entry> = entries.iter().filter(|e| e.learner == key).collect();
+    match found.as_slice() {
+        [] => Err(format!("no `{key}` in these runs")),
+        [one] if one.score.failed_epochs == 0 => Ok(one),
+        [_] => Err(format!("`{key}` has failed epochs")),
+        _ => Err(format!("`{key}` has different results in different folders")),
+    }
+}
+
+fn rows_of(entries: &[Entry], epochs: usize) -> Vec<Row> {
+    let ie = reference(entries, LearnerSpec::IE_ID3);
+    let bounds = reference(entries, LearnerSpec::RANDOM).and_then(|r| reference(entries, "clairvoyant").map(|c| (r, c)));
+    let bounds = bounds.map(|(r, c)| (r.score.mean_hit_rate, c.score.mean_hit_rate)).and_then(|(random, ceiling)| {
+        if ceiling > random {
+            Ok((random, ceiling))
+        } else {
+            Err("the ceiling (`clairvoyant`) is not above `random`".to_string())
+        }
+    });
+    entries
         .iter()
-        .map(|(key, score)| {
-            let versus_ie_id3 = ie.filter(|_| key != LearnerSpec::IE_ID3).and_then(|ie| {
-                let diffs: Vec<f64> =
-                    score.per_epoch_hit_rate.iter().zip(&ie.per_epoch_hit_rate).filter_map(|(a, b)| Some((*a)? - (*b)?)).collect();
-                (!diffs.is_empty()).then(|| (diffs.iter().sum::<f64>() / diffs.len() as f64, mean_ci95(&diffs)))
-            });
+        .map(|e| {
+            let score = &e.score;
+            let failed = score.failed_epochs >= epochs;
+            let versus: std::result::Result<(f64, [f64; 2]), String> = match &ie {
+                _ if e.learner == LearnerSpec::IE_ID3 => Err("the reference itself".into()),
+                _ if failed => Err("every epoch failed".into()),
+                Err(why) => Err(why.clone()),
+                Ok(ie) => {
+                    paired(&score.per_epoch_hit_rate, &ie.score.per_epoch_hit_rate).ok_or_else(|| "no epoch completed by both".into())
+                }
+            };
+            let normalized = match &bounds {
+                _ if failed => Err("every epoch failed".to_string()),
+                Ok((random, ceiling)) => Ok((score.mean_hit_rate - random) / (ceiling - random)),
+                Err(why) => Err(format!("{why}, so no range to normalise by")),
+            };
             Row {
-                learner: key.clone(),
-                run: dir.to_path_buf(),
+                learner: e.learner.clone(),
+                run: e.runs[0].clone(),
+                runs: e.runs.clone(),
                 mean_hit_rate: score.mean_hit_rate,
                 hit_rate_ci95: score.hit_rate_ci95,
-                normalized_score: score.normalized_score,
-                versus_ie_id3,
+                normalized_score: normalized.as_ref().ok().copied(),
+                versus_ie_id3: versus.as_ref().ok().copied(),
                 failed_epochs: score.failed_epochs,
+                epochs,
+                normalized_note: normalized.err(),
+                versus_note: versus.err(),
             }
         })
         .collect()
 }
 
+/// Mean and 95% interval of the per-epoch differences `a − b` over the epochs both completed.
+fn paired(a: &[Option<f64>], b: &[Option<f64>]) -> Option<(f64, [f64; 2])> {
+    let diffs: Vec<f64> = a.iter().zip(b).filter_map(|(a, b)| Some((*a)? - (*b)?)).collect();
+    (!diffs.is_empty()).then(|| (diffs.iter().sum::<f64>() / diffs.len() as f64, mean_ci95(&diffs)))
+}
+
+/// A learner's mean hit rate and interval as a cell: `0.736 [0.709, 0.763]`, or `failed (all
+/// 20 epochs)` when no epoch completed (never `NaN`).
+pub fn hit_rate_cell(mean: f64, ci95: [f64; 2], failed_epochs: usize, epochs: usize) -> String {
+    if failed_epochs >= epochs || !mean.is_finite() {
+        return format!("failed (all {failed_epochs} epochs)");
+    }
+    let [lo, hi] = ci95;
+    if lo.is_finite() && hi.is_finite() {
+        format!("{mean:.3} [{lo:.3}, {hi:.3}]")
+    } else {
+        format!("{mean:.3} (one epoch: no interval)")
+    }
+}
+
+/// Footnotes numbered in order of first use, the same reason sharing its number.
+#[derive(Default)]
+struct Notes(Vec<String>);
+
+impl Notes {
+    /// `— [n]` for `reason`.
+    fn dash(&mut self, reason: &str) -> String {
+        let n = match self.0.iter().position(|r| r == reason) {
+            Some(i) => i + 1,
+            None => {
+                self.0.push(reason.to_string());
+                self.0.len()
+            }
+        };
+        format!("— [{n}]")
+    }
+}
+
 impl Leaderboard {
-    /// The table in Markdown, with a sentence per learner whose interval against IE-ID3
-    /// excludes zero.
+    /// The table in Markdown, every "—" footnoted with its reason, with a sentence per
+    /// learner whose interval against IE-ID3 excludes zero.
     pub fn markdown(&self) -> String {
         let mut out = format!("# Leaderboard: {}\n\nTask definition hash `{}`.\n\n", self.task, self.task_hash);
         out.push_str("| rank | learner | mean hit rate (95% CI) | normalised | − IE-ID3 (paired 95% CI) | failed epochs | run |\n");
         out.push_str("|---|---|---|---|---|---|---|\n");
+        let mut notes = Notes::default();
         for (i, r) in self.rows.iter().enumerate() {
-            let normalized = r.normalized_score.map_or("—".to_string(), |v| format!("{v:.3}"));
-            let versus = r.versus_ie_id3.map_or("—".to_string(), |(d, [lo, hi])| format!("{d:+.3} [{lo:+.3}, {hi:+.3}]"));
+            let normalized = match (r.normalized_score, &r.normalized_note) {
+                (Some(v), _) => format!("{v:.3}"),
+                (None, note) => notes.dash(note.as_deref().unwrap_or("not computed")),
+            };
+            let versus = match (r.versus_ie_id3, &r.versus_note) {
+                (Some((d, [lo, hi])), _) => format!("{d:+.3} [{lo:+.3}, {hi:+.3}]"),
+                (None, note) => notes.dash(note.as_deref().unwrap_or("not computed")),
+            };
+            let runs: Vec<String> = r.runs.iter().map(|p| p.display().to_string()).collect();
             let _ = writeln!(
                 out,
-                "| {} | `{}` | {:.3} [{:.3}, {:.3}] | {normalized} | {versus} | {} | {} |",
+                "| {} | `{}` | {} | {normalized} | {versus} | {} | {} |",
                 i + 1,
                 r.learner,
-                r.mean_hit_rate,
-                r.hit_rate_ci95[0],
-                r.hit_rate_ci95[1],
+                hit_rate_cell(r.mean_hit_rate, r.hit_rate_ci95, r.failed_epochs, r.epochs),
                 r.failed_epochs,
-                r.run.display()
+                runs.join(", ")
             );
         }
         out.push('\n');
+        for (n, reason) in notes.0.iter().enumerate() {
+            let _ = writeln!(out, "[{}] {reason}.  ", n + 1);
+        }
+        if !notes.0.is_empty() {
+            out.push('\n');
+        }
         for r in &self.rows {
             if let Some((_, [lo, hi])) = r.versus_ie_id3 {
                 let verdict = if lo > 0.0 {
@@ -152,7 +266,7 @@ pub fn write_leaderboard(board: &Leaderboard, md: &Path) -> Result<Vec<PathBuf>>
 
 impl Leaderboard {
     /// The ranking as a figure: per learner its mean hit rate and 95% interval over epochs,
-    /// best first, with IE-ID3's mean as a dashed reference line.
+    /// best first (a learner whose every epoch failed has no bar), with IE-ID3's mean as a dashed reference line.
     fn figure(&self) -> Figure {
         let color = |key: &str| match key {
             LearnerSpec::IE_ID3 => INK,
@@ -162,6 +276,7 @@ impl Leaderboard {
         let rows = self
             .rows
             .iter()
+            .filter(|r| !r.failed())
             .map(|r| IntervalRow {
                 label: label(&r.learner).to_string(),
                 value: r.mean_hit_rate,

@@ -1,7 +1,7 @@
 //! `REPORT.md`: the paper's numbers beside ours, with the figures. A pure function of the
 //! summary, so it can be regenerated from a run folder without re-simulating.
 
-use crate::experiment::{ClassificationComparison, LearnerSummary, SimSummary};
+use crate::experiment::{ClassificationComparison, LearnerSummary, SimSummary, RANDOM_BOXES_LABEL};
 use std::fmt::Write as _;
 
 /// What the paper reports for its section 3.4 "250 interactions" test: the means it calls
@@ -63,38 +63,62 @@ fn write_performance(
     rnd: Option<&LearnerSummary>,
 ) {
     let _ = writeln!(md, "## Performance (figures 12–14)\n");
-    let _ = writeln!(md, "| | paper | ours |\n|---|---|---|");
+    let paper = on_the_papers_objects(s);
+    if !paper {
+        let _ = writeln!(md, "{OTHER_OBJECTS}");
+    }
+    // The row's cells: the paper's value only where the run grasped the paper's objects.
+    let row = |what: &str, theirs: &str, ours: String| {
+        if paper {
+            format!("| {what} | {theirs} | {ours} |")
+        } else {
+            format!("| {what} | {ours} |")
+        }
+    };
+    let _ = writeln!(md, "{}", if paper { "| | paper | ours |\n|---|---|---|" } else { "| | ours |\n|---|---|" });
     if let (Some(ie), Some(ol)) = (ie, ol) {
-        let _ = writeln!(
-            md,
-            "| IE-ID3 mean hit rate over {n} interactions ÷ open loop's (combined) | \"almost twice\" (fig. 12) | {:.3} ÷ {:.3} = {} |",
-            ie.mean_hit_rate,
-            ol.mean_hit_rate,
-            ratio(ie.mean_hit_rate, ol.mean_hit_rate),
-            n = s.interactions
-        );
+        let what = format!("IE-ID3 mean hit rate over {} interactions ÷ open loop's (combined)", s.interactions);
+        let ours = format!("{:.3} ÷ {:.3} = {}", ie.mean_hit_rate, ol.mean_hit_rate, ratio(ie.mean_hit_rate, ol.mean_hit_rate));
+        let _ = writeln!(md, "{}", row(&what, "\"almost twice\" (fig. 12)", ours));
         if let (Some(explore), Some(test)) = (ol.streams.get("explore"), ol.streams.get("test")) {
             let mean = |v: &Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
-            let _ = writeln!(
-                md,
-                "| open loop exploration / exploitation mean hit rate | low / high (fig. 14) | {:.3} / {:.3} |",
-                mean(explore),
-                mean(test)
-            );
+            let ours = format!("{:.3} / {:.3}", mean(explore), mean(test));
+            let _ = writeln!(md, "{}", row("open loop exploration / exploitation mean hit rate", "low / high (fig. 14)", ours));
         }
     }
     if let Some(r) = rnd {
-        let _ = writeln!(md, "| random mean hit rate | (fig. 13) | {:.3} |", r.mean_hit_rate);
+        let _ = writeln!(md, "{}", row("random mean hit rate", "(fig. 13)", format!("{:.3}", r.mean_hit_rate)));
     }
     let _ = writeln!(md, "\nCumulative successes (figure 13), mean over epochs:\n");
     let _ = writeln!(md, "| interaction | IE-ID3 | open loop | random | IE-ID3 > open loop > random |\n|---|---|---|---|---|");
-    for i in (50..=s.interactions).step_by(50) {
+    for i in cumulative_rows(s.interactions) {
         let c = |l: Option<&LearnerSummary>| l.map_or(f64::NAN, |l| at(&l.cumulative_successes, i - 1));
         let (a, b, r) = (c(ie), c(ol), c(rnd));
         let _ = writeln!(md, "| {i} | {a:.1} | {b:.1} | {r:.1} | {} |", if a > b && b > r { "yes" } else { "**no**" });
     }
     md.push('\n');
 }
+
+/// The interactions the cumulative table shows: every 50th, as figure 13's grid, and the last
+/// one; a run shorter than 50 interactions gets at most six rows of a round step instead of
+/// an empty table.
+fn cumulative_rows(interactions: usize) -> Vec<usize> {
+    let step = if interactions >= 50 { 50 } else { [1, 2, 5, 10, 25].into_iter().find(|s| interactions.div_ceil(*s) <= 6).unwrap_or(25) };
+    let mut rows: Vec<usize> = (step..=interactions).step_by(step).collect();
+    if interactions > 0 && rows.last() != Some(&interactions) {
+        rows.push(interactions);
+    }
+    rows
+}
+
+/// Whether the run grasped the paper's objects (the random boxes of section 3.4, on the
+/// kinematic model or in physics): only then do the paper's numbers stand beside ours.
+pub fn on_the_papers_objects(s: &SimSummary) -> bool {
+    !is_physics(s) || s.oracle_reading.contains(RANDOM_BOXES_LABEL)
+}
+
+/// Why a run on other objects shows no paper column.
+const OTHER_OBJECTS: &str = "This run grasped other objects than the paper's random boxes (see the oracle below), so the paper's section 3.4 numbers, measured on those boxes, are not set beside it.\n";
 
 /// The window of the run's 250-interaction test (the paper's 250 when the summary has none).
 fn test_window(s: &SimSummary) -> usize {
@@ -136,7 +160,10 @@ fn write_classification(md: &mut String, s: &SimSummary) {
         "Counts in the first `window` interactions, mean per epoch (in brackets per interaction); 99% Student-t interval of IE-ID3 − open loop. The paper's row is the one it calls \"correct classifications\" over 250 interactions; its counts match our **successful greedy grasps** (IE-ID3's greedy probe, open loop's test action), so it stands beside that row. Our correct classifications (the tree's prediction, success iff x/n > 0.5, matches the outcome) also score correctly predicted failures and are higher; they are shown for figure 16, not as the paper's number.\n"
     );
     let _ = writeln!(md, "| | window | IE-ID3 | open loop | 99% CI of the difference | IE-ID3 ahead |\n|---|---|---|---|---|---|");
-    md.push_str(&comparison_row("paper (its \"correct classifications\")", &p));
+    let paper = on_the_papers_objects(s);
+    if paper {
+        md.push_str(&comparison_row("paper (its \"correct classifications\")", &p));
+    }
     if let Some(g) = &s.greedy_successes {
         md.push_str(&comparison_row("ours, successful greedy grasps", g));
     }
@@ -147,8 +174,10 @@ fn write_classification(md: &mut String, s: &SimSummary) {
         md.push_str(&comparison_row("ours, correct classifications, independent uniform cases", c));
     }
     md.push('\n');
-    if let Some(g) = &s.greedy_successes {
-        md.push_str(&greedy_against_paper(g));
+    match &s.greedy_successes {
+        Some(g) if paper => md.push_str(&greedy_against_paper(g)),
+        _ if !paper => md.push_str(OTHER_OBJECTS),
+        _ => {}
     }
 }
 
@@ -262,6 +291,34 @@ mod tests {
 
     fn row<'a>(md: &'a str, start: &str) -> &'a str {
         md.lines().find(|l| l.starts_with(start)).unwrap_or_else(|| panic!("no row {start:?} in\n{md}"))
+    }
+
+    #[test]
+    fn a_short_run_gets_a_cumulative_table_of_its_own_length() {
+        let mut s = summary();
+        s.interactions = 30;
+        s.learners = s.learners.into_iter().map(|(k, l)| (k, learner(l.mean_hit_rate, 30))).collect();
+        let md = sim_report(&s, &[]);
+        let rows: Vec<&str> = md.lines().filter(|l| l.starts_with("| ") && l.contains(" | yes |") && !l.contains("window")).collect();
+        let firsts: Vec<&str> = rows.iter().filter_map(|r| r.split(" | ").next()).filter(|c| c[2..].parse::<usize>().is_ok()).collect();
+        assert_eq!(firsts, ["| 5", "| 10", "| 15", "| 20", "| 25", "| 30"], "{md}");
+        assert_eq!(cumulative_rows(300), [50, 100, 150, 200, 250, 300]);
+        assert_eq!(cumulative_rows(120), [50, 100, 120]);
+        assert_eq!(cumulative_rows(3), [1, 2, 3]);
+    }
+
+    #[test]
+    fn a_run_on_meshes_is_not_set_beside_the_papers_box_numbers() {
+        let mut s = summary();
+        s.oracle_reading = "physics (Arm mount, Truth perception, 3 meshes of objects/)".into();
+        let md = sim_report(&s, &[]);
+        assert!(!md.contains("| paper"), "{md}");
+        assert!(!md.contains("almost twice") && !md.contains("175.12"), "{md}");
+        assert!(md.contains("other objects than the paper's random boxes"), "{md}");
+        assert!(row(&md, "| ours, successful greedy grasps").contains("172.00"));
+        // Random boxes in physics keep the paper's column.
+        s.oracle_reading = format!("physics (Arm mount, Truth perception, {RANDOM_BOXES_LABEL})");
+        assert!(sim_report(&s, &[]).contains("| paper"));
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 pub use lab_figures::{lab_figure_stem, paper_figure, write_lab_figures};
 pub use lab_markdown::lab_report;
-pub use leaderboard::{leaderboard, write_leaderboard, Leaderboard};
+pub use leaderboard::{hit_rate_cell, leaderboard, write_leaderboard, Leaderboard, Row as LeaderboardRow};
 pub use perception::{perception_report, perception_table, shape_table, write_perception_csv, write_perception_figure};
 pub use records::{
     build_dirty, read_trials_scatter, scatter_from_results, write_lab_trials_csv, write_trials_csv, InputSources, Manifest, RunDir,
@@ -31,3 +31,4 @@ pub mod replay_svg;
 pub mod replays;
 pub mod scan_figure;
 pub mod sim_figures;
+pub mod text_table;

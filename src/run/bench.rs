@@ -41,6 +41,9 @@ pub struct BenchOptions {
     pub threads: usize,
     /// Longest wait for one answer of an `exec:` learner.
     pub learner_timeout: Duration,
+    /// The maths libraries' thread count in an `exec:` learner's environment
+    /// ([`RunSettings::child_threads`]; `None`: its environment as it is).
+    pub learner_threads: Option<u32>,
     /// Continue from the checkpoint of an earlier run of the same task and learners: only the
     /// jobs that failed or never finished run again.
     pub resume: bool,
@@ -166,8 +169,12 @@ fn prepare(task: &Task, learners: &[LearnerSpec], options: &BenchOptions, load_o
         plan.replays = Some(replays.clone());
     }
     let checkpoint = CheckpointDir::open(&options.out, &plan.config, options.resume, CONFIG_FIELDS)?;
-    let settings =
-        RunSettings { task: Some(task.id.clone()), timeout: options.learner_timeout, stderr_dir: Some(checkpoint.dir().join("logs")) };
+    let settings = RunSettings {
+        task: Some(task.id.clone()),
+        timeout: options.learner_timeout,
+        stderr_dir: Some(checkpoint.dir().join("logs")),
+        child_threads: options.learner_threads,
+    };
     plan.learners = plan.learners.into_iter().map(|l| l.with_settings(settings.clone())).collect();
     Ok((plan, checkpoint))
 }
@@ -178,7 +185,8 @@ fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Pla
     let build = Build::current();
     let config = BenchConfig {
         task: task.clone(),
-        learners: learners.iter().map(|l| l.key().to_string()).collect(),
+        // The specs as written (a label and the command line), so a merge parses them back.
+        learners: learners.iter().map(|l| l.text().to_string()).collect(),
         crate_version: build.crate_version,
         commit: build.commit,
     };

@@ -185,3 +185,36 @@ impl Gripper {
             .sum()
     }
 }
+
+/// The axis the fingers of a gripper whose frame is at `pose` close along: the unit vector from
+/// the −x finger to the +x finger of the trial's gripper built open there (world frame). What
+/// a picture of a grasp must agree with (`shape::closing_axis` is its closed form).
+pub fn finger_axis(spec: &GripperSpec, pose: &Iso) -> Vector3<f64> {
+    let mut world = PhysicsWorld::new();
+    let gripper = Gripper::build(&mut world, spec, pose);
+    let at = |i: usize| crate::math::from_vector(world.bodies[gripper.fingers[i]].translation());
+    (at(1) - at(0)).normalize()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shape::{approach_rotation, closing_axis};
+
+    #[test]
+    fn the_fingers_close_along_the_action_frames_closing_axis() {
+        let spec = crate::scene::SceneSpec::embedded().gripper;
+        for yaw_deg in [0.0f64, 25.0, -70.0] {
+            for theta in [0.0, 30.0, 60.0, 90.0] {
+                for phi in [0.0, 30.0, 60.0] {
+                    let rotation = approach_rotation(yaw_deg.to_radians(), theta, phi);
+                    let pose = Iso::from_parts(Translation3::new(0.1, -0.2, 0.3), rotation);
+                    let fingers = finger_axis(&spec, &pose);
+                    let closing = Vector3::from(closing_axis(yaw_deg.to_radians(), theta, phi));
+                    // f32 body positions: agreement to about 1e-6.
+                    assert!((fingers - closing).norm() < 1e-5, "yaw {yaw_deg} θ {theta} φ {phi}: {fingers:?} vs {closing:?}");
+                }
+            }
+        }
+    }
+}

@@ -5,7 +5,7 @@
 pub use arm::{tool_transform, ArmRig};
 pub use carrier::{Carrier, CarrierParts, CarrierStop, FreeGripper, Mount, Reach};
 pub use contact_rule::{body_type, interacts};
-pub use gripper::Gripper;
+pub use gripper::{finger_axis, Gripper};
 pub use object::{check_name, check_object_arg, ObjectGeometry, Primitive};
 pub use spec::{PerceptAttributes, SceneSpec, DEFAULT_SCENE, EMBEDDED, EMBEDDED_SCENE};
 pub use triangles::{shape_meshes, TriangleMesh};

@@ -19,6 +19,21 @@ pub fn approach_rotation(yaw_rad: f64, theta_deg: f64, phi_deg: f64) -> UnitQuat
         * down
 }
 
+/// The finger-closing axis of approach (θ, φ) in an object frame of yaw `yaw_rad`, world
+/// frame: the gripper's x axis under [`approach_rotation`], `(cos(yaw + θ), sin(yaw + θ), 0)`
+/// (φ turns the approach about this axis, so it stays horizontal). Pictures of a grasp draw
+/// the jaws along it (`graspbench.render`).
+pub fn closing_axis(yaw_rad: f64, theta_deg: f64, phi_deg: f64) -> [f64; 3] {
+    (approach_rotation(yaw_rad, theta_deg, phi_deg) * Vector3::x()).into()
+}
+
+/// The approach direction (palm towards the object) of approach (θ, φ) in an object frame of
+/// yaw `yaw_rad`, world frame: the gripper's z axis under [`approach_rotation`], straight
+/// down at φ = 0.
+pub fn approach_axis(yaw_rad: f64, theta_deg: f64, phi_deg: f64) -> [f64; 3] {
+    (approach_rotation(yaw_rad, theta_deg, phi_deg) * Vector3::z()).into()
+}
+
 /// The object-centred action frame of section 3.1: θ is measured from the object's w axis,
 /// φ from the vertical, and the approach aims at the visual centroid.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -16,7 +16,7 @@
 
 pub use cloud::{check_cloud, moments, non_isolated, parse_xyz, read_xyz, CloudMoments, MIN_POINTS};
 pub use enclosure::{enclose, Enclosure, SweepGrid, YAW_SEARCH_DEG};
-pub use frame::{approach_rotation, wrap_deg, yaw_of, ActionFrame};
+pub use frame::{approach_axis, approach_rotation, closing_axis, wrap_deg, yaw_of, ActionFrame};
 pub use outline::convex_hull_2d;
 pub use percept::{axis_angle, CanonicalForm};
 pub use superquadric::{Axis, Superquadric};

@@ -263,3 +263,46 @@ fn shards_merge_into_exactly_the_unsharded_run() {
     let err = merge(&[&shards[0], &shards[1], &shards[2], &shards[3]]);
     assert!(err.contains("shard 1/4 lacks job l1-e2"), "{err}");
 }
+
+#[test]
+fn a_resized_run_describes_its_own_size_and_says_it_cannot_rank_beside_the_reference() {
+    let dir = temp_dir("bench-resized");
+    let o = bench(&dir.join("run"), "2", &["random"]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let task: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run").join("task.json")).unwrap()).unwrap();
+    let description = task["description"].as_str().unwrap();
+    assert_eq!(description, "the section 3.4 study: random boxes, the kinematic oracle, 2 epochs × 40 interactions");
+    let (_, err) = text(&o);
+    assert!(err.contains("is not the shipped definition (200 epochs × 300 interactions"), "{err}");
+    assert!(err.contains("never beside the reference results of sim-kinematic-v1"), "{err}");
+}
+
+#[test]
+fn leaderboard_of_two_folders_merges_a_learner_and_pairs_across_them() {
+    let dir = temp_dir("bench-two-folders");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    assert!(bench(&a, "3", &["ie_id3", "random"]).status.success());
+    assert!(bench(&b, "3", &["ie_id3", "open_loop"]).status.success());
+    for (first, second) in [(&a, &b), (&b, &a)] {
+        let md = dir.join(format!("board-{}.md", first.file_name().unwrap().to_str().unwrap()));
+        let o = graspbench(&["leaderboard", first.to_str().unwrap(), second.to_str().unwrap(), "--out", md.to_str().unwrap()]);
+        assert!(o.status.success(), "{:?}", text(&o));
+        let json: Value = serde_json::from_str(&std::fs::read_to_string(md.with_extension("json")).unwrap()).unwrap();
+        let rows = json["rows"].as_array().unwrap();
+        let names: Vec<&str> = rows.iter().map(|r| r["learner"].as_str().unwrap()).collect();
+        // IE-ID3 ran in both folders with the same results: one row, both folders named.
+        assert_eq!(names.iter().filter(|n| **n == "ie_id3").count(), 1, "{names:?}");
+        assert_eq!(names.len(), 3, "{names:?}");
+        let row = |k: &str| rows.iter().find(|r| r["learner"] == k).unwrap();
+        assert_eq!(row("ie_id3")["runs"].as_array().unwrap().len(), 2);
+        // Each other learner is paired with IE-ID3 whichever folder either came from.
+        for k in ["random", "open_loop"] {
+            assert!(row(k)["versus_ie_id3"].is_array(), "{k}: {}", row(k));
+        }
+        // Every "—" carries a footnote saying why.
+        let table = std::fs::read_to_string(&md).unwrap();
+        assert!(!table.contains("| — |"), "{table}");
+        assert!(table.contains("— [1]") && table.contains("[1] no `clairvoyant` in these runs, so no range to normalise by."), "{table}");
+        assert!(table.contains("the reference itself"), "{table}");
+    }
+}

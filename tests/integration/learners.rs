@@ -129,3 +129,63 @@ fn the_python_example_beats_random_through_exec() {
     let (python, random) = (summary.learners[example.as_str()].mean_hit_rate, summary.learners["random"].mean_hit_rate);
     assert!(python > random + 0.1, "python {python:.3} vs random {random:.3}");
 }
+
+#[test]
+fn exec_children_start_with_one_thread_per_maths_library_unless_told_otherwise() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = |threads: Option<u32>| {
+        let path = dir.path().join(format!("env-{threads:?}.txt"));
+        let spec = format!("exec:python3 {}/tests/fixtures/learners/report_env.py {}", env!("CARGO_MANIFEST_DIR"), path.display());
+        let settings = RunSettings { child_threads: threads, ..RunSettings::default() };
+        let spec = LearnerSpec::parse(&spec).unwrap().with_settings(settings);
+        let study = small();
+        run_epoch(&study.protocol(), &spec, 0, study.oracle.build().as_ref(), &study.objects).unwrap();
+        std::fs::read_to_string(path).unwrap()
+    };
+    // What the child reports: the value graspbench set, or the user's own where one is set.
+    let expected = |set: &str| {
+        ["OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS", "VECLIB_MAXIMUM_THREADS"]
+            .map(|v| match std::env::var(v) {
+                Ok(user) => format!("{v}={user}\n"),
+                Err(_) if set.is_empty() => format!("{v} unset\n"),
+                Err(_) => format!("{v}={set}\n"),
+            })
+            .concat()
+    };
+    assert_eq!(report(Some(1)), expected("1"), "the default: one thread each");
+    assert_eq!(report(Some(3)), expected("3"), "--learner-threads 3");
+    assert_eq!(report(None), expected(""), "--learner-threads 0: the environment as it is");
+}
+
+#[test]
+fn exec_learners_are_named_by_their_hello_answer_uniquely_and_a_label_wins() {
+    let env_file = tempfile::NamedTempFile::new().unwrap();
+    let reporter =
+        format!("exec:python3 {}/tests/fixtures/learners/report_env.py {}", env!("CARGO_MANIFEST_DIR"), env_file.path().display());
+    let specs: Vec<LearnerSpec> = [reporter.clone(), reporter.clone(), format!("mine={reporter}"), "random".to_string()]
+        .iter()
+        .map(|s| LearnerSpec::parse(s).unwrap())
+        .collect();
+    let study = small();
+    let oracle = study.oracle.build();
+    let params = graspbench::learn::LearnerParams::default();
+    let ctx = graspbench::learn::LearnerContext {
+        percept_names: &oracle.percept_names(),
+        space: &oracle.action_space(),
+        seed: 1,
+        epoch: 0,
+        task: None,
+        params: &params,
+        success_rule: None,
+    };
+    let named = LearnerSpec::named_by_learners(&specs, &ctx).unwrap();
+    let keys: Vec<&str> = named.iter().map(LearnerSpec::key).collect();
+    assert_eq!(keys, ["report_env", "report_env-2", "mine", "random"]);
+    // The command line stays in the spec's text, which parses back to the same learner.
+    assert_eq!(named[0].text(), format!("report_env={reporter}"));
+    assert_eq!(LearnerSpec::parse(named[1].text()).unwrap().key(), "report_env-2");
+    // A named learner runs as before, its results under its name.
+    let study = SimStudy { learners: named, ..small() };
+    let summary = summarize(&study, &study.run(&|| {}).unwrap());
+    assert!(summary.learners.contains_key("report_env") && summary.learners.contains_key("mine"), "{:?}", summary.learners.keys());
+}

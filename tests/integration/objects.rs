@@ -208,7 +208,7 @@ fn malformed_files_get_one_clear_line_each() {
         ("only_vertices.obj", "error", "4 vertices but no faces"),
         ("open_box.obj", "warning", "open surface: 4 edges border a hole"),
         ("out_of_range.obj", "error", "line 7: face index 9 but the file has 4 vertices"),
-        ("polygon.obj", "ok", "polygon: 40.0 x 50.0 x 43.3 mm"),
+        ("polygon.obj", "ok", "polygon: 40.0 x 43.3 x 50.0 mm"),
         ("quads.obj", "ok", "quads: 50.0 x 50.0 x 50.0 mm"),
         ("relative.obj", "ok", "relative: 50.0 x 50.0 x 50.0 mm"),
         ("short_face.obj", "error", "line 8: a face needs at least three vertex indices, this one has 2: 'f 1 4'"),
@@ -665,4 +665,83 @@ fn fit_bounds(name: &str, truth: [f64; 3]) -> ([f64; 3], [f64; 3]) {
         other => panic!("{other}: no tolerance stated for this committed object"),
     };
     (std::array::from_fn(|k| truth[k] - tolerance[k]), std::array::from_fn(|k| truth[k] + tolerance[k]))
+}
+
+/// A capsule lying along y as an OBJ in mm: radius `r`, straight part `2 * half`, `seg`
+/// segments around (a vertex, not a facet, at the bottom: it balances on an edge) and
+/// `rings` rings per cap, faces wound outwards.
+fn capsule_obj(r: f64, half: f64, seg: usize, rings: usize) -> String {
+    use std::f64::consts::FRAC_PI_2;
+    let mut profile = vec![(-half - r, 0.0)];
+    profile.extend((1..=rings).map(|i| {
+        let t = i as f64 * FRAC_PI_2 / rings as f64;
+        (-half - r * t.cos(), r * t.sin())
+    }));
+    profile.extend((0..rings).map(|i| {
+        let t = FRAC_PI_2 + i as f64 * FRAC_PI_2 / rings as f64;
+        (half - r * t.cos(), r * t.sin())
+    }));
+    profile.push((half + r, 0.0));
+    let (mut vertices, mut rows): (Vec<[f64; 3]>, Vec<Vec<usize>>) = (Vec::new(), Vec::new());
+    for &(y, rho) in &profile {
+        let n = if rho == 0.0 { 1 } else { seg };
+        rows.push((0..n).map(|k| vertices.len() + k).collect());
+        for k in 0..n {
+            let a = std::f64::consts::TAU * k as f64 / seg as f64;
+            vertices.push([rho * a.cos(), y, rho * a.sin()]);
+        }
+    }
+    let mut faces = Vec::new();
+    let mut tri = |a: usize, b: usize, c: usize| {
+        let (p, q, s) = (vertices[a], vertices[b], vertices[c]);
+        let (u, v) = ([q[0] - p[0], q[1] - p[1], q[2] - p[2]], [s[0] - p[0], s[1] - p[1], s[2] - p[2]]);
+        let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+        let outward: f64 = (0..3).map(|i| n[i] * (p[i] + q[i] + s[i])).sum();
+        faces.push(if outward > 0.0 { [a, b, c] } else { [a, c, b] });
+    };
+    for pair in rows.windows(2) {
+        let (p, q) = (&pair[0], &pair[1]);
+        for k in 0..seg {
+            let k1 = (k + 1) % seg;
+            match (p.len(), q.len()) {
+                (1, _) => tri(p[0], q[k], q[k1]),
+                (_, 1) => tri(q[0], p[k], p[k1]),
+                _ => {
+                    tri(p[k], p[k1], q[k]);
+                    tri(q[k], p[k1], q[k1]);
+                }
+            }
+        }
+    }
+    let mut obj: String = vertices.iter().map(|v| format!("v {:.4} {:.4} {:.4}\n", v[0], v[1], v[2])).collect();
+    obj.extend(faces.iter().map(|f| format!("f {} {} {}\n", f[0] + 1, f[1] + 1, f[2] + 1)));
+    obj
+}
+
+#[test]
+fn a_capsule_that_trial_settles_and_grasps_is_not_reported_as_jitter_by_settle() {
+    let dir = temp_dir("objects-capsule");
+    let objects = dir.join("objects");
+    fs::create_dir_all(&objects).unwrap();
+    fs::write(objects.join("capsule.obj"), capsule_obj(20.0, 30.0, 24, 8)).unwrap();
+    let sidecar = "name = \"capsule\"\nmesh = \"capsule.obj\"\nunits = \"mm\"\nmass_kg = 0.1\nfriction = 0.5\nnotes = \"\"\nsource = \"a test\"\nlicense = \"CC0-1.0\"\n";
+    fs::write(objects.join("capsule.toml"), sidecar).unwrap();
+    let path = objects.to_str().unwrap();
+    // --settle without a value drops it on the default scene's pad, as `trial` does.
+    let out = run_ok(&["objects", "check", path, "--settle", "--no-cache"]);
+    assert!(out.contains("capsule.obj: ok: capsule: 40.0 x 40.0 x 100.0 mm"), "{out}");
+    assert!(out.contains("at rest through a trial's approach (0.10-0.70 s), then moves"), "{out}");
+    assert!(!out.contains("jitter"), "{out}");
+    // The trial meets it at rest and grasps it.
+    let trial: serde_json::Value =
+        serde_json::from_str(&run_ok(&["trial", "--objects", path, "--object", "capsule", "--theta", "0", "--phi", "0", "--json"]))
+            .unwrap();
+    assert_eq!(trial["outcome"], "Success", "{trial}");
+    assert!(trial["pushed_m"].as_f64().unwrap() < 1e-3, "{trial}");
+    // The same verdict from the library, and a scene file still works as the value.
+    let scene = root().join("scenes/lab.toml");
+    let r = settle(&SceneSpec::load(&scene).unwrap(), &MeshObject::load(&objects.join("capsule.obj"), &no_cache()).unwrap(), 2.0);
+    assert!(r.still_for_a_trial() && !r.settled, "{r:?}");
+    let out = run_ok(&["objects", "check", path, "--no-cache", "--settle", scene.to_str().unwrap()]);
+    assert!(out.contains("at rest through a trial's approach"), "{out}");
 }
