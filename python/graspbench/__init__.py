@@ -13,8 +13,8 @@ import gymnasium
 
 from graspbench._native import GraspbenchError, InvalidTrial, __version__
 from graspbench._native import tasks as _tasks
-from graspbench.bench import bench
-from graspbench.env import GraspEnv, GraspVecEnv
+from graspbench.bench import LearnerFailed, bench
+from graspbench.env import GraspEnv, GraspVecEnv, environment_tasks
 from graspbench.results import Run, load_run
 
 __all__ = [
@@ -22,6 +22,7 @@ __all__ = [
     "GraspVecEnv",
     "GraspbenchError",
     "InvalidTrial",
+    "LearnerFailed",
     "Run",
     "__version__",
     "bench",
@@ -32,8 +33,13 @@ __all__ = [
 ENV_ID = "graspbench/Grasp-v0"
 
 
-def tasks():
-    """The ids of the versioned benchmark tasks (``sim-kinematic-v1``, ``sim-physics-v1``, ...)."""
+def tasks(environment: bool = False):
+    """The ids of the versioned tasks :func:`graspbench.bench` runs (``sim-kinematic-v1``,
+    ``sim-physics-v1``, ``lab-v1``, ``lab-shape-v1``); with ``environment=True`` only those the
+    Gymnasium environment serves (``sim-kinematic-v1``, ``sim-physics-v1``: one object at a
+    time from a stream; the laboratory tasks run through ``bench`` only)."""
+    if environment:
+        return environment_tasks()
     return list(_tasks())
 
 

@@ -17,9 +17,21 @@ from graspbench import _native, render
 PERCEPT_RANGE_MM = (0.0, 1000.0)
 
 
+def environment_tasks() -> list[str]:
+    """The tasks the environment serves: the simulation tasks, whose objects come one at a
+    time from a stream (a laboratory task's objects are its runs', so it runs only through
+    :func:`graspbench.bench`)."""
+    return [t for t in _native.tasks() if _native.task_definition(t)["study"]["kind"] == "sim"]
+
+
 def _spaces(task: str):
-    """The (observation, action) spaces of ``task`` and its task definition."""
+    """The (observation, action) spaces of ``task`` and its task definition; a ValueError
+    naming the tasks the environment serves for any other."""
     definition = _native.task_definition(task)
+    served = environment_tasks()
+    if task not in served:
+        raise ValueError(f"task {task!r} is a benchmark task for graspbench.bench, not one the environment serves; "
+                         f"the environment serves {', '.join(served)} (graspbench.tasks(environment=True))")
     session = _native.Session(task, definition["seed"])
     names, low, high = session.action_space
     percept_names = session.percept_names
@@ -38,10 +50,13 @@ def _span_mm(definition: dict) -> float:
 
 
 def _action_values(action, n: int) -> list[float]:
-    """``action`` as a list of ``n`` floats (float64 kept exact); a ValueError otherwise."""
-    values = np.asarray(action, dtype=np.float64).reshape(-1)
+    """``action`` as a list of ``n`` floats (float64 kept exact); a ValueError for any other
+    shape, (1, n) included: the action space's shape is (n,)."""
+    values = np.asarray(action, dtype=np.float64)
     if values.shape != (n,):
-        raise ValueError(f"the action has {values.size} values, the action space has {n}")
+        if values.ndim == 1:
+            raise ValueError(f"the action has {values.size} values, the action space has {n}")
+        raise ValueError(f"the action has shape {values.shape}, the action space's shape is ({n},)")
     return values.tolist()
 
 
@@ -136,7 +151,10 @@ class GraspVecEnv(VectorEnv):
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
 
-    def __init__(self, num_envs: int = 1, task: str = "sim-kinematic-v1", epoch: int = 0, threads: int = 0, **_ignored):
+    def __init__(self, num_envs: int = 1, task: str = "sim-kinematic-v1", epoch: int = 0, threads: int = 0, render_mode=None):
+        if render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r} is not supported by the vector environment (None; "
+                             "GraspEnv renders one grasp)")
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, not {num_envs}")
         single_obs, single_action, self.task_definition, self.action_names, self.percept_names = _spaces(task)
@@ -175,7 +193,10 @@ class GraspVecEnv(VectorEnv):
         """Tries ``actions[i]`` in sub-environment i, all in parallel."""
         if self._presented is None:
             raise gymnasium.error.ResetNeeded("call reset() before step()")
-        actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        actions = np.asarray(actions, dtype=np.float64)
+        expected = (self.num_envs, len(self.action_names))
+        if actions.shape != expected:
+            raise ValueError(f"the actions have shape {actions.shape}, the batched action space's shape is {expected}")
         results = self._sessions.grasp([_action_values(a, len(self.action_names)) for a in actions])
         final_obs = self._presented
         rewards = np.array([1.0 if r["success"] else 0.0 for r in results])

@@ -15,6 +15,9 @@ import numpy as np
 TEXT_COLUMNS = {"learner", "role", "object_name", "mode"}
 #: Columns read as 0/1 booleans.
 BOOL_COLUMNS = {"success"}
+#: Counters and indices, read as int64 when every cell is a whole number (a laboratory run's
+#: ``object`` is the object's name, and stays text).
+INT_COLUMNS = {"epoch", "interaction", "object", "run", "trial"}
 
 
 @dataclass
@@ -36,6 +39,8 @@ def _column_type(name: str, values: list[str]):
         return np.bool_
     if name in TEXT_COLUMNS:
         return f"U{max([len(v) for v in values] + [1])}"
+    if name in INT_COLUMNS and all(v.lstrip("-").isdigit() for v in values):
+        return np.int64
     try:
         [float(v) for v in values if v != ""]
     except ValueError:
@@ -48,6 +53,8 @@ def _convert(value: str, kind):
         return value in ("1", "true", "True")
     if kind is np.float64:
         return float(value) if value != "" else np.nan
+    if kind is np.int64:
+        return int(value)
     return value
 
 

@@ -31,6 +31,27 @@ pub fn task_definition(py: Python<'_>, task: &str) -> PyResult<Py<PyAny>> {
     to_dict(py, &value)
 }
 
+/// The task `task` with `epochs` and `seed` applied, as `bench` runs it.
+fn resized(task: &str, epochs: Option<usize>, seed: Option<u64>) -> PyResult<Task> {
+    let mut task = Task::find(task).map_err(PyValueError::new_err)?;
+    if let Some(n) = epochs {
+        task = task.with_epochs(n);
+    }
+    if let Some(s) = seed {
+        task = task.with_seed(s);
+    }
+    Ok(task)
+}
+
+/// What `graspbench bench` prints when `epochs` or `seed` make `task` another definition than
+/// the shipped one (its scores then rank only beside runs of the same settings); `None` for
+/// the shipped definition.
+#[pyfunction]
+#[pyo3(signature = (task, epochs = None, seed = None))]
+pub fn task_notice(task: &str, epochs: Option<usize>, seed: Option<u64>) -> PyResult<Option<String>> {
+    Ok(resized(task, epochs, seed)?.changed_notice())
+}
+
 /// The spec of one `(name, learner)` pair: a spec string keyed by its own text when `name`
 /// is that text, else keyed `name`; a callable is a Python learner's factory.
 fn spec_of(py: Python<'_>, name: &str, learner: Py<PyAny>) -> PyResult<LearnerSpec> {
@@ -51,7 +72,7 @@ fn spec_of(py: Python<'_>, name: &str, learner: Py<PyAny>) -> PyResult<LearnerSp
 /// returns the summary as a dict. `epochs` and `seed` override the task's (and so change its
 /// hash, as on the command line).
 #[pyfunction]
-#[pyo3(signature = (task, learners, epochs = None, seed = None, out = None, threads = 0, learner_timeout = 30.0))]
+#[pyo3(signature = (task, learners, epochs = None, seed = None, out = None, threads = 0, learner_timeout = 30.0, learner_threads = 1))]
 #[allow(clippy::too_many_arguments)]
 pub fn bench(
     py: Python<'_>,
@@ -62,21 +83,23 @@ pub fn bench(
     out: Option<PathBuf>,
     threads: usize,
     learner_timeout: f64,
+    learner_threads: u32,
 ) -> PyResult<Py<PyAny>> {
-    let mut task = Task::find(task).map_err(PyValueError::new_err)?;
-    if let Some(n) = epochs {
-        task = task.with_epochs(n);
-    }
-    if let Some(s) = seed {
-        task = task.with_seed(s);
-    }
+    let task = resized(task, epochs, seed)?;
     let timeout = Duration::try_from_secs_f64(learner_timeout)
         .ok()
         .filter(|t| !t.is_zero())
         .ok_or_else(|| PyValueError::new_err(format!("learner_timeout = {learner_timeout}: expected a positive number of seconds")))?;
     let specs = learners.into_iter().map(|(name, l)| spec_of(py, &name, l)).collect::<PyResult<Vec<_>>>()?;
     let out = out.unwrap_or_else(|| PathBuf::from("results/bench").join(&task.id));
-    let options = BenchOptions { out, threads, learner_timeout: timeout, resume: false, replays: None };
+    let options = BenchOptions {
+        out,
+        threads,
+        learner_timeout: timeout,
+        learner_threads: (learner_threads > 0).then_some(learner_threads),
+        resume: false,
+        replays: None,
+    };
     let summary = py.detach(|| guard(|| run_bench(&task, &specs, &options, &|| {}).map_err(to_py)))?;
     to_dict(py, &summary)
 }

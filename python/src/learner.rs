@@ -52,6 +52,7 @@ impl PyLearner {
             };
             let kwargs = hello().map_err(|e| raised("hello", e))?;
             let object = factory.bind(py).call((), Some(&kwargs)).map_err(|e| raised("hello", e))?;
+            check_methods(&object)?;
             let name = match object.getattr_opt("name").map_err(|e| raised("hello", e))? {
                 Some(n) => n.extract::<String>().map_err(|_| LearnerError::call("hello", "`name` is not a string"))?,
                 None => object.get_type().name().map_err(|e| raised("hello", e))?.to_string(),
@@ -75,6 +76,25 @@ impl PyLearner {
             })
         })
     }
+}
+
+/// The methods every learner has; the others (`schedule`, `name`, `end`) are optional.
+pub const METHODS: [&str; 4] = ["select", "observe", "predict", "exploit"];
+
+/// Refuses a learner that lacks one of [`METHODS`] when it is built, rather than when it is
+/// first asked.
+fn check_methods(object: &Bound<'_, PyAny>) -> Result<(), LearnerError> {
+    let mut missing = Vec::new();
+    for m in METHODS {
+        let callable = object.getattr_opt(m).map_err(|e| raised("hello", e))?.is_some_and(|a| a.is_callable());
+        if !callable {
+            missing.push(m);
+        }
+    }
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(LearnerError::call("hello", format!("the learner has no method {} (a learner needs {})", missing.join(", "), METHODS.join(", "))))
 }
 
 /// The learner's `schedule` attribute (or method), default `["learn"]`.

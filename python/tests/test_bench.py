@@ -79,7 +79,8 @@ class Failing:
 
 
 def test_an_exception_in_a_python_learner_fails_its_epoch_only(out):
-    summary = graspbench.bench("sim-kinematic-v1", {"failing": Failing}, epochs=3, seed=1, out=out)
+    with pytest.warns(RuntimeWarning, match=r"^1 epochs failed \(the first: learner failing, epoch 1: op select"):
+        summary = graspbench.bench("sim-kinematic-v1", {"failing": Failing}, epochs=3, seed=1, out=out, on_failure="warn")
     score = summary["learners"]["failing"]
     assert score["failed_epochs"] == 1
     assert score["per_epoch_hit_rate"][1] is None and score["per_epoch_hit_rate"][0] is not None
@@ -92,8 +93,53 @@ class Outside(Failing):
 
 
 def test_an_answer_outside_the_space_fails_the_epoch_like_exec(out):
-    score = graspbench.bench("sim-kinematic-v1", {"outside": Outside}, epochs=1, seed=1, out=out)["learners"]["outside"]
+    with pytest.raises(graspbench.LearnerFailed) as failed:
+        graspbench.bench("sim-kinematic-v1", {"outside": Outside}, epochs=1, seed=1, out=out)
+    score = failed.value.summary["learners"]["outside"]
     assert score["failures"][0]["error"] == "learner outside, epoch 0: op select: action theta_deg = 500 is outside [0, 90]"
+
+
+def test_failed_epochs_raise_with_the_command_lines_message_after_the_run_is_written(out):
+    with pytest.raises(graspbench.LearnerFailed) as failed:
+        graspbench.bench("sim-kinematic-v1", {"outside": Outside, "random": "random"}, epochs=2, seed=1, out=out)
+    assert isinstance(failed.value, graspbench.GraspbenchError)
+    assert str(failed.value) == ("2 epochs failed (the first: learner outside, epoch 0: op select: action theta_deg = 500 is "
+                                 f"outside [0, 90]); the other results are in {out}")
+    # The run folder is whole, the random learner's results in it.
+    assert (out / "summary.json").is_file()
+    assert failed.value.summary["learners"]["random"]["failed_epochs"] == 0
+    with pytest.raises(ValueError, match="on_failure"):
+        graspbench.bench("sim-kinematic-v1", {"random": "random"}, out=out, on_failure="ignore")
+
+
+class NoPredict:
+    def __init__(self, **hello):
+        pass
+
+    def select(self, percept, role):
+        return [45.0, 10.0]
+
+    def exploit(self, percept):
+        return [45.0, 10.0]
+
+    def observe(self, percept, action, success):
+        pass
+
+
+def test_a_learner_without_a_method_is_refused_when_it_is_built(out):
+    # A class: refused before anything runs.
+    with pytest.raises(ValueError, match=r"learner 'lazy': NoPredict has no method predict \(a learner needs select, observe, predict, exploit\)"):
+        graspbench.bench("sim-kinematic-v1", {"lazy": NoPredict}, epochs=1, seed=1, out=out)
+    assert not out.exists()
+    # Any other factory: its epoch fails when the learner is built, before its first select.
+    with pytest.raises(graspbench.LearnerFailed, match=r"learner lazy, epoch 0: op hello: the learner has no method predict"):
+        graspbench.bench("sim-kinematic-v1", {"lazy": lambda **hello: NoPredict()}, epochs=1, seed=1, out=out)
+
+
+def test_a_changed_definition_warns_that_it_cannot_rank_beside_the_reference(out):
+    with pytest.warns(UserWarning, match="never beside the reference results of sim-kinematic-v1"):
+        graspbench.bench("sim-kinematic-v1", {"random": "random"}, epochs=1, seed=1, out=out)
+    assert graspbench.load_run(out).manifest["config"]["task"]["description"].endswith(", 1 epochs × 300 interactions")
 
 
 def test_bad_specs_and_tasks_raise_value_error(out):

@@ -38,7 +38,7 @@ def test_the_interface_of_the_issue():
 
 def test_the_laboratory_task_is_benchmarked_not_stepped():
     # A laboratory run grasps one object again and again: bench runs it, the env does not.
-    with pytest.raises(ValueError, match="a simulation task"):
+    with pytest.raises(ValueError, match="not one the environment serves; the environment serves sim-kinematic-v1, sim-physics-v1"):
         gymnasium.make("graspbench/Grasp-v0", task="lab-v1")
 
 
@@ -178,3 +178,86 @@ def test_physics_episodes_are_graspbench_trial_runs(tmp_path):
         assert mode == info["mode"], (i, command)
         assert (trial["finger_forces_n"], trial["lift_m"], trial["slip_m"], trial["final_gap_m"]) == (
             info["finger_forces_n"], info["lift_m"], info["slip_m"], info["final_gap_m"]), (i, command)
+
+
+def _drawn_jaw_axis(image, centre_mm):
+    """The axis the jaws lie along in a rendered frame, measured from its pixels: the principal
+    direction of the jaw-coloured pixels within 70 mm of the aimed centre (x right, y up)."""
+    from graspbench import render
+
+    x, y = render._grid()
+    near = np.hypot(x - centre_mm[0], y - centre_mm[1]) < 70.0
+    mask = np.all(image == render._JAW, axis=-1) & near
+    points = np.stack([x[mask], y[mask]])
+    points = points - points.mean(axis=1, keepdims=True)
+    values, vectors = np.linalg.eigh(points @ points.T)
+    return vectors[:, np.argmax(values)]
+
+
+def test_the_rendered_jaws_lie_along_the_trials_finger_axis():
+    from graspbench import _native, render
+
+    env = graspbench.GraspEnv(task="sim-kinematic-v1", render_mode="rgb_array")
+    env.reset(seed=3)
+    _, _, _, _, step = env.step(np.array([0.0, 0.0]))
+    for yaw in (0.0, 30.0, -55.0):
+        for theta in (0.0, 20.0, 45.0, 70.0, 90.0):
+            for phi in (0.0, 30.0, 60.0):
+                info = dict(step, action=[theta, phi], placement_yaw_deg=yaw, placement_xy_m=[0.01, -0.02])
+                image = render.draw(info, env.percept_names, 70.0)
+                drawn = _drawn_jaw_axis(image, (10.0, -20.0))
+                # The trial's gripper built at the pose of this action: its fingers' axis.
+                fingers = np.array(_native.finger_axis(yaw, theta, phi))
+                assert abs(fingers[2]) < 1e-6, "the closing axis is horizontal"
+                fingers = fingers[:2] / np.linalg.norm(fingers[:2])
+                angle = np.degrees(np.arccos(min(1.0, abs(float(drawn @ fingers)))))
+                assert angle < 2.0, (yaw, theta, phi, drawn, fingers)
+                assert np.allclose(render.jaw_axis(info), fingers, atol=1e-6) or np.allclose(render.jaw_axis(info), -fingers, atol=1e-6)
+
+
+def test_theta_turns_the_rendered_jaws_and_the_frame_says_what_it_shows():
+    from graspbench import render
+
+    # The issue's case: a 74.5 x 39.6 mm footprint grasped at (90°, 0°) and at (0°, 0°).
+    base = {"success": True, "mode": "Success", "true_dims_mm": [50.0, 74.5, 39.6], "perceived_dims_mm": [50.0, 74.5, 39.6],
+            "placement_xy_m": [0.0, 0.0], "placement_yaw_deg": 0.0}
+    across = render.draw(dict(base, action=[90.0, 0.0]), ["h_mm", "w_mm", "l_mm"], 70.0)
+    along = render.draw(dict(base, action=[0.0, 0.0], success=False, mode="EmptyClose"), ["h_mm", "w_mm", "l_mm"], 70.0)
+    jaws = lambda image: np.all(image == render._JAW, axis=-1)[40:216, 40:216]
+    assert (jaws(across) != jaws(along)).sum() > 300, "the jaws are drawn where each action put them"
+    # θ, φ and the outcome are written at the top; a scale bar and a legend at the bottom.
+    text = lambda image: np.all(image == render._TEXT, axis=-1)
+    assert text(across)[6:24].sum() > 100 and text(across)[200:250].sum() > 100
+    assert (text(across)[6:24] != text(along)[6:24]).sum() > 50, "another action and outcome, other words"
+    scale_px = round(render.SCALE_BAR_MM * 256 / render.VIEW_MM)
+    row = 256 - 6 - 8
+    assert text(across)[row, 10:10 + scale_px].all(), "the 50 mm bar is 53 px of the 240 mm view"
+    # φ moves where the approach comes from, not the jaws.
+    tilted = render.draw(dict(base, action=[90.0, 60.0]), ["h_mm", "w_mm", "l_mm"], 70.0)
+    approach = lambda image: np.all(image == render._APPROACH, axis=-1)[40:216, 40:216].sum()
+    assert approach(tilted) > approach(across) + 30
+    assert (jaws(tilted) == jaws(across)).all()
+
+
+def test_actions_of_another_shape_and_unknown_keywords_are_refused():
+    env = graspbench.GraspEnv(task="sim-kinematic-v1")
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match=r"the action has shape \(1, 2\), the action space's shape is \(2,\)"):
+        env.step(np.array([[10.0, 20.0]]))
+    with pytest.raises(ValueError, match="the action has 3 values, the action space has 2"):
+        env.step([1.0, 2.0, 3.0])
+    with pytest.raises(TypeError, match="typo_kwarg"):
+        gymnasium.make_vec("graspbench/Grasp-v0", num_envs=2, task="sim-kinematic-v1", typo_kwarg=3)
+    with pytest.raises(TypeError, match="typo_kwarg"):
+        gymnasium.make("graspbench/Grasp-v0", task="sim-kinematic-v1", typo_kwarg=3)
+    vec = gymnasium.make_vec("graspbench/Grasp-v0", num_envs=2, task="sim-kinematic-v1")
+    vec.reset(seed=1)
+    with pytest.raises(ValueError, match=r"the actions have shape \(4,\), the batched action space's shape is \(2, 2\)"):
+        vec.step(np.zeros(4))
+
+
+def test_tasks_say_which_the_environment_serves():
+    assert graspbench.tasks() == ["sim-kinematic-v1", "sim-physics-v1", "lab-v1", "lab-shape-v1"]
+    assert graspbench.tasks(environment=True) == ["sim-kinematic-v1", "sim-physics-v1"]
+    with pytest.raises(ValueError, match=r"task 'lab-v1' is a benchmark task for graspbench.bench.*serves sim-kinematic-v1, sim-physics-v1"):
+        gymnasium.make("graspbench/Grasp-v0", task="lab-v1")

@@ -49,6 +49,9 @@ def test_load_run_gives_the_trials_and_the_summary(out):
     assert isinstance(trials, np.ndarray)
     assert set(trials["role"]) == {"learn", "probe", "independent"}
     assert trials["success"].dtype == np.bool_
+    # Counters and indices are integers, as in the CSV.
+    for column in ("epoch", "interaction", "object"):
+        assert trials[column].dtype == np.int64, column
     learn = trials[trials["role"] == "learn"]
     assert len(learn) == 2 * 300
     by_epoch = [learn[learn["epoch"] == e]["success"].mean() for e in (0, 1)]
