@@ -298,3 +298,16 @@ impl Leaderboard {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_learner_whose_every_epoch_failed_reads_failed_never_nan() {
+        assert_eq!(hit_rate_cell(f64::NAN, [f64::NAN, f64::NAN], 3, 3), "failed (all 3 epochs)");
+        assert_eq!(hit_rate_cell(0.0, [f64::NAN, f64::NAN], 3, 3), "failed (all 3 epochs)");
+        assert_eq!(hit_rate_cell(0.5, [0.4, 0.6], 1, 3), "0.500 [0.400, 0.600]");
+        assert_eq!(hit_rate_cell(0.5, [f64::NAN, f64::NAN], 0, 1), "0.500 (one epoch: no interval)");
+    }
+}
