@@ -6,7 +6,8 @@ use super::output::{finish_shard, first_failure, print_bench_summary, print_repl
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use graspbench::bench::{leaderboard, run_bench, write_leaderboard, BenchOptions, Task};
-use graspbench::learn::LearnerSpec;
+use graspbench::learn::{LearnerContext, LearnerParams, LearnerSpec};
+use graspbench::oracle::GraspOracle;
 use graspbench::run::run_bench_shard;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -42,6 +43,11 @@ pub struct BenchArgs {
     /// Longest wait for one answer of an exec: learner, seconds.
     #[arg(long, default_value_t = 30.0, value_parser = positive_seconds)]
     pub learner_timeout: f64,
+    /// Threads an exec: learner's maths libraries start with: OMP_NUM_THREADS,
+    /// OPENBLAS_NUM_THREADS, MKL_NUM_THREADS and the like are set to N where you have not set
+    /// them (epochs already run in parallel, a child each); 0 leaves its environment as it is.
+    #[arg(long, default_value_t = 1)]
+    pub learner_threads: u32,
     /// --shard I/N, --resume, --replay-dir and its selection (physics tasks).
     #[command(flatten)]
     pub flags: StudyFlags,
@@ -78,22 +84,27 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
     if let Some(n) = args.interactions {
         task = task.with_interactions(n as usize);
     }
+    if let Some(notice) = task.changed_notice() {
+        eprintln!("{notice}");
+    }
+    let learners = named_learners(&args.learners, &|| task.grader(), task.seed(), Some(&task.id))?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("results/bench").join(&task.id));
     let options = BenchOptions {
         out: out.clone(),
         threads: args.threads,
         learner_timeout: Duration::from_secs_f64(args.learner_timeout),
+        learner_threads: (args.learner_threads > 0).then_some(args.learner_threads),
         resume: args.flags.resume,
         replays: args.flags.replays.options(),
     };
-    let bar = progress_bar((task.epochs() * task.interactions() * args.learners.len()) as u64, "benchmark", "interactions");
+    let bar = progress_bar((task.epochs() * task.interactions() * learners.len()) as u64, "benchmark", "interactions");
     if let Some(shard) = args.flags.shard {
-        let report = run_bench_shard(&task, &args.learners, &options, shard, &|| bar.inc(1))?;
+        let report = run_bench_shard(&task, &learners, &options, shard, &|| bar.inc(1))?;
         bar.finish_and_clear();
         print_replays(options.replays.as_ref());
         return finish_shard(&report, &task.id);
     }
-    let summary = run_bench(&task, &args.learners, &options, &|| bar.inc(1))?;
+    let summary = run_bench(&task, &learners, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
     print_bench_summary(&summary, &out);
     print_replays(options.replays.as_ref());
@@ -106,6 +117,24 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The learners with every unlabelled `exec:` learner named by its `hello` answer
+/// ([`LearnerSpec::named_by_learners`], asked for epoch 0 of `seed` on `oracle`'s percepts and
+/// actions); specs without one are returned as they are, and no child is started.
+pub(super) fn named_learners(
+    specs: &[LearnerSpec],
+    oracle: &dyn Fn() -> std::sync::Arc<dyn GraspOracle>,
+    seed: u64,
+    task: Option<&str>,
+) -> Result<Vec<LearnerSpec>> {
+    if !specs.iter().any(|s| s.is_exec() && s.key() == s.text()) {
+        return Ok(specs.to_vec());
+    }
+    let oracle = oracle();
+    let (names, space, params) = (oracle.percept_names(), oracle.action_space(), LearnerParams::default());
+    let ctx = LearnerContext { percept_names: &names, space: &space, seed, epoch: 0, task, params: &params, success_rule: None };
+    Ok(LearnerSpec::named_by_learners(specs, &ctx)?)
 }
 
 fn list() {

@@ -6,6 +6,8 @@ use anyhow::{bail, Result};
 use graspbench::bench::BenchSummary;
 use graspbench::experiment::{LabConditionSummary, LabSummary, PerceptionSummary, SimSummary};
 use graspbench::report;
+use graspbench::report::hit_rate_cell;
+use graspbench::report::text_table::{text_table, Align::Left, Align::Right};
 use graspbench::run::{CrossCheckRunOutput, ReplayOptions, ShardReport};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
@@ -51,14 +53,19 @@ pub(super) fn print_sim_summary(s: &SimSummary, path: &Path) {
         "Section 3.4 simulation study: {} epochs × {} interactions, seed {}, reading {}",
         s.epochs, s.interactions, s.seed, s.oracle_reading
     );
-    println!("{:<10} {:>14} {:>26}", "learner", "mean hit rate", "cumulative successes @end");
-    for (k, l) in &s.learners {
-        println!("{:<10} {:>14.3} {:>26.1}", k, l.mean_hit_rate, l.cumulative_successes.last().copied().unwrap_or(f64::NAN));
-    }
+    let rows: Vec<Vec<String>> = s
+        .learners
+        .iter()
+        .map(|(k, l)| {
+            let end = l.cumulative_successes.last().map_or("—".to_string(), |c| format!("{c:.1}"));
+            vec![k.clone(), format!("{:.3}", l.mean_hit_rate), end]
+        })
+        .collect();
+    print!("{}", text_table(&["learner", "mean hit rate", "cumulative successes @end"], &rows, &[Left, Right, Right]));
     if let (Some(ie), Some(ol)) = (s.learners.get("ie_id3"), s.learners.get("open_loop")) {
         println!("IE-ID3 / open loop mean hit rate: {:.2}× (paper: \"almost twice\")", ie.mean_hit_rate / ol.mean_hit_rate);
     }
-    if let Some(c) = &s.greedy_successes {
+    if let Some(c) = s.greedy_successes.as_ref().filter(|_| report::markdown::on_the_papers_objects(s)) {
         let p = report::markdown::PAPER_CLASSIFICATION;
         println!(
             "successful greedy grasps, first {} interactions: IE-ID3 {:.2}, open loop {:.2}, 99% CI of the difference [{:.2}, {:.2}] (paper, first {}: {:.2}, {:.2}, [{:.2}, {:.2}])",
@@ -88,11 +95,18 @@ pub(super) fn first_failure(summary: &BenchSummary) -> String {
 /// Prints a benchmark run's score per learner.
 pub(super) fn print_bench_summary(s: &BenchSummary, out: &Path) {
     println!("{} ({} epochs, seed {}, hash {})", s.task, s.epochs, s.seed, &s.task_hash[..12.min(s.task_hash.len())]);
-    println!("{:<40} {:>14} {:>20} {:>11} {:>7}", "learner", "mean hit rate", "95% CI", "normalised", "failed");
-    for (k, l) in &s.learners {
-        let normalized = l.normalized_score.map_or("—".to_string(), |v| format!("{v:.3}"));
-        let ci = format!("[{:.3}, {:.3}]", l.hit_rate_ci95[0], l.hit_rate_ci95[1]);
-        println!("{k:<40} {:>14.3} {ci:>20} {normalized:>11} {:>7}", l.mean_hit_rate, l.failed_epochs);
+    let rows: Vec<Vec<String>> = s
+        .learners
+        .iter()
+        .map(|(k, l)| {
+            let normalized = l.normalized_score.map_or("—".to_string(), |v| format!("{v:.3}"));
+            let score = hit_rate_cell(l.mean_hit_rate, l.hit_rate_ci95, l.failed_epochs, s.epochs);
+            vec![k.clone(), score, normalized, l.failed_epochs.to_string()]
+        })
+        .collect();
+    print!("{}", text_table(&["learner", "mean hit rate [95% CI]", "normalised", "failed"], &rows, &[Left, Right, Right, Right]));
+    if s.learners.values().any(|l| l.normalized_score.is_none()) {
+        println!("(normalised —: the run needs both random and clairvoyant, the range it normalises by, without failures)");
     }
     let resumed = if s.resumed_epochs > 0 { format!(", {} epochs resumed from the checkpoint", s.resumed_epochs) } else { String::new() };
     println!("{:.2} s wall ({:.0} attempts/s{resumed}); results in {}", s.wall_s, s.attempts_per_s, out.display());

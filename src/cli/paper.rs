@@ -229,6 +229,11 @@ pub struct SimArgs {
     /// Longest wait for one answer of an exec: learner, seconds.
     #[arg(long, default_value_t = 30.0, value_parser = positive_seconds)]
     pub learner_timeout: f64,
+    /// Threads an exec: learner's maths libraries start with: OMP_NUM_THREADS,
+    /// OPENBLAS_NUM_THREADS, MKL_NUM_THREADS and the like are set to N where you have not set
+    /// them (epochs already run in parallel, a child each); 0 leaves its environment as it is.
+    #[arg(long, default_value_t = 1)]
+    pub learner_threads: u32,
     /// Interval-estimation α (the paper: 0.125).
     #[arg(long, default_value_t = 0.125)]
     pub ie_alpha: f64,
@@ -300,10 +305,14 @@ impl SimArgs {
         }
     }
 
-    /// The learners, hosted with --learner-timeout.
+    /// The learners, hosted with --learner-timeout and --learner-threads.
     fn learner_specs(&self) -> Vec<LearnerSpec> {
         let specs = if self.learner.is_empty() { &self.learners } else { &self.learner };
-        let settings = HostSettings { timeout: std::time::Duration::from_secs_f64(self.learner_timeout), ..HostSettings::default() };
+        let settings = HostSettings {
+            timeout: std::time::Duration::from_secs_f64(self.learner_timeout),
+            child_threads: (self.learner_threads > 0).then_some(self.learner_threads),
+            ..HostSettings::default()
+        };
         specs.iter().map(|s| s.clone().with_settings(settings.clone())).collect()
     }
 
@@ -357,7 +366,8 @@ pub(super) fn paper_sim(args: &SimArgs) -> Result<()> {
     args.flags.check("paper sim", false, true)?;
     // One scene for both oracles: the kinematic one takes its gripper span from it.
     let (scene, scene_source) = SceneSpec::locate(args.scene.scene.as_deref())?;
-    let study = args.study(&scene);
+    let mut study = args.study(&scene);
+    study.learners = super::bench::named_learners(&study.learners, &|| Arc::from(study.oracle.build()), study.seed, None)?;
     let mut inputs = InputSources::from([("scene".to_string(), scene_source)]);
     let objects = args.objects(&mut inputs)?;
     let what = if study.oracle.label() == "physics" { "simulation study (physics)" } else { "simulation study" };

@@ -78,11 +78,16 @@ pub struct HostSettings {
     pub timeout: Duration,
     /// Folder receiving each child process's stderr, one file per epoch; `None` discards it.
     pub stderr_dir: Option<PathBuf>,
+    /// The thread count a child process's maths libraries start with (`--learner-threads`,
+    /// default 1: graspbench already runs epochs in parallel, one child each), set in the
+    /// variables of [`crate::learn::exec::THREAD_VARIABLES`] the user has not set; `None`
+    /// leaves the child's environment as it is.
+    pub child_threads: Option<u32>,
 }
 
 impl Default for HostSettings {
     fn default() -> Self {
-        HostSettings { task: None, timeout: Duration::from_secs(30), stderr_dir: None }
+        HostSettings { task: None, timeout: Duration::from_secs(30), stderr_dir: None, child_threads: Some(1) }
     }
 }
 

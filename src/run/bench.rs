@@ -42,6 +42,9 @@ pub struct BenchOptions {
     pub threads: usize,
     /// Longest wait for one answer of an `exec:` learner.
     pub learner_timeout: Duration,
+    /// The maths libraries' thread count in an `exec:` learner's environment
+    /// ([`HostSettings::child_threads`]; `None`: its environment as it is).
+    pub learner_threads: Option<u32>,
     /// Continue from the checkpoint of an earlier run of the same task and learners: only the
     /// jobs that failed or never finished run again.
     pub resume: bool,
@@ -127,6 +130,7 @@ pub struct BenchStudy {
     task: Task,
     learners: Vec<LearnerSpec>,
     learner_timeout: Duration,
+    learner_threads: Option<u32>,
     replays: Option<ReplayOptions>,
     /// Whether the jobs load the task's objects (a merge runs none).
     load_objects: bool,
@@ -139,6 +143,7 @@ impl BenchStudy {
             task: task.clone(),
             learners: learners.to_vec(),
             learner_timeout: options.learner_timeout,
+            learner_threads: options.learner_threads,
             replays: options.replays.clone(),
             load_objects: true,
         })
@@ -183,7 +188,15 @@ impl Study for BenchStudy {
             })
             .collect::<Result<Vec<_>>>()?;
         let task = config.task.clone();
-        Ok(BenchStudy { config, task, learners, learner_timeout: Duration::ZERO, replays: None, load_objects: false })
+        Ok(BenchStudy {
+            config,
+            task,
+            learners,
+            learner_timeout: Duration::ZERO,
+            learner_threads: None,
+            replays: None,
+            load_objects: false,
+        })
     }
 
     fn build(config: &BenchConfig) -> Build {
@@ -197,8 +210,12 @@ impl Study for BenchStudy {
     fn jobs(&self, logs: Option<&Path>) -> Result<Plan> {
         let mut plan = plan(&self.task, &self.learners, self.load_objects)?;
         plan.replays = self.replays.clone();
-        let settings =
-            HostSettings { task: Some(self.task.id.clone()), timeout: self.learner_timeout, stderr_dir: logs.map(Path::to_path_buf) };
+        let settings = HostSettings {
+            task: Some(self.task.id.clone()),
+            timeout: self.learner_timeout,
+            stderr_dir: logs.map(Path::to_path_buf),
+            child_threads: self.learner_threads,
+        };
         plan.learners = plan.learners.into_iter().map(|l| l.with_settings(settings.clone())).collect();
         Ok(plan)
     }
@@ -220,7 +237,8 @@ fn bench_config(task: &Task, learners: &[LearnerSpec]) -> BenchConfig {
     let build = Build::current();
     BenchConfig {
         task: task.clone(),
-        learners: learners.iter().map(|l| l.key().to_string()).collect(),
+        // The specs as written (a label and the command line), so a merge parses them back.
+        learners: learners.iter().map(|l| l.text().to_string()).collect(),
         crate_version: build.crate_version,
         commit: build.commit,
     }
