@@ -26,6 +26,7 @@
 //! | 0 | [`error`] | the crate's error type, every variant naming the file, field, learner or epoch |
 //! | 1 | [`math`], [`seed`], [`files`] | frames and conversions; the (seed, job, purpose) random streams; atomic writes and the output lock |
 //! | 2 | [`learn`] | the learner interface and its open registry (`LearnerSpec`), ID3 with real-valued splits, C4.5 pruning, Wilson bounds, IE-ID3, the baselines, learners in other languages over JSON lines (`exec:`) |
+//! | 2 | [`stats`] | pure statistics of scores and logs: IQM, stratified bootstrap intervals, probability of improvement, performance profiles, power, off-policy estimators |
 //! | 3 | [`robot`] | the PUMA 560 (Corke's `mdl_puma560`): forward and closed-form inverse kinematics, joint and Cartesian moves |
 //! | 3 | [`shape`] | superquadrics, the Solina–Bajcsy fit, the canonical (h, w, l) percept and the object-centred action frame |
 //! | 4 | [`scene`] | the scene file (every physical constant, the gripper's span included), the rapier world: table, foam pad, object, gripper, the carriers (arm or free gripper) |
@@ -64,6 +65,7 @@ pub mod scan;
 pub mod scene;
 pub mod seed;
 pub mod shape;
+pub mod stats;
 pub mod trial;
 
 pub use error::{Error, Result};

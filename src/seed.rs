@@ -25,6 +25,11 @@ pub enum Purpose {
     Oracle,
     /// Actions drawn by a study rather than a learner (the cross-check's random approaches).
     Actions,
+    /// Resampling for bootstrap intervals of statistics (the job is the statistic's name,
+    /// hashed: `stats::stream_for`).
+    Bootstrap,
+    /// A target policy's draws when it is evaluated off-policy on a log (`graspbench ope`).
+    OffPolicy,
 }
 
 impl Purpose {
@@ -37,6 +42,8 @@ impl Purpose {
             Purpose::IndependentTest => 4,
             Purpose::Oracle => 5,
             Purpose::Actions => 6,
+            Purpose::Bootstrap => 7,
+            Purpose::OffPolicy => 8,
         }
     }
 }

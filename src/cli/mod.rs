@@ -1,6 +1,7 @@
 //! Command-line interface: the argument definitions of every command and what they run.
 //! One file per command; this one holds the top level.
 
+mod aggregate;
 mod arm;
 mod bench;
 mod crosscheck;
@@ -8,9 +9,11 @@ mod fit;
 mod flags;
 mod merge;
 mod objects;
+mod ope;
 mod paper;
 mod perception;
 mod physics_check;
+mod power;
 mod scan;
 mod scene;
 mod tree;
@@ -75,6 +78,12 @@ pub enum Command {
     Objects(objects::ObjectsArgs),
     /// The scene file: export the default scene built into graspbench, or check one.
     Scene(scene::SceneArgs),
+    /// Paired epochs needed to detect a difference of hit rates, from a run's variance.
+    Power(power::PowerArgs),
+    /// Estimate a policy's hit rate from a run's logged trials (IPS, SNIPS, doubly robust).
+    Ope(ope::OpeArgs),
+    /// Aggregate learners across tasks (one run each): IQM, probability of improvement.
+    Aggregate(aggregate::AggregateArgs),
 }
 
 /// Runs the parsed command.
@@ -99,5 +108,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::PhysicsCheck(args) => physics_check::physics_check(&args),
         Command::Scan(args) => scan::scan_cmd(&args),
         Command::Scene(args) => scene::scene(&args),
+        Command::Power(args) => power::power(&args),
+        Command::Ope(args) => ope::ope(&args),
+        Command::Aggregate(args) => aggregate::aggregate(&args),
     }
 }

@@ -4,6 +4,7 @@
 
 use super::{mean_ci95, summarize, EpochResult, LabTrial, SimStudy, Task};
 use crate::learn::LearnerSpec;
+use crate::stats::{learner_aggregates, Estimate};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -42,6 +43,17 @@ pub struct LearnerScore {
     pub failures: Vec<FailedEpoch>,
     /// Per epoch, its mean hit rate (`null` where it failed): what paired intervals use.
     pub per_epoch_hit_rate: Vec<Option<f64>>,
+    /// The interquartile mean of the completed epochs' hit rates (rliable's IQM; absent in
+    /// summaries written before it was computed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqm: Option<f64>,
+    /// Its 95% bootstrap interval over epochs ([`crate::stats::BOOTSTRAP_REPS`] resamples).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iqm_ci95: Option<[f64; 2]>,
+    /// Per other learner of the run, the probability that this one's hit rate is higher on a
+    /// random epoch (ties half), with its 95% bootstrap interval.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub probability_of_improvement: BTreeMap<String, Estimate>,
 }
 
 /// `summary.json` of a benchmark run.
@@ -147,6 +159,20 @@ fn learner_score(mean: f64, curve: &[f64], checkpoints: &[usize], per_epoch: Vec
         failed_epochs: failed.len(),
         failures: failed,
         per_epoch_hit_rate: per_epoch,
+        iqm: None,
+        iqm_ci95: None,
+        probability_of_improvement: BTreeMap::new(),
+    }
+}
+
+/// Fills in every learner's IQM and probabilities of improvement over the others, seeded by
+/// the task's `seed` (the leaderboard computes the same numbers from the same scores).
+fn attach_aggregates(learners: &mut BTreeMap<String, LearnerScore>, seed: u64) {
+    let scores = learners.iter().map(|(k, l)| (k.clone(), vec![l.per_epoch_hit_rate.iter().flatten().copied().collect()])).collect();
+    for (key, a) in learner_aggregates(&scores, seed) {
+        if let Some(l) = learners.get_mut(&key) {
+            (l.iqm, l.iqm_ci95, l.probability_of_improvement) = (Some(a.iqm), Some(a.iqm_ci95), a.probability_of_improvement);
+        }
     }
 }
 
@@ -171,6 +197,8 @@ pub fn bench_summary(
     resumed_epochs: usize,
     merged_shards: usize,
 ) -> BenchSummary {
+    let mut learners = learners;
+    attach_aggregates(&mut learners, task.seed());
     BenchSummary {
         task: task.id.clone(),
         task_hash: task.hash(),

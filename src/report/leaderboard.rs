@@ -2,6 +2,7 @@
 //! learner with the paired 95% interval of its per-epoch difference from IE-ID3 (learners in
 //! a run meet the same objects epoch by epoch, so the difference pairs).
 
+use super::aggregates::{self, RowAggregates};
 use super::plot::draw::write_both;
 use super::plot::model::{label, Figure, IntervalFigure, IntervalRow, INK, LINE_SIZE, MID_GRAY, VERMILLION};
 use crate::error::{Error, Result};
@@ -27,6 +28,12 @@ pub struct Row {
     pub versus_ie_id3: Option<(f64, [f64; 2])>,
     /// Failed epochs.
     pub failed_epochs: usize,
+    /// IQM, bootstrap intervals, probabilities of improvement, detectable differences.
+    #[serde(flatten)]
+    pub aggregates: RowAggregates,
+    /// Per epoch, its hit rate (`None`: failed), for the aggregates and the profiles.
+    #[serde(skip)]
+    pub(crate) per_epoch: Vec<Option<f64>>,
 }
 
 /// A ranked table of learners on one task.
@@ -38,6 +45,9 @@ pub struct Leaderboard {
     pub task_hash: String,
     /// Rows, best mean hit rate first.
     pub rows: Vec<Row>,
+    /// The task's master seed: the bootstrap streams' (not written; the hash fixes it).
+    #[serde(skip)]
+    pub(crate) seed: u64,
 }
 
 /// Reads the runs' `summary.json` files; they must share one task definition (id and hash).
@@ -45,8 +55,12 @@ pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
     let mut board: Option<Leaderboard> = None;
     for dir in runs {
         let summary = read_summary(dir)?;
-        let board =
-            board.get_or_insert_with(|| Leaderboard { task: summary.task.clone(), task_hash: summary.task_hash.clone(), rows: Vec::new() });
+        let board = board.get_or_insert_with(|| Leaderboard {
+            task: summary.task.clone(),
+            task_hash: summary.task_hash.clone(),
+            rows: Vec::new(),
+            seed: summary.seed,
+        });
         if (summary.task.as_str(), summary.task_hash.as_str()) != (board.task.as_str(), board.task_hash.as_str()) {
             return Err(Error::Results {
                 path: dir.clone(),
@@ -64,10 +78,12 @@ pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
         expected: "at least one run folder".into(),
     })?;
     board.rows.sort_by(|a, b| b.mean_hit_rate.total_cmp(&a.mean_hit_rate));
+    aggregates::attach(&mut board);
     Ok(board)
 }
 
-fn read_summary(dir: &Path) -> Result<BenchSummary> {
+/// A benchmark run's `summary.json`.
+pub(crate) fn read_summary(dir: &Path) -> Result<BenchSummary> {
     let path = dir.join("summary.json");
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     serde_json::from_str(&text).map_err(|e| Error::Results { path, reason: format!("not a benchmark summary: {e}") })
@@ -92,6 +108,8 @@ fn rows_of(summary: &BenchSummary, dir: &Path) -> Vec<Row> {
                 normalized_score: score.normalized_score,
                 versus_ie_id3,
                 failed_epochs: score.failed_epochs,
+                aggregates: RowAggregates::default(),
+                per_epoch: score.per_epoch_hit_rate.clone(),
             }
         })
         .collect()
@@ -132,6 +150,7 @@ impl Leaderboard {
                 let _ = writeln!(out, "- `{}` {verdict} (paired 95% interval [{lo:+.3}, {hi:+.3}]).", r.learner);
             }
         }
+        out.push_str(&aggregates::markdown(self));
         out
     }
 }
@@ -147,7 +166,9 @@ pub fn write_leaderboard(board: &Leaderboard, md: &Path) -> Result<Vec<PathBuf>>
     crate::files::write_atomic(&json_path, (json + "\n").as_bytes())?;
     let stem = md.file_stem().and_then(|s| s.to_str()).unwrap_or("leaderboard");
     let [svg, png] = write_both(dir, stem, LINE_SIZE, &board.figure())?;
-    Ok(vec![md.to_path_buf(), json_path, dir.join(svg), dir.join(png)])
+    let mut written = vec![md.to_path_buf(), json_path, dir.join(svg), dir.join(png)];
+    written.extend(aggregates::write_profile(board, dir, stem)?);
+    Ok(written)
 }
 
 impl Leaderboard {

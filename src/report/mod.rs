@@ -10,6 +10,7 @@ pub use records::{
 };
 pub use redraw::redraw;
 
+pub mod aggregates;
 pub mod crosscheck;
 /// The paper's figures 12–16 and the plot point type, at their earlier path.
 pub mod figures {
@@ -21,9 +22,11 @@ pub mod lab_markdown;
 pub mod lab_shape_markdown;
 mod leaderboard;
 pub mod markdown;
+pub mod ope;
 mod perception;
 pub mod physics_check;
 pub mod plot;
+pub mod power;
 pub mod recording;
 mod records;
 mod redraw;
@@ -31,3 +34,4 @@ pub mod replay_svg;
 pub mod replays;
 pub mod scan_figure;
 pub mod sim_figures;
+pub mod trial_log;

@@ -9,12 +9,13 @@ use std::path::{Path, PathBuf};
 
 /// Each top-level module of `src/` and its layer: a module may import only modules of a lower
 /// layer (and itself). The same table is drawn in docs/ARCHITECTURE.md.
-const LAYERS: [(&str, u8); 19] = [
+const LAYERS: [(&str, u8); 20] = [
     ("error", 0),
     ("math", 1),
     ("seed", 1),
     ("files", 1),
     ("learn", 2),
+    ("stats", 2),
     ("robot", 3),
     ("shape", 3),
     ("scene", 4),

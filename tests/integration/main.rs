@@ -5,6 +5,7 @@ mod architecture;
 mod bench;
 mod cli;
 mod determinism;
+mod evaluation;
 mod lab;
 mod learners;
 mod objects;

@@ -6,7 +6,9 @@
 //! Data problems never panic: empty curves and non-finite values are skipped (curves are
 //! broken at NaN), and a panel with nothing to show says "no data".
 
-use super::model::{Figure, IntervalFigure, LegendEntry, LineFigure, Mark, ScatterFigure, FAILURE_CROSS, INK, MID_GRAY, SUCCESS_DOT};
+use super::model::{
+    Figure, IntervalFigure, LegendEntry, LineFigure, Mark, ProfileFigure, ScatterFigure, FAILURE_CROSS, INK, MID_GRAY, SUCCESS_DOT,
+};
 use crate::error::{Error, Result};
 use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
@@ -85,6 +87,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, figure: &Figure) -> Dr
         Figure::Lines(f) => (&f.title, &f.note, &f.legend),
         Figure::Scatter(f) => (&f.title, &f.note, &f.legend),
         Figure::Intervals(f) => (&f.title, &f.note, &f.legend),
+        Figure::Profile(f) => (&f.title, &f.note, &f.legend),
     };
     let extra_lines = note.split('\n').count().saturating_sub(1) as u32;
     let (header, rest) = root.split_vertically(HEADER_H + NOTE_LINE_H * extra_lines);
@@ -96,6 +99,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, figure: &Figure) -> Dr
         Figure::Lines(f) => draw_lines(&body, f)?,
         Figure::Scatter(f) => draw_scatter(&body, f)?,
         Figure::Intervals(f) => draw_intervals(&body, f)?,
+        Figure::Profile(f) => draw_profile(&body, f)?,
     }
     root.present().msg()
 }
@@ -243,6 +247,31 @@ fn draw_lines<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &LineFigur
             } else {
                 chart.draw_series(LineSeries::new(run, style)).msg()?;
             }
+        }
+    }
+    Ok(())
+}
+
+/// Curves and bands over real thresholds, y from 0 to 1; non-finite points are skipped.
+fn draw_profile<DB: DrawingBackend>(body: &DrawingArea<DB, Shift>, fig: &ProfileFigure) -> Drawn {
+    let x_range = fig.taus.first().copied().unwrap_or(0.0)..fig.taus.last().copied().unwrap_or(1.0);
+    let mut chart = chart_builder(body, 72).build_cartesian_2d(x_range, 0.0..1.02).msg()?;
+    chart.configure_mesh().house_style().x_desc(fig.x_label.as_str()).y_desc(fig.y_label.as_str()).draw().msg()?;
+    let at = |values: &[f64]| -> Vec<(f64, f64)> {
+        fig.taus.iter().copied().zip(values.iter().copied()).filter(|(_, v)| v.is_finite()).collect()
+    };
+    for band in &fig.bands {
+        let outline: Vec<(f64, f64)> = at(&band.lo).into_iter().chain(at(&band.hi).into_iter().rev()).collect();
+        if outline.len() > 2 {
+            chart.draw_series(std::iter::once(Polygon::new(outline, band.color.filled()))).msg()?;
+        }
+    }
+    for curve in &fig.curves {
+        let style = ShapeStyle { color: curve.color, filled: false, stroke_width: curve.width };
+        if curve.dashed {
+            chart.draw_series(DashedLineSeries::new(at(&curve.points), 9, 6, style)).msg()?;
+        } else {
+            chart.draw_series(LineSeries::new(at(&curve.points), style)).msg()?;
         }
     }
     Ok(())

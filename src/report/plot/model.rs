@@ -56,6 +56,8 @@ pub(crate) enum Figure {
     Scatter(ScatterFigure),
     /// One labelled row per entry, a value with its interval (a leaderboard).
     Intervals(IntervalFigure),
+    /// Curves over a real-valued threshold (performance profiles).
+    Profile(ProfileFigure),
 }
 
 /// What a legend entry shows next to its label.
@@ -124,6 +126,22 @@ pub(crate) struct LineFigure {
     pub(crate) legend: Vec<LegendEntry>,
     /// Interactions on the x axis when no curve says otherwise.
     pub(crate) interactions: usize,
+}
+
+/// Curves and bands over the thresholds `taus` (`points[i]` is drawn at `taus[i]`): the
+/// fraction of epochs scoring above each threshold, per learner.
+#[derive(Debug, Clone)]
+pub(crate) struct ProfileFigure {
+    pub(crate) title: String,
+    /// One line of the header per `\n`-separated part.
+    pub(crate) note: String,
+    pub(crate) legend: Vec<LegendEntry>,
+    pub(crate) x_label: String,
+    pub(crate) y_label: String,
+    pub(crate) taus: Vec<f64>,
+    /// Drawn under the curves.
+    pub(crate) bands: Vec<Band>,
+    pub(crate) curves: Vec<Curve>,
 }
 
 #[derive(Debug, Clone)]
