@@ -15,9 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-rliable = pytest.importorskip("rliable")
-from rliable import library as rly  # noqa: E402
-from rliable import metrics  # noqa: E402
+from rliable import library as rly  # rliable==1.2.0 with pandas<2.3 (scripts/test installs both)
+from rliable import metrics
 
 ROOT = Path(__file__).resolve().parents[2]
 REPS = 2000  # graspbench's BOOTSTRAP_REPS
