@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// `graspbench ope`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  graspbench bench --task sim-kinematic-v1 --learner random --epochs 40 --out runs/random\n  graspbench ope runs/random --policy ie_id3\n  graspbench ope runs/random --policy kernel_beta --train-epochs 5 --json\n\nThe target is the policy's greedy action (exploit) after learning from the logger's first\n--train-epochs epochs; it is evaluated on the logger's later attempts. Estimators: IPS,\nself-normalised IPS and doubly robust (an ID3 reward model fitted on the training epochs),\nkernel-smoothed for the continuous actions (Kallus and Zhou 2018), 95% normal intervals."
+    after_help = "Examples:\n  graspbench bench --task sim-kinematic-v1 --learner random --epochs 40 --out runs/random\n  graspbench ope runs/random --policy ie_id3\n  graspbench ope runs/random --policy kernel_beta --train-epochs 5 --json\n\nThe target is the policy's greedy action (exploit) after learning from the logger's first\n--train-epochs epochs; it is evaluated on the logger's later attempts. Estimators: IPS,\nself-normalised IPS and doubly robust (an ID3 reward model cross-fitted on the evaluated epochs),\nkernel-smoothed for the continuous actions (Kallus and Zhou 2018), 95% normal intervals."
 )]
 pub struct OpeArgs {
     /// A simulation benchmark run folder (with trials.csv and task.json).

@@ -5,8 +5,10 @@
 //! The target is a learner's greedy policy ([`crate::learn::Learner::exploit`]) after it has
 //! learned from the logger's first `train_epochs` epochs, then frozen; it is evaluated on the
 //! logger's later epochs (its `learn` and `explore` attempts, each chosen by `select` with a
-//! logged propensity). A reward model (an ID3 tree with C4.5 pruning, the task's tree
-//! settings) is fitted on the same training epochs, never on the evaluated ones. Actions are
+//! logged propensity). The doubly robust estimate's reward model (an ID3 tree with C4.5
+//! pruning, the task's tree settings) is cross-fitted on the evaluated trials: those of odd
+//! epochs are predicted by a tree of the even epochs' and the other way round (a tree fitted on
+//! the target's own training trials would share its optimism about the leaves it picked). Actions are
 //! continuous, so the importance weights are kernel-smoothed ([`crate::stats::ope`]): a
 //! product Gaussian kernel renormalised to the action box, bandwidth by
 //! [`kernel_bandwidth`]'s rule over the evaluated trials' actions. The target's draws come from
@@ -144,17 +146,24 @@ pub fn prepare_log(run: &Path, options: &OpeOptions) -> Result<PreparedLog> {
         success_rule: grader.success_rule(),
     };
     let target = target_actions(&options.policy, &ctx, &train, &trials)?;
-    let model = reward_model(&train, &percept_names, &space, study.learner_params.tree);
+    // Cross-fitted: the trials of odd epochs are predicted by a model of the even ones and
+    // the other way round, so no trial is predicted by a model fitted on it or on the trials
+    // the target learned from.
+    let fold = |parity: u32| trials.iter().filter(|t| t.epoch % 2 == parity).cloned().collect::<Vec<_>>();
+    let models = [fold(1), fold(0)].map(|other| reward_model(&other, &percept_names, &space, study.learner_params.tree));
     let bandwidth = kernel_bandwidth(&trials.iter().map(|t| t.action.clone()).collect::<Vec<_>>());
     let samples = trials
         .iter()
         .zip(&target)
         .zip(&propensities)
-        .map(|((t, a), &p)| OffPolicySample {
-            reward: f64::from(u8::from(t.success)),
-            weight: gaussian_kernel(a, &t.action, &bandwidth, &space.low, &space.high) / p,
-            model_logged: model(&t.percept, &t.action),
-            model_target: model(&t.percept, a),
+        .map(|((t, a), &p)| {
+            let model = &models[(t.epoch % 2) as usize];
+            OffPolicySample {
+                reward: f64::from(u8::from(t.success)),
+                weight: gaussian_kernel(a, &t.action, &bandwidth, &space.low, &space.high) / p,
+                model_logged: model(&t.percept, &t.action),
+                model_target: model(&t.percept, a),
+            }
         })
         .collect();
     Ok(PreparedLog { task, space, train_trials: train.len(), trials, target, bandwidth, samples })
@@ -205,8 +214,8 @@ fn target_actions(spec: &LearnerSpec, ctx: &LearnerContext, train: &[LoggedTrial
     Ok(actions)
 }
 
-/// The reward model: P(success | percept, action) from an ID3 tree on the training trials
-/// (the overall training hit rate where there are none: a constant model).
+/// A reward model: P(success | percept, action) from an ID3 tree on `train` (one half where
+/// there are no trials).
 fn reward_model(train: &[LoggedTrial], percepts: &[String], space: &ActionSpace, params: Id3Params) -> impl Fn(&[f64], &[f64]) -> f64 {
     let names: Vec<String> = percepts.iter().chain(&space.names).cloned().collect();
     let mut data = Dataset::new(names);
