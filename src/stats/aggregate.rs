@@ -23,6 +23,9 @@ use serde::{Deserialize, Serialize};
 /// Monte Carlo error of an interval's ends but not the interval).
 pub const BOOTSTRAP_REPS: usize = 2000;
 
+/// A statistic of two learners' score matrices (e.g. [`probability_of_improvement`]).
+pub type PairStatistic = dyn Fn(&[Vec<f64>], &[Vec<f64>]) -> f64;
+
 /// A point estimate with its 95% percentile bootstrap interval.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
@@ -159,7 +162,7 @@ pub fn stratified_bootstrap_ci(
 pub fn stratified_bootstrap_pair_ci(
     x: &[Vec<f64>],
     y: &[Vec<f64>],
-    statistic: &dyn Fn(&[Vec<f64>], &[Vec<f64>]) -> f64,
+    statistic: &PairStatistic,
     reps: usize,
     level: f64,
     rng: &mut ExpRng,
@@ -274,7 +277,7 @@ mod tests {
                     })
                 })
                 .sum();
-            let fast = probability_of_improvement(&[x.clone()], &[y.clone()]);
+            let fast = probability_of_improvement(std::slice::from_ref(&x), std::slice::from_ref(&y));
             assert!((fast - brute / (x.len() * y.len()) as f64).abs() < 1e-15);
         }
     }
