@@ -2,6 +2,7 @@
 //! learner with the paired 95% interval of its per-epoch difference from IE-ID3 (learners in
 //! a run meet the same objects epoch by epoch, so the difference pairs).
 
+use super::aggregates::{self, RowAggregates};
 use super::plot::draw::write_both;
 use super::plot::model::{label, Figure, IntervalFigure, IntervalRow, INK, LINE_SIZE, MID_GRAY, VERMILLION};
 use crate::error::{Error, Result};
@@ -40,6 +41,12 @@ pub struct Row {
     /// Why `versus_ie_id3` is empty, when it is.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub versus_note: Option<String>,
+    /// IQM, bootstrap intervals, probabilities of improvement, detectable differences.
+    #[serde(flatten)]
+    pub aggregates: RowAggregates,
+    /// Per epoch, its hit rate (`None`: failed), for the aggregates and the profiles.
+    #[serde(skip)]
+    pub(crate) per_epoch: Vec<Option<f64>>,
 }
 
 impl Row {
@@ -58,6 +65,9 @@ pub struct Leaderboard {
     pub task_hash: String,
     /// Rows, best mean hit rate first (learners whose every epoch failed last).
     pub rows: Vec<Row>,
+    /// The task's master seed: the bootstrap streams' (not written; the hash fixes it).
+    #[serde(skip)]
+    pub(crate) seed: u64,
 }
 
 /// One learner's results as read from a run folder.
@@ -71,11 +81,11 @@ struct Entry {
 /// A learner found in several folders with the same results is one row; with different
 /// results (another build, say) each keeps a row of its own, its folder named.
 pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
-    let mut head: Option<(String, String, usize)> = None;
+    let mut head: Option<(String, String, usize, u64)> = None;
     let mut entries: Vec<Entry> = Vec::new();
     for dir in runs {
         let summary = read_summary(dir)?;
-        let (task, hash, _) = head.get_or_insert_with(|| (summary.task.clone(), summary.task_hash.clone(), summary.epochs));
+        let (task, hash, _, _) = head.get_or_insert_with(|| (summary.task.clone(), summary.task_hash.clone(), summary.epochs, summary.seed));
         if (summary.task.as_str(), summary.task_hash.as_str()) != (task.as_str(), hash.as_str()) {
             return Err(Error::Results {
                 path: dir.clone(),
@@ -92,14 +102,17 @@ pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
             }
         }
     }
-    let (task, task_hash, epochs) =
+    let (task, task_hash, epochs, seed) =
         head.ok_or_else(|| Error::InvalidParam { name: "runs".into(), value: "none".into(), expected: "at least one run folder".into() })?;
     let mut rows = rows_of(&entries, epochs);
     rows.sort_by(|a, b| a.failed().cmp(&b.failed()).then(b.mean_hit_rate.total_cmp(&a.mean_hit_rate)));
-    Ok(Leaderboard { task, task_hash, rows })
+    let mut board = Leaderboard { task, task_hash, rows, seed };
+    aggregates::attach(&mut board);
+    Ok(board)
 }
 
-fn read_summary(dir: &Path) -> Result<BenchSummary> {
+/// A benchmark run's `summary.json`.
+pub(crate) fn read_summary(dir: &Path) -> Result<BenchSummary> {
     let path = dir.join("summary.json");
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     serde_json::from_str(&text).map_err(|e| Error::Results { path, reason: format!("not a benchmark summary: {e}") })
@@ -156,6 +169,8 @@ fn rows_of(entries: &[Entry], epochs: usize) -> Vec<Row> {
                 epochs,
                 normalized_note: normalized.err(),
                 versus_note: versus.err(),
+                aggregates: RowAggregates::default(),
+                per_epoch: score.per_epoch_hit_rate.clone(),
             }
         })
         .collect()
@@ -246,6 +261,7 @@ impl Leaderboard {
                 let _ = writeln!(out, "- `{}` {verdict} (paired 95% interval [{lo:+.3}, {hi:+.3}]).", r.learner);
             }
         }
+        out.push_str(&aggregates::markdown(self));
         out
     }
 }
@@ -261,7 +277,9 @@ pub fn write_leaderboard(board: &Leaderboard, md: &Path) -> Result<Vec<PathBuf>>
     crate::files::write_atomic(&json_path, (json + "\n").as_bytes())?;
     let stem = md.file_stem().and_then(|s| s.to_str()).unwrap_or("leaderboard");
     let [svg, png] = write_both(dir, stem, LINE_SIZE, &board.figure())?;
-    Ok(vec![md.to_path_buf(), json_path, dir.join(svg), dir.join(png)])
+    let mut written = vec![md.to_path_buf(), json_path, dir.join(svg), dir.join(png)];
+    written.extend(aggregates::write_profile(board, dir, stem)?);
+    Ok(written)
 }
 
 impl Leaderboard {

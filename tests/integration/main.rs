@@ -6,6 +6,7 @@ mod bench;
 mod cli;
 mod determinism;
 mod fuzz;
+mod evaluation;
 mod lab;
 mod learners;
 mod objects;
