@@ -47,7 +47,7 @@ fn grasp_trial(c: &mut Criterion) {
             let mut scene = Scene::build(&spec, &object, &at);
             let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
             let pose = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.2), down);
-            let _gripper = Gripper::build(&mut scene.world, &spec.gripper, &pose);
+            let _gripper = Gripper::build(&mut scene.world, &spec.gripper, &spec.physics, &pose);
             for _ in 0..steps {
                 scene.world.step();
             }

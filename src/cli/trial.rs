@@ -91,6 +91,9 @@ pub(super) fn trial(args: &TrialArgs) -> Result<()> {
         obj.insert("theta_deg".into(), serde_json::json!(args.theta));
         obj.insert("phi_deg".into(), serde_json::json!(args.phi));
         obj.insert("dt_s".into(), serde_json::json!(spec.integration.dt_s));
+        let by_phase: serde_json::Map<_, _> =
+            graspbench::trial::phase_time_steps(&spec).iter().map(|(p, dt)| (p.to_string(), serde_json::json!(dt))).collect();
+        obj.insert("dt_s_by_phase".into(), serde_json::Value::Object(by_phase));
         obj.insert("substeps".into(), serde_json::json!(spec.integration.substeps));
         if args.repeat > 1 {
             obj.insert("median_wall_ms".into(), serde_json::json!(median));

@@ -6,7 +6,7 @@
 use super::plot::draw::write_both;
 use super::plot::model::{Figure, IntervalFigure, IntervalRow, LegendEntry, Mark, INK, MID_GRAY, VERMILLION};
 use crate::error::Result;
-use crate::experiment::physics_check::{EngineResults, PhysicsCheck};
+use crate::experiment::physics_check::{EngineResults, PhysicsCheck, ReviewTests};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -36,7 +36,60 @@ pub fn physics_check_report(check: &PhysicsCheck, other: Option<&EngineResults>,
     incline_section(&mut md, check, other);
     grip_section(&mut md, check, other);
     rotation_section(&mut md, check, other);
+    if let Some(review) = &check.review {
+        review_section(&mut md, review);
+    }
     md
+}
+
+/// The tests of issue 31 (a scene with a `[physics]` table): readouts, drift, settle, friction.
+fn review_section(md: &mut String, r: &ReviewTests) {
+    let _ = writeln!(
+        md,
+        "## The reviewer's tests: readouts, drift, settle and friction
+"
+    );
+    let _ = writeln!(
+        md,
+        "Objects grasped by the free gripper with the scene's grip, read from the solved contacts.
+"
+    );
+    table_head(
+        md,
+        &["object", "θ, φ (°)", "outcome", "left (N)", "right (N)", "commanded (N)", "jaws' drift in the hold (mm/s)", "slip (mm)"],
+    );
+    for g in r.readouts.iter().chain(&r.drift) {
+        let _ = writeln!(
+            md,
+            "| {} | {}, {} | {} | {:.3} | {:.3} | {} | {:.3} | {:.2} |",
+            g.object,
+            g.theta_phi_deg[0],
+            g.theta_phi_deg[1],
+            g.outcome,
+            g.readout_n[0],
+            g.readout_n[1],
+            g.commanded_n,
+            g.jaw_drift_mm_s,
+            g.slip_mm
+        );
+    }
+    let s = &r.settle;
+    let _ = writeln!(
+        md,
+        "
+A lying `{}` came to rest after {:.3} s (cap {} s); before the close it moved {:.3} mm in the trial with the glide ({} glided steps, {}) and {:.3} mm with every tick stepped ({}).
+",
+        s.object, s.settle_s, s.max_settle_s, s.moved_before_close_mm[0], s.glided_steps, s.outcomes[0], s.moved_before_close_mm[1], s.outcomes[1]
+    );
+    table_head(md, &["box μ", "combined μ", "Coulomb (kg)", "threshold (kg)", "bracket (kg)"]);
+    for f in &r.friction {
+        let _ = writeln!(
+            md,
+            "| {} | {:.3} | {:.3} | {:.3} | [{:.3}, {:.3}] |",
+            f.object_mu, f.combined_mu, f.coulomb_kg, f.threshold_kg, f.bracket_kg[0], f.bracket_kg[1]
+        );
+    }
+    md.push('\n');
 }
 
 /// A markdown table's header row and its separator.

@@ -6,7 +6,8 @@
 //! Gripper frame (the tool centre point): origin midway between the finger tips, z along
 //! the approach (palm → object), x along the closing axis.
 
-use super::spec::GripperSpec;
+use super::contact_force::pair_normal_impulse;
+use super::spec::{ForceReadout, GripperSpec, PhysicsSpec};
 use super::ARM_GROUP;
 use crate::math::{to_pose, Iso};
 use nalgebra::{Translation3, Vector3};
@@ -33,6 +34,8 @@ pub struct Gripper {
     half_open_m: f64,
     thickness_m: f64,
     length_m: f64,
+    /// Which contact points the force readouts add up (the scene's `physics.force_readout`).
+    readout: ForceReadout,
 }
 
 /// Motor stiffness of a finger's position servo, N/m (force-based model).
@@ -41,8 +44,9 @@ const SERVO_STIFFNESS: f32 = 4000.0;
 const SERVO_DAMPING: f32 = 40.0;
 
 impl Gripper {
-    /// Builds the gripper open, with its frame at `pose` (world).
-    pub fn build(world: &mut PhysicsWorld, spec: &GripperSpec, pose: &Iso) -> Self {
+    /// Builds the gripper open, with its frame at `pose` (world); its pads' friction combines
+    /// with an object's and its force readouts read contacts as `physics` says.
+    pub fn build(world: &mut PhysicsWorld, spec: &GripperSpec, physics: &PhysicsSpec, pose: &Iso) -> Self {
         let mm = 1e-3;
         let half_open = spec.max_opening_mm * mm / 2.0;
         let thickness = spec.finger_thickness_mm * mm;
@@ -71,7 +75,8 @@ impl Gripper {
                 ColliderBuilder::cuboid((thickness / 2.0) as f32, (spec.finger_width_mm * mm / 2.0) as f32, (length / 2.0) as f32)
                     .density((spec.finger_mass_kg / volume) as f32)
                     .friction(spec.pad_friction as f32)
-                    .friction_combine_rule(CoefficientCombineRule::Max)
+                    .friction_combine_rule(physics.pad_friction_combine.rule())
+                    .active_hooks(if physics.pad_twist_patch { ActiveHooks::MODIFY_SOLVER_CONTACTS } else { ActiveHooks::empty() })
                     .collision_groups(InteractionGroups::new(Group::ALL, Group::ALL.difference(ARM_GROUP), InteractionTestMode::And)),
                 Some(body),
             );
@@ -102,6 +107,7 @@ impl Gripper {
             half_open_m: half_open,
             thickness_m: thickness,
             length_m: length,
+            readout: physics.force_readout,
         }
     }
 
@@ -162,6 +168,11 @@ impl Gripper {
         2.0 * self.half_open_m - self.travel(world, 0) - self.travel(world, 1)
     }
 
+    /// Which contact points the force readouts add up.
+    pub fn readout(&self) -> ForceReadout {
+        self.readout
+    }
+
     /// Finger length, m.
     pub fn finger_length(&self) -> f64 {
         self.length_m
@@ -170,7 +181,7 @@ impl Gripper {
     /// The normal force finger `i` exerts on `other` over the last step, N.
     pub fn finger_force_on(&self, world: &PhysicsWorld, i: usize, other: ColliderHandle) -> f64 {
         let dt = f64::from(world.integration_parameters.dt);
-        world.narrow_phase.contact_pair(self.finger_colliders[i], other).map_or(0.0, |p| f64::from(p.total_impulse_magnitude()) / dt)
+        world.narrow_phase.contact_pair(self.finger_colliders[i], other).map_or(0.0, |p| pair_normal_impulse(p, self.readout) / dt)
     }
 
     /// The total normal force on `collider` from anything outside the gripper, N.
@@ -181,7 +192,7 @@ impl Gripper {
             .narrow_phase
             .contact_pairs_with(collider)
             .filter(|p| !(own.contains(&p.collider1) && own.contains(&p.collider2)))
-            .map(|p| f64::from(p.total_impulse_magnitude()) / dt)
+            .map(|p| pair_normal_impulse(p, self.readout) / dt)
             .sum()
     }
 }

@@ -4,17 +4,24 @@
 
 pub use arm::{tool_transform, ArmRig};
 pub use carrier::{Carrier, CarrierParts, CarrierStop, FreeGripper, Mount, Reach};
+pub use contact_force::{pair_normal_impulse, solved_points};
 pub use contact_rule::{body_type, interacts};
 pub use gripper::Gripper;
 pub use object::{check_name, check_object_arg, ObjectGeometry, Primitive};
+pub use patch_twist::{rectangle_mean_distance, PatchTwist};
+pub use rest::{at_rest, point_speed};
 pub use spec::{PerceptAttributes, SceneSpec, DEFAULT_SCENE, EMBEDDED, EMBEDDED_SCENE};
 pub use triangles::{shape_meshes, TriangleMesh};
 
 mod arm;
 mod carrier;
+mod contact_force;
 mod contact_rule;
 mod gripper;
 mod object;
+mod patch_twist;
+mod physics_spec;
+mod rest;
 pub mod spec;
 mod triangles;
 
@@ -123,7 +130,11 @@ impl Scene {
         let foam_top_z = f.size_m[2];
         let centre = Vector3::new(placement.xy_m[0], placement.xy_m[1], foam_top_z + extents[0] / 2.0 + 0.0005);
         let pose = Iso::from_parts(Translation3::from(centre), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), placement.yaw_rad));
-        let object_body = world.insert_body(RigidBodyBuilder::dynamic().pose(to_pose(&pose)).can_sleep(false));
+        // The scene's rolling resistance (rapier's angular damping; 0 without one, rapier's
+        // default), until the trial's close removes it.
+        let object_body = world.insert_body(
+            RigidBodyBuilder::dynamic().pose(to_pose(&pose)).can_sleep(false).angular_damping(spec.physics.rolling_damping_per_s as f32),
+        );
         let mass = object.mass_kg().unwrap_or(spec.object.mass_kg);
         let friction = object.friction().unwrap_or(spec.object.friction);
         let visual = object.visual_shape();

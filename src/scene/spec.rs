@@ -2,6 +2,7 @@
 //! trial, with its unit in its name. Unknown fields are errors, so a typo never silently
 //! falls back to a default; [`SceneSpec::validate`] rejects values that cannot work.
 
+pub use super::physics_spec::{ForceReadout, FrictionCombine, PhysicsSpec};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -32,6 +33,10 @@ pub struct SceneSpec {
     pub action_space: ActionSpaceSpec,
     /// The laser-stripe scanner on the perceptual arm.
     pub scanner: ScannerSpec,
+    /// The contact model and the tests of rest beyond v1 (`physics_spec.rs`). Absent (as in
+    /// `scenes/lab.toml` and the v1 tasks): the v1 physics, and not written either.
+    #[serde(default, skip_serializing_if = "PhysicsSpec::is_v1")]
+    pub physics: PhysicsSpec,
 }
 
 /// The table: a fixed slab whose top face is the plane z = 0.
@@ -285,6 +290,7 @@ impl SceneSpec {
         for (field, value, rule) in self.numeric_fields() {
             check_field(&field, value, rule)?;
         }
+        self.physics.check()?;
         self.check_relations()
     }
 

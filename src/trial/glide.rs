@@ -27,6 +27,12 @@ struct Obstacle {
 pub(super) struct FreeSpace {
     obstacles: Vec<Obstacle>,
     clearance: f32,
+    /// The farthest any point of a moving body may travel in one glided tick, m: the clearance
+    /// less rapier's contact prediction distance, so that the tick after the last glided one
+    /// cannot begin inside a contact's reach unseen. `None`: not enforced (v1).
+    max_travel: Option<f32>,
+    /// Where each moving body was at the last glided tick (the world's pose before the first).
+    last: Vec<(RigidBodyHandle, Pose)>,
 }
 
 /// A body that glides and the pose it would have (world).
@@ -41,14 +47,46 @@ pub(super) struct Mover {
 impl FreeSpace {
     /// Every collider in `world` except those on the `moving` bodies, the sensors and
     /// `excluded` (the carrier's own fixed parts), to be kept `clearance_m` away.
-    pub(super) fn new(world: &PhysicsWorld, moving: &[RigidBodyHandle], excluded: &[ColliderHandle], clearance_m: f64) -> Self {
+    /// With `bound_travel`, a tick whose bodies would travel farther than the clearance less
+    /// the prediction distance is not clear ([`FreeSpace::moves_within_bound`]).
+    pub(super) fn new(
+        world: &PhysicsWorld,
+        moving: &[RigidBodyHandle],
+        excluded: &[ColliderHandle],
+        clearance_m: f64,
+        bound_travel: bool,
+    ) -> Self {
         let obstacles = world
             .colliders
             .iter()
             .filter(|(h, c)| !c.is_sensor() && !excluded.contains(h) && c.parent().is_none_or(|b| !moving.contains(&b)))
             .map(|(h, c)| Obstacle { collider: h, body_type: body_type(world, c), aabb: c.compute_aabb() })
             .collect();
-        FreeSpace { obstacles, clearance: clearance_m as f32 }
+        let clearance = clearance_m as f32;
+        let max_travel = bound_travel.then(|| clearance - world.integration_parameters.prediction_distance());
+        let last = moving.iter().map(|&b| (b, *world.bodies[b].position())).collect();
+        FreeSpace { obstacles, clearance, max_travel, last }
+    }
+
+    /// Whether no point of a mover travels farther than the bound from its pose at the last
+    /// glided tick (always, without a bound); the poses are then kept for the next tick.
+    /// A body's point `x` moves by `(t₁ − t₀) + (R₁ − R₀)·x`, at most `|t₁ − t₀| + θ·|x|`.
+    pub(super) fn moves_within_bound(&mut self, world: &PhysicsWorld, movers: &[Mover]) -> bool {
+        let Some(bound) = self.max_travel else { return true };
+        let within = movers.iter().all(|m| {
+            let Some((_, before)) = self.last.iter().find(|(b, _)| *b == m.body) else { return true };
+            let now = to_pose(&m.pose);
+            let turn = now.rotation.angle_between(before.rotation);
+            (now.translation - before.translation).length() + turn * body_radius(world, m.body) < bound
+        });
+        if within {
+            for m in movers {
+                if let Some(entry) = self.last.iter_mut().find(|(b, _)| *b == m.body) {
+                    entry.1 = to_pose(&m.pose);
+                }
+            }
+        }
+        within
     }
 
     /// Whether the `movers`, posed as given, keep the clearance from every obstacle and from
@@ -86,4 +124,19 @@ impl FreeSpace {
     fn apart(&self, a: &Collider, pa: &Pose, b: &Collider, pb: &Pose) -> bool {
         query::distance(pa, a.shape(), pb, b.shape()).is_ok_and(|d| d.distance >= self.clearance)
     }
+}
+
+/// The largest distance of a point of body `handle`'s colliders from the body's origin, m
+/// (bounding boxes in the body's frame).
+fn body_radius(world: &PhysicsWorld, handle: RigidBodyHandle) -> f32 {
+    world.bodies[handle]
+        .colliders()
+        .iter()
+        .filter_map(|&c| world.colliders.get(c))
+        .map(|co| {
+            let local = co.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
+            let aabb = co.shape().compute_aabb(&local);
+            aabb.center().length() + aabb.half_extents().length()
+        })
+        .fold(0.0, f32::max)
 }

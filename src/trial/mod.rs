@@ -21,7 +21,7 @@ mod replay;
 
 use crate::math::Iso;
 use crate::scene::spec::SceneSpec;
-use crate::scene::{ArmRig, Carrier, CarrierStop, FreeGripper, Gripper, Mount, ObjectGeometry, Placement, Scene};
+use crate::scene::{at_rest, ArmRig, Carrier, CarrierStop, FreeGripper, Gripper, Mount, ObjectGeometry, Placement, Scene};
 use crate::shape::{approach_rotation, ActionFrame};
 use nalgebra::{Translation3, Vector3};
 use outcome::{report, Measured};
@@ -48,9 +48,19 @@ impl<'a> PreparedTrial<'a> {
         crate::math::flush_denormals();
         let started = Instant::now();
         let mut scene = Scene::build(spec, object, placement);
-        let steps = (spec.trial.settle_s / spec.integration.dt_s).ceil().max(1.0) as usize;
-        let invalid = settle(&mut scene, steps, spec.trial.max_body_speed_m_s).err();
+        let (steps, invalid) = if spec.physics.rest_speed_m_s > 0.0 {
+            settle_to_rest(&mut scene, spec)
+        } else {
+            let steps = (spec.trial.settle_s / spec.integration.dt_s).ceil().max(1.0) as usize;
+            (steps, settle(&mut scene, steps, spec.trial.max_body_speed_m_s).err())
+        };
         PreparedTrial { spec, scene, steps, settle_wall_s: started.elapsed().as_secs_f64(), invalid }
+    }
+
+    /// How long the object was left to settle, s (the scene's `settle_s`, or until it came to
+    /// rest with a `physics.rest_speed_m_s`).
+    pub fn settled_s(&self) -> f64 {
+        self.steps as f64 * self.spec.integration.dt_s
     }
 
     /// The settled scene (for the scanner).
@@ -81,9 +91,14 @@ impl<'a> PreparedTrial<'a> {
             Mount::Free => Box::new(FreeGripper),
         };
         let start = carrier.start_pose(&pregrasp);
-        let gripper = Gripper::build(&mut scene.world, &spec.gripper, &start);
+        let gripper = Gripper::build(&mut scene.world, &spec.gripper, &spec.physics, &start);
         let recorder = replay.map(|out| Recorder::new(out, &scene.world, &scene, &gripper, carrier.parts()));
         let settled = scene.object_pose();
+        let link_colliders = if spec.physics.link_object_collision {
+            carrier.parts().bodies.iter().flat_map(|(_, b)| scene.world.bodies[*b].colliders().to_vec()).collect()
+        } else {
+            Vec::new()
+        };
         let mut run = Run {
             spec,
             scene,
@@ -100,7 +115,10 @@ impl<'a> PreparedTrial<'a> {
             held_at: None,
             previous: start,
             glide: None,
+            glide_waits: false,
             glided: 0,
+            link_colliders,
+            centring: None,
         };
         let result = match invalid {
             Some(reason) => Err(Stop::Invalid(format!("while settling: {reason}"))),
@@ -114,6 +132,7 @@ impl<'a> PreparedTrial<'a> {
                     Stop::Carrier(CarrierStop::Unreachable(reason)) => TrialOutcome::Unreachable { reason },
                     Stop::Carrier(CarrierStop::Collision(reason)) => TrialOutcome::ArmCollision { reason },
                     Stop::Invalid(reason) => TrialOutcome::PhysicsInvalid { reason },
+                    Stop::LinkOnObject(reason) => TrialOutcome::LinkCollision { reason },
                 };
                 report(&run, outcome, Measured::nothing(ActionFrame::of_pose(&settled)))
             }
@@ -133,6 +152,41 @@ fn settle(scene: &mut Scene, steps: usize, max_speed: f64) -> Result<(), String>
         body_health(&scene.world, "object", scene.object.0, max_speed)?;
     }
     Ok(())
+}
+
+/// The time step of each phase of a trial in `spec`, s, in the order they run: the transit,
+/// the approach and the close step with `dt_s`; the grip's settling after the close (the
+/// replay's `close` phase still), the lift and the hold with the held step.
+pub fn phase_time_steps(spec: &SceneSpec) -> [(&'static str, f64); 6] {
+    let (dt, held) = (spec.integration.dt_s, spec.integration.held_dt());
+    [("transit", dt), ("approach", dt), ("close", dt), ("grip", held), ("lift", held), ("hold", held)]
+}
+
+/// How long every body must stay slower than the rest speed for the settle to end, s (an
+/// object at the top of a bounce, or a pad at the end of its swing, is still for an instant).
+const REST_WINDOW_S: f64 = 0.05;
+
+/// Steps the scene with nothing driven until every dynamic body has been slower than the
+/// scene's `physics.rest_speed_m_s` for [`REST_WINDOW_S`], or for `physics.max_settle_s`;
+/// the steps taken and the reason of a blow-up.
+#[inline(never)]
+fn settle_to_rest(scene: &mut Scene, spec: &SceneSpec) -> (usize, Option<String>) {
+    let p = &spec.physics;
+    let dt = spec.integration.dt_s;
+    let (max_steps, window) = ((p.max_settle_s / dt).ceil() as usize, (REST_WINDOW_S / dt).ceil() as usize);
+    let object = scene.object.0;
+    let (mut steps, mut still) = (0, 0);
+    let mut invalid = None;
+    while steps < max_steps.max(1) && still < window {
+        scene.world.step();
+        steps += 1;
+        if let Err(reason) = body_health(&scene.world, "object", object, spec.trial.max_body_speed_m_s) {
+            invalid = Some(reason);
+            break;
+        }
+        still = if at_rest(&scene.world, &[], p.rest_speed_m_s) { still + 1 } else { 0 };
+    }
+    (steps, invalid)
 }
 
 /// Runs one trial: `object` placed at `placement`, settled, then approached along (θ, φ) in

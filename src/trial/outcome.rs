@@ -33,12 +33,31 @@ pub enum TrialOutcome {
         /// What went wrong.
         reason: String,
     },
+    /// The object was gripped by both fingers, then fell and lies on another face than it
+    /// settled on (only with the scene's `physics.outcome_by_support`).
+    Toppled,
+    /// An arm link pressed on the object (which link, in which phase; only with the scene's
+    /// `physics.link_object_collision`).
+    LinkCollision {
+        /// What hit what.
+        reason: String,
+    },
 }
 
 impl TrialOutcome {
     /// Every outcome's [`name`](Self::name), in the order of the variants.
-    pub const NAMES: [&'static str; 8] =
-        ["Success", "Unreachable", "ApproachCollision", "ArmCollision", "EmptyClose", "Slipped", "Dropped", "PhysicsInvalid"];
+    pub const NAMES: [&'static str; 10] = [
+        "Success",
+        "Unreachable",
+        "ApproachCollision",
+        "ArmCollision",
+        "EmptyClose",
+        "Slipped",
+        "Dropped",
+        "PhysicsInvalid",
+        "Toppled",
+        "LinkCollision",
+    ];
 
     /// The outcome's name (`Success`, `EmptyClose`, ...).
     pub fn name(&self) -> &'static str {
@@ -51,15 +70,18 @@ impl TrialOutcome {
             TrialOutcome::Slipped => "Slipped",
             TrialOutcome::Dropped => "Dropped",
             TrialOutcome::PhysicsInvalid { .. } => "PhysicsInvalid",
+            TrialOutcome::Toppled => "Toppled",
+            TrialOutcome::LinkCollision { .. } => "LinkCollision",
         }
     }
     /// Why the trial stopped, for the outcomes that carry a reason (`Unreachable`,
-    /// `ArmCollision`, `PhysicsInvalid`).
+    /// `ArmCollision`, `PhysicsInvalid`, `LinkCollision`).
     pub fn reason(&self) -> Option<&str> {
         match self {
-            TrialOutcome::Unreachable { reason } | TrialOutcome::ArmCollision { reason } | TrialOutcome::PhysicsInvalid { reason } => {
-                Some(reason)
-            }
+            TrialOutcome::Unreachable { reason }
+            | TrialOutcome::ArmCollision { reason }
+            | TrialOutcome::PhysicsInvalid { reason }
+            | TrialOutcome::LinkCollision { reason } => Some(reason),
             _ => None,
         }
     }
@@ -156,6 +178,9 @@ pub struct TrialReport {
     pub turned_in_close_deg: f64,
     /// Whether each finger touched the object while closing.
     pub touched: [bool; 2],
+    /// How fast the jaws' midpoint moved along the closing axis during the hold, m/s (fingers
+    /// and object sliding together on the palm: a drift, not a slip between pad and object).
+    pub jaw_drift_m_s: f64,
     /// The true action frame of the object once it had settled, before the gripper came.
     pub settled_frame: ActionFrame,
     /// Simulated time, s.
@@ -201,6 +226,7 @@ pub(super) struct Measured {
     pub(super) touched: [bool; 2],
     pub(super) push: Push,
     pub(super) turned: f64,
+    pub(super) jaw_drift_m_s: f64,
 }
 
 impl Measured {
@@ -215,6 +241,7 @@ impl Measured {
             touched: [false; 2],
             push: Push::default(),
             turned: 0.0,
+            jaw_drift_m_s: 0.0,
         }
     }
 }
@@ -233,6 +260,7 @@ pub(super) fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialRepo
         pushed_yaw_deg: wrap_deg(m.push.yaw_deg),
         turned_in_close_deg: wrap_deg(m.turned),
         touched: m.touched,
+        jaw_drift_m_s: m.jaw_drift_m_s,
         settled_frame: m.settled,
         sim_s: run.sim_s,
         steps: run.steps,
@@ -258,6 +286,8 @@ mod tests {
             TrialOutcome::Slipped,
             TrialOutcome::Dropped,
             TrialOutcome::PhysicsInvalid { reason: reason() },
+            TrialOutcome::Toppled,
+            TrialOutcome::LinkCollision { reason: reason() },
         ];
         assert_eq!(all.map(|o| o.name()), TrialOutcome::NAMES);
     }

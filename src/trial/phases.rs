@@ -8,9 +8,10 @@ use super::replay::{FrameState, Recorder};
 use super::{TrialOutcome, TrialReport};
 use crate::math::{from_vector, Iso};
 use crate::scene::spec::SceneSpec;
-use crate::scene::{Carrier, CarrierStop, Gripper, Scene};
+use crate::scene::{at_rest, pair_normal_impulse, Carrier, CarrierStop, Gripper, PatchTwist, Scene};
 use crate::shape::{yaw_of, ActionFrame};
 use nalgebra::{Translation3, Vector3};
+use rapier3d::prelude::ColliderHandle;
 
 /// A trial in progress.
 pub(super) struct Run<'a> {
@@ -38,14 +39,25 @@ pub(super) struct Run<'a> {
     pub(super) previous: Iso,
     /// What a glide through free space keeps clear of, while the gripper glides (`glide.rs`).
     pub(super) glide: Option<FreeSpace>,
+    /// A glide was asked for but something other than the carriers still moves (the scene's
+    /// `physics.rest_speed_m_s`): it begins on the first tick at which all is at rest.
+    pub(super) glide_waits: bool,
     /// Steps moved by a glide rather than a physics step.
     pub(super) glided: usize,
+    /// The arm's link colliders watched for contacts with the object (the scene's
+    /// `physics.link_object_collision`; empty without it or without an arm).
+    pub(super) link_colliders: Vec<ColliderHandle>,
+    /// The fingers' travels at the last step once both hold (the centring servo's state;
+    /// `None` before the close ends or without the servo).
+    pub(super) centring: Option<[f64; 2]>,
 }
 
 /// Why a phase ended the trial early.
 pub(super) enum Stop {
     Carrier(CarrierStop),
     Invalid(String),
+    /// An arm link pressed on the object (the scene's `physics.link_object_collision`).
+    LinkOnObject(String),
 }
 
 // Each phase (`transit`, `approach`, `close`, `lift`, `hold`) is a function of its own that is
@@ -73,16 +85,25 @@ impl Run<'_> {
     /// One step with the gripper sent to `pose`: a glide if one is under way and the move
     /// keeps its clearance, a physics step otherwise.
     fn step_to(&mut self, pose: Iso) -> Result<(), Stop> {
+        if self.glide_waits {
+            self.start_glide();
+        }
         if self.glide_to(&pose)? {
             return Ok(());
         }
         self.carrier.follow(&mut self.scene.world, &pose).map_err(Stop::Carrier)?;
         self.gripper.drive(&mut self.scene.world, &pose);
+        self.centre_jaws();
         self.previous = self.pose;
         self.pose = pose;
-        self.scene.world.step();
+        if self.spec.physics.pad_twist_patch {
+            self.scene.world.step_with_events(&PatchTwist, &());
+        } else {
+            self.scene.world.step();
+        }
         self.tick();
         self.check_health()?;
+        self.check_links()?;
         if self.steps % TRACE_EVERY == 0 {
             let f = self.object_forces();
             self.trace.push([self.sim_s, f[0], f[1]]);
@@ -103,20 +124,25 @@ impl Run<'_> {
         let g = &self.gripper;
         let mut moving = vec![g.palm, g.fingers[0], g.fingers[1]];
         moving.extend(parts.bodies.iter().map(|(_, h)| *h));
+        let rest = self.spec.physics.rest_speed_m_s;
+        self.glide_waits = rest > 0.0 && !at_rest(&self.scene.world, &moving, rest);
+        if self.glide_waits {
+            return;
+        }
         let fixed: Vec<_> = parts.fixed.iter().map(|(_, c)| *c).collect();
-        self.glide = Some(FreeSpace::new(&self.scene.world, &moving, &fixed, clearance));
+        self.glide = Some(FreeSpace::new(&self.scene.world, &moving, &fixed, clearance, self.spec.physics.glide_travel_bound));
     }
 
     /// The glide's tick to `pose`, if a glide is under way and the move keeps its clearance
     /// (`true`: moved, no physics step); otherwise the glide ends with the bodies placed
     /// where it left them, and `false` tells the caller to step.
     fn glide_to(&mut self, pose: &Iso) -> Result<bool, Stop> {
-        let Some(space) = &self.glide else { return Ok(false) };
+        let Some(space) = &mut self.glide else { return Ok(false) };
         let reach = self.carrier.reach(pose).map_err(Stop::Carrier)?;
         let gripper = self.gripper.open_poses(pose).map(|(body, pose)| Mover { body, pose, group: 0 });
         let carrier = reach.bodies.iter().map(|&(body, pose)| Mover { body, pose, group: 1 });
         let movers: Vec<Mover> = gripper.into_iter().chain(carrier).collect();
-        if !space.clear(&self.scene.world, &movers) {
+        if !(space.clear(&self.scene.world, &movers) && space.moves_within_bound(&self.scene.world, &movers)) {
             self.end_glide();
             return Ok(false);
         }
@@ -139,6 +165,7 @@ impl Run<'_> {
     /// Ends a glide, if one is under way: the gripper and the carrier are put where it left
     /// them, the fingers moving with the gripper.
     pub(super) fn end_glide(&mut self) {
+        self.glide_waits = false;
         if self.glide.take().is_some() {
             self.place_glided();
         }
@@ -169,6 +196,51 @@ impl Run<'_> {
         Ok(())
     }
 
+    /// The centring servo (the scene's `physics.centring_stiffness_n_per_m`), once both fingers
+    /// hold: each finger's force limit the grip ∓ half of k·(s₀ − s₁) + c·(ṡ₀ − ṡ₁), within the
+    /// motor's limit, so that the jaws stay centred on the palm.
+    fn centre_jaws(&mut self) {
+        let Some(last) = self.centring else { return };
+        let (w, g, p) = (&mut self.scene.world, &self.gripper, &self.spec.physics);
+        let travel = [g.travel(w, 0), g.travel(w, 1)];
+        let rate = (travel[0] - travel[1] - (last[0] - last[1])) / self.dt_s;
+        let correction = p.centring_stiffness_n_per_m * (travel[0] - travel[1]) + p.centring_damping_n_s_per_m * rate;
+        let (grip, limit) = (self.spec.gripper.grip_force_n, self.spec.gripper.motor_force_limit_n);
+        for (i, sign) in [(0, -0.5), (1, 0.5)] {
+            g.command(w, i, g.max_travel_m, (grip + sign * correction).clamp(0.0, limit.max(grip)));
+        }
+        self.centring = Some(travel);
+    }
+
+    /// How far the jaws' midpoint is off the palm's centre along the closing axis, m.
+    pub(super) fn jaw_offset(&self) -> f64 {
+        0.5 * (self.gripper.travel(&self.scene.world, 0) - self.gripper.travel(&self.scene.world, 1))
+    }
+
+    /// The object's motion in the grasp since `held_at` (its centre in the gripper frame at the
+    /// end of the close), m: in the pads' plane with the scene's `physics.slip_in_pad_plane`,
+    /// in all three directions otherwise.
+    pub(super) fn slip_since(&self, held_at: &Vector3<f64>) -> f64 {
+        let mut d = self.object_in_gripper() - held_at;
+        if self.spec.physics.slip_in_pad_plane {
+            d.x = 0.0;
+        }
+        d.norm()
+    }
+
+    /// With the scene's `physics.link_object_collision`: `Err` when an arm link presses on the
+    /// object (a solved contact with a force).
+    fn check_links(&self) -> Result<(), Stop> {
+        let w = &self.scene.world;
+        let readout = self.gripper.readout();
+        let object = self.scene.object.1;
+        let pressing = |c: &ColliderHandle| w.narrow_phase.contact_pair(*c, object).is_some_and(|p| pair_normal_impulse(p, readout) > 0.0);
+        match self.link_colliders.iter().position(pressing) {
+            Some(link) => Err(Stop::LinkOnObject(format!("link {} of the arm pressed on the object in the {}", link + 1, self.phase))),
+            None => Ok(()),
+        }
+    }
+
     fn record_frame(&mut self, finger_forces_n: [f64; 2]) {
         if self.recorder.is_none() {
             return;
@@ -178,7 +250,7 @@ impl Run<'_> {
             finger_forces_n,
             opening_m: self.gripper.opening(&self.scene.world),
             lift_m: self.scene.object_pose().translation.z - self.rest_z,
-            slip_m: self.held_at.map_or(0.0, |h| (self.object_in_gripper() - h).norm()),
+            slip_m: self.held_at.map_or(0.0, |h| self.slip_since(&h)),
         };
         let t_s = self.sim_s;
         if let Some(r) = self.recorder.as_mut() {
@@ -228,6 +300,10 @@ impl Run<'_> {
     fn close(&mut self) -> Result<[bool; 2], Stop> {
         self.end_glide();
         self.phase = "close";
+        // The rolling resistance acts while the object rests on its support, not in the grasp.
+        if self.spec.physics.rolling_damping_per_s > 0.0 {
+            self.scene.world.bodies[self.scene.object.0].set_angular_damping(0.0);
+        }
         let g = self.spec.gripper.clone();
         let guard = self.spec.guards.close_contact_n;
         let max_travel = self.gripper.max_travel_m;
@@ -261,6 +337,9 @@ impl Run<'_> {
             if !h {
                 self.gripper.command(&mut self.scene.world, i, max_travel, g.grip_force_n);
             }
+        }
+        if self.spec.physics.centring_stiffness_n_per_m > 0.0 {
+            self.centring = Some([self.gripper.travel(&self.scene.world, 0), self.gripper.travel(&self.scene.world, 1)]);
         }
         self.hold_step();
         self.wait(0.1)?;
@@ -340,28 +419,68 @@ impl Run<'_> {
         self.held_at = Some(held_at);
         let held_rotation = self.object_rotation_in_gripper();
         self.lift()?;
-        let lift_slip_m = (self.object_in_gripper() - held_at).norm();
+        let lift_slip_m = self.slip_since(&held_at);
+        let offset_before_hold = self.jaw_offset();
         self.hold()?;
+        let jaw_drift_m_s = (self.jaw_offset() - offset_before_hold).abs() / self.spec.trial.hold_s;
         let forces = self.object_forces();
         let lift_m = self.scene.object_pose().translation.z - rest_z;
-        let slip_m = (self.object_in_gripper() - held_at).norm();
+        let slip_m = self.slip_since(&held_at);
         let turned_in_grasp = (held_rotation.inverse() * self.object_rotation_in_gripper()).angle().to_degrees();
-        let success = forces.iter().all(|&f| f > self.spec.guards.check_n);
-        let outcome = if success {
-            TrialOutcome::Success
-        } else if stopped {
+        let slips = Slips { lift_m: lift_slip_m, total_m: slip_m, turned_deg: turned_in_grasp };
+        let outcome = self.judge(settled, Judged { forces, lift_m, slips, stopped, touched });
+        let settled = ActionFrame::of_pose(settled);
+        Ok(report(self, outcome, Measured { settled, forces, lift_m, slips, stopped, touched, push, turned, jaw_drift_m_s }))
+    }
+
+    /// The outcome of a trial that reached its check, from what it measured and where the object
+    /// is (`settled`: its pose before the grasp).
+    fn judge(&self, settled: &Iso, j: Judged) -> TrialOutcome {
+        let p = &self.spec.physics;
+        let held = j.forces.iter().all(|&f| f > self.spec.guards.check_n)
+            && (p.held_min_lift_fraction <= 0.0 || j.lift_m >= p.held_min_lift_fraction * self.spec.trial.lift_height_m)
+            && (p.held_max_slip_m <= 0.0 || j.slips.total_m < p.held_max_slip_m)
+            && (p.held_max_turn_deg <= 0.0 || j.slips.turned_deg < p.held_max_turn_deg);
+        if held {
+            return TrialOutcome::Success;
+        }
+        if p.outcome_by_support && j.touched.iter().all(|&t| t) && self.on_support() {
+            let risen = self.scene.object_pose().translation.z - settled.translation.z;
+            return if risen.abs() > TOPPLED_M { TrialOutcome::Toppled } else { TrialOutcome::Dropped };
+        }
+        if j.stopped {
             TrialOutcome::ApproachCollision
-        } else if !touched.iter().any(|&x| x) {
+        } else if !j.touched.iter().any(|&x| x) {
             TrialOutcome::EmptyClose
-        } else if lift_m < 0.01 {
+        } else if j.lift_m < 0.01 {
             TrialOutcome::Dropped
         } else {
             TrialOutcome::Slipped
-        };
-        let settled = ActionFrame::of_pose(settled);
-        let slips = Slips { lift_m: lift_slip_m, total_m: slip_m, turned_deg: turned_in_grasp };
-        Ok(report(self, outcome, Measured { settled, forces, lift_m, slips, stopped, touched, push, turned }))
+        }
     }
+
+    /// Whether the object presses on the pad or the table (a solved contact with a force).
+    fn on_support(&self) -> bool {
+        let w = &self.scene.world;
+        let readout = self.gripper.readout();
+        [self.scene.foam.1, self.scene.table]
+            .iter()
+            .filter_map(|&c| w.narrow_phase.contact_pair(self.scene.object.1, c))
+            .any(|pair| pair_normal_impulse(pair, readout) > 0.0)
+    }
+}
+
+/// An object back on the pad or the table whose centre rests this much higher or lower than
+/// where it settled lies on another face, m (a cylinder that rolled keeps its height).
+const TOPPLED_M: f64 = 0.003;
+
+/// What [`Run::judge`] decides from.
+struct Judged {
+    forces: [f64; 2],
+    lift_m: f64,
+    slips: Slips,
+    stopped: bool,
+    touched: [bool; 2],
 }
 
 /// `Err` with the reason when the body `handle` (called `name`) has a non-finite state or

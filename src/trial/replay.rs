@@ -6,7 +6,8 @@
 //! JSON; `python/graspbench/recording.py` turns that into a Rerun recording.
 
 use crate::math::from_pose;
-use crate::scene::{shape_meshes, CarrierParts, Gripper, Scene, TriangleMesh};
+use crate::scene::spec::ForceReadout;
+use crate::scene::{shape_meshes, solved_points, CarrierParts, Gripper, Scene, TriangleMesh};
 use rapier3d::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -102,6 +103,9 @@ pub(super) struct Recorder<'a> {
     names: Vec<(ColliderHandle, String)>,
     /// Colliders whose contacts are recorded: the object's, the palm's, the fingers'.
     watched: Vec<ColliderHandle>,
+    /// Which points of a manifold are recorded (the gripper's readout: with
+    /// [`ForceReadout::SolvedContacts`] the solved points alone).
+    readout: ForceReadout,
 }
 
 impl<'a> Recorder<'a> {
@@ -136,7 +140,7 @@ impl<'a> Recorder<'a> {
         }
         let watched = vec![scene.object.1, gripper.palm_collider, gripper.finger_colliders[0], gripper.finger_colliders[1]];
         out.record_s += started.elapsed().as_secs_f64();
-        Recorder { out, bodies, names, watched }
+        Recorder { out, bodies, names, watched, readout: gripper.readout() }
     }
 
     /// Records the world's current state at simulated time `t_s`.
@@ -169,7 +173,11 @@ impl<'a> Recorder<'a> {
                 for m in pair.solver_manifolds() {
                     let frame1 = m.subshape_pos1().map_or(*c1.position(), |p| *c1.position() * *p);
                     let n = m.data.normal;
-                    for p in m.points.iter().filter(|p| p.data.impulse > 0.0) {
+                    let points: Vec<_> = match self.readout {
+                        ForceReadout::AllPoints => m.points.iter().collect(),
+                        ForceReadout::SolvedContacts => solved_points(m).collect(),
+                    };
+                    for p in points.into_iter().filter(|p| p.data.impulse > 0.0) {
                         let w = frame1.transform_point(p.local_p1);
                         out.push(ReplayContact {
                             between: between.clone(),

@@ -11,6 +11,7 @@ mod objects;
 mod paper_sim;
 mod perception;
 mod physics_check;
+mod physics_v2;
 mod properties;
 mod references;
 mod replays;

@@ -1,0 +1,112 @@
+//! Torsional friction of a uniformly pressed contact patch, for rapier's twist friction.
+//!
+//! rapier's `Simplified` friction model bounds a manifold's twist impulse by μ·Σ Nₖ·dₖ over
+//! its solver contacts, dₖ their distance from the friction centre (their centroid). A flat
+//! patch solved at its four corners thus resists twisting with μ·N times the half-diagonal,
+//! where a uniformly pressed patch resists with μ·N times its mean distance from the centre:
+//! about 1.8 times less for a square. [`PatchTwist`], a contact modification hook, pulls each
+//! solver contact toward the centroid in the tangent plane by the ratio of the two, so that
+//! rapier's twist limit is the patch's; the normal and tangential rows keep their centroid.
+
+use rapier3d::prelude::*;
+
+/// The mean distance from the centre of a uniformly pressed `a`×`b` rectangle, m: the
+/// patch's torsional lever arm (μ·N times it is its pivoting friction). In closed form, with
+/// half-sides p, q and d = √(p² + q²):
+/// (2pq·d + p³·ln((q + d)/p) + q³·ln((p + d)/q)) / (6pq).
+pub fn rectangle_mean_distance(a: f64, b: f64) -> f64 {
+    let (p, q) = (0.5 * a.abs().max(b.abs()), 0.5 * a.abs().min(b.abs()));
+    if p <= 0.0 {
+        return 0.0;
+    }
+    if q <= 1e-9 * p {
+        return 0.5 * p; // a segment: the mean of |x| over [-p, p]
+    }
+    let d = p.hypot(q);
+    (2.0 * p * q * d + p.powi(3) * ((q + d) / p).ln() + q.powi(3) * ((p + d) / q).ln()) / (6.0 * p * q)
+}
+
+/// The contact modification hook of [`rectangle_mean_distance`]'s patch: on the manifolds of
+/// colliders with [`ActiveHooks::MODIFY_SOLVER_CONTACTS`] (the finger pads), the solver
+/// contacts' points move toward their centroid in the tangent plane so that their mean
+/// distance from it is the mean distance of a uniformly pressed rectangle over their extent
+/// (along their principal axes).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PatchTwist;
+
+impl PhysicsHooks for PatchTwist {
+    fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
+        let Some(m) = context.rigid_mut() else { return };
+        let n = m.solver_contacts.len();
+        if n < 2 {
+            return;
+        }
+        let normal = m.normal.normalize_or_zero();
+        let mid = |c: &SolverContact| (c.anchor1 + c.anchor2) * 0.5;
+        let centre = m.solver_contacts.iter().map(mid).sum::<Vector>() / n as f32;
+        let offsets: Vec<Vector> = m
+            .solver_contacts
+            .iter()
+            .map(|c| {
+                let r = mid(c) - centre;
+                r - normal * r.dot(normal)
+            })
+            .collect();
+        let Some(scale) = pull_factor(&offsets, normal) else { return };
+        for (c, r) in m.solver_contacts.iter_mut().zip(&offsets) {
+            let shift = *r * (scale - 1.0);
+            c.anchor1 += shift;
+            c.anchor2 += shift;
+        }
+    }
+}
+
+/// The factor that brings the points at `offsets` (from their centroid, in the plane normal
+/// to `normal`) to the mean distance of the uniformly pressed rectangle spanning them along
+/// their principal axes; `None` for points all at the centroid.
+fn pull_factor(offsets: &[Vector], normal: Vector) -> Option<f32> {
+    let mean = offsets.iter().map(|r| r.length()).sum::<f32>() / offsets.len() as f32;
+    if mean <= f32::EPSILON {
+        return None;
+    }
+    let (t1, t2) = normal.any_orthonormal_pair();
+    // The principal axes of the points' spread in the tangent plane (2×2 covariance).
+    let (xx, yy, xy) = offsets.iter().fold((0.0f32, 0.0f32, 0.0f32), |(xx, yy, xy), r| {
+        let (x, y) = (r.dot(t1), r.dot(t2));
+        (xx + x * x, yy + y * y, xy + x * y)
+    });
+    let angle = 0.5 * (2.0 * xy).atan2(xx - yy);
+    let (s, c) = angle.sin_cos();
+    let (u, v) = (t1 * c + t2 * s, t2 * c - t1 * s);
+    let extent = |axis: Vector| {
+        let (lo, hi) = offsets.iter().fold((f32::MAX, f32::MIN), |(lo, hi), r| (lo.min(r.dot(axis)), hi.max(r.dot(axis))));
+        f64::from(hi - lo)
+    };
+    let patch = rectangle_mean_distance(extent(u), extent(v)) as f32;
+    Some((patch / mean).min(1.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_closed_form_is_the_patchs_mean_distance() {
+        // A square's mean distance from its centre is (√2 + ln(1 + √2))/6 of its side; a
+        // segment's is a quarter of its length (the physics check's grid agrees: rotation.rs).
+        let square = (2f64.sqrt() + (1.0 + 2f64.sqrt()).ln()) / 6.0;
+        assert!((rectangle_mean_distance(1.0, 1.0) - square).abs() < 1e-12);
+        assert!((square - 0.382_598).abs() < 1e-6);
+        assert!((rectangle_mean_distance(0.01, 0.0) - 0.0025).abs() < 1e-15);
+        assert_eq!(rectangle_mean_distance(0.02, 0.045), rectangle_mean_distance(0.045, 0.02));
+    }
+
+    #[test]
+    fn four_corners_are_pulled_to_the_patchs_lever_arm() {
+        let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(y, z)| Vector::new(0.0, 0.01 * y, 0.02 * z));
+        let f = pull_factor(&corners, Vector::X).unwrap();
+        let corner = 0.01f64.hypot(0.02);
+        assert!((f64::from(f) * corner / rectangle_mean_distance(0.02, 0.04) - 1.0).abs() < 1e-4, "{f}");
+        assert_eq!(pull_factor(&[Vector::ZERO, Vector::ZERO], Vector::X), None);
+    }
+}

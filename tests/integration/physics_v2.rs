@@ -1,0 +1,67 @@
+//! The physics of issue 31 behind `scenes/lab-v2.toml`'s `[physics]` table: the physics check's
+//! review criteria on the reduced size, and what each field changes in a trial (the default
+//! scene, without the table, keeps the v1 physics: the other modules' tests and references).
+
+use graspbench::experiment::{PhysicsCheck, PhysicsCheckConfig};
+use graspbench::scene::{Mount, Placement, Primitive, SceneSpec};
+use graspbench::trial::{phase_time_steps, run_trial, PreparedTrial};
+use std::path::Path;
+
+fn v2() -> SceneSpec {
+    SceneSpec::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab-v2.toml"))).expect("the v2 scene loads")
+}
+
+fn centre() -> Placement {
+    Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 }
+}
+
+#[test]
+fn the_reduced_physics_check_meets_every_criterion_on_the_v2_scene() {
+    let check = PhysicsCheck::run(&v2(), &PhysicsCheckConfig::reduced());
+    let criteria = check.check();
+    let failed: Vec<_> = criteria.iter().filter(|c| !c.pass).collect();
+    assert!(failed.is_empty(), "{failed:#?}");
+    let review = check.review.as_ref().expect("a scene with a [physics] table runs the review's tests");
+    assert_eq!(review.readouts.len(), 3);
+    assert_eq!(review.friction.iter().map(|f| f.object_mu).collect::<Vec<_>>(), vec![0.3, 0.8]);
+    // The combined μ is the geometric mean with the pads' 0.9: the object's friction matters.
+    assert!((review.friction[0].combined_mu - (0.9f64 * 0.3).sqrt()).abs() < 1e-12);
+    assert!(check.rotation.patch_model && (check.rotation.threshold_kg / check.rotation.continuum_kg - 1.0).abs() <= 0.10);
+}
+
+#[test]
+fn the_v1_scene_runs_no_review_and_writes_none() {
+    let check = PhysicsCheck::run(&SceneSpec::embedded(), &PhysicsCheckConfig { bisect_steps: 1, ..PhysicsCheckConfig::reduced() });
+    assert!(check.review.is_none());
+    let json = serde_json::to_string(&check).unwrap();
+    assert!(!json.contains("review") && !json.contains("patch_model"));
+}
+
+#[test]
+fn a_lying_cylinder_settles_at_rest_within_the_cap() {
+    let spec = v2();
+    let cylinder = Primitive::parse("cylinder:30x120").unwrap();
+    let prepared = PreparedTrial::new(&spec, &cylinder, &centre());
+    assert!(prepared.settled_s() < spec.physics.max_settle_s, "{} s", prepared.settled_s());
+    let object = prepared.scene().object.0;
+    assert!(graspbench::scene::point_speed(&prepared.scene().world, object) < spec.physics.rest_speed_m_s);
+}
+
+#[test]
+fn a_held_box_is_a_success_with_its_jaws_centred() {
+    let spec = v2();
+    let r = run_trial(&spec, &Primitive::parse("box:40x60x100").unwrap(), &centre(), 0.0, 0.0, Mount::Free, None);
+    assert_eq!(r.outcome.name(), "Success", "{r:?}");
+    assert!(r.lift_m >= 0.9 * spec.trial.lift_height_m && r.slip_m < 0.005, "{r:?}");
+    assert!(r.jaw_drift_m_s < 2e-4, "{r:?}");
+    for f in r.finger_forces_n {
+        assert!((f / spec.gripper.grip_force_n - 1.0).abs() < 0.02, "{r:?}");
+    }
+}
+
+#[test]
+fn the_phases_time_steps_are_the_scenes() {
+    let steps = phase_time_steps(&v2());
+    assert_eq!(steps.map(|(p, _)| p), ["transit", "approach", "close", "grip", "lift", "hold"]);
+    assert_eq!(steps.map(|(_, dt)| dt), [0.002, 0.002, 0.002, 0.006, 0.006, 0.006]);
+}
