@@ -84,9 +84,11 @@ pub struct ReviewTests {
     pub friction: Vec<FrictionRow>,
 }
 
-/// The readout cases: (object, θ, φ). The balsa block from above and the eraser tilted read
-/// 11.36 N and 25.9 N for 10 N with the v1 readout, the box at φ 60° 12.36 N.
-pub const READOUT_CASES: [(&str, f64, f64); 3] = [("balsa_block", 0.0, 0.0), ("eraser", 0.0, 80.0), ("box:40x60x100", 0.0, 60.0)];
+/// The readout cases: (object, θ, φ). The balsa block from above read 11.36 N for 10 N with
+/// the v1 readout, the box at φ 60° 12.36 N. (The eraser at φ 80°, 25.9 N in v1, is no case:
+/// there its lower finger also presses the pad, so its force on the eraser is rightly less
+/// than the command.)
+pub const READOUT_CASES: [(&str, f64, f64); 3] = [("balsa_block", 0.0, 0.0), ("eraser", 0.0, 0.0), ("box:40x60x100", 0.0, 60.0)];
 /// The drift cases: (object, θ, φ). The box drifted 0.66 mm/s with the 6 ms held step, the
 /// eraser at φ 30° 3.9 mm/s.
 pub const DRIFT_CASES: [(&str, f64, f64); 2] = [("box:40x60x100", 0.0, 0.0), ("eraser", 0.0, 30.0)];
