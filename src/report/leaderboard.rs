@@ -85,7 +85,8 @@ pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
     let mut entries: Vec<Entry> = Vec::new();
     for dir in runs {
         let summary = read_summary(dir)?;
-        let (task, hash, _, _) = head.get_or_insert_with(|| (summary.task.clone(), summary.task_hash.clone(), summary.epochs, summary.seed));
+        let (task, hash, _, _) =
+            head.get_or_insert_with(|| (summary.task.clone(), summary.task_hash.clone(), summary.epochs, summary.seed));
         if (summary.task.as_str(), summary.task_hash.as_str()) != (task.as_str(), hash.as_str()) {
             return Err(Error::Results {
                 path: dir.clone(),

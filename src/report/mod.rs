@@ -35,5 +35,5 @@ pub mod replays;
 pub mod scan_figure;
 pub mod sim_figures;
 pub mod text_table;
-pub mod wording;
 pub mod trial_log;
+pub mod wording;
