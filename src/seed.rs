@@ -25,6 +25,10 @@ pub enum Purpose {
     Oracle,
     /// Actions drawn by a study rather than a learner (the cross-check's random approaches).
     Actions,
+    /// The shape parameters of generated objects (`objects procedural`: one stream per object).
+    Shapes,
+    /// The assignment of an object suite's objects to splits.
+    Splits,
 }
 
 impl Purpose {
@@ -37,6 +41,8 @@ impl Purpose {
             Purpose::IndependentTest => 4,
             Purpose::Oracle => 5,
             Purpose::Actions => 6,
+            Purpose::Shapes => 7,
+            Purpose::Splits => 8,
         }
     }
 }

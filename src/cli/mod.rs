@@ -13,6 +13,7 @@ mod perception;
 mod physics_check;
 mod scan;
 mod scene;
+mod suite;
 mod tree;
 mod trial;
 

@@ -35,6 +35,12 @@ pub enum ObjectsCommand {
     Add(AddArgs),
     /// Write the paper's six objects (section 3.3, figure 7) as OBJ meshes with sidecars.
     Generate(GenerateArgs),
+    /// Generate an object suite of procedural shapes (superquadrics over the whole ε range,
+    /// tapered and bent; L, T, U and H extrusions; turned parts), measure each one's
+    /// complexity and difficulty, and split them into train, test_similar and test_novel.
+    Procedural(super::suite::ProceduralArgs),
+    /// List or check an object suite (a folder with a suite.toml).
+    Suite(super::suite::SuiteArgs),
 }
 
 /// Options shared by the commands that load meshes.
@@ -179,6 +185,8 @@ pub(super) fn objects(args: &ObjectsArgs) -> Result<()> {
         ObjectsCommand::Check(a) => check(a),
         ObjectsCommand::Add(a) => add(a),
         ObjectsCommand::Generate(a) => generate(a),
+        ObjectsCommand::Procedural(a) => super::suite::procedural(a),
+        ObjectsCommand::Suite(a) => super::suite::suite(a),
     }
 }
 

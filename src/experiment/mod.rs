@@ -20,6 +20,7 @@ pub use stream::{ObjectStream, Retirement};
 pub use task::{Task, TaskProtocol, TaskStudy};
 
 mod crosscheck;
+pub mod difficulty;
 mod epoch;
 #[cfg(test)]
 mod epoch_tests;

@@ -56,6 +56,11 @@ pub fn mesh_files(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
+/// Whether `path` is a suite folder's `suite.toml` (not a sidecar).
+fn is_suite_file(path: &Path) -> bool {
+    path.file_name().is_some_and(|n| n == super::suite::SUITE_FILE)
+}
+
 /// Checks a mesh, a sidecar (its mesh) or every mesh in a folder, with the drop test on
 /// `scene`'s pad if given. Errors only if `path` is missing or holds no mesh.
 pub fn check_path(path: &Path, options: &LoadOptions, scene: Option<&SceneSpec>) -> Result<Vec<CheckLine>> {
@@ -64,7 +69,9 @@ pub fn check_path(path: &Path, options: &LoadOptions, scene: Option<&SceneSpec>)
         let mut orphans: Vec<CheckLine> = std::fs::read_dir(path)
             .map_err(|e| Error::io(path, e))?
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "toml") && !files.iter().any(|f| f.with_extension("toml") == *p))
+            .filter(|p| {
+                p.extension().is_some_and(|x| x == "toml") && !is_suite_file(p) && !files.iter().any(|f| f.with_extension("toml") == *p)
+            })
             .map(|p| CheckLine {
                 text: "a sidecar with no mesh of the same name (.obj, .stl or .ply) beside it".into(),
                 path: p,

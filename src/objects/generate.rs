@@ -29,7 +29,8 @@ pub struct Generated {
     pub triangles: Vec<[u32; 3]>,
 }
 
-type Ring = Vec<[f64; 3]>;
+/// A closed ring of vertices, one cross-section of a loft.
+pub(super) type Ring = Vec<[f64; 3]>;
 
 /// The six objects of the paper.
 pub fn paper_objects() -> Vec<Generated> {
@@ -119,7 +120,13 @@ pub fn paper_objects() -> Vec<Generated> {
     ]
 }
 
-fn object(name: &str, mass_kg: f64, friction: f64, notes: &str, (positions_mm, triangles): (Vec<[f64; 3]>, Vec<[u32; 3]>)) -> Generated {
+pub(super) fn object(
+    name: &str,
+    mass_kg: f64,
+    friction: f64,
+    notes: &str,
+    (positions_mm, triangles): (Vec<[f64; 3]>, Vec<[u32; 3]>),
+) -> Generated {
     let sidecar = Sidecar {
         name: name.into(),
         mesh: format!("{name}.obj"),
@@ -163,7 +170,7 @@ pub fn cube(side: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
 pub fn obj_text(g: &Generated) -> String {
     let mut s = format!(
         "# {}: {}\n# {} (license {}); units mm, z up from the resting face.\n",
-        g.sidecar.name, g.sidecar.notes, GENERATED_SOURCE, g.sidecar.license
+        g.sidecar.name, g.sidecar.notes, g.sidecar.source, g.sidecar.license
     );
     for p in &g.positions_mm {
         let _ = writeln!(s, "v {} {} {}", num(p[0]), num(p[1]), num(p[2]));
@@ -178,16 +185,18 @@ pub fn obj_text(g: &Generated) -> String {
 /// the sidecar recording the centroid of the mesh as written. Returns the mesh paths.
 pub fn write_paper_objects(dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let mut written = Vec::new();
-    for mut g in paper_objects() {
-        let mesh_path = dir.join(&g.sidecar.mesh);
-        crate::files::write_atomic(&mesh_path, obj_text(&g).as_bytes())?;
-        let mesh = Mesh::load(&mesh_path, Units::Mm, &ReadLimits::default())?;
-        g.sidecar.centroid_offset = Some(mesh.centroid_offset.map(|c| (c * 1e4).round() / 1e4));
-        g.sidecar.write(&Sidecar::path_for(&mesh_path))?;
-        written.push(mesh_path);
-    }
-    Ok(written)
+    paper_objects().into_iter().map(|g| write_generated(dir, g)).collect()
+}
+
+/// Writes one generated object's `<name>.obj` and `<name>.toml` into `dir` (which must
+/// exist), the sidecar recording the centroid of the mesh as written. Returns the mesh path.
+pub fn write_generated(dir: &Path, mut g: Generated) -> Result<PathBuf> {
+    let mesh_path = dir.join(&g.sidecar.mesh);
+    crate::files::write_atomic(&mesh_path, obj_text(&g).as_bytes())?;
+    let mesh = Mesh::load(&mesh_path, Units::Mm, &ReadLimits::default())?;
+    g.sidecar.centroid_offset = Some(mesh.centroid_offset.map(|c| (c * 1e4).round() / 1e4));
+    g.sidecar.write(&Sidecar::path_for(&mesh_path))?;
+    Ok(mesh_path)
 }
 
 fn num(v: f64) -> String {
@@ -222,7 +231,7 @@ fn rounded_rect(w: f64, l: f64, r: f64, z: f64) -> Ring {
 
 /// Revolves a profile of (y, radius) about the y axis with `n` sides, the axis high enough that
 /// the largest radius has a flat facet resting on z = 0.
-fn revolve(profile: &[(f64, f64)], n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+pub(super) fn revolve(profile: &[(f64, f64)], n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     let r_max = profile.iter().map(|p| p.1).fold(0.0, f64::max);
     let axis_z = r_max * (PI / n as f64).cos();
     let rings: Vec<Ring> = profile
@@ -240,7 +249,7 @@ fn revolve(profile: &[(f64, f64)], n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
 }
 
 /// Extrudes a side profile of (y, z) points across x, `width` wide.
-fn extrude_x(profile: &[[f64; 2]], width: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+pub(super) fn extrude_x(profile: &[[f64; 2]], width: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     let ring = |x: f64| profile.iter().map(|p| [x, p[0], p[1]]).collect::<Ring>();
     loft(&[ring(-width / 2.0), ring(width / 2.0)])
 }
@@ -248,7 +257,7 @@ fn extrude_x(profile: &[[f64; 2]], width: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>)
 /// Joins consecutive rings side to side and caps the first and last: a closed surface, wound
 /// to face outwards. Rings of equal size are joined vertex to vertex; others (horizontal rings
 /// around a common vertical axis) by angle.
-fn loft(rings: &[Ring]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+pub(super) fn loft(rings: &[Ring]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     let v: Vec<[f64; 3]> = rings.iter().flatten().copied().collect();
     let starts: Vec<usize> = rings.iter().scan(0, |s, r| Some(std::mem::replace(s, *s + r.len()))).collect();
     let mut t = Vec::new();

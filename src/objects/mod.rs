@@ -40,12 +40,14 @@ pub mod decompose;
 mod embedded;
 pub mod generate;
 mod mesh;
+pub mod procedural;
 mod read;
 mod resolve;
 mod settle;
 mod shapes;
 mod sidecar;
 mod source;
+pub mod suite;
 mod topology;
 
 use crate::error::{Error, Result};

@@ -196,7 +196,7 @@ fn write_trials(
     let mut header: Vec<&str> = vec!["learner", "epoch", "interaction", "object", "role", "true_h_mm", "true_w_mm", "true_l_mm"];
     header.extend(percept_names.iter().map(String::as_str));
     header.extend(action_names.iter().map(String::as_str));
-    header.extend(["predicted_p", "success", "closing_extent_mm", "propensity"]);
+    header.extend(["predicted_p", "success", "closing_extent_mm", "propensity", "object_name", "mode"]);
     w.write_record(&header)?;
     let mut fields: Vec<String> = Vec::with_capacity(header.len());
     for r in results.iter().flat_map(|e| &e.records) {
@@ -211,6 +211,7 @@ fn write_trials(
         fields.extend([r.dims.h_mm, r.dims.w_mm, r.dims.l_mm].iter().chain(&r.percept.0).chain(&r.action.0).map(|&v| decimal(v, 6)));
         fields.extend([decimal(r.predicted, 6), u8::from(r.success).to_string(), decimal(r.closing_extent_mm, 6)]);
         fields.push(r.propensity.map_or_else(String::new, |p| format!("{p:.6e}")));
+        fields.extend([r.object_name.to_string(), r.mode.to_string()]);
         w.write_record(&fields)?;
     }
     w.flush()?;

@@ -16,6 +16,7 @@ pub use physics_check::{run_physics_check, PhysicsCheckRunOptions, PhysicsCheckR
 pub use replays::ReplayOptions;
 pub use shard::{machine_type, shard_machines, shard_study, Build, Shard, ShardReport, StudyKind};
 pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput};
+pub use suite::{build_procedural_suite, ProceduralSuiteOptions, Rejected, SuiteBuild};
 
 mod bench;
 mod checkpoint;
@@ -26,6 +27,7 @@ mod physics_check;
 mod replays;
 mod shard;
 mod sim;
+mod suite;
 
 use crate::error::{Error, Result};
 use crate::experiment::BenchSummary;

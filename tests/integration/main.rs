@@ -19,5 +19,6 @@ mod robot;
 mod scan;
 mod shape;
 mod shards;
+mod suites;
 mod trial;
 mod util;

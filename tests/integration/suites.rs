@@ -1,0 +1,128 @@
+//! Object suites: `objects procedural` builds one (generated, measured, binned and split), and
+//! `objects suite check` verifies its hash against the objects' bytes.
+
+use crate::util::{graspbench, temp_dir, text};
+use graspbench::objects::suite::{Split, SuiteFile};
+
+#[test]
+fn a_procedural_suite_is_built_split_and_verified() {
+    let root = temp_dir("procedural-suite");
+    let dir = root.join("suite");
+    let d = dir.to_str().unwrap();
+    let o = graspbench(&[
+        "objects",
+        "procedural",
+        "--count",
+        "12",
+        "--trials",
+        "3",
+        "--seed",
+        "5",
+        "--dir",
+        d,
+        "--mount",
+        "free",
+        "--grid",
+        "2x2",
+        "--novel-cells",
+        "1",
+        "--threads",
+        "2",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("12 objects (0 left out)"), "{out}");
+    let suite = SuiteFile::load(&dir).unwrap();
+    assert_eq!(suite.objects.len(), 12);
+    assert_eq!(suite.suite.novel_cells.len(), 1);
+    for o in &suite.objects {
+        assert_eq!(o.split == Split::TestNovel, suite.suite.novel_cells.contains(&o.cell), "{}", o.name);
+        assert!((o.difficulty + o.random_success - 1.0).abs() < 1e-9 && (0.0..1.0).contains(&o.complexity), "{o:?}");
+        assert!(dir.join(&o.mesh).is_file());
+    }
+    assert!(suite.split(Split::Train).count() > 0);
+    let families: std::collections::BTreeSet<&str> = suite.objects.iter().map(|o| o.family.split('/').next().unwrap()).collect();
+    assert!(families.len() >= 2, "{families:?}");
+
+    // The folder is also a plain objects folder, and the suite checks.
+    let o = graspbench(&["objects", "check", d]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let o = graspbench(&["objects", "suite", "check", d]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    assert!(text(&o).0.contains(&suite.suite.hash));
+
+    // The same command again gives the same suite, byte for byte.
+    let again = root.join("again");
+    let o = graspbench(&[
+        "objects",
+        "procedural",
+        "--count",
+        "12",
+        "--trials",
+        "3",
+        "--seed",
+        "5",
+        "--dir",
+        again.to_str().unwrap(),
+        "--mount",
+        "free",
+        "--grid",
+        "2x2",
+        "--novel-cells",
+        "1",
+        "--threads",
+        "1",
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let strip = |t: String| t.lines().filter(|l| !l.starts_with("source")).collect::<Vec<_>>().join("\n");
+    let read = |p: &std::path::Path| strip(std::fs::read_to_string(p.join("suite.toml")).unwrap());
+    assert_eq!(read(&dir), read(&again), "one or two threads, the same suite");
+
+    // A changed sidecar no longer matches the hash, and the check says which field.
+    let first = &suite.objects[0];
+    let sidecar = dir.join(first.mesh.replace(".obj", ".toml"));
+    let mut t = std::fs::read_to_string(&sidecar).unwrap();
+    t.push_str("# edited\n");
+    std::fs::write(&sidecar, t).unwrap();
+    let o = graspbench(&["objects", "suite", "check", d]);
+    let (_, err) = text(&o);
+    assert!(!o.status.success() && err.contains("suite.hash") && err.contains("changed"), "{err}");
+}
+
+#[test]
+fn bad_suite_options_are_refused_by_name_before_any_work() {
+    let dir = temp_dir("procedural-bad").join("s");
+    let d = dir.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--count", "0"], "count"),
+        (vec!["--grid", "4"], "grid"),
+        (vec!["--grid", "4x4", "--novel-cells", "5"], "novel-cells"),
+        (vec!["--trials", "0"], "trials"),
+    ] {
+        let mut all = vec!["objects", "procedural", "--dir", d];
+        all.extend(args.iter());
+        let o = graspbench(&all);
+        let (_, err) = text(&o);
+        assert!(!o.status.success() && err.contains(needle), "{args:?}: {err}");
+        assert!(!dir.exists(), "{args:?}: nothing written");
+    }
+}
+
+#[test]
+fn trials_csv_names_each_object_and_how_each_attempt_ended() {
+    let dir = temp_dir("trials-object-mode").join("sim");
+    let o = graspbench(&["paper", "sim", "--epochs", "1", "--interactions", "20", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let mut reader = csv::Reader::from_path(dir.join("trials.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}: {header:?}"));
+    let (name, mode, success) = (col("object_name"), col("mode"), col("success"));
+    let mut modes = std::collections::BTreeSet::new();
+    for row in reader.records() {
+        let row = row.unwrap();
+        assert_eq!(&row[name], "box");
+        assert_eq!(&row[mode] == "Success", &row[success] == "1", "{row:?}");
+        modes.insert(row[mode].to_string());
+    }
+    assert!(modes.len() >= 2, "{modes:?}");
+}
