@@ -30,6 +30,10 @@ pub enum Purpose {
     Bootstrap,
     /// A target policy's draws when it is evaluated off-policy on a log (`graspbench ope`).
     OffPolicy,
+    /// The shape parameters of generated objects (`objects procedural`: one stream per object).
+    Shapes,
+    /// The assignment of an object suite's objects to splits.
+    Splits,
 }
 
 impl Purpose {
@@ -44,6 +48,8 @@ impl Purpose {
             Purpose::Actions => 6,
             Purpose::Bootstrap => 7,
             Purpose::OffPolicy => 8,
+            Purpose::Shapes => 9,
+            Purpose::Splits => 10,
         }
     }
 }

@@ -17,6 +17,7 @@ mod physics_check;
 mod power;
 mod scan;
 mod scene;
+mod suite;
 mod tree;
 mod trial;
 

@@ -41,6 +41,7 @@ pub mod decompose;
 mod embedded;
 pub mod generate;
 mod mesh;
+pub mod procedural;
 mod read;
 mod resolve;
 mod scale;
@@ -48,6 +49,7 @@ mod settle;
 mod shapes;
 mod sidecar;
 mod source;
+pub mod suite;
 mod topology;
 
 use crate::error::{Error, Result};

@@ -27,6 +27,7 @@ pub use runner::{merge_study, run_study, run_study_shard, RunPlace};
 pub use shard::{machine_type, shard_machines, shard_study, ShardReport};
 pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput, SimRunStudy};
 pub use study::{finished, RunMade, Study};
+pub use suite::{build_procedural_suite, ProceduralSuiteOptions, Rejected, SuiteBuild};
 
 mod bench;
 mod build;
@@ -42,6 +43,7 @@ mod runner;
 mod shard;
 mod sim;
 mod study;
+mod suite;
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
