@@ -97,7 +97,7 @@ pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
             });
         }
         for (key, score) in summary.learners {
-            match entries.iter_mut().find(|e| e.learner == key && e.score == score) {
+            match entries.iter_mut().find(|e| e.learner == key && same_results(&e.score, &score)) {
                 Some(same) => same.runs.push(dir.clone()),
                 None => entries.push(Entry { learner: key, runs: vec![dir.clone()], score }),
             }
@@ -110,6 +110,13 @@ pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
     let mut board = Leaderboard { task, task_hash, rows, seed };
     aggregates::attach(&mut board);
     Ok(board)
+}
+
+/// Whether two folders' scores of one learner are the same results: the same epochs' hit
+/// rates and failures. What is derived from the other learners of a folder (the normalised
+/// score, the probabilities of improvement) may differ and is recomputed over all folders.
+fn same_results(a: &LearnerScore, b: &LearnerScore) -> bool {
+    a.per_epoch_hit_rate == b.per_epoch_hit_rate && a.failed_epochs == b.failed_epochs && a.failures == b.failures
 }
 
 /// A benchmark run's `summary.json`.

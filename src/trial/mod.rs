@@ -14,6 +14,7 @@ pub use outcome::{snake_case, OutcomeFilter, TrialOutcome, TrialReport};
 pub use replay::{MeshRole, Replay, ReplayContact, ReplayFrame, ReplayMesh};
 
 mod glide;
+mod health;
 mod lift;
 mod outcome;
 mod phases;
@@ -23,9 +24,10 @@ use crate::math::Iso;
 use crate::scene::spec::SceneSpec;
 use crate::scene::{at_rest, ArmRig, Carrier, CarrierStop, FreeGripper, Gripper, Mount, ObjectGeometry, Placement, Scene};
 use crate::shape::{approach_rotation, ActionFrame};
+use health::body_health;
 use nalgebra::{Translation3, Vector3};
 use outcome::{report, Measured};
-use phases::{body_health, Run, Stop};
+use phases::{Run, Stop};
 use replay::Recorder;
 use std::time::Instant;
 

@@ -2,11 +2,12 @@
 //! approach, the guarded close, the lift and the hold, then the check.
 
 use super::glide::{FreeSpace, Mover};
+use super::health::body_health;
 use super::lift::LiftProfile;
 use super::outcome::{report, Measured, Push, Slips};
 use super::replay::{FrameState, Recorder};
 use super::{TrialOutcome, TrialReport};
-use crate::math::{from_vector, Iso};
+use crate::math::Iso;
 use crate::scene::spec::SceneSpec;
 use crate::scene::{at_rest, pair_normal_impulse, Carrier, CarrierStop, Gripper, PatchTwist, Scene};
 use crate::shape::{yaw_of, ActionFrame};
@@ -481,24 +482,4 @@ struct Judged {
     slips: Slips,
     stopped: bool,
     touched: [bool; 2],
-}
-
-/// `Err` with the reason when the body `handle` (called `name`) has a non-finite state or
-/// moves faster than `max_speed` m/s.
-pub(super) fn body_health(
-    world: &rapier3d::prelude::PhysicsWorld,
-    name: &str,
-    handle: rapier3d::prelude::RigidBodyHandle,
-    max_speed: f64,
-) -> Result<(), String> {
-    let b = &world.bodies[handle];
-    let v = from_vector(b.linvel());
-    let p = from_vector(b.translation());
-    if !(v.iter().all(|x| x.is_finite()) && p.iter().all(|x| x.is_finite())) {
-        return Err(format!("NaN in the {name}'s state"));
-    }
-    if v.norm() > max_speed {
-        return Err(format!("runaway {name}: {:.1} m/s", v.norm()));
-    }
-    Ok(())
 }

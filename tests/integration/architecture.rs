@@ -146,7 +146,9 @@ fn the_scene_files_gripper_span_drives_the_kinematic_study() {
 const LONG_FILES: [&str; 3] = ["scene/spec.rs", "shape/superquadric_fit.rs", "experiment/physics_check.rs"];
 
 /// Pairs of files that still import each other, left to the work that owns them.
-const MUTUAL_IMPORTS: [[&str; 2]; 1] = [["trial/outcome.rs", "trial/phases.rs"]];
+/// The leaderboard and its aggregates (issue 35) are next: the table and the aggregates want
+/// one shared data file.
+const MUTUAL_IMPORTS: [[&str; 2]; 2] = [["trial/outcome.rs", "trial/phases.rs"], ["report/aggregates.rs", "report/leaderboard.rs"]];
 
 /// A file's name under `src/`, with `/` between folders.
 fn relative(src: &Path, file: &Path) -> String {

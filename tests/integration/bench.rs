@@ -55,12 +55,13 @@ fn a_crashing_exec_learner_fails_the_run_and_leaves_the_others_complete() {
     let o = bench(&dir.join("run"), "2", &["random", &crashing]);
     let (_, err) = text(&o);
     assert!(!o.status.success());
-    let line = format!("learner {crashing}, epoch 1: op select: the learner crashed (exit status: 1)");
+    // An exec: learner is keyed by the name its hello answer gives (the fixture's: misbehave).
+    let line = "learner misbehave, epoch 1: op select: the learner crashed (exit status: 1)";
     assert!(err.contains(&format!("1 epochs failed (the first: {line})")), "{err}");
     let s = summary(&dir.join("run"));
     assert_eq!(s["learners"]["random"]["failed_epochs"], 0);
     assert!(s["learners"]["random"]["per_epoch_hit_rate"].as_array().unwrap().iter().all(Value::is_number));
-    let failed = &s["learners"][crashing.as_str()];
+    let failed = &s["learners"]["misbehave"];
     assert_eq!(failed["failed_epochs"], 1);
     assert_eq!(failed["failures"][0]["error"], line.as_str());
     assert!(failed["per_epoch_hit_rate"][0].is_number() && failed["per_epoch_hit_rate"][1].is_null());
@@ -155,14 +156,14 @@ fn resume_reruns_only_the_epochs_that_failed() {
     assert!(!first.status.success());
     assert!(text(&first).1.contains("rerun the same command with --resume to run only those"), "{:?}", text(&first));
     let before = summary(&out);
-    assert_eq!(before["learners"][flaky.as_str()]["failed_epochs"], 1);
+    assert_eq!(before["learners"]["misbehave"]["failed_epochs"], 1);
 
     let second = run(&["--resume"]);
     assert!(second.status.success(), "{:?}", text(&second));
     assert!(text(&second).0.contains("3 epochs resumed from the checkpoint"), "{:?}", text(&second));
     let after = summary(&out);
     assert_eq!(after["resumed_epochs"], 3);
-    assert_eq!(after["learners"][flaky.as_str()]["failed_epochs"], 0);
+    assert_eq!(after["learners"]["misbehave"]["failed_epochs"], 0);
     assert_eq!(after["learners"]["random"], before["learners"]["random"]);
     // The completed run leaves no checkpoint behind; a changed configuration is refused.
     assert!(!dir.join(".run.resume").exists());

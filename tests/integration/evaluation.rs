@@ -145,11 +145,13 @@ fn ope_refuses_a_log_without_propensities_where_the_target_is_evaluated() {
     let run = random_log(&dir, "2");
     let csv = run.join("trials.csv");
     let text_of = std::fs::read_to_string(&csv).unwrap();
-    // Blank the propensity (the last column) of the first logged attempt of epoch 1.
+    // Blank the propensity of the first logged attempt of epoch 1.
     let mut lines: Vec<String> = text_of.lines().map(String::from).collect();
+    let column = lines[0].split(',').position(|h| h == "propensity").unwrap();
     let at = lines.iter().position(|l| l.starts_with("random,1,") && l.contains(",learn,")).unwrap();
-    let cut = lines[at].rfind(',').unwrap();
-    lines[at].truncate(cut + 1);
+    let mut fields: Vec<&str> = lines[at].split(',').collect();
+    fields[column] = "";
+    lines[at] = fields.join(",");
     std::fs::write(&csv, lines.join("\n") + "\n").unwrap();
     let o = graspbench(&["ope", run.to_str().unwrap(), "--policy", "ie_id3"]);
     assert!(!o.status.success());
