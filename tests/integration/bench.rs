@@ -63,7 +63,7 @@ fn a_crashing_exec_learner_fails_the_run_and_leaves_the_others_complete() {
     assert!(s["learners"]["random"]["per_epoch_hit_rate"].as_array().unwrap().iter().all(Value::is_number));
     let failed = &s["learners"]["misbehave"];
     assert_eq!(failed["failed_epochs"], 1);
-    assert_eq!(failed["failures"][0]["error"], line.as_str());
+    assert_eq!(failed["failures"][0]["error"], line);
     assert!(failed["per_epoch_hit_rate"][0].is_number() && failed["per_epoch_hit_rate"][1].is_null());
 }
 
