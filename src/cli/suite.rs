@@ -90,7 +90,6 @@ pub(super) fn procedural(args: &ProceduralArgs) -> Result<()> {
         threads: args.run.threads,
         command: std::iter::once("graspbench".to_string()).chain(std::env::args().skip(1)).collect::<Vec<_>>().join(" "),
     };
-    options.check()?;
     let bar = super::output::progress_bar(u64::from(args.count), "objects", "measured");
     let started = std::time::Instant::now();
     let build = build_procedural_suite(&options, &|| bar.inc(1))?;

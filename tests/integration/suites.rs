@@ -4,12 +4,10 @@
 use crate::util::{graspbench, temp_dir, text};
 use graspbench::objects::suite::{Split, SuiteFile};
 
-#[test]
-fn a_procedural_suite_is_built_split_and_verified() {
-    let root = temp_dir("procedural-suite");
-    let dir = root.join("suite");
-    let d = dir.to_str().unwrap();
-    let o = graspbench(&[
+/// `objects procedural` of 12 objects (seed 5, 3 free-gripper trials each, a 2 x 2 grid with
+/// one cell held out) into `dir`, on `threads` threads.
+fn procedural_12(dir: &str, threads: &str) -> std::process::Output {
+    graspbench(&[
         "objects",
         "procedural",
         "--count",
@@ -19,7 +17,7 @@ fn a_procedural_suite_is_built_split_and_verified() {
         "--seed",
         "5",
         "--dir",
-        d,
+        dir,
         "--mount",
         "free",
         "--grid",
@@ -27,8 +25,16 @@ fn a_procedural_suite_is_built_split_and_verified() {
         "--novel-cells",
         "1",
         "--threads",
-        "2",
-    ]);
+        threads,
+    ])
+}
+
+#[test]
+fn a_procedural_suite_is_built_split_and_verified() {
+    let root = temp_dir("procedural-suite");
+    let dir = root.join("suite");
+    let d = dir.to_str().unwrap();
+    let o = procedural_12(d, "2");
     let (out, err) = text(&o);
     assert!(o.status.success(), "{out}\n{err}");
     assert!(out.contains("12 objects (0 left out)"), "{out}");
@@ -53,26 +59,7 @@ fn a_procedural_suite_is_built_split_and_verified() {
 
     // The same command again gives the same suite, byte for byte.
     let again = root.join("again");
-    let o = graspbench(&[
-        "objects",
-        "procedural",
-        "--count",
-        "12",
-        "--trials",
-        "3",
-        "--seed",
-        "5",
-        "--dir",
-        again.to_str().unwrap(),
-        "--mount",
-        "free",
-        "--grid",
-        "2x2",
-        "--novel-cells",
-        "1",
-        "--threads",
-        "1",
-    ]);
+    let o = procedural_12(again.to_str().unwrap(), "1");
     assert!(o.status.success(), "{:?}", text(&o));
     let strip = |t: String| t.lines().filter(|l| !l.starts_with("source")).collect::<Vec<_>>().join("\n");
     let read = |p: &std::path::Path| strip(std::fs::read_to_string(p.join("suite.toml")).unwrap());
