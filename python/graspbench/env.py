@@ -40,15 +40,6 @@ def _spaces(task: str):
     return observation, action, definition, list(names), list(percept_names)
 
 
-def _span_mm(definition: dict) -> float:
-    """The gripper's full opening in ``definition``'s oracle, mm (70, the paper's, if it has
-    none)."""
-    oracle = definition.get("study", {}).get("oracle", {})
-    if "span_mm" in oracle:
-        return float(oracle["span_mm"])
-    return float(oracle.get("scene", {}).get("gripper", {}).get("max_opening_mm", 70.0))
-
-
 def _action_values(action, n: int) -> list[float]:
     """``action`` as a list of ``n`` floats (float64 kept exact); a ValueError for any other
     shape, (1, n) included: the action space's shape is (n,)."""
@@ -135,7 +126,7 @@ class GraspEnv(gymnasium.Env):
         a render mode."""
         if self.render_mode is None:
             return None
-        return render.draw(self._last_info, self.percept_names, _span_mm(self.task_definition))
+        return render.draw(self._last_info, self.percept_names, self._session.gripper_span_mm)
 
 
 class GraspVecEnv(VectorEnv):

@@ -139,7 +139,8 @@ def _draw_grasp(image, x, y, info, percept_names, span_mm):
     _, approach = _axes(info)
     axis = jaw_axis(info)
     angle = np.arctan2(axis[1], axis[0])
-    for side in (-1.0, 1.0):
+    # The jaws at the oracle's own opening (an oracle without a gripper draws none).
+    for side in (-1.0, 1.0) if span_mm is not None else ():
         image[_in_box(x, y, centre + side * (span_mm / 2 + 3.0) * axis, angle, 3.0, 10.0)] = _JAW
     # Where the gripper comes from: against the approach's horizontal part.
     image[_segment(x, y, centre, centre - APPROACH_MM * np.asarray(approach[:2]), width=1.0)] = _APPROACH
@@ -170,9 +171,10 @@ def _annotate(image, info, border):
         col += 8 + text_width(name) + 6
 
 
-def draw(info: dict | None, percept_names: list[str], span_mm: float) -> np.ndarray:
+def draw(info: dict | None, percept_names: list[str], span_mm: float | None) -> np.ndarray:
     """The schematic of the grasp described by a step's ``info`` (``None``: the empty pad)
-    as an ``(H, W, 3)`` ``uint8`` array."""
+    as an ``(H, W, 3)`` ``uint8`` array, the jaws ``span_mm`` apart (the native session's
+    ``gripper_span_mm``; ``None`` draws no jaws)."""
     image = np.empty(SIZE + (3,), dtype=np.uint8)
     image[:] = _PAD
     x, y = _grid()

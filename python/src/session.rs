@@ -163,6 +163,13 @@ impl Session {
     fn percept_names(&self) -> Vec<String> {
         self.inner.percept_names()
     }
+
+    /// The gripper's full opening, mm, as the task's oracle has it (the renderer draws the
+    /// jaws at it); None when the oracle has no gripper.
+    #[getter]
+    fn gripper_span_mm(&self) -> Option<f64> {
+        self.inner.gripper_span_mm()
+    }
 }
 
 /// N sessions of one task stepped together on a thread pool of its own, the GIL released.

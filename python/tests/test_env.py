@@ -261,3 +261,12 @@ def test_tasks_say_which_the_environment_serves():
     assert graspbench.tasks(environment=True) == ["sim-kinematic-v1", "sim-physics-v1"]
     with pytest.raises(ValueError, match=r"task 'lab-v1' is a benchmark task for graspbench.bench.*serves sim-kinematic-v1, sim-physics-v1"):
         gymnasium.make("graspbench/Grasp-v0", task="lab-v1")
+
+
+def test_the_renderer_takes_the_gripper_span_from_the_native_oracle():
+    # No span of the Python package's own: the native session reads it from the task's oracle
+    # (the kinematic oracle's span, the physics scene's gripper opening).
+    for task in ("sim-kinematic-v1", "sim-physics-v1"):
+        env = graspbench.GraspEnv(task=task, render_mode="rgb_array")
+        assert env._session.gripper_span_mm == 70.0, task
+    assert not hasattr(graspbench.env, "_span_mm")

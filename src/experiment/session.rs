@@ -77,6 +77,11 @@ impl GraspSession {
         self.oracle.percept_names()
     }
 
+    /// The grading oracle's gripper opening, mm ([`GraspOracle::gripper_span_mm`]).
+    pub fn gripper_span_mm(&self) -> Option<f64> {
+        self.oracle.gripper_span_mm()
+    }
+
     /// The object on the table.
     pub fn object(&self) -> &TableObject {
         self.stream.object()

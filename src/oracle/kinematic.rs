@@ -145,6 +145,10 @@ impl GraspOracle for KinematicOracle {
     fn success_rule(&self) -> Option<std::sync::Arc<dyn SuccessRule>> {
         Some(std::sync::Arc::new(*self))
     }
+
+    fn gripper_span_mm(&self) -> Option<f64> {
+        Some(self.span_mm)
+    }
 }
 
 /// The kinematic study perceives the true (h, w, l), so its rule of success is a function of

@@ -123,4 +123,9 @@ pub trait GraspOracle: Send + Sync {
     fn success_rule(&self) -> Option<Arc<dyn SuccessRule>> {
         None
     }
+    /// The gripper's full opening, mm, where the oracle has a gripper (renderers draw the
+    /// jaws at it); `None` for oracles without one.
+    fn gripper_span_mm(&self) -> Option<f64> {
+        None
+    }
 }

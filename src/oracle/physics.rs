@@ -193,4 +193,8 @@ impl GraspOracle for PhysicsOracle {
         }
         Attempt::of_trial(self.trial(object, sight, action))
     }
+
+    fn gripper_span_mm(&self) -> Option<f64> {
+        Some(self.spec.gripper.max_opening_mm)
+    }
 }

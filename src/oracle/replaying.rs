@@ -116,4 +116,8 @@ impl GraspOracle for ReplayingOracle<'_> {
     fn success_rule(&self) -> Option<Arc<dyn SuccessRule>> {
         self.inner.success_rule()
     }
+
+    fn gripper_span_mm(&self) -> Option<f64> {
+        self.inner.gripper_span_mm()
+    }
 }
