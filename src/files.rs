@@ -18,6 +18,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// Like [`write_atomic`], with the content streamed by `fill` into a buffered writer (for
 /// files too large to build in memory first, such as a run's `trials.csv`).
 pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
+    write_atomic_send(path, |w| fill(w))
+}
+
+/// [`write_atomic_with`] for writers that must be `Send` (Parquet's `ArrowWriter`).
+pub fn write_atomic_send(path: &Path, fill: impl FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()>) -> Result<()> {
     let dir = parent_of(path);
     let prefix = format!(".{}.", path.file_name().map_or("file".into(), |n| n.to_string_lossy()));
     let mut builder = tempfile::Builder::new();

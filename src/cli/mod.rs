@@ -5,6 +5,7 @@ mod aggregate;
 mod arm;
 mod bench;
 mod crosscheck;
+mod dataset;
 mod fit;
 mod flags;
 mod merge;
@@ -86,6 +87,8 @@ pub enum Command {
     Ope(ope::OpeArgs),
     /// Aggregate learners across tasks (one run each): IQM, probability of improvement.
     Aggregate(aggregate::AggregateArgs),
+    /// Offline datasets: export a run's logged trials as Parquet.
+    Dataset(dataset::DatasetArgs),
 }
 
 /// Runs the parsed command.
@@ -113,5 +116,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Power(args) => power::power(&args),
         Command::Ope(args) => ope::ope(&args),
         Command::Aggregate(args) => aggregate::aggregate(&args),
+        Command::Dataset(args) => dataset::dataset(&args),
     }
 }

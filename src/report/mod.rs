@@ -12,6 +12,7 @@ pub use redraw::redraw;
 
 pub mod aggregates;
 pub mod crosscheck;
+pub mod dataset;
 /// The paper's figures 12–16 and the plot point type, at their earlier path.
 pub mod figures {
     pub use super::plot::model::ScatterPoint;
