@@ -104,13 +104,11 @@ pub struct ProcessedScan {
 pub fn process(image: &RangeImage, background_z: f64, tolerance: f64, radius: usize, target: usize) -> ProcessedScan {
     let is_object = |ix: usize, iy: usize| image.get(ix, iy).is_some_and(|p| p.z > background_z + tolerance);
     let mask: Vec<bool> = (0..image.n_y).flat_map(|iy| (0..image.n_x).map(move |ix| (ix, iy))).map(|(ix, iy)| is_object(ix, iy)).collect();
-    let eroded = morph(&mask, image.n_x, image.n_y, radius, true);
-    let dilated = morph(&eroded, image.n_x, image.n_y, radius, false);
+    let opened = open(&mask, image.n_x, image.n_y, radius);
     let mut kept = Vec::new();
     for iy in 0..image.n_y {
         for ix in 0..image.n_x {
-            let i = iy * image.n_x + ix;
-            if mask[i] && dilated[i] && !is_spike(image, &mask, ix, iy, SPIKE_M) {
+            if opened[iy * image.n_x + ix] && !is_spike(image, &mask, ix, iy, SPIKE_M) {
                 kept.push((ix, iy));
             }
         }
@@ -150,39 +148,51 @@ pub fn beyond_outline(image: &RangeImage, scan: &ProcessedScan, height_m: f64) -
 /// Height difference within which a neighbour supports a cell as a real surface point, m.
 const SPIKE_M: f64 = 0.005;
 
-/// Binary erosion (`erode`) or dilation of a mask with a square of radius `r`; outside the
-/// image counts as background.
+/// The opening of a mask with a square of radius `r`, within the mask: a cell of the mask
+/// survives if some (2r + 1)² square of mask cells lying wholly inside the image covers it
+/// (the square's erosion, then its dilation; outside the image counts as background).
 ///
-/// A square is the product of two segments, so the square's erosion (dilation) is the
-/// segment's along the rows followed by the segment's along the columns: the same mask as
-/// testing every cell of the (2r + 1)² window, in time independent of `r`.
-fn morph(mask: &[bool], n_x: usize, n_y: usize, r: usize, erode: bool) -> Vec<bool> {
-    let mut rows = vec![false; mask.len()];
-    for y in 0..n_y {
-        morph_line(mask, &mut rows, y * n_x, 1, n_x, r, erode);
-    }
-    let mut out = vec![false; mask.len()];
-    for x in 0..n_x {
-        morph_line(&rows, &mut out, x, n_x, n_y, r, erode);
-    }
-    out
+/// Both steps count cells in windows through summed-area tables, so the cost is two passes
+/// over the image whatever `r`, and the windows are counted only at mask cells: a cell off the
+/// mask is never eroded and is not kept.
+fn open(mask: &[bool], n_x: usize, n_y: usize, r: usize) -> Vec<bool> {
+    let full = (2 * r + 1) * (2 * r + 1);
+    let inside = |x: usize, y: usize| x >= r && y >= r && x + r < n_x && y + r < n_y;
+    let in_mask = SummedArea::of(mask, n_x, n_y);
+    let eroded: Vec<bool> =
+        (0..mask.len()).map(|i| mask[i] && inside(i % n_x, i / n_x) && in_mask.window(i % n_x, i / n_x, r) == full).collect();
+    let in_eroded = SummedArea::of(&eroded, n_x, n_y);
+    (0..mask.len()).map(|i| mask[i] && in_eroded.window(i % n_x, i / n_x, r) > 0).collect()
 }
 
-/// The erosion (`erode`: every cell within `r` set, none of them outside the line) or the
-/// dilation (any cell within `r` set) of the line of `n` cells at `start`, `stride` apart, of
-/// `from` into the same cells of `to`, from a running count of the set cells in the window.
-fn morph_line(from: &[bool], to: &mut [bool], start: usize, stride: usize, n: usize, r: usize, erode: bool) {
-    let at = |i: usize| usize::from(from[start + i * stride]);
-    // The window [i − r, i + r] clipped to the line, counted for i = 0, then slid.
-    let mut set: usize = (0..n.min(r + 1)).map(at).sum();
-    for i in 0..n {
-        to[start + i * stride] = if erode { i >= r && i + r < n && set == 2 * r + 1 } else { set > 0 };
-        if i + r + 1 < n {
-            set += at(i + r + 1);
+/// A summed-area table of a mask of `n_x` × `n_y` cells: entry (x, y) of the
+/// (n_x + 1) × (n_y + 1) table counts the set cells with x' < x and y' < y.
+struct SummedArea {
+    n_x: usize,
+    n_y: usize,
+    table: Vec<usize>,
+}
+
+impl SummedArea {
+    fn of(mask: &[bool], n_x: usize, n_y: usize) -> Self {
+        let w = n_x + 1;
+        let mut table = vec![0usize; w * (n_y + 1)];
+        for y in 0..n_y {
+            let mut row = 0;
+            for x in 0..n_x {
+                row += usize::from(mask[y * n_x + x]);
+                table[(y + 1) * w + x + 1] = table[y * w + x + 1] + row;
+            }
         }
-        if i >= r {
-            set -= at(i - r);
-        }
+        SummedArea { n_x, n_y, table }
+    }
+
+    /// Set cells in the square of radius `r` around (x, y), clipped to the mask.
+    fn window(&self, x: usize, y: usize, r: usize) -> usize {
+        let (x0, y0, x1, y1) = (x.saturating_sub(r), y.saturating_sub(r), (x + r + 1).min(self.n_x), (y + r + 1).min(self.n_y));
+        let w = self.n_x + 1;
+        let at = |x: usize, y: usize| self.table[y * w + x];
+        at(x1, y1) + at(x0, y0) - at(x0, y1) - at(x1, y0)
     }
 }
 
@@ -249,10 +259,10 @@ mod tests {
         assert_eq!(sub.subsampled.len(), 9);
     }
 
-    /// The separable opening against the (2r + 1)² window tested cell by cell, on random
-    /// masks of several sizes and radii, edges included.
+    /// The opening against the (2r + 1)² window tested cell by cell (erosion, then dilation,
+    /// within the mask), on random masks of several sizes and radii, edges included.
     #[test]
-    fn separable_morphology_equals_the_square_window() {
+    fn summed_area_opening_equals_the_square_window() {
         use rand::{Rng, SeedableRng};
         let brute = |mask: &[bool], n_x: usize, n_y: usize, r: usize, erode: bool| -> Vec<bool> {
             let r = r as isize;
@@ -275,9 +285,9 @@ mod tests {
             for density in [0.3, 0.8, 0.97] {
                 let mask: Vec<bool> = (0..n_x * n_y).map(|_| rng.random::<f64>() < density).collect();
                 for r in 0..4 {
-                    for erode in [true, false] {
-                        assert_eq!(morph(&mask, n_x, n_y, r, erode), brute(&mask, n_x, n_y, r, erode), "{n_x}×{n_y} r {r} erode {erode}");
-                    }
+                    let dilated = brute(&brute(&mask, n_x, n_y, r, true), n_x, n_y, r, false);
+                    let want: Vec<bool> = mask.iter().zip(&dilated).map(|(m, d)| *m && *d).collect();
+                    assert_eq!(open(&mask, n_x, n_y, r), want, "{n_x}×{n_y} r {r}");
                 }
             }
         }

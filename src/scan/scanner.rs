@@ -73,18 +73,19 @@ pub fn scan(
         first.get_or_insert(head);
         let laser = head.translation.vector;
         let camera = head * Point3::new(0.0, spec.baseline_m, 0.0);
+        let fan = query.fan(&laser, y);
         for ix in 0..n_x {
             let x = -spec.half_window_m[0] + ix as f64 * spec.resolution_m;
             let target = Vector3::new(x, y, 0.0);
             let dir = (target - laser).normalize();
             rays += 1;
-            let Some(toi) = query.cast_ray(&Ray::new(to_vector(&laser), to_vector(&dir)), 10.0) else { continue };
+            let Some(toi) = query.cast_laser(&Ray::new(to_vector(&laser), to_vector(&dir)), &fan, x) else { continue };
             let hit = laser + dir * f64::from(toi);
             // The camera must see the lit point: nothing between it and the point.
             let to_hit = hit - camera.coords;
             let dist = to_hit.norm();
             rays += 1;
-            let seen = query.cast_ray(&Ray::new(to_vector(&camera.coords), to_vector(&(to_hit / dist))), (dist - 1e-4) as f32).is_none();
+            let seen = !query.blocked(&Ray::new(to_vector(&camera.coords), to_vector(&(to_hit / dist))), (dist - 1e-4) as f32);
             if !seen {
                 shadowed += 1;
                 continue;
@@ -108,42 +109,124 @@ pub fn scan(
 }
 
 /// What the scanner sees: every enabled collider of the world but the `hidden` ones and those
-/// marked [`HIDDEN_FROM_SCANNER`] (sensors included), a composite shape with its bounding box.
+/// marked [`HIDDEN_FROM_SCANNER`] (sensors included), each with its world bounding box.
 ///
 /// A scene on the pad has three or four such colliders (the table, the pad, the object's
 /// surface), so a ray is cast on each shape directly rather than through rapier's query
-/// pipeline and its tree: the same nearest hit (the pipeline's answer is the least time of
-/// impact of the shapes it casts on, its boxes only skip shapes the ray cannot hit), at a
-/// fraction of the cost. A composite shape (the object's triangle mesh) is cast on only when
-/// the ray crosses its bounding box, which most rays of a sweep, meeting only the flat table
-/// and pad, do not.
+/// pipeline and its tree, and only where it can change the answer: the same hits, at a
+/// fraction of the cost. The boxes are visited from the highest top down. A downward ray
+/// cannot enter a box before it has come down to the box's top, so once a hit is nearer than
+/// that, no lower box can hold a nearer one: a laser ray over the pad is cast on the pad
+/// alone (the table lies beyond its hit), and on the object only inside the object box's
+/// shadow from the laser ([`Visible::fan`]). A camera ray, which only asks whether anything lies before the lit point,
+/// is tested only on the boxes whose top lies above the point where it stops (the object's,
+/// and the pad's for a table point beside the pad), and cast only where it enters one.
 struct Visible<'a> {
-    /// Each visible collider, with its (slackened) box when it is worth testing first.
-    colliders: Vec<(&'a Collider, Option<Aabb>)>,
+    /// Each visible collider with its slackened world box, the highest top first.
+    colliders: Vec<(&'a Collider, Aabb)>,
 }
 
-/// Slack on the boxes, m: a ray that grazes a box is cast on its shape (the test only saves
-/// work, it must never skip a hit).
-const BOX_SLACK_M: f32 = 1e-3;
+/// Slack on the boxes, m: far above the rounding of a time of impact or a height in f32 at
+/// scanner distances (below a micrometre), below the scanner's geometry (the camera ray stops
+/// 0.1 mm before the lit point, so it does not reach the top of the box it ends on). The
+/// boxes only save work: a ray that grazes one is cast on its shape.
+const BOX_SLACK_M: f32 = 1e-5;
 
 impl<'a> Visible<'a> {
     fn of(world: &'a PhysicsWorld, hidden: &[ColliderHandle]) -> Self {
-        let colliders = world
+        let mut colliders: Vec<_> = world
             .colliders
             .iter()
             .filter(|(h, co)| co.is_enabled() && co.user_data & HIDDEN_FROM_SCANNER == 0 && !hidden.contains(h))
-            .map(|(_, co)| (co, co.shape().as_composite_shape().map(|_| co.compute_aabb().loosened(BOX_SLACK_M))))
+            .map(|(_, co)| (co, co.compute_aabb().loosened(BOX_SLACK_M)))
             .collect();
+        colliders.sort_by(|a, b| b.1.maxs.z.total_cmp(&a.1.maxs.z));
         Visible { colliders }
     }
 
-    /// The least time of impact below `max_toi` of a solid cast of `ray` on the visible shapes.
-    fn cast_ray(&self, ray: &Ray, max_toi: f32) -> Option<f32> {
-        self.colliders
-            .iter()
-            .filter(|(_, aabb)| aabb.is_none_or(|b| b.intersects_local_ray(ray, max_toi)))
-            .filter_map(|(co, _)| co.shape().cast_ray(co.position(), ray, max_toi, true))
-            .filter(|&toi| toi < max_toi)
-            .min_by(f32::total_cmp)
+    /// For one stripe's laser at `laser`, whose rays aim at the points (x, `y`, 0) of the
+    /// table plane: for each visible collider, in order, the interval of x whose rays can
+    /// cross its box ([`shadow_on_table`]).
+    fn fan(&self, laser: &Vector3<f64>, y: f64) -> Vec<(f64, f64)> {
+        self.colliders.iter().map(|(_, aabb)| shadow_on_table(aabb, laser, y)).collect()
     }
+
+    /// The nearest hit of the laser ray `ray` aimed at x of its stripe's `fan`: a solid cast
+    /// on the shapes whose box it can cross, the highest first, until no lower box can hold a
+    /// nearer hit. The same time of impact as the least of the casts on every shape.
+    fn cast_laser(&self, ray: &Ray, fan: &[(f64, f64)], x: f64) -> Option<f32> {
+        let mut nearest: Option<f32> = None;
+        for ((co, aabb), &(x0, x1)) in self.colliders.iter().zip(fan) {
+            // The boxes come highest top first, so the bound only grows: nothing further on
+            // can be nearer.
+            if nearest.is_some_and(|t| t <= top_reached(ray, aabb)) {
+                break;
+            }
+            if (x0..=x1).contains(&x) {
+                if let Some(toi) = co.shape().cast_ray(co.position(), ray, LASER_RANGE_M, true).filter(|&toi| toi < LASER_RANGE_M) {
+                    nearest = Some(nearest.map_or(toi, |t| t.min(toi)));
+                }
+            }
+        }
+        nearest
+    }
+
+    /// Whether a solid cast of `ray` hits any visible shape before `max_toi`.
+    fn blocked(&self, ray: &Ray, max_toi: f32) -> bool {
+        // A downward ray is lowest where it stops: it misses every box whose top is below that.
+        let lowest_z = if ray.dir.z < 0.0 { ray.origin.z + ray.dir.z * max_toi } else { f32::NEG_INFINITY };
+        self.colliders.iter().take_while(|(_, aabb)| aabb.maxs.z >= lowest_z).any(|(co, aabb)| {
+            aabb.intersects_local_ray(ray, max_toi)
+                && co.shape().cast_ray(co.position(), ray, max_toi, true).is_some_and(|toi| toi < max_toi)
+        })
+    }
+}
+
+/// When a ray comes down to the top of `aabb` (0 if it starts below it or does not descend):
+/// no earlier than its entry into the box, hence no later than any time of impact inside it.
+fn top_reached(ray: &Ray, aabb: &Aabb) -> f32 {
+    if ray.dir.z < 0.0 {
+        ((ray.origin.z - aabb.maxs.z) / -ray.dir.z).max(0.0)
+    } else {
+        0.0
+    }
+}
+
+/// How far a laser ray is followed, m.
+const LASER_RANGE_M: f32 = 10.0;
+
+/// The interval of x of the points (x, `y`, 0) whose rays from `laser` cross `aabb`, widened
+/// by [`BOX_SLACK_M`] (everything if the box reaches up to the laser). Seen from the laser,
+/// the box's shadow on the plane z = 0 (its central projection) is the convex hull of its
+/// corners' projections, and a convex hull meets the line at `y` between the least and the
+/// greatest x at which the segments between projected corners cross that line.
+fn shadow_on_table(aabb: &Aabb, laser: &Vector3<f64>, y: f64) -> (f64, f64) {
+    let (lo, hi) = (aabb.mins, aabb.maxs);
+    if f64::from(hi.z) >= laser.z {
+        return (f64::NEG_INFINITY, f64::INFINITY);
+    }
+    let corners = (0..8).map(|k| {
+        let pick = |bit: usize, a: f32, b: f32| f64::from(if k & bit == 0 { a } else { b });
+        let c = Vector3::new(pick(1, lo.x, hi.x), pick(2, lo.y, hi.y), pick(4, lo.z, hi.z));
+        let s = laser.z / (laser.z - c.z);
+        (laser.x + (c.x - laser.x) * s, laser.y + (c.y - laser.y) * s - y)
+    });
+    let p: Vec<(f64, f64)> = corners.collect();
+    let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (i, &(ax, ay)) in p.iter().enumerate() {
+        for &(bx, by) in &p[i..] {
+            let crossing = if ay == 0.0 {
+                Some(ax)
+            } else if ay * by < 0.0 {
+                Some(ax + (bx - ax) * ay / (ay - by))
+            } else {
+                None
+            };
+            if let Some(x) = crossing {
+                (x0, x1) = (x0.min(x), x1.max(x));
+            }
+        }
+    }
+    let slack = f64::from(BOX_SLACK_M);
+    (x0 - slack, x1 + slack)
 }
