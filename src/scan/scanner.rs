@@ -230,3 +230,52 @@ fn shadow_on_table(aabb: &Aabb, laser: &Vector3<f64>, y: f64) -> (f64, f64) {
     let slack = f64::from(BOX_SLACK_M);
     (x0 - slack, x1 + slack)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::spec::EMBEDDED_SCENE;
+    use crate::scene::{Placement, Primitive, Scene, SceneSpec};
+    use std::path::Path;
+
+    /// The culled casts against casting every ray on every visible shape: the same nearest
+    /// laser hit, bit for bit, and the same camera verdict, on a box turned on the pad with
+    /// rays over the object, the pad, its edges and the table beside it.
+    #[test]
+    fn culled_casts_equal_casting_on_every_shape() {
+        let spec = SceneSpec::parse(EMBEDDED_SCENE, Path::new("scenes/lab.toml")).unwrap();
+        let object = Primitive::parse("box:40x60x100").unwrap();
+        let mut scene = Scene::build(&spec, &object, &Placement { xy_m: [0.01, -0.02], yaw_rad: 0.5 });
+        scene.settle(20);
+        let query = Visible::of(&scene.world, &[]);
+        let every = |ray: &Ray, max: f32| {
+            query
+                .colliders
+                .iter()
+                .filter_map(|(co, _)| co.shape().cast_ray(co.position(), ray, max, true))
+                .filter(|&t| t < max)
+                .min_by(f32::total_cmp)
+        };
+        let (mut hits, mut blocked) = (0, 0);
+        for iy in (0..=80).map(|k| -0.16 + 0.004 * f64::from(k)) {
+            let laser = Vector3::new(0.0, iy, 0.35);
+            let camera = Vector3::new(0.0, iy - 0.08, 0.35);
+            let fan = query.fan(&laser, iy);
+            for x in (0..=160).map(|k| -0.16 + 0.002 * f64::from(k)) {
+                let dir = (Vector3::new(x, iy, 0.0) - laser).normalize();
+                let ray = Ray::new(to_vector(&laser), to_vector(&dir));
+                let toi = query.cast_laser(&ray, &fan, x);
+                assert_eq!(toi.map(f32::to_bits), every(&ray, LASER_RANGE_M).map(f32::to_bits), "laser at x {x}, y {iy}");
+                let Some(toi) = toi else { continue };
+                hits += 1;
+                let to_hit = laser + dir * f64::from(toi) - camera;
+                let dist = to_hit.norm();
+                let ray = Ray::new(to_vector(&camera), to_vector(&(to_hit / dist)));
+                let max = (dist - 1e-4) as f32;
+                assert_eq!(query.blocked(&ray, max), every(&ray, max).is_some(), "camera to x {x}, y {iy}");
+                blocked += usize::from(query.blocked(&ray, max));
+            }
+        }
+        assert!(hits > 12_000 && blocked > 50, "{hits} hits, {blocked} in shadow");
+    }
+}
