@@ -22,6 +22,7 @@ mod object;
 mod patch_twist;
 mod physics_spec;
 mod rest;
+mod rolling;
 pub mod spec;
 mod triangles;
 

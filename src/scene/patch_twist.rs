@@ -30,7 +30,7 @@ pub fn rectangle_mean_distance(a: f64, b: f64) -> f64 {
 /// colliders with [`ActiveHooks::MODIFY_SOLVER_CONTACTS`] (the finger pads), the solver
 /// contacts' points move toward their centroid in the tangent plane so that their mean
 /// distance from it is the mean distance of a uniformly pressed rectangle over their extent
-/// (along their principal axes).
+/// (their smallest bounding rectangle).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PatchTwist;
 
@@ -62,28 +62,43 @@ impl PhysicsHooks for PatchTwist {
 }
 
 /// The factor that brings the points at `offsets` (from their centroid, in the plane normal
-/// to `normal`) to the mean distance of the uniformly pressed rectangle spanning them along
-/// their principal axes; `None` for points all at the centroid.
+/// to `normal`) to the mean distance of the uniformly pressed rectangle spanning them (their
+/// smallest-area bounding rectangle, one side along the line through two of them: a patch's
+/// corners are its own); `None` for points all at the centroid.
 fn pull_factor(offsets: &[Vector], normal: Vector) -> Option<f32> {
     let mean = offsets.iter().map(|r| r.length()).sum::<f32>() / offsets.len() as f32;
     if mean <= f32::EPSILON {
         return None;
     }
-    let (t1, t2) = normal.any_orthonormal_pair();
-    // The principal axes of the points' spread in the tangent plane (2×2 covariance).
-    let (xx, yy, xy) = offsets.iter().fold((0.0f32, 0.0f32, 0.0f32), |(xx, yy, xy), r| {
-        let (x, y) = (r.dot(t1), r.dot(t2));
-        (xx + x * x, yy + y * y, xy + x * y)
-    });
-    let angle = 0.5 * (2.0 * xy).atan2(xx - yy);
-    let (s, c) = angle.sin_cos();
-    let (u, v) = (t1 * c + t2 * s, t2 * c - t1 * s);
+    let [a, b] = bounding_rectangle(offsets, normal);
+    let patch = rectangle_mean_distance(a, b) as f32;
+    Some((patch / mean).min(1.0))
+}
+
+/// The sides of the smallest-area rectangle in the plane normal to `normal` that bounds the
+/// `points` with a side along the line through two of them, m. (Along principal axes, as
+/// before, a square patch's axes are arbitrary: its corners' bounding box along its diagonals
+/// is 2 times its area, and the lever arm 41% too long.)
+fn bounding_rectangle(points: &[Vector], normal: Vector) -> [f64; 2] {
     let extent = |axis: Vector| {
-        let (lo, hi) = offsets.iter().fold((f32::MAX, f32::MIN), |(lo, hi), r| (lo.min(r.dot(axis)), hi.max(r.dot(axis))));
+        let (lo, hi) = points.iter().fold((f32::MAX, f32::MIN), |(lo, hi), r| (lo.min(r.dot(axis)), hi.max(r.dot(axis))));
         f64::from(hi - lo)
     };
-    let patch = rectangle_mean_distance(extent(u), extent(v)) as f32;
-    Some((patch / mean).min(1.0))
+    let sides = |u: Vector| [extent(u), extent(normal.cross(u))];
+    let mut best = sides(normal.any_orthonormal_pair().0);
+    for (i, p) in points.iter().enumerate() {
+        for q in &points[i + 1..] {
+            let d = *q - *p;
+            let along = d - normal * d.dot(normal);
+            if along.length() > f32::EPSILON {
+                let candidate = sides(along.normalize());
+                if candidate[0] * candidate[1] < best[0] * best[1] {
+                    best = candidate;
+                }
+            }
+        }
+    }
+    best
 }
 
 #[cfg(test)]
@@ -108,5 +123,19 @@ mod tests {
         let corner = 0.01f64.hypot(0.02);
         assert!((f64::from(f) * corner / rectangle_mean_distance(0.02, 0.04) - 1.0).abs() < 1e-4, "{f}");
         assert_eq!(pull_factor(&[Vector::ZERO, Vector::ZERO], Vector::X), None);
+    }
+
+    #[test]
+    fn a_square_patch_turned_in_its_plane_keeps_its_lever_arm() {
+        // A 20 mm square's corners, turned by 0°, 30° and 45° about the normal: the pull brings
+        // them to the square's mean distance whatever the turn (principal axes were arbitrary).
+        for turn in [0.0f32, 30.0, 45.0] {
+            let (s, c) = turn.to_radians().sin_cos();
+            let corners = [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .map(|(y, z)| Vector::new(0.0, 0.01 * (c * y - s * z), 0.01 * (s * y + c * z)));
+            let f = pull_factor(&corners, Vector::X).unwrap();
+            let corner = 0.01f64.hypot(0.01);
+            assert!((f64::from(f) * corner / rectangle_mean_distance(0.02, 0.02) - 1.0).abs() < 1e-4, "{turn}° {f}");
+        }
     }
 }

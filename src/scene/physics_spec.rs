@@ -29,6 +29,10 @@ pub struct PhysicsSpec {
     /// rapier's angular damping stands in for it; the close removes it, so it never acts in the
     /// grasp). 0 (v1): none.
     pub rolling_damping_per_s: f64,
+    /// The object's rolling-resistance lever arm on its support, m: until the close, a torque
+    /// of at most this times its weight opposes its roll, and stops it ([`crate::scene::Scene::resist_rolling`];
+    /// rapier's angular damping alone leaves a lying cylinder rolling). 0 (v1): none.
+    pub rolling_resistance_m: f64,
     /// A success also needs the object lifted by at least this fraction of the trial's
     /// `lift_height_m` at the check. 0 (v1): the finger forces alone decide.
     pub held_min_lift_fraction: f64,
@@ -81,6 +85,7 @@ impl PhysicsSpec {
             ("physics.rest_speed_m_s", self.rest_speed_m_s),
             ("physics.max_settle_s", self.max_settle_s),
             ("physics.rolling_damping_per_s", self.rolling_damping_per_s),
+            ("physics.rolling_resistance_m", self.rolling_resistance_m),
             ("physics.held_min_lift_fraction", self.held_min_lift_fraction),
             ("physics.held_max_slip_m", self.held_max_slip_m),
             ("physics.held_max_turn_deg", self.held_max_turn_deg),
@@ -91,6 +96,12 @@ impl PhysicsSpec {
             if !v.is_finite() || v < 0.0 {
                 return Err((name.into(), format!("{v} must be a finite number, 0 or more")));
             }
+        }
+        if self.rolling_resistance_m > MAX_ROLLING_LEVER_M {
+            return Err((
+                "physics.rolling_resistance_m".into(),
+                format!("{} must be at most {MAX_ROLLING_LEVER_M} m (a lever arm of the contact's size)", self.rolling_resistance_m),
+            ));
         }
         if self.held_min_lift_fraction > 1.0 {
             return Err(("physics.held_min_lift_fraction".into(), format!("{} must be at most 1", self.held_min_lift_fraction)));
@@ -104,6 +115,9 @@ impl PhysicsSpec {
         Ok(())
     }
 }
+
+/// The longest rolling-resistance lever arm a scene may ask for, m.
+const MAX_ROLLING_LEVER_M: f64 = 0.01;
 
 /// The longest settle a scene may ask for, s.
 const MAX_SETTLE_S: f64 = 10.0;

@@ -15,6 +15,7 @@ pub use replay::{MeshRole, Replay, ReplayContact, ReplayFrame, ReplayMesh};
 
 mod glide;
 mod health;
+mod judge;
 mod lift;
 mod outcome;
 mod phases;
@@ -180,6 +181,7 @@ fn settle_to_rest(scene: &mut Scene, spec: &SceneSpec) -> (usize, Option<String>
     let (mut steps, mut still) = (0, 0);
     let mut invalid = None;
     while steps < max_steps.max(1) && still < window {
+        scene.resist_rolling(p.rolling_resistance_m);
         scene.world.step();
         steps += 1;
         if let Err(reason) = body_health(&scene.world, "object", object, spec.trial.max_body_speed_m_s) {

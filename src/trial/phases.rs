@@ -3,10 +3,11 @@
 
 use super::glide::{FreeSpace, Mover};
 use super::health::body_health;
+use super::judge::Judged;
 use super::lift::LiftProfile;
 use super::outcome::{report, Measured, Push, Slips};
 use super::replay::{FrameState, Recorder};
-use super::{TrialOutcome, TrialReport};
+use super::TrialReport;
 use crate::math::Iso;
 use crate::scene::spec::SceneSpec;
 use crate::scene::{at_rest, pair_normal_impulse, Carrier, CarrierStop, Gripper, PatchTwist, Scene};
@@ -64,6 +65,9 @@ pub(super) enum Stop {
 // Each phase (`transit`, `approach`, `close`, `lift`, `hold`) is a function of its own that is
 // never inlined, so that a callgrind profile gives each its inclusive cost (docs/PERFORMANCE.md).
 
+/// How long the grip settles after the close, before the lift, s.
+const GRIP_SETTLE_S: f64 = 0.1;
+
 /// Steps between samples of the force trace and the replay.
 const TRACE_EVERY: usize = 5;
 
@@ -95,6 +99,10 @@ impl Run<'_> {
         self.carrier.follow(&mut self.scene.world, &pose).map_err(Stop::Carrier)?;
         self.gripper.drive(&mut self.scene.world, &pose);
         self.centre_jaws();
+        if matches!(self.phase, "transit" | "approach") {
+            // The object still rests on its support: its rolling resistance acts (`close` ends it).
+            self.scene.resist_rolling(self.spec.physics.rolling_resistance_m);
+        }
         self.previous = self.pose;
         self.pose = pose;
         if self.spec.physics.pad_twist_patch {
@@ -319,7 +327,7 @@ impl Run<'_> {
                 let force = self.gripper.external_force(&self.scene.world, self.gripper.finger_colliders[i]);
                 if force > guard {
                     holding[i] = true;
-                    touched[i] = self.gripper.finger_force_on(&self.scene.world, i, self.scene.object.1) > 0.0;
+                    touched[i] |= self.gripper.finger_force_on(&self.scene.world, i, self.scene.object.1) > 0.0;
                     self.gripper.command(&mut self.scene.world, i, max_travel, g.grip_force_n);
                 } else {
                     target[i] = (target[i] + g.close_speed_m_s * self.dt_s).min(max_travel);
@@ -331,6 +339,7 @@ impl Run<'_> {
                 break;
             }
             self.step_to(self.pose)?;
+            self.note_touches(&mut touched);
         }
         // Fingers that did not trip the guard hold the grip force too (they may rest on
         // the object below the threshold).
@@ -343,9 +352,23 @@ impl Run<'_> {
             self.centring = Some([self.gripper.travel(&self.scene.world, 0), self.gripper.travel(&self.scene.world, 1)]);
         }
         self.hold_step();
-        self.wait(0.1)?;
+        for _ in 0..self.steps_for(GRIP_SETTLE_S) {
+            self.step_to(self.pose)?;
+            self.note_touches(&mut touched);
+        }
         let f = self.object_forces();
         Ok([touched[0] || f[0] > 0.0, touched[1] || f[1] > 0.0])
+    }
+
+    /// With the scene's `physics.outcome_by_support`, marks the fingers that press on the
+    /// object now: a finger touched it if it did at any step of the close or the grip's
+    /// settling (v1: at its guard's trip or at the end of the settling only).
+    fn note_touches(&self, touched: &mut [bool; 2]) {
+        if self.spec.physics.outcome_by_support {
+            for (i, t) in touched.iter_mut().enumerate() {
+                *t |= self.gripper.finger_force_on(&self.scene.world, i, self.scene.object.1) > 0.0;
+            }
+        }
     }
 
     /// The joint-space move from where the carrier is to the stand-off, one pose per step.
@@ -407,6 +430,7 @@ impl Run<'_> {
     /// Move, guarded approach, guarded close, lift, hold and check, from the settled object.
     pub(super) fn grasp_phases(&mut self, settled: &Iso, pregrasp: &Iso, grasp: &Iso) -> Result<TrialReport, Stop> {
         let rest_z = settled.translation.z;
+        let settled_height_m = rest_z - self.pad_top_z();
         self.transit(pregrasp)?;
         let stopped = self.approach(grasp)?;
         let before_close = self.scene.object_pose();
@@ -429,57 +453,8 @@ impl Run<'_> {
         let slip_m = self.slip_since(&held_at);
         let turned_in_grasp = (held_rotation.inverse() * self.object_rotation_in_gripper()).angle().to_degrees();
         let slips = Slips { lift_m: lift_slip_m, total_m: slip_m, turned_deg: turned_in_grasp };
-        let outcome = self.judge(settled, Judged { forces, lift_m, slips, stopped, touched });
+        let outcome = self.judge(Judged { forces, lift_m, slips, stopped, touched, settled_height_m });
         let settled = ActionFrame::of_pose(settled);
         Ok(report(self, outcome, Measured { settled, forces, lift_m, slips, stopped, touched, push, turned, jaw_drift_m_s }))
     }
-
-    /// The outcome of a trial that reached its check, from what it measured and where the object
-    /// is (`settled`: its pose before the grasp).
-    fn judge(&self, settled: &Iso, j: Judged) -> TrialOutcome {
-        let p = &self.spec.physics;
-        let held = j.forces.iter().all(|&f| f > self.spec.guards.check_n)
-            && (p.held_min_lift_fraction <= 0.0 || j.lift_m >= p.held_min_lift_fraction * self.spec.trial.lift_height_m)
-            && (p.held_max_slip_m <= 0.0 || j.slips.total_m < p.held_max_slip_m)
-            && (p.held_max_turn_deg <= 0.0 || j.slips.turned_deg < p.held_max_turn_deg);
-        if held {
-            return TrialOutcome::Success;
-        }
-        if p.outcome_by_support && j.touched.iter().all(|&t| t) && self.on_support() {
-            let risen = self.scene.object_pose().translation.z - settled.translation.z;
-            return if risen.abs() > TOPPLED_M { TrialOutcome::Toppled } else { TrialOutcome::Dropped };
-        }
-        if j.stopped {
-            TrialOutcome::ApproachCollision
-        } else if !j.touched.iter().any(|&x| x) {
-            TrialOutcome::EmptyClose
-        } else if j.lift_m < 0.01 {
-            TrialOutcome::Dropped
-        } else {
-            TrialOutcome::Slipped
-        }
-    }
-
-    /// Whether the object presses on the pad or the table (a solved contact with a force).
-    fn on_support(&self) -> bool {
-        let w = &self.scene.world;
-        let readout = self.gripper.readout();
-        [self.scene.foam.1, self.scene.table]
-            .iter()
-            .filter_map(|&c| w.narrow_phase.contact_pair(self.scene.object.1, c))
-            .any(|pair| pair_normal_impulse(pair, readout) > 0.0)
-    }
-}
-
-/// An object back on the pad or the table whose centre rests this much higher or lower than
-/// where it settled lies on another face, m (a cylinder that rolled keeps its height).
-const TOPPLED_M: f64 = 0.003;
-
-/// What [`Run::judge`] decides from.
-struct Judged {
-    forces: [f64; 2],
-    lift_m: f64,
-    slips: Slips,
-    stopped: bool,
-    touched: [bool; 2],
 }
