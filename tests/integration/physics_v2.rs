@@ -15,10 +15,9 @@ fn centre() -> Placement {
     Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 }
 }
 
-/// The two criteria the v2 physics does not meet yet (docs/PERFORMANCE.md): the torsional
-/// threshold is 11.7% above the continuum patch's, and a lying cylinder still rolls at the
-/// settle's cap.
-const NOT_YET_MET: [&str; 2] = ["rotation: torsional threshold", "settle: a lying cylinder:30x120"];
+/// The criterion the v2 physics does not meet yet (docs/PERFORMANCE.md): its outcomes agree
+/// with its no-glide reference at `dt_s` in 95.9% of the full grid's 315 trials, not 99%.
+const NOT_YET_MET: [&str; 1] = ["agreement: outcomes against the no-glide reference at dt_s"];
 
 #[test]
 fn the_reduced_physics_check_meets_every_other_criterion_on_the_v2_scene() {
@@ -33,6 +32,10 @@ fn the_reduced_physics_check_meets_every_other_criterion_on_the_v2_scene() {
     assert!((review.friction[0].combined_mu - (0.9f64 * 0.3).sqrt()).abs() < 1e-12);
     // The patch hook brings rapier's torsion from its four-corner model toward the patch's.
     assert!(check.rotation.patch_model && check.rotation.threshold_kg < 0.7 * check.rotation.predicted_kg, "{:?}", check.rotation);
+    // The agreement test ran on the reduced grid: 7 objects × 3 θ × 3 φ.
+    let agreement = review.agreement.as_ref().expect("the reduced size has an agreement grid");
+    assert_eq!(agreement.trials, 63);
+    assert_eq!(agreement.agree + agreement.disagreements.len(), agreement.trials);
 }
 
 #[test]
@@ -40,7 +43,7 @@ fn the_v1_scene_runs_no_review_and_writes_none() {
     let check = PhysicsCheck::run(&SceneSpec::embedded(), &PhysicsCheckConfig { bisect_steps: 1, ..PhysicsCheckConfig::reduced() });
     assert!(check.review.is_none());
     let json = serde_json::to_string(&check).unwrap();
-    assert!(!json.contains("review") && !json.contains("patch_model"));
+    assert!(!json.contains("review") && !json.contains("patch_model") && !json.contains("agreement"));
 }
 
 #[test]
@@ -59,5 +62,5 @@ fn a_held_box_is_a_success_with_its_jaws_centred() {
 fn the_phases_time_steps_are_the_scenes() {
     let steps = phase_time_steps(&v2());
     assert_eq!(steps.map(|(p, _)| p), ["transit", "approach", "close", "grip", "lift", "hold"]);
-    assert_eq!(steps.map(|(_, dt)| dt), [0.002, 0.002, 0.002, 0.006, 0.006, 0.006]);
+    assert_eq!(steps.map(|(_, dt)| dt), [0.002, 0.002, 0.002, 0.004, 0.004, 0.004]);
 }

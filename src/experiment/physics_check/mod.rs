@@ -15,6 +15,7 @@
 //! the thread count.
 
 pub use crate::trial::LiftProfile;
+pub use agreement::{AgreementTest, Disagreement, AGREEMENT_BOUND, AGREEMENT_OBJECTS};
 pub use engine::EngineResults;
 pub use grip::{GripRow, RestRow};
 pub use incline::{incline_creep, InclineRow};
@@ -22,6 +23,7 @@ pub use load::{LoadTest, SlipRow, STEP_ACCEL_M_S2};
 pub use review::{FrictionRow, ReadoutRow, ReviewTests, SettleRow};
 pub use rotation::{continuum_lever_m, twist_lever_m, RotationTest, TURN_LIMIT_DEG};
 
+mod agreement;
 mod engine;
 mod grip;
 mod incline;
@@ -61,6 +63,13 @@ pub struct PhysicsCheckConfig {
     pub rest_masses_kg: Vec<f64>,
     /// Offset of the grasp from the box's centre of mass along its length, m (rotation test).
     pub rotation_offset_m: f64,
+    /// The approaches' θ of the review's agreement test, degrees (a scene with a `[physics]`
+    /// table only: a v1 run records none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub agreement_thetas_deg: Vec<f64>,
+    /// The approaches' φ of the agreement test, degrees.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub agreement_phis_deg: Vec<f64>,
 }
 
 impl PhysicsCheckConfig {
@@ -73,6 +82,8 @@ impl PhysicsCheckConfig {
             grip_forces_n: vec![2.0, 5.0, 10.0, 15.0, 20.0, 30.0],
             rest_masses_kg: vec![0.1, 0.2, 0.5, 1.0, 2.0],
             rotation_offset_m: 0.03,
+            agreement_thetas_deg: vec![0.0, 22.5, 45.0, 67.5, 90.0],
+            agreement_phis_deg: (0..9).map(|k| 10.0 * f64::from(k)).collect(),
         }
     }
 
@@ -85,6 +96,8 @@ impl PhysicsCheckConfig {
             grip_forces_n: vec![5.0, 20.0],
             rest_masses_kg: vec![0.5],
             rotation_offset_m: 0.03,
+            agreement_thetas_deg: vec![0.0, 45.0, 90.0],
+            agreement_phis_deg: vec![0.0, 40.0, 80.0],
         }
     }
 }
@@ -136,8 +149,14 @@ impl PhysicsCheck {
                 )
             },
         );
-        let review = (!spec.physics.is_v1()).then(|| ReviewTests::run(spec, config.bisect_steps));
-        PhysicsCheck { config: config.clone(), load, incline, grip, rest, rotation, review }
+        let review = (!spec.physics.is_v1()).then(|| ReviewTests::run(spec, config));
+        let mut config = config.clone();
+        if spec.physics.is_v1() {
+            // A v1 scene runs no review: its results keep their form.
+            config.agreement_thetas_deg.clear();
+            config.agreement_phis_deg.clear();
+        }
+        PhysicsCheck { config, load, incline, grip, rest, rotation, review }
     }
 
     /// The study's criteria: the drop threshold within 10% of Coulomb's (with the lift's

@@ -8,10 +8,12 @@
 //! - **drift**: the jaws' midpoint during the hold (fingers and object sliding together along
 //!   the closing axis), the held box's and the tilted eraser's;
 //! - **friction**: the drop threshold of boxes of two friction coefficients against Coulomb
-//!   with the pads' combined μ.
+//!   with the pads' combined μ;
+//! - **agreement**: the outcomes against the no-glide reference at `dt_s` (`agreement.rs`).
 
 use super::load::drop_threshold;
-use super::pad_mu;
+use super::agreement::{self, AgreementTest};
+use super::{pad_mu, PhysicsCheckConfig};
 use crate::objects::{resolve_object, LoadOptions, ObjectsDir};
 use crate::scene::spec::SceneSpec;
 use crate::scene::{Mount, Placement, Primitive};
@@ -82,6 +84,9 @@ pub struct ReviewTests {
     pub settle: SettleRow,
     /// The friction test, one row per coefficient.
     pub friction: Vec<FrictionRow>,
+    /// The agreement test (absent when the study's grid is empty).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub agreement: Option<AgreementTest>,
 }
 
 /// The readout cases: (object, θ, φ). The balsa block from above read 11.36 N for 10 N with
@@ -104,19 +109,22 @@ pub const READOUT_BOUND: f64 = 0.02;
 pub const SETTLE_MOVE_MM: f64 = 0.5;
 
 impl ReviewTests {
-    /// Runs the review's tests in `spec`, bisecting `steps` times.
-    pub fn run(spec: &SceneSpec, steps: usize) -> Self {
+    /// Runs the review's tests in `spec` at the study's size (its bisection steps and agreement grid).
+    pub fn run(spec: &SceneSpec, config: &PhysicsCheckConfig) -> Self {
+        let steps = config.bisect_steps;
         let grasps = |cases: &[(&str, f64, f64)]| cases.par_iter().map(|&(o, t, p)| readout(spec, o, t, p)).collect();
         let ((readouts, drift), (settle, friction)) = rayon::join(
             || rayon::join(|| grasps(&READOUT_CASES), || grasps(&DRIFT_CASES)),
             || rayon::join(|| settle_test(spec), || FRICTION_MU.par_iter().map(|&mu| friction_row(spec, mu, steps)).collect()),
         );
-        ReviewTests { readouts, drift, settle, friction }
+        let [thetas, phis] = [&config.agreement_thetas_deg, &config.agreement_phis_deg];
+        let agreement = (!thetas.is_empty() && !phis.is_empty()).then(|| AgreementTest::run(spec, thetas, phis));
+        ReviewTests { readouts, drift, settle, friction, agreement }
     }
 }
 
 /// `name` resolved as `--object` does, the objects folder found as the commands find it.
-fn object(name: &str) -> Result<crate::objects::ResolvedObject, String> {
+pub(super) fn object(name: &str) -> Result<crate::objects::ResolvedObject, String> {
     let dir = ObjectsDir::locate(None).map_err(|e| e.to_string())?;
     resolve_object(name, dir.path(), &LoadOptions::default()).map_err(|e| e.to_string())
 }
@@ -218,5 +226,6 @@ pub fn criteria(r: &ReviewTests) -> Vec<super::Criterion> {
             pass: error.abs() <= 0.10,
         });
     }
+    out.extend(r.agreement.iter().map(agreement::criterion));
     out
 }
