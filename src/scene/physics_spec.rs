@@ -193,9 +193,9 @@ mod tests {
         let lab = SceneSpec::embedded();
         assert!(lab.physics.is_v1());
         assert_eq!(v2.trial.hold_s, 1.0);
+        assert_eq!((v2.integration.held_dt_s, lab.integration.held_dt_s), (Some(0.004), Some(0.006)));
         let mut back = SceneSpec { physics: PhysicsSpec::default(), ..v2 };
         back.trial.hold_s = lab.trial.hold_s;
-        assert_eq!((v2.integration.held_dt_s, lab.integration.held_dt_s), (Some(0.004), Some(0.006)));
         back.integration.held_dt_s = lab.integration.held_dt_s;
         assert_eq!(back, lab);
         // A v1 scene serialises without the table (the v1 tasks' hashes).

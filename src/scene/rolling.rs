@@ -51,10 +51,13 @@ mod tests {
     use crate::scene::spec::SceneSpec;
     use crate::scene::{point_speed, Placement, Primitive, Scene};
 
-    /// The lying cylinder that rolled: with a 0.5 mm lever arm it is still after its landing.
+    /// The lying cylinder that rolled in the v2 scene (its angular damping on): without a lever
+    /// arm it rolls millimetres in 1 s, with 0.5 mm it moves less than 0.1 mm and its fastest
+    /// point is two orders of magnitude slower (the settle's rest test holds after 0.118 s).
     #[test]
     fn a_lying_cylinder_stops_rolling() {
-        let spec = SceneSpec::embedded();
+        let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lab-v2.toml"));
+        let spec = SceneSpec::load(path).unwrap();
         let cylinder = Primitive::parse("cylinder:30x120").unwrap();
         let rolled = |lever_m: f64| {
             let mut scene = Scene::build(&spec, &cylinder, &Placement { xy_m: [0.0, 0.0], yaw_rad: 0.0 });
@@ -67,6 +70,6 @@ mod tests {
         let (free_m, free_speed) = rolled(0.0);
         let (resisted_m, resisted_speed) = rolled(5e-4);
         assert!(free_m > 1e-3 && free_speed > 1e-3, "without resistance it rolls: {free_m} m, {free_speed} m/s");
-        assert!(resisted_m < 1e-4 && resisted_speed < 1e-4, "with it, it stops: {resisted_m} m, {resisted_speed} m/s");
+        assert!(resisted_m < 1e-4 && resisted_speed < 0.01 * free_speed, "with it, it stops: {resisted_m} m, {resisted_speed} m/s");
     }
 }

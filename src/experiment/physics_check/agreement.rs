@@ -52,9 +52,12 @@ impl AgreementTest {
         let mut reference = spec.clone();
         reference.integration.glide_clearance_m = 0.0;
         reference.integration.held_dt_s = None;
-        let cases: Vec<(&str, f64, f64)> =
-            AGREEMENT_OBJECTS.iter().flat_map(|&o| thetas_deg.iter().flat_map(move |&t| phis_deg.iter().map(move |&p| (o, t, p)))).collect();
-        let outcomes: Vec<[String; 2]> = cases.par_iter().map(|&(o, t, p)| [outcome(spec, o, t, p), outcome(&reference, o, t, p)]).collect();
+        let cases: Vec<(&str, f64, f64)> = AGREEMENT_OBJECTS
+            .iter()
+            .flat_map(|&o| thetas_deg.iter().flat_map(move |&t| phis_deg.iter().map(move |&p| (o, t, p))))
+            .collect();
+        let outcomes: Vec<[String; 2]> =
+            cases.par_iter().map(|&(o, t, p)| [outcome(spec, o, t, p), outcome(&reference, o, t, p)]).collect();
         let success = |s: &str| s == "Success";
         let disagreements = cases
             .iter()

@@ -11,8 +11,8 @@
 //!   with the pads' combined μ;
 //! - **agreement**: the outcomes against the no-glide reference at `dt_s` (`agreement.rs`).
 
-use super::load::drop_threshold;
 use super::agreement::{self, AgreementTest};
+use super::load::drop_threshold;
 use super::{pad_mu, PhysicsCheckConfig};
 use crate::objects::{resolve_object, LoadOptions, ObjectsDir};
 use crate::scene::spec::SceneSpec;
