@@ -1,6 +1,6 @@
 //! The check at the end of a trial: its outcome from what it measured and where the object is.
 
-use super::outcome::Slips;
+use super::outcome::Judged;
 use super::phases::Run;
 use super::TrialOutcome;
 use crate::scene::pair_normal_impulse;
@@ -10,17 +10,6 @@ use crate::scene::pair_normal_impulse;
 /// cylinder that rolled keeps its height; an object that fell off the pad onto the table keeps
 /// its height above the table).
 const TOPPLED_M: f64 = 0.003;
-
-/// What [`Run::judge`] decides from.
-pub(super) struct Judged {
-    pub(super) forces: [f64; 2],
-    pub(super) lift_m: f64,
-    pub(super) slips: Slips,
-    pub(super) stopped: bool,
-    pub(super) touched: [bool; 2],
-    /// The object's settled height above the pad's top, m.
-    pub(super) settled_height_m: f64,
-}
 
 impl Run<'_> {
     /// The outcome of a trial that reached its check, from what it measured and where the object

@@ -270,6 +270,17 @@ pub(super) fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialRepo
     }
 }
 
+/// What `Run::judge` (`judge.rs`) decides from.
+pub(super) struct Judged {
+    pub(super) forces: [f64; 2],
+    pub(super) lift_m: f64,
+    pub(super) slips: Slips,
+    pub(super) stopped: bool,
+    pub(super) touched: [bool; 2],
+    /// The object's settled height above the pad's top, m.
+    pub(super) settled_height_m: f64,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,9 +3,8 @@
 
 use super::glide::{FreeSpace, Mover};
 use super::health::body_health;
-use super::judge::Judged;
 use super::lift::LiftProfile;
-use super::outcome::{report, Measured, Push, Slips};
+use super::outcome::{report, Judged, Measured, Push, Slips};
 use super::replay::{FrameState, Recorder};
 use super::TrialReport;
 use crate::math::Iso;

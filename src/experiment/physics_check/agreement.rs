@@ -3,7 +3,7 @@
 //! objects and a lying cylinder over a grid of approaches with the arm. The issue asks for
 //! agreement in at least [`AGREEMENT_BOUND`] of at least 300 trials (the full grid: 315).
 
-use super::review::object;
+use crate::objects::{resolve_object, LoadOptions, ObjectsDir};
 use crate::scene::spec::SceneSpec;
 use crate::scene::{Mount, Placement};
 use crate::trial::run_trial;
@@ -109,4 +109,10 @@ pub fn criterion(a: &AgreementTest) -> super::Criterion {
         ),
         pass: a.share() >= AGREEMENT_BOUND,
     }
+}
+
+/// `name` resolved as `--object` does, the objects folder found as the commands find it.
+pub(super) fn object(name: &str) -> Result<crate::objects::ResolvedObject, String> {
+    let dir = ObjectsDir::locate(None).map_err(|e| e.to_string())?;
+    resolve_object(name, dir.path(), &LoadOptions::default()).map_err(|e| e.to_string())
 }

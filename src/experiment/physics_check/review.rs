@@ -11,10 +11,9 @@
 //!   with the pads' combined μ;
 //! - **agreement**: the outcomes against the no-glide reference at `dt_s` (`agreement.rs`).
 
-use super::agreement::{self, AgreementTest};
+use super::agreement::{self, object, AgreementTest};
 use super::load::drop_threshold;
 use super::{pad_mu, PhysicsCheckConfig};
-use crate::objects::{resolve_object, LoadOptions, ObjectsDir};
 use crate::scene::spec::SceneSpec;
 use crate::scene::{Mount, Placement, Primitive};
 use crate::trial::{run_trial, PreparedTrial};
@@ -121,12 +120,6 @@ impl ReviewTests {
         let agreement = (!thetas.is_empty() && !phis.is_empty()).then(|| AgreementTest::run(spec, thetas, phis));
         ReviewTests { readouts, drift, settle, friction, agreement }
     }
-}
-
-/// `name` resolved as `--object` does, the objects folder found as the commands find it.
-pub(super) fn object(name: &str) -> Result<crate::objects::ResolvedObject, String> {
-    let dir = ObjectsDir::locate(None).map_err(|e| e.to_string())?;
-    resolve_object(name, dir.path(), &LoadOptions::default()).map_err(|e| e.to_string())
 }
 
 fn centred(spec: &SceneSpec) -> Placement {
