@@ -52,7 +52,8 @@ def bench(task: str, learners: dict, epochs: int | None = None, seed: int | None
     """Runs ``learners`` on ``task`` and returns the summary (``summary.json``) as a dict.
 
     Args:
-        task: a task id (:func:`graspbench.tasks`).
+        task: a task id (:func:`graspbench.tasks`) or a task file (``graspbench task new``'s
+            ``my-task.json``: your own folder of objects with its splits).
         learners: name -> learner. A learner is a built-in spec string (``"random"``,
             ``"ie_id3:alpha=0.05"``, ``"exec:python3 my.py"``) or a factory called once per
             epoch with the protocol's ``hello`` fields as keyword arguments (``seed``,
@@ -94,7 +95,7 @@ def bench(task: str, learners: dict, epochs: int | None = None, seed: int | None
     out = None if out is None else os.fspath(out)
     summary = _native.bench(task, pairs, epochs=epochs, seed=seed, out=out, threads=threads,
                             learner_timeout=learner_timeout, learner_threads=learner_threads)
-    message = _failure_message(summary, out or os.path.join("results", "bench", task))
+    message = _failure_message(summary, out or os.path.join("results", "bench", summary["task"]))
     if message and on_failure == "raise":
         raise LearnerFailed(message, summary)
     if message:

@@ -29,7 +29,7 @@ def _spaces(task: str):
     naming the tasks the environment serves for any other."""
     definition = _native.task_definition(task)
     served = environment_tasks()
-    if task not in served:
+    if definition["study"]["kind"] != "sim":
         raise ValueError(f"task {task!r} is a benchmark task for graspbench.bench, not one the environment serves; "
                          f"the environment serves {', '.join(served)} (graspbench.tasks(environment=True))")
     session = _native.Session(task, definition["seed"])
@@ -68,7 +68,8 @@ class GraspEnv(gymnasium.Env):
     """One grasp per episode on a graspbench task.
 
     Args:
-        task: a task id from :func:`graspbench.tasks` (``sim-kinematic-v1``, ``sim-physics-v1``).
+        task: a task id from :func:`graspbench.tasks` (``sim-kinematic-v1``, ``sim-physics-v1``),
+            or a suite task's file (``graspbench task new --out my-task.json``).
         epoch: the epoch of the task's streams to follow (default 0).
         invalid: what a trial whose simulation broke down (``PhysicsInvalid``) does:
             ``"raise"`` (default) raises :class:`graspbench.InvalidTrial` carrying the info,

@@ -22,7 +22,7 @@ pub fn tasks() -> Vec<String> {
 /// top for every kind of task, its `seed`, `epochs` and `interactions`.
 #[pyfunction]
 pub fn task_definition(py: Python<'_>, task: &str) -> PyResult<Py<PyAny>> {
-    let task = Task::find(task).map_err(PyValueError::new_err)?;
+    let task = Task::lookup(task).map_err(to_py)?;
     let mut value = serde_json::to_value(&task).map_err(|e| PyValueError::new_err(e.to_string()))?;
     value["hash"] = task.hash().into();
     value["seed"] = task.seed().into();
@@ -33,7 +33,7 @@ pub fn task_definition(py: Python<'_>, task: &str) -> PyResult<Py<PyAny>> {
 
 /// The task `task` with `epochs` and `seed` applied, as `bench` runs it.
 fn resized(task: &str, epochs: Option<usize>, seed: Option<u64>) -> PyResult<Task> {
-    let mut task = Task::find(task).map_err(PyValueError::new_err)?;
+    let mut task = Task::lookup(task).map_err(to_py)?;
     if let Some(n) = epochs {
         task = task.with_epochs(n);
     }

@@ -88,7 +88,7 @@ fn presented(py: Python<'_>, sight: &Sight, names: Vec<String>, object_name: &st
 }
 
 fn find_task(task: &str) -> PyResult<Task> {
-    Task::find(task).map_err(PyValueError::new_err)
+    Task::lookup(task).map_err(to_py)
 }
 
 /// `values` as an action of `session`'s space; the reason it is not one otherwise.

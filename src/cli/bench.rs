@@ -3,7 +3,7 @@
 
 use super::flags::{positive_seconds, StudyFlags};
 use super::output::{finish_shard, first_failure, print_bench_summary, print_replays, progress_bar};
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
 use graspbench::bench::{leaderboard, run_bench, write_leaderboard, BenchOptions, Task};
 use graspbench::learn::{LearnerContext, LearnerParams, LearnerSpec};
@@ -19,8 +19,11 @@ use std::time::Duration;
 )]
 pub struct BenchArgs {
     /// The task's id (see --list).
-    #[arg(long, required_unless_present = "list")]
+    #[arg(long, required_unless_present_any = ["list", "task_file"], conflicts_with = "task_file")]
     pub task: Option<String>,
+    /// A task file (`graspbench task new`'s, or a run's task.json) instead of a shipped id.
+    #[arg(long)]
+    pub task_file: Option<PathBuf>,
     /// A learner spec; repeat for several.
     #[arg(long = "learner", value_parser = LearnerSpec::parse, required_unless_present = "list")]
     pub learners: Vec<LearnerSpec>,
@@ -73,8 +76,11 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
         list();
         return Ok(());
     }
-    let id = args.task.as_deref().context("--task is required")?;
-    let mut task = Task::find(id).map_err(anyhow::Error::msg)?;
+    let mut task = match (&args.task, &args.task_file) {
+        (_, Some(file)) => Task::load(file)?,
+        (Some(id), None) => Task::find(id).map_err(anyhow::Error::msg)?,
+        (None, None) => bail!("--task or --task-file is required"),
+    };
     if let Some(n) = args.epochs {
         task = task.with_epochs(n);
     }

@@ -18,6 +18,7 @@ mod power;
 mod scan;
 mod scene;
 mod suite;
+mod task;
 mod tree;
 mod trial;
 
@@ -86,6 +87,8 @@ pub enum Command {
     Ope(ope::OpeArgs),
     /// Aggregate learners across tasks (one run each): IQM, probability of improvement.
     Aggregate(aggregate::AggregateArgs),
+    /// Task files: make a versioned task of your own folder of objects (`task new`).
+    Task(task::TaskArgs),
 }
 
 /// Runs the parsed command.
@@ -113,5 +116,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Power(args) => power::power(&args),
         Command::Ope(args) => ope::ope(&args),
         Command::Aggregate(args) => aggregate::aggregate(&args),
+        Command::Task(args) => task::task(&args),
     }
 }

@@ -20,8 +20,10 @@ pub use score::{bench_summary, score_lab, score_sim, BenchSummary, Checkpoint, F
 pub use session::{Episode, GraspSession};
 pub use sim::{SimStudy, RANDOM_BOXES_LABEL};
 pub use sim_summary::{summarize, ClassificationComparison, LearnerSummary, SimSummary};
+pub use splits::{suite_scores, GeneralisationGap, ObjectScore, SplitScore, SuiteScores};
 pub use stream::{ObjectStream, Retirement};
-pub use task::{Task, TaskProtocol, TaskStudy};
+pub use task::{Task, TaskObjects, TaskProtocol, TaskStudy};
+pub use task_file::FolderTask;
 
 mod crosscheck;
 pub mod difficulty;
@@ -41,8 +43,10 @@ mod score;
 mod session;
 mod sim;
 mod sim_summary;
+mod splits;
 mod stream;
 mod task;
+mod task_file;
 
 /// Whether a summary's `merged_shards` says the run was not a merge (0: run in one process),
 /// so that the field is written only for merged runs (sim, lab and bench summaries).

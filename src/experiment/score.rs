@@ -54,6 +54,9 @@ pub struct LearnerScore {
     /// random epoch (ties half), with its 95% bootstrap interval.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub probability_of_improvement: BTreeMap<String, Estimate>,
+    /// On a suite task: `splits`, `objects` and `generalisation_gap` (absent otherwise).
+    #[serde(flatten)]
+    pub suite: Option<super::SuiteScores>,
 }
 
 /// `summary.json` of a benchmark run.
@@ -162,6 +165,7 @@ fn learner_score(mean: f64, curve: &[f64], checkpoints: &[usize], per_epoch: Vec
         iqm: None,
         iqm_ci95: None,
         probability_of_improvement: BTreeMap::new(),
+        suite: None,
     }
 }
 

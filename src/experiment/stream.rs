@@ -30,7 +30,7 @@ impl ObjectStream {
     /// The stream of `objects` drawn from `rng` (the epoch's objects stream), its first
     /// object presented.
     pub fn new(objects: &dyn ObjectSource, mut rng: ExpRng, rule: Retirement) -> Self {
-        let object = objects.next_object(&mut rng);
+        let object = objects.object_at(0, &mut rng);
         ObjectStream { rng, rule, index: 0, object, attempts: 0, run: 0 }
     }
 
@@ -56,8 +56,8 @@ impl ObjectStream {
         self.attempts += 1;
         let retire = self.attempts >= self.rule.max_attempts || self.run >= self.rule.successes_to_retire;
         if retire {
-            self.object = objects.next_object(&mut self.rng);
             self.index += 1;
+            self.object = objects.object_at(self.index, &mut self.rng);
             self.attempts = 0;
             self.run = 0;
         }

@@ -6,7 +6,7 @@
 
 use super::{GraspSession, LabStudy, Retirement, SimStudy};
 use crate::learn::LearnerParams;
-use crate::objects::{RandomBoxes, PAPER_OBJECTS};
+use crate::objects::{RandomBoxes, TaskSuite, PAPER_OBJECTS};
 use crate::oracle::{GraspOracle, OracleSpec, Perception};
 use crate::scene::spec::ScannerSpec;
 use crate::scene::{Mount, PerceptAttributes, SceneSpec};
@@ -35,8 +35,8 @@ pub enum TaskStudy {
     Sim {
         /// The grader.
         oracle: OracleSpec,
-        /// The object stream (the random boxes of section 3.4).
-        objects: RandomBoxes,
+        /// The object stream: the random boxes of section 3.4, or an object suite.
+        objects: TaskObjects,
         /// The epoch's rules.
         protocol: TaskProtocol,
         /// Epochs per learner.
@@ -56,6 +56,17 @@ pub enum TaskStudy {
         /// The protocol (its `conditions` are empty: the benchmark's learners run instead).
         study: LabStudy,
     },
+}
+
+/// What a simulation task puts on the table. Untagged: the random boxes serialise as they
+/// always did (the v1 hashes stay), a suite by its own fields.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum TaskObjects {
+    /// Section 3.4's random boxes.
+    Boxes(RandomBoxes),
+    /// A folder of objects with their splits ([`TaskSuite`]).
+    Suite(TaskSuite),
 }
 
 /// A versioned benchmark task.
@@ -105,7 +116,7 @@ impl Task {
         };
         let sim_study = |oracle, protocol, epochs| TaskStudy::Sim {
             oracle,
-            objects: sim.objects,
+            objects: TaskObjects::Boxes(sim.objects),
             protocol,
             epochs,
             seed: sim.seed,
@@ -300,17 +311,19 @@ impl Task {
     /// `seed` (the Python environment's core): the task's oracle, object stream and
     /// retirement rule. Simulation tasks only: a laboratory task's objects are its runs'.
     pub fn session(&self, seed: u64, epoch: u32) -> crate::Result<GraspSession> {
-        let TaskStudy::Sim { objects, .. } = &self.study else {
+        let Some(objects) = self.object_source()? else {
             return Err(crate::Error::InvalidParam {
                 name: "task".into(),
                 value: self.id.clone(),
-                expected: "a simulation task (sim-kinematic-v1, sim-physics-v1) for one grasp at a time".into(),
+                expected: "a simulation task (sim-kinematic-v1, sim-physics-v1, a suite task) for one grasp at a time".into(),
             });
         };
-        Ok(GraspSession::new(self.grader(), Arc::new(*objects), self.retirement(), seed, epoch))
+        Ok(GraspSession::new(self.grader(), objects, self.retirement(), seed, epoch))
     }
 
-    /// The simulation study a simulation task runs (without learners), with its oracle.
+    /// The simulation study a simulation task runs (without learners), with its oracle (a
+    /// suite task's: its `objects` the default boxes, which it never draws; its objects are
+    /// [`TaskSuite::load`]'s).
     pub fn sim_study(&self) -> Option<SimStudy> {
         let TaskStudy::Sim { oracle, objects, protocol, epochs, seed, learner_params } = &self.study else {
             return None;
@@ -325,7 +338,10 @@ impl Task {
             learners: Vec::new(),
             learner_params: *learner_params,
             oracle: oracle.clone(),
-            objects: *objects,
+            objects: match objects {
+                TaskObjects::Boxes(boxes) => *boxes,
+                TaskObjects::Suite(_) => RandomBoxes::default(),
+            },
         })
     }
 }

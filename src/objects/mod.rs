@@ -34,6 +34,7 @@ pub use scale::{check_factor as check_scale, Scale, MAX_SCALE};
 pub use settle::{settle, settle_at, SettleReport};
 pub use sidecar::{Sidecar, VhacdParams, DEFAULT_DENSITY_KG_PER_M3, DEFAULT_FRICTION};
 pub use source::{ObjectDims, ObjectSource, RandomBoxes, TableObject};
+pub use task_suite::{SplitRule, SuiteSource, TaskObject, TaskSuite};
 
 mod catalog;
 mod check;
@@ -50,6 +51,7 @@ mod shapes;
 mod sidecar;
 mod source;
 pub mod suite;
+mod task_suite;
 mod topology;
 
 use crate::error::{Error, Result};

@@ -55,6 +55,14 @@ impl TableObject {
 pub trait ObjectSource: Send + Sync {
     /// The next object, drawn from `rng`.
     fn next_object(&self, rng: &mut ExpRng) -> TableObject;
+
+    /// The `index`-th object of an epoch's stream (0-based), drawn from `rng`: a source with
+    /// phases (an object suite's training objects, then its unseen test objects) decides by
+    /// the index; every other source draws [`next_object`](Self::next_object).
+    fn object_at(&self, index: u32, rng: &mut ExpRng) -> TableObject {
+        let _ = index;
+        self.next_object(rng)
+    }
 }
 
 /// Section 3.4's objects: h uniform in 35–90 mm; exactly one of w, l (each with probability

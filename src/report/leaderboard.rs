@@ -47,6 +47,9 @@ pub struct Row {
     /// Per epoch, its hit rate (`None`: failed), for the aggregates and the profiles.
     #[serde(skip)]
     pub(crate) per_epoch: Vec<Option<f64>>,
+    /// On a suite task: per split, per object and the generalisation gap.
+    #[serde(flatten)]
+    pub suite: Option<crate::experiment::SuiteScores>,
 }
 
 impl Row {
@@ -179,6 +182,7 @@ fn rows_of(entries: &[Entry], epochs: usize) -> Vec<Row> {
                 versus_note: versus.err(),
                 aggregates: RowAggregates::default(),
                 per_epoch: score.per_epoch_hit_rate.clone(),
+                suite: score.suite.clone(),
             }
         })
         .collect()
@@ -269,6 +273,7 @@ impl Leaderboard {
                 let _ = writeln!(out, "- `{}` {verdict} (paired 95% interval [{lo:+.3}, {hi:+.3}]).", r.learner);
             }
         }
+        out.push_str(&super::leaderboard_splits::markdown(&self.rows));
         out.push_str(&aggregates::markdown(self));
         out
     }

@@ -21,6 +21,7 @@ pub mod lab_figures;
 pub mod lab_markdown;
 pub mod lab_shape_markdown;
 mod leaderboard;
+mod leaderboard_splits;
 pub mod markdown;
 pub mod ope;
 mod perception;

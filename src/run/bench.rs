@@ -20,17 +20,18 @@ use super::shard::{copy_logs, ShardReport};
 use super::study::{RunMade, Study};
 use crate::error::{Error, Result};
 use crate::experiment::{
-    bench_summary, run_epoch_with, score_lab, score_sim, BenchSummary, EpochResult, FailedEpoch, LabStudy, LabTrial, LearnerScore,
+    bench_summary, run_epoch_with, suite_scores, score_lab, score_sim, BenchSummary, EpochResult, FailedEpoch, LabStudy, LabTrial, LearnerScore,
     Protocol, SimStudy, Task, TaskStudy,
 };
 use crate::learn::{HostSettings, LearnerSpec};
-use crate::objects::{LoadOptions, ObjectCatalog, ObjectsDir, RandomBoxes, TableObject};
+use crate::objects::{LoadOptions, ObjectCatalog, ObjectSource, ObjectsDir, RandomBoxes, TableObject};
 use crate::oracle::{GraspOracle, PhysicsOracle};
 use crate::report::replays::ReplayJob;
 use crate::report::{write_lab_trials_csv, write_trials_csv, Manifest, RunDir};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// How to run a benchmark.
@@ -73,7 +74,14 @@ pub enum JobOut {
 
 /// How a task's jobs run and score.
 enum Kind {
-    Sim { study: SimStudy, protocol: Protocol, grader: Box<dyn GraspOracle>, physics: Option<Box<PhysicsOracle>>, objects: RandomBoxes },
+    Sim {
+        study: SimStudy,
+        protocol: Protocol,
+        grader: Box<dyn GraspOracle>,
+        physics: Option<Box<PhysicsOracle>>,
+        /// The epochs' objects (the random boxes, or a suite's objects: loaded only to run jobs).
+        objects: Arc<dyn ObjectSource>,
+    },
     Lab { study: LabStudy, oracle: Box<PhysicsOracle>, objects: Vec<TableObject> },
 }
 
@@ -251,14 +259,18 @@ fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Pla
     let jobs: Vec<(usize, u32)> = (0..learners.len()).flat_map(|l| (0..task.epochs() as u32).map(move |e| (l, e))).collect();
     let names = jobs.iter().map(|&(l, e)| format!("l{l}-e{e}")).collect();
     let kind = match (&task.study, task.sim_study()) {
-        (TaskStudy::Sim { oracle, objects, .. }, Some(mut study)) => {
+        (TaskStudy::Sim { oracle, .. }, Some(mut study)) => {
             study.learners = learners.to_vec();
+            let objects: Arc<dyn ObjectSource> = match task.object_source() {
+                _ if !load_objects && task.suite().is_some() => Arc::new(RandomBoxes::default()),
+                source => source?.expect("invariant: a simulation task has an object stream"),
+            };
             Kind::Sim {
                 protocol: study.protocol(),
                 study,
                 grader: oracle.build(),
                 physics: oracle.physics().map(Box::new),
-                objects: *objects,
+                objects,
             }
         }
         (TaskStudy::Lab { scene, objects, study }, _) => Kind::Lab {
@@ -343,7 +355,7 @@ impl Kind {
     /// `oracle` (the task's, or it wrapped to record replays).
     fn run(&self, oracle: &dyn GraspOracle, learner: &LearnerSpec, e: u32, progress: &(dyn Fn() + Sync)) -> Result<JobOut> {
         match self {
-            Kind::Sim { protocol, objects, .. } => run_epoch_with(protocol, learner, e, oracle, objects, progress).map(JobOut::Sim),
+            Kind::Sim { protocol, objects, .. } => run_epoch_with(protocol, learner, e, oracle, objects.as_ref(), progress).map(JobOut::Sim),
             Kind::Lab { study, objects, .. } => {
                 let runs = study.runs as u32;
                 let object = objects.get((e / runs) as usize).ok_or_else(|| Error::InvalidParam {
@@ -391,7 +403,14 @@ fn write_run(plan: &Plan, results: Vec<JobResult<JobOut>>, run: &RunDir, made: &
                 })
                 .collect();
             write_trials_csv(&csv, &done, &grader.percept_names(), &grader.action_space().names)?;
-            (score_sim(study, &done, failures, &plan.task.checkpoints), done.iter().map(|e| e.records.len()).sum())
+            let mut scores = score_sim(study, &done, failures, &plan.task.checkpoints);
+            if let Some(suite) = plan.task.suite() {
+                for (key, score) in scores.iter_mut() {
+                    let epochs: Vec<&EpochResult> = done.iter().filter(|e| e.learner.key() == key).collect();
+                    score.suite = Some(suite_scores(&epochs, suite));
+                }
+            }
+            (scores, done.iter().map(|e| e.records.len()).sum())
         }
         Kind::Lab { .. } => {
             let mut per_learner: Vec<Vec<Option<Vec<LabTrial>>>> = vec![Vec::new(); plan.learners.len()];

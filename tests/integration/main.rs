@@ -24,5 +24,6 @@ mod scan;
 mod shape;
 mod shards;
 mod suites;
+mod task_files;
 mod trial;
 mod util;
