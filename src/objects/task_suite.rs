@@ -285,6 +285,28 @@ mod tests {
         assert!(SplitRule::parse("train=x").unwrap_err().contains("not a number"));
     }
 
+    fn named(name: &str) -> TableObject {
+        let dims = crate::objects::ObjectDims { h_mm: 50.0, w_mm: 40.0, l_mm: 80.0 };
+        TableObject { name: std::sync::Arc::from(name), ..TableObject::boxed(dims) }
+    }
+
+    #[test]
+    fn an_epoch_trains_first_then_the_unseen_splits_take_turns() {
+        let source = SuiteSource {
+            train: vec![named("t1"), named("t2")],
+            tests: vec![vec![named("s1")], vec![named("n1"), named("n2")]],
+            train_objects: 3,
+        };
+        let mut rng = SeedStream::new(1).stream(0, Purpose::Objects);
+        let names: Vec<String> = (0..9).map(|i| source.object_at(i, &mut rng).name.to_string()).collect();
+        assert!(names[..3].iter().all(|n| n.starts_with('t')), "{names:?}");
+        for (k, n) in names[3..].iter().enumerate() {
+            assert!(n.starts_with(if k % 2 == 0 { 's' } else { 'n' }), "{names:?}");
+        }
+        assert!(names[3..].iter().any(|n| n == "n1") && names[3..].iter().any(|n| n == "n2"), "{names:?}");
+        assert!(source.next_object(&mut rng).name.starts_with('t'), "independent cases are training objects");
+    }
+
     #[test]
     fn relative_paths_climb_to_the_common_folder() {
         assert_eq!(relative_to(Path::new("/a/b"), Path::new("/a/c/d")), PathBuf::from("../c/d"));
