@@ -276,10 +276,7 @@ mod tests {
     #[test]
     fn split_rules_parse_and_explain_their_errors() {
         assert_eq!(SplitRule::parse("suite"), Ok(SplitRule::Suite));
-        assert_eq!(
-            SplitRule::parse("train=0.6,test_similar=0.2,test_novel=0.2"),
-            Ok(SplitRule::Shares { similar: 0.2, novel: 0.2 })
-        );
+        assert_eq!(SplitRule::parse("train=0.6,test_similar=0.2,test_novel=0.2"), Ok(SplitRule::Shares { similar: 0.2, novel: 0.2 }));
         assert!(SplitRule::parse("train=0.5").unwrap_err().contains("sum to 1"));
         assert!(SplitRule::parse("test=1").unwrap_err().contains("test_novel"));
         assert!(SplitRule::parse("train=x").unwrap_err().contains("not a number"));

@@ -20,8 +20,8 @@ use super::shard::{copy_logs, ShardReport};
 use super::study::{RunMade, Study};
 use crate::error::{Error, Result};
 use crate::experiment::{
-    bench_summary, run_epoch_with, suite_scores, score_lab, score_sim, BenchSummary, EpochResult, FailedEpoch, LabStudy, LabTrial, LearnerScore,
-    Protocol, SimStudy, Task, TaskStudy,
+    bench_summary, run_epoch_with, score_lab, score_sim, suite_scores, BenchSummary, EpochResult, FailedEpoch, LabStudy, LabTrial,
+    LearnerScore, Protocol, SimStudy, Task, TaskStudy,
 };
 use crate::learn::{HostSettings, LearnerSpec};
 use crate::objects::{LoadOptions, ObjectCatalog, ObjectSource, ObjectsDir, RandomBoxes, TableObject};
@@ -82,7 +82,11 @@ enum Kind {
         /// The epochs' objects (the random boxes, or a suite's objects: loaded only to run jobs).
         objects: Arc<dyn ObjectSource>,
     },
-    Lab { study: LabStudy, oracle: Box<PhysicsOracle>, objects: Vec<TableObject> },
+    Lab {
+        study: LabStudy,
+        oracle: Box<PhysicsOracle>,
+        objects: Vec<TableObject>,
+    },
 }
 
 /// Everything a run of `task` needs before its jobs start.
@@ -265,13 +269,7 @@ fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Pla
                 _ if !load_objects && task.suite().is_some() => Arc::new(RandomBoxes::default()),
                 source => source?.expect("invariant: a simulation task has an object stream"),
             };
-            Kind::Sim {
-                protocol: study.protocol(),
-                study,
-                grader: oracle.build(),
-                physics: oracle.physics().map(Box::new),
-                objects,
-            }
+            Kind::Sim { protocol: study.protocol(), study, grader: oracle.build(), physics: oracle.physics().map(Box::new), objects }
         }
         (TaskStudy::Lab { scene, objects, study }, _) => Kind::Lab {
             study: study.clone(),
@@ -355,7 +353,9 @@ impl Kind {
     /// `oracle` (the task's, or it wrapped to record replays).
     fn run(&self, oracle: &dyn GraspOracle, learner: &LearnerSpec, e: u32, progress: &(dyn Fn() + Sync)) -> Result<JobOut> {
         match self {
-            Kind::Sim { protocol, objects, .. } => run_epoch_with(protocol, learner, e, oracle, objects.as_ref(), progress).map(JobOut::Sim),
+            Kind::Sim { protocol, objects, .. } => {
+                run_epoch_with(protocol, learner, e, oracle, objects.as_ref(), progress).map(JobOut::Sim)
+            }
             Kind::Lab { study, objects, .. } => {
                 let runs = study.runs as u32;
                 let object = objects.get((e / runs) as usize).ok_or_else(|| Error::InvalidParam {

@@ -23,7 +23,20 @@ fn a_task_made_from_a_folder_of_five_meshes_runs_through_bench_and_leaderboard()
     let task_file = root.join("tasks").join("my-task.json");
     std::fs::create_dir_all(task_file.parent().unwrap()).unwrap();
     let (objs, tf) = (root.join("objs"), task_file.to_str().unwrap().to_string());
-    let o = graspbench(&["task", "new", "--objects", objs.to_str().unwrap(), "--seed", "3", "--out", &tf, "--epochs", "2", "--interactions", "24"]);
+    let o = graspbench(&[
+        "task",
+        "new",
+        "--objects",
+        objs.to_str().unwrap(),
+        "--seed",
+        "3",
+        "--out",
+        &tf,
+        "--epochs",
+        "2",
+        "--interactions",
+        "24",
+    ]);
     assert!(o.status.success(), "{:?}", text(&o));
     let task: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&task_file).unwrap()).unwrap();
     let suite = &task["study"]["objects"];
@@ -34,7 +47,17 @@ fn a_task_made_from_a_folder_of_five_meshes_runs_through_bench_and_leaderboard()
 
     let run = root.join("run");
     let o = graspbench(&[
-        "bench", "--task-file", &tf, "--learner", "ie_id3", "--learner", "random", "--out", run.to_str().unwrap(), "--threads", "2",
+        "bench",
+        "--task-file",
+        &tf,
+        "--learner",
+        "ie_id3",
+        "--learner",
+        "random",
+        "--out",
+        run.to_str().unwrap(),
+        "--threads",
+        "2",
     ]);
     assert!(o.status.success(), "{:?}", text(&o));
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
