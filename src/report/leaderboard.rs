@@ -273,7 +273,8 @@ impl Leaderboard {
                 let _ = writeln!(out, "- `{}` {verdict} (paired 95% interval [{lo:+.3}, {hi:+.3}]).", r.learner);
             }
         }
-        out.push_str(&super::leaderboard_splits::markdown(&self.rows));
+        let suites: Vec<_> = self.rows.iter().filter_map(|r| r.suite.as_ref().map(|s| (r.learner.as_str(), s))).collect();
+        out.push_str(&super::leaderboard_splits::markdown(&suites));
         out.push_str(&aggregates::markdown(self));
         out
     }

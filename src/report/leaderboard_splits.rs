@@ -2,15 +2,14 @@
 //! its generalisation gap (`train` − `test_novel`, paired over epochs), and per object every
 //! learner's hit rate. Written only when the runs are of a suite task.
 
-use super::leaderboard::Row;
+use crate::experiment::SuiteScores;
 use crate::objects::suite::Split;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-/// The splits and objects tables of `rows` (empty when no row has suite scores).
-pub fn markdown(rows: &[Row]) -> String {
-    let suites: Vec<(&str, &crate::experiment::SuiteScores)> =
-        rows.iter().filter_map(|r| r.suite.as_ref().map(|s| (r.learner.as_str(), s))).collect();
+/// The splits and objects tables of the learners' suite scores, in rank order (empty when
+/// there are none).
+pub fn markdown(suites: &[(&str, &SuiteScores)]) -> String {
     if suites.is_empty() {
         return String::new();
     }
@@ -24,7 +23,7 @@ pub fn markdown(rows: &[Row]) -> String {
     out.push_str(" gap train − novel (95% CI) |\n|---|");
     out.push_str(&"---|".repeat(2 * Split::ALL.len() + 1));
     out.push('\n');
-    for (learner, suite) in &suites {
+    for (learner, suite) in suites {
         let _ = write!(out, "| `{learner}` |");
         for s in Split::ALL {
             match suite.splits.get(s.as_str()) {
@@ -43,12 +42,12 @@ pub fn markdown(rows: &[Row]) -> String {
         }
     }
     out.push('\n');
-    out.push_str(&objects_table(&suites));
+    out.push_str(&objects_table(suites));
     out
 }
 
 /// Per object (in split, then name order), every learner's pooled hit rate.
-fn objects_table(suites: &[(&str, &crate::experiment::SuiteScores)]) -> String {
+fn objects_table(suites: &[(&str, &SuiteScores)]) -> String {
     let mut objects: BTreeMap<(Split, &str), ()> = BTreeMap::new();
     for (_, s) in suites {
         for (name, o) in &s.objects {
