@@ -19,6 +19,7 @@ mod power;
 mod scan;
 mod scene;
 mod suite;
+mod task;
 mod tree;
 mod trial;
 
@@ -89,6 +90,8 @@ pub enum Command {
     Aggregate(aggregate::AggregateArgs),
     /// Offline datasets: export a run's logged trials as Parquet.
     Dataset(dataset::DatasetArgs),
+    /// Task files: make a versioned task of your own folder of objects (`task new`).
+    Task(task::TaskArgs),
 }
 
 /// Runs the parsed command.
@@ -117,5 +120,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Ope(args) => ope::ope(&args),
         Command::Aggregate(args) => aggregate::aggregate(&args),
         Command::Dataset(args) => dataset::dataset(&args),
+        Command::Task(args) => task::task(&args),
     }
 }
