@@ -17,6 +17,8 @@ mod physics_check;
 mod power;
 mod scan;
 mod scene;
+mod site;
+mod submit;
 mod suite;
 mod tree;
 mod trial;
@@ -86,6 +88,12 @@ pub enum Command {
     Ope(ope::OpeArgs),
     /// Aggregate learners across tasks (one run each): IQM, probability of improvement.
     Aggregate(aggregate::AggregateArgs),
+    /// Render the static leaderboard website of run folders (works from file://).
+    Site(site::SiteArgs),
+    /// Pack a benchmark run (summary, scores, manifest, trials, learners' identities) into one file.
+    Submit(submit::SubmitArgs),
+    /// Accept a submitted bundle only if a sample of its epochs re-runs here byte for byte.
+    Verify(submit::VerifyArgs),
 }
 
 /// Runs the parsed command.
@@ -113,5 +121,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Power(args) => power::power(&args),
         Command::Ope(args) => ope::ope(&args),
         Command::Aggregate(args) => aggregate::aggregate(&args),
+        Command::Site(args) => site::site(&args),
+        Command::Submit(args) => submit::submit(&args),
+        Command::Verify(args) => submit::verify_cmd(&args),
     }
 }

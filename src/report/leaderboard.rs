@@ -44,6 +44,9 @@ pub struct Row {
     /// IQM, bootstrap intervals, probabilities of improvement, detectable differences.
     #[serde(flatten)]
     pub aggregates: RowAggregates,
+    /// Whether every folder of the row carries the mark of an accepted `graspbench verify`
+    /// for its very `summary.json` ([`super::verified`]).
+    pub verified: bool,
     /// Per epoch, its hit rate (`None`: failed), for the aggregates and the profiles.
     #[serde(skip)]
     pub(crate) per_epoch: Vec<Option<f64>>,
@@ -178,6 +181,7 @@ fn rows_of(entries: &[Entry], epochs: usize) -> Vec<Row> {
                 normalized_note: normalized.err(),
                 versus_note: versus.err(),
                 aggregates: RowAggregates::default(),
+                verified: e.runs.iter().all(|d| super::verified::is_verified(d)),
                 per_epoch: score.per_epoch_hit_rate.clone(),
             }
         })

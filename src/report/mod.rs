@@ -33,6 +33,8 @@ mod redraw;
 pub mod replay_svg;
 pub mod replays;
 pub mod scan_figure;
+pub mod site;
+pub mod verified;
 pub mod sim_figures;
 pub mod text_table;
 pub mod trial_log;

@@ -245,7 +245,7 @@ fn bench_config(task: &Task, learners: &[LearnerSpec]) -> BenchConfig {
 }
 
 /// The run's configuration, its job list (learner-major) and how its jobs run.
-fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Plan> {
+pub(super) fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Plan> {
     check(task, learners)?;
     let config = bench_config(task, learners);
     let jobs: Vec<(usize, u32)> = (0..learners.len()).flat_map(|l| (0..task.epochs() as u32).map(move |e| (l, e))).collect();

@@ -13,6 +13,7 @@
 
 pub use bench::{merge_bench, run_bench, run_bench_shard, BenchOptions, BenchStudy};
 pub use build::Build;
+pub use bundle::{pack, write_bundle, BinaryId, Bundle, LearnerIdentity, BUNDLE_FILES, BUNDLE_FORMAT};
 pub use checkpoint::CheckpointDir;
 pub use crosscheck::{
     merge_crosscheck, run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, CrossCheckRunOutput, CrossCheckStudy, BANDS,
@@ -27,10 +28,12 @@ pub use runner::{merge_study, run_study, run_study_shard, RunPlace};
 pub use shard::{machine_type, shard_machines, shard_study, ShardReport};
 pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput, SimRunStudy};
 pub use study::{finished, RunMade, Study};
+pub use verify::{unpack, verify, Refusal, Verdict, Verification, VerifyOptions};
 pub use suite::{build_procedural_suite, ProceduralSuiteOptions, Rejected, SuiteBuild};
 
 mod bench;
 mod build;
+mod bundle;
 mod checkpoint;
 mod crosscheck;
 mod jobs;
@@ -44,6 +47,7 @@ mod shard;
 mod sim;
 mod study;
 mod suite;
+mod verify;
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};

@@ -26,3 +26,4 @@ mod shards;
 mod suites;
 mod trial;
 mod util;
+mod verify;

@@ -1,0 +1,85 @@
+//! The benchmark's static website (`graspbench site`): from run folders, an index of the
+//! tasks, per task its leaderboard, per learner its scores, curve, per-object results and
+//! failure modes, and per study run (`paper …`) its report's figures. Plain HTML files with
+//! relative links: they open from `file://` or any static host, read in full without
+//! JavaScript (the one script sorts tables), and every number is read from the runs' files.
+
+pub use html::{esc, slug};
+pub use model::{read_runs, SiteRuns, StudyRun, TaskRuns};
+
+mod html;
+mod index;
+mod learner_page;
+mod model;
+mod study_page;
+mod task_page;
+mod trials;
+
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// What [`build_site`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SiteReport {
+    /// The site's folder.
+    pub out: PathBuf,
+    /// The HTML pages written.
+    pub pages: usize,
+    /// Every file written, bytes in all.
+    pub bytes: u64,
+}
+
+/// Renders the site of `runs` (benchmark run folders, grouped by task definition, and study
+/// run folders) into `out`, replacing the files it writes there.
+pub fn build_site(runs: &[PathBuf], out: &Path) -> Result<SiteReport> {
+    let site = read_runs(runs)?;
+    let mut w = SiteWriter { out: out.to_path_buf(), pages: 0, bytes: 0 };
+    w.file("assets/site.css", html::CSS.as_bytes())?;
+    w.file("assets/sort.js", html::SORT_JS.as_bytes())?;
+    for task in &site.tasks {
+        task_page::write(&mut w, task)?;
+        for row in &task.board.rows {
+            learner_page::write(&mut w, task, row)?;
+        }
+    }
+    for study in &site.studies {
+        study_page::write(&mut w, study)?;
+    }
+    let index = index::page_of(&site);
+    w.page("index.html", &index)?;
+    Ok(SiteReport { out: out.to_path_buf(), pages: w.pages, bytes: w.bytes })
+}
+
+/// Writes the site's files under its folder, counting them.
+pub(crate) struct SiteWriter {
+    out: PathBuf,
+    pages: usize,
+    bytes: u64,
+}
+
+impl SiteWriter {
+    /// Writes `bytes` at `rel` (a `/`-separated path inside the site), atomically.
+    pub(crate) fn file(&mut self, rel: &str, bytes: &[u8]) -> Result<()> {
+        let path = self.out.join(rel);
+        let dir = path.parent().unwrap_or(&self.out);
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        crate::files::write_atomic(&path, bytes)?;
+        self.bytes += bytes.len() as u64;
+        Ok(())
+    }
+
+    /// Writes the HTML page `text` at `rel`.
+    pub(crate) fn page(&mut self, rel: &str, text: &str) -> Result<()> {
+        self.pages += 1;
+        self.file(rel, text.as_bytes())
+    }
+
+    /// Copies the file at `from` to `rel`.
+    pub(crate) fn copy(&mut self, from: &Path, rel: &str) -> Result<()> {
+        let bytes = std::fs::read(from).map_err(|e| Error::io(from, e))?;
+        self.file(rel, &bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests;
