@@ -2,7 +2,7 @@
 
 use anyhow::Result;
 use clap::Args;
-use graspbench::report::site::build_site;
+use graspbench::report::site::{build_site_with, SiteOptions};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -19,11 +19,21 @@ pub struct SiteArgs {
     /// The site's folder (created; the files it writes are replaced).
     #[arg(long, default_value = "site")]
     pub out: PathBuf,
+    /// A replay folder (a study's --replay-dir): an index and a page per trial, failures
+    /// first; repeat for several.
+    #[arg(long = "replays")]
+    pub replays: Vec<PathBuf>,
+    /// Rerun's web viewer to vendor into the site: the `rerun_notebook/static` folder of the
+    /// rerun-notebook wheel of the rerun-sdk release that wrote the recordings
+    /// (scripts/site fetches it); without it replays show their SVG strips.
+    #[arg(long)]
+    pub viewer: Option<PathBuf>,
 }
 
 pub(super) fn site(args: &SiteArgs) -> Result<()> {
     let start = Instant::now();
-    let report = build_site(&args.runs, &args.out)?;
+    let options = SiteOptions { replays: args.replays.clone(), viewer: args.viewer.clone() };
+    let report = build_site_with(&args.runs, &args.out, &options)?;
     println!(
         "wrote {} pages, {:.1} MB in all, into {} in {:.1} s; open {}",
         report.pages,

@@ -103,8 +103,8 @@ impl Bundle {
     /// Reads the bundle at `path`.
     pub fn read(path: &Path) -> Result<Bundle> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let bundle: Bundle =
-            serde_json::from_str(&text).map_err(|e| Error::Results { path: path.to_path_buf(), reason: format!("not a submission bundle: {e}") })?;
+        let bundle: Bundle = serde_json::from_str(&text)
+            .map_err(|e| Error::Results { path: path.to_path_buf(), reason: format!("not a submission bundle: {e}") })?;
         if bundle.format != BUNDLE_FORMAT {
             return Err(Error::Results {
                 path: path.to_path_buf(),

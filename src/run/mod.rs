@@ -28,8 +28,8 @@ pub use runner::{merge_study, run_study, run_study_shard, RunPlace};
 pub use shard::{machine_type, shard_machines, shard_study, ShardReport};
 pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput, SimRunStudy};
 pub use study::{finished, RunMade, Study};
-pub use verify::{unpack, verify, Refusal, Verdict, Verification, VerifyOptions};
 pub use suite::{build_procedural_suite, ProceduralSuiteOptions, Rejected, SuiteBuild};
+pub use verify::{unpack, verify, Refusal, Verdict, Verification, VerifyOptions};
 
 mod bench;
 mod build;

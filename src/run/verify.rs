@@ -68,7 +68,11 @@ pub fn verify(bundle: &Bundle, options: &VerifyOptions) -> Result<Verdict> {
         check_rows_cover(&rows, &summary)?;
         let picks = sample(&bundle.hash(), &bundle.learners, &summary, options.epochs_per_learner);
         rerun(&task, &bundle.learners, &picks, &rows, &summary)?;
-        Ok(Verification { bundle_hash: bundle.hash(), summary: summary.clone(), rerun: picks.iter().map(|(_, k, e)| (k.clone(), *e)).collect() })
+        Ok(Verification {
+            bundle_hash: bundle.hash(),
+            summary: summary.clone(),
+            rerun: picks.iter().map(|(_, k, e)| (k.clone(), *e)).collect(),
+        })
     };
     Ok(checks())
 }
@@ -91,11 +95,16 @@ fn check_build(manifest: &serde_json::Value, summary: &BenchSummary, verifier: &
     };
     match made.dirty {
         Some(false) => {}
-        Some(true) => return refuse(part, "the run was made by a dirty build (uncommitted source changes): its commit does not say what ran"),
+        Some(true) => {
+            return refuse(part, "the run was made by a dirty build (uncommitted source changes): its commit does not say what ran")
+        }
         None => return refuse(part, "the run was made by a build outside git: nothing says what ran"),
     }
     if verifier.dirty != Some(false) {
-        return refuse(part, "this graspbench is not a clean build of a commit, so it cannot vouch for a re-run; build it from a clean checkout");
+        return refuse(
+            part,
+            "this graspbench is not a clean build of a commit, so it cannot vouch for a re-run; build it from a clean checkout",
+        );
     }
     if (&made.crate_version, &made.commit) != (&verifier.crate_version, &verifier.commit) {
         return refuse(
@@ -156,7 +165,10 @@ fn check_learners(manifest: &serde_json::Value, ids: &[LearnerIdentity], summary
         }
         let here = LearnerIdentity::of(&id.key, &id.spec);
         if let Some((file, _)) = id.files.iter().find(|(f, h)| here.files.get(*f) != Some(*h)) {
-            return refuse(&format!("learner {}", id.key), format!("its file {file} is not the one submitted (its hash differs or it is missing)"));
+            return refuse(
+                &format!("learner {}", id.key),
+                format!("its file {file} is not the one submitted (its hash differs or it is missing)"),
+            );
         }
     }
     if summary.learners.len() != ids.len() {
@@ -183,7 +195,10 @@ fn check_scores(summary: &BenchSummary, epochs: usize) -> std::result::Result<()
         }
         let ci = mean_ci95(&done);
         if done.len() > 1 && !(close(ci[0], s.hit_rate_ci95[0]) && close(ci[1], s.hit_rate_ci95[1])) {
-            return refuse("summary.json", format!("learner `{key}`: interval {:?} is not that of its per-epoch hit rates, {ci:?}", s.hit_rate_ci95));
+            return refuse(
+                "summary.json",
+                format!("learner `{key}`: interval {:?} is not that of its per-epoch hit rates, {ci:?}", s.hit_rate_ci95),
+            );
         }
     }
     Ok(())
@@ -226,7 +241,9 @@ fn check_rows_cover(rows: &Rows, summary: &BenchSummary) -> std::result::Result<
             }
         }
     }
-    if let Some((k, e)) = rows.by_job.keys().find(|(k, e)| summary.learners.get(k).is_none_or(|s| *e as usize >= s.per_epoch_hit_rate.len())) {
+    if let Some((k, e)) =
+        rows.by_job.keys().find(|(k, e)| summary.learners.get(k).is_none_or(|s| *e as usize >= s.per_epoch_hit_rate.len()))
+    {
         return refuse("trials.csv", format!("trials of learner `{k}` epoch {e}, which the summary does not have"));
     }
     Ok(())
@@ -251,7 +268,13 @@ fn sample(hash: &str, ids: &[LearnerIdentity], summary: &BenchSummary, n: usize)
 }
 
 /// Re-runs the picked jobs and compares their trials and hit rates with the bundle's.
-fn rerun(task: &Task, ids: &[LearnerIdentity], picks: &[(usize, String, u32)], rows: &Rows, summary: &BenchSummary) -> std::result::Result<(), Refusal> {
+fn rerun(
+    task: &Task,
+    ids: &[LearnerIdentity],
+    picks: &[(usize, String, u32)],
+    rows: &Rows,
+    summary: &BenchSummary,
+) -> std::result::Result<(), Refusal> {
     let specs: Vec<crate::learn::LearnerSpec> = ids.iter().filter_map(|l| crate::learn::LearnerSpec::parse(&l.spec).ok()).collect();
     let plan = match super::bench::plan(task, &specs, true) {
         Ok(p) => p,
@@ -291,7 +314,11 @@ fn compare_rows(bundle: &Rows, fresh: &Rows, key: &str, e: u32) -> std::result::
         let show = |r: Option<&csv::StringRecord>| r.map_or_else(|| "nothing".to_string(), |r| r.iter().collect::<Vec<_>>().join(","));
         return refuse(
             "trials.csv",
-            format!("learner `{key}` epoch {e}, attempt {i}: the bundle has `{}`, the re-run gives `{}`", show(ours.get(i)), show(theirs.get(i))),
+            format!(
+                "learner `{key}` epoch {e}, attempt {i}: the bundle has `{}`, the re-run gives `{}`",
+                show(ours.get(i)),
+                show(theirs.get(i))
+            ),
         );
     }
     Ok(())

@@ -17,8 +17,19 @@ fn honest() -> (Bundle, BinaryId) {
         .get_or_init(|| {
             let out = temp_dir("verify-run");
             let o = graspbench(&[
-                "bench", "--task", "sim-kinematic-v1", "--epochs", "2", "--interactions", "30", "--learner", "ie_id3", "--learner", "random",
-                "--out", out.to_str().unwrap(),
+                "bench",
+                "--task",
+                "sim-kinematic-v1",
+                "--epochs",
+                "2",
+                "--interactions",
+                "30",
+                "--learner",
+                "ie_id3",
+                "--learner",
+                "random",
+                "--out",
+                out.to_str().unwrap(),
             ]);
             assert!(o.status.success(), "{:?}", text(&o));
             let mut bundle = pack(&out).unwrap();
@@ -148,7 +159,19 @@ fn submit_and_verify_through_the_binary_refuse_a_forged_build_with_exit_status_o
     assert!(err.contains("refused") && err.contains("manifest.json"), "{err}");
     let out = dir.join("bundle.json");
     let run = temp_dir("verify-cli-run");
-    let o = graspbench(&["bench", "--task", "sim-kinematic-v1", "--epochs", "1", "--interactions", "10", "--learner", "random", "--out", run.to_str().unwrap()]);
+    let o = graspbench(&[
+        "bench",
+        "--task",
+        "sim-kinematic-v1",
+        "--epochs",
+        "1",
+        "--interactions",
+        "10",
+        "--learner",
+        "random",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{:?}", text(&o));
     let o = graspbench(&["submit", run.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{:?}", text(&o));

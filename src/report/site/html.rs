@@ -59,7 +59,10 @@ pub fn page(title: &str, root: &str, crumbs: &[(&str, String)], body: &str) -> S
 /// A table: `caption`, the header cells, and rows of cells (HTML). Columns whose header is in
 /// `numeric` sort as numbers; every cell may carry a `data-sort` value through [`num_cell`].
 pub fn table(caption: &str, header: &[&str], rows: &[Vec<String>]) -> String {
-    let mut out = format!("<div class=\"scroll\"><table class=\"sortable\">\n<caption>{}</caption>\n<thead><tr>", esc(caption));
+    let mut out = format!(
+        "<div class=\"scroll\" tabindex=\"0\" role=\"region\" aria-label=\"{c}\"><table class=\"sortable\">\n<caption>{c}</caption>\n<thead><tr>",
+        c = esc(caption)
+    );
     for h in header {
         let _ = write!(out, "<th scope=\"col\">{}</th>", esc(h));
     }
@@ -108,6 +111,9 @@ header nav{font-size:.9rem;margin-top:1rem}\n\
 h1{font-size:1.6rem;overflow-wrap:anywhere}\n\
 h2{font-size:1.25rem;margin-top:2rem}\n\
 code{overflow-wrap:anywhere}\n\
+dl{display:grid;grid-template-columns:max-content minmax(0,1fr);gap:.2rem 1rem}\n\
+dt{font-weight:600}\n\
+dd{margin:0;overflow-wrap:anywhere}\n\
 .scroll{overflow-x:auto;max-width:100%}\n\
 table{border-collapse:collapse;margin:1rem 0;font-size:.9rem}\n\
 caption{text-align:left;font-weight:600;padding:.25rem 0}\n\

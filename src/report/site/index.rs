@@ -4,8 +4,8 @@
 use super::html::{cell, link_cell, num_cell, page, para, table};
 use super::model::{objects_phrase, SiteRuns};
 
-/// The index page.
-pub(crate) fn page_of(site: &SiteRuns) -> String {
+/// The index page. `replays`: per replay folder, its name, its index page and its trials.
+pub(crate) fn page_of(site: &SiteRuns, replays: &[(String, String, usize)]) -> String {
     let mut body = para(
         "graspbench benchmarks learners of grasping (IE-ID3 and its baselines, or any program speaking its protocol) \
          on versioned tasks in rapier3d physics. Each task below links to its leaderboard; each learner there to its scores.",
@@ -23,7 +23,10 @@ pub(crate) fn page_of(site: &SiteRuns) -> String {
                 format!("<td><code>{}</code></td>", super::esc(&t.board.task_hash[..12])),
                 num_cell(&ceiling.map_or_else(|| "not run".into(), |c| format!("{c:.3}")), ceiling),
                 cell(&objects_phrase(&t.task)),
-                num_cell(&best.map_or_else(|| "—".into(), |b| format!("{} ({:.3})", b.learner, b.mean_hit_rate)), best.map(|b| b.mean_hit_rate)),
+                num_cell(
+                    &best.map_or_else(|| "—".into(), |b| format!("{} ({:.3})", b.learner, b.mean_hit_rate)),
+                    best.map(|b| b.mean_hit_rate),
+                ),
                 num_cell(&t.board.rows.len().to_string(), Some(t.board.rows.len() as f64)),
             ]
         })
@@ -47,6 +50,12 @@ pub(crate) fn page_of(site: &SiteRuns) -> String {
             })
             .collect();
         body.push_str(&table("Study runs (the paper's studies)", &["run", "study", "figures"], &rows));
+    }
+    if !replays.is_empty() {
+        body.push_str("<h2>Replays</h2>\n");
+        let rows: Vec<Vec<String>> =
+            replays.iter().map(|(dir, page, n)| vec![link_cell(dir, page), num_cell(&n.to_string(), Some(*n as f64))]).collect();
+        body.push_str(&table("Recorded trials, failures first", &["replay folder", "trials"], &rows));
     }
     page("graspbench leaderboards", "", &[], &body)
 }

@@ -31,14 +31,17 @@ pub(crate) fn write(w: &mut SiteWriter, t: &TaskRuns, r: &LeaderboardRow) -> Res
         let rows: Vec<Vec<String>> = score
             .cumulative_successes
             .iter()
-            .map(|c| vec![num_cell(&c.interaction.to_string(), Some(c.interaction as f64)), num_cell(&format!("{:.2}", c.mean), Some(c.mean))])
+            .map(|c| {
+                vec![num_cell(&c.interaction.to_string(), Some(c.interaction as f64)), num_cell(&format!("{:.2}", c.mean), Some(c.mean))]
+            })
             .collect();
         body.push_str(&table("Cumulative successes at the task's checkpoints (mean over epochs)", &["interactions", "successes"], &rows));
         body.push_str("<h2>Hit rate per epoch</h2>\n");
         body.push_str(&epoch_svg(&score.per_epoch_hit_rate));
         if !score.failures.is_empty() {
             body.push_str("<h2>Failed epochs</h2>\n");
-            let rows: Vec<Vec<String>> = score.failures.iter().map(|f| vec![num_cell(&f.epoch.to_string(), Some(f.epoch as f64)), cell(&f.error)]).collect();
+            let rows: Vec<Vec<String>> =
+                score.failures.iter().map(|f| vec![num_cell(&f.epoch.to_string(), Some(f.epoch as f64)), cell(&f.error)]).collect();
             body.push_str(&table("Epochs that failed, with their reasons", &["epoch", "error"], &rows));
         }
     }

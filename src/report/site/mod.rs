@@ -6,11 +6,13 @@
 
 pub use html::{esc, slug};
 pub use model::{read_runs, SiteRuns, StudyRun, TaskRuns};
+pub use replays::{find_replays, Replay, VIEWER_FILES};
 
 mod html;
 mod index;
 mod learner_page;
 mod model;
+mod replays;
 mod study_page;
 mod task_page;
 mod trials;
@@ -29,13 +31,32 @@ pub struct SiteReport {
     pub bytes: u64,
 }
 
+/// What goes into the site beside the runs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SiteOptions {
+    /// Replay folders (a study's `--replay-dir`), each with an index page and a page per trial.
+    pub replays: Vec<PathBuf>,
+    /// The folder holding Rerun's web viewer ([`VIEWER_FILES`], the `static/` folder of the
+    /// `rerun-notebook` wheel of the release that wrote the recordings), vendored into the
+    /// site; without it the replays show their SVG strips only.
+    pub viewer: Option<PathBuf>,
+}
+
 /// Renders the site of `runs` (benchmark run folders, grouped by task definition, and study
 /// run folders) into `out`, replacing the files it writes there.
 pub fn build_site(runs: &[PathBuf], out: &Path) -> Result<SiteReport> {
+    build_site_with(runs, out, &SiteOptions::default())
+}
+
+/// [`build_site`] with replays and the viewer.
+pub fn build_site_with(runs: &[PathBuf], out: &Path, options: &SiteOptions) -> Result<SiteReport> {
     let site = read_runs(runs)?;
     let mut w = SiteWriter { out: out.to_path_buf(), pages: 0, bytes: 0 };
     w.file("assets/site.css", html::CSS.as_bytes())?;
     w.file("assets/sort.js", html::SORT_JS.as_bytes())?;
+    if let Some(viewer) = &options.viewer {
+        replays::vendor_viewer(&mut w, viewer)?;
+    }
     for task in &site.tasks {
         task_page::write(&mut w, task)?;
         for row in &task.board.rows {
@@ -45,7 +66,12 @@ pub fn build_site(runs: &[PathBuf], out: &Path) -> Result<SiteReport> {
     for study in &site.studies {
         study_page::write(&mut w, study)?;
     }
-    let index = index::page_of(&site);
+    let mut replay_index = Vec::new();
+    for (n, dir) in options.replays.iter().enumerate() {
+        let (page, count) = replays::write(&mut w, n, dir, options.viewer.is_some())?;
+        replay_index.push((dir.display().to_string(), page, count));
+    }
+    let index = index::page_of(&site, &replay_index);
     w.page("index.html", &index)?;
     Ok(SiteReport { out: out.to_path_buf(), pages: w.pages, bytes: w.bytes })
 }

@@ -109,13 +109,14 @@ fn study_run(dir: &Path) -> Result<StudyRun> {
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     let manifest: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| Error::Results { path: path.clone(), reason: format!("not JSON: {e}") })?;
-    let study = manifest.get("study").and_then(|s| s.as_str()).ok_or_else(|| Error::Results {
-        path: path.clone(),
-        reason: "no `study` field: not a run folder's manifest".into(),
-    })?;
-    let command = manifest.get("command").and_then(|c| c.as_array()).map_or_else(Vec::new, |c| {
-        c.iter().filter_map(|w| w.as_str().map(String::from)).collect()
-    });
+    let study = manifest
+        .get("study")
+        .and_then(|s| s.as_str())
+        .ok_or_else(|| Error::Results { path: path.clone(), reason: "no `study` field: not a run folder's manifest".into() })?;
+    let command = manifest
+        .get("command")
+        .and_then(|c| c.as_array())
+        .map_or_else(Vec::new, |c| c.iter().filter_map(|w| w.as_str().map(String::from)).collect());
     let mut figures: Vec<String> = std::fs::read_dir(dir)
         .map_err(|e| Error::io(dir, e))?
         .flatten()

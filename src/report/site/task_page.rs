@@ -62,13 +62,23 @@ fn ranking(t: &TaskRuns) -> String {
     let rows: Vec<Vec<String>> = t.board.rows.iter().enumerate().map(|(i, r)| ranking_row(t, i, r)).collect();
     table(
         "Learners ranked by mean hit rate (sort by any column)",
-        &["rank", "learner", "mean hit rate (95% CI)", "normalised", "− IE-ID3 (paired 95% CI)", "IQM (95% CI)", "failed epochs", "verified"],
+        &[
+            "rank",
+            "learner",
+            "mean hit rate (95% CI)",
+            "normalised",
+            "− IE-ID3 (paired 95% CI)",
+            "IQM (95% CI)",
+            "failed epochs",
+            "verified",
+        ],
         &rows,
     )
 }
 
 fn ranking_row(t: &TaskRuns, i: usize, r: &LeaderboardRow) -> Vec<String> {
-    let normalized = r.normalized_score.map_or_else(|| format!("— ({})", r.normalized_note.as_deref().unwrap_or("not computed")), |v| format!("{v:.3}"));
+    let normalized =
+        r.normalized_score.map_or_else(|| format!("— ({})", r.normalized_note.as_deref().unwrap_or("not computed")), |v| format!("{v:.3}"));
     let (versus, d) = interval(r.versus_ie_id3, &r.versus_note);
     let a = &r.aggregates;
     let iqm = if r.failed() { "—".to_string() } else { format!("{:.3} [{:.3}, {:.3}]", a.iqm, a.iqm_ci95[0], a.iqm_ci95[1]) };

@@ -1,0 +1,147 @@
+"""The reference site in a real browser: Debian's Chromium driven by Playwright (pointed at
+the system browser: Playwright's own download is not used). The site is built by the
+graspbench binary from the committed results, with two recorded physics trials; every page
+is opened from file:// with no console error, every link and image resolves, a table sorts,
+no page scrolls sideways at 390 px, axe-core finds no serious or critical violation, and a
+replay opens (Rerun's viewer over HTTP where scripts/site's cache holds it, else its SVG
+strip). Skipped, with the reason, only when Chromium is not installed.
+
+Screenshots of the index, a leaderboard and a replay are written to $GRASPBENCH_SCREENSHOTS
+when it is set (docs/site/ holds the committed ones)."""
+
+import functools
+import http.server
+import os
+import shutil
+import subprocess
+import sys
+import threading
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+        "--disable-sync", "--no-first-run"]
+AXE = ROOT / "target" / "site-tools" / "node_modules" / "axe-core" / "axe.min.js"
+VIEWER = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "graspbench" / "rerun-notebook-0.36.3" / "rerun_notebook" / "static"
+RUNS = ["results/bench/sim-kinematic-v1", "results/bench/sim-physics-v1", "results/reference/sim", "results/reference/sim-physics",
+        "results/reference/lab", "results/reference/perception"]
+
+pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt-get install -y chromium): the site's browser test is skipped")
+
+
+def _binary():
+    given = os.environ.get("GRASPBENCH_BIN")
+    candidates = [Path(given)] if given else [ROOT / "target" / p / "graspbench" for p in ("debug", "release")]
+    found = [c for c in candidates if c.is_file()]
+    assert found, "no graspbench binary: run `cargo build` or set GRASPBENCH_BIN"
+    return str(max(found, key=lambda p: p.stat().st_mtime))
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("site")
+    replays = tmp / "replays"
+    fmt = "rrd" if subprocess.run([sys.executable, "-c", "import rerun"]).returncode == 0 else "json"
+    env = dict(os.environ, GRASPBENCH_PYTHON=sys.executable)
+    subprocess.run([_binary(), "bench", "--task", "sim-physics-v1", "--epochs", "1", "--interactions", "1", "--learner", "random",
+                    "--out", str(tmp / "run"), "--replay-dir", str(replays), "--replay-first", "2", "--replay-format", fmt],
+                   check=True, cwd=ROOT, env=env, capture_output=True)
+    viewer = ["--viewer", str(VIEWER)] if (VIEWER / "widget.js").exists() else []
+    out = tmp / "site"
+    subprocess.run([_binary(), "site", *RUNS, "--replays", str(replays), *viewer, "--out", str(out)], check=True, cwd=ROOT,
+                   capture_output=True)
+    return out
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+def _open(browser, url, width=1200):
+    page = browser.new_page(viewport={"width": width, "height": 800})
+    errors = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(url)
+    page.wait_for_load_state("load")
+    return page, errors
+
+
+def _shot(page, name):
+    where = os.environ.get("GRASPBENCH_SCREENSHOTS")
+    if where:
+        Path(where).mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(Path(where) / name))
+
+
+def test_every_page_loads_without_errors_links_resolve_and_fits_390_px(site, browser):
+    pages = sorted(site.rglob("*.html"))
+    assert len(pages) > 15
+    for path in pages:
+        page, errors = _open(browser, path.as_uri(), width=390)
+        assert errors == [], f"{path}: {errors}"
+        urls = page.eval_on_selector_all("a[href], img[src], link[href], script[src]", "els => els.map(e => e.href || e.src)")
+        for url in urls:
+            parsed = urlparse(url)
+            assert parsed.scheme == "file", f"{path} links outside the site: {url}"
+            assert Path(unquote(parsed.path)).exists(), f"{path}: {url} does not resolve"
+        wide = page.evaluate("document.documentElement.scrollWidth - window.innerWidth")
+        assert wide <= 0, f"{path} scrolls sideways by {wide} px at 390 px"
+        page.close()
+
+
+def test_a_leaderboard_sorts_by_a_column(site, browser):
+    board = next(site.glob("tasks/sim-kinematic-v1-*.html"))
+    page, errors = _open(browser, board.as_uri())
+    ranks = lambda: page.eval_on_selector_all("table.sortable >> nth=0 >> tbody tr td:first-child", "t => t.map(c => c.textContent)")
+    assert ranks()[:3] == ["1", "2", "3"]
+    page.click("table.sortable >> nth=0 >> thead th:nth-child(3) button")
+    assert page.get_attribute("table.sortable >> nth=0 >> thead th:nth-child(3)", "aria-sort") == "ascending"
+    assert ranks()[0] != "1", "the worst learner first after sorting by mean hit rate, ascending"
+    assert errors == []
+    _shot(page, "leaderboard.png")
+    index, _ = _open(browser, (site / "index.html").as_uri())
+    _shot(index, "index.png")
+
+
+def test_axe_finds_no_serious_violation(site, browser):
+    assert AXE.exists(), f"axe-core is missing at {AXE}: scripts/test installs it (npm install --prefix target/site-tools axe-core)"
+    for path in sorted(site.rglob("*.html")):
+        page, _ = _open(browser, path.as_uri())
+        page.add_script_tag(path=str(AXE))
+        bad = page.evaluate("axe.run().then(r => r.violations.filter(v => ['serious', 'critical'].includes(v.impact))"
+                            ".map(v => v.id + ': ' + v.nodes.map(n => n.target.join(' ')).join(', ')))")
+        assert bad == [], f"{path}: {bad}"
+        page.close()
+
+
+def test_a_replay_opens_and_shows_its_first_frame(site, browser):
+    trials = sorted((site / "replays" / "0").glob("*.html"))
+    trial = next(p for p in trials if p.name != "index.html")
+    if (site / "assets" / "rerun" / "widget.js").exists() and list(trial.parent.glob("*.rrd")):
+        handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(site))
+        server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+        threading.Thread(target=server.serve_forever, daemon=True).start()
+        try:
+            url = f"http://127.0.0.1:{server.server_port}/{trial.relative_to(site).as_posix()}"
+            page, errors = _open(browser, url)
+            page.wait_for_selector("#viewer canvas", timeout=60_000)
+            page.wait_for_timeout(5_000)
+            _shot(page, "replay.png")
+            assert errors == [], errors
+        finally:
+            server.shutdown()
+    else:
+        page, errors = _open(browser, trial.as_uri())
+        assert page.evaluate("[...document.images].every(i => i.complete && i.naturalWidth > 0)")
+        assert errors == []
+        _shot(page, "replay.png")
