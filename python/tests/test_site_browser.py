@@ -128,16 +128,34 @@ def test_a_replay_opens_and_shows_its_first_frame(site, browser):
     trials = sorted((site / "replays" / "0").glob("*.html"))
     trial = next(p for p in trials if p.name != "index.html")
     if (site / "assets" / "rerun" / "widget.js").exists() and list(trial.parent.glob("*.rrd")):
-        handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(site))
+        class Quiet(http.server.SimpleHTTPRequestHandler):
+            def log_message(self, *args):
+                pass
+
+        handler = functools.partial(Quiet, directory=str(site))
         server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
         threading.Thread(target=server.serve_forever, daemon=True).start()
         try:
             url = f"http://127.0.0.1:{server.server_port}/{trial.relative_to(site).as_posix()}"
-            page, errors = _open(browser, url)
-            page.wait_for_selector("#viewer canvas", timeout=60_000)
-            page.wait_for_timeout(5_000)
-            _shot(page, "replay.png")
+            loaded = []
+            page = browser.new_page(viewport={"width": 1000, "height": 800})
+            errors = []
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.on("response", lambda r: loaded.append(r.status) if r.url.endswith(".rrd") else None)
+            page.goto(url)
+            page.wait_for_selector("#viewer canvas", timeout=120_000)
+            page.wait_for_function("() => document.querySelector('#viewer canvas').width > 0", timeout=120_000)
+            for _ in range(120):
+                if loaded:
+                    break
+                page.wait_for_timeout(1_000)
+            assert loaded == [200], "the viewer fetched the trial's recording"
+            page.wait_for_timeout(10_000)
             assert errors == [], errors
+            # A software-rendered viewer on a loaded machine can take long to paint.
+            if os.environ.get("GRASPBENCH_SCREENSHOTS"):
+                page.screenshot(path=str(Path(os.environ["GRASPBENCH_SCREENSHOTS"]) / "replay.png"), timeout=180_000)
         finally:
             server.shutdown()
     else:

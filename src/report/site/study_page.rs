@@ -15,9 +15,9 @@ pub(crate) fn write(w: &mut SiteWriter, s: &StudyRun) -> Result<()> {
     for name in &s.figures {
         w.copy(&s.dir.join(name), &format!("studies/{stem}/{name}"))?;
         let what = name.trim_end_matches(".svg").replace('_', " ");
-        let _ = write!(
+        let _ = writeln!(
             body,
-            "<figure><img src=\"{s}/{n}\" alt=\"Figure {a}\"><figcaption>{a}</figcaption></figure>\n",
+            "<figure><img src=\"{s}/{n}\" alt=\"Figure {a}\"><figcaption>{a}</figcaption></figure>",
             s = esc(&stem),
             n = esc(name),
             a = esc(&what)

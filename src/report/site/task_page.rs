@@ -38,10 +38,10 @@ pub(crate) fn write(w: &mut SiteWriter, t: &TaskRuns) -> Result<()> {
 fn definition(t: &TaskRuns) -> String {
     let mut out = para(&t.task.description);
     let runs: Vec<String> = t.runs.iter().map(|r| format!("<code>{}</code>", esc(&r.display().to_string()))).collect();
-    let _ = write!(
+    let _ = writeln!(
         out,
         "<dl><dt>definition hash</dt><dd><code>{}</code></dd><dt>size</dt><dd>{}</dd><dt>seed</dt><dd>{}</dd>\
-         <dt>objects</dt><dd>{}</dd><dt>runs</dt><dd>{}</dd></dl>\n",
+         <dt>objects</dt><dd>{}</dd><dt>runs</dt><dd>{}</dd></dl>",
         esc(&t.board.task_hash),
         esc(&t.task.size_phrase()),
         t.task.seed(),
