@@ -91,6 +91,8 @@ def test_every_page_loads_without_errors_links_resolve_and_fits_390_px(site, bro
         assert errors == [], f"{path}: {errors}"
         urls = page.eval_on_selector_all("a[href], img[src], link[href], script[src]", "els => els.map(e => e.href || e.src)")
         for url in urls:
+            if url == "data:,":  # the empty icon, so that browsers ask for no favicon.ico
+                continue
             parsed = urlparse(url)
             assert parsed.scheme == "file", f"{path} links outside the site: {url}"
             assert Path(unquote(parsed.path)).exists(), f"{path}: {url} does not resolve"

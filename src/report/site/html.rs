@@ -47,7 +47,7 @@ pub fn page(title: &str, root: &str, crumbs: &[(&str, String)], body: &str) -> S
     format!(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
-         <title>{t} · graspbench</title>\n<link rel=\"stylesheet\" href=\"{root}assets/site.css\">\n\
+         <title>{t} · graspbench</title>\n<link rel=\"icon\" href=\"data:,\">\n<link rel=\"stylesheet\" href=\"{root}assets/site.css\">\n\
          <script src=\"{root}assets/sort.js\" defer></script>\n</head>\n<body>\n\
          <header><nav aria-label=\"breadcrumb\">{nav}</nav><h1>{t}</h1></header>\n<main>\n{body}</main>\n\
          <footer><p>Made by <code>graspbench site</code> from run folders; every number is read from their files.</p></footer>\n\

@@ -34,7 +34,7 @@ fn the_site_of_the_committed_runs_has_every_page_and_every_link_resolves() {
         }
         let html = std::fs::read_to_string(&page).unwrap();
         assert!(html.starts_with("<!DOCTYPE html>"), "{}", page.display());
-        for link in links(&html) {
+        for link in links(&html).into_iter().filter(|l| l != "data:,") {
             assert!(!link.starts_with("http") && !link.starts_with('/'), "{link} in {}", page.display());
             let target = page.parent().unwrap().join(&link);
             assert!(target.exists(), "{link} in {} resolves to nothing", page.display());
