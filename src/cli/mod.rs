@@ -18,6 +18,8 @@ mod physics_check;
 mod power;
 mod scan;
 mod scene;
+mod site;
+mod submit;
 mod suite;
 mod task;
 mod tree;
@@ -92,6 +94,12 @@ pub enum Command {
     Dataset(dataset::DatasetArgs),
     /// Task files: make a versioned task of your own folder of objects (`task new`).
     Task(task::TaskArgs),
+    /// Render the static leaderboard website of run folders (works from file://).
+    Site(site::SiteArgs),
+    /// Pack a benchmark run (summary, scores, manifest, trials, learners' identities) into one file.
+    Submit(submit::SubmitArgs),
+    /// Accept a submitted bundle only if a sample of its epochs re-runs here byte for byte.
+    Verify(submit::VerifyArgs),
 }
 
 /// Runs the parsed command.
@@ -121,5 +129,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Aggregate(args) => aggregate::aggregate(&args),
         Command::Dataset(args) => dataset::dataset(&args),
         Command::Task(args) => task::task(&args),
+        Command::Site(args) => site::site(&args),
+        Command::Submit(args) => submit::submit(&args),
+        Command::Verify(args) => submit::verify_cmd(&args),
     }
 }

@@ -36,6 +36,8 @@ pub mod replay_svg;
 pub mod replays;
 pub mod scan_figure;
 pub mod sim_figures;
+pub mod site;
 pub mod text_table;
 pub mod trial_log;
+pub mod verified;
 pub mod wording;

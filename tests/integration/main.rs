@@ -27,3 +27,4 @@ mod suites;
 mod task_files;
 mod trial;
 mod util;
+mod verify;
