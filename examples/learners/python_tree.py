@@ -29,7 +29,8 @@ class Learner:
         self.high = hello["action_high"]
         dims = len(self.low)
         self.bins = [BINS[min(i, len(BINS) - 1)] for i in range(dims)]
-        self.rng = random.Random(hello["seed"] * 1_000_003 + hello["epoch"])
+        # Protocol 2 sends an opaque per-epoch nonce (the seed and epoch only when not isolated).
+        self.rng = random.Random(hello["nonce"])
         self.data = []  # (percept, cell, success)
 
     def n_cells(self):

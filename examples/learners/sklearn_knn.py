@@ -25,8 +25,9 @@ class KnnUcb:
 
     name = "sklearn_knn"
 
-    def __init__(self, seed, epoch, action_low, action_high, k=7, candidates=64, bonus=1.0, **_hello):
-        self.rng = np.random.default_rng([seed, epoch])
+    def __init__(self, nonce, action_low, action_high, k=7, candidates=64, bonus=1.0, **_hello):
+        # The epoch's opaque nonce (protocol 2; the Python API passes the same number).
+        self.rng = np.random.default_rng(nonce)
         self.low, self.high = np.array(action_low, float), np.array(action_high, float)
         self.k, self.candidates, self.bonus = k, candidates, bonus
         self.x, self.y = [], []
@@ -71,7 +72,7 @@ def serve():
         msg = json.loads(line)
         op = msg["op"]
         if op == "hello":
-            learner = KnnUcb(msg["seed"], msg["epoch"], msg["action_low"], msg["action_high"])
+            learner = KnnUcb(msg["nonce"], msg["action_low"], msg["action_high"])
             answer = {"name": KnnUcb.name}
         elif op == "select":
             answer = {"action": learner.select(msg["percept"], msg["role"])}

@@ -99,6 +99,7 @@ pub fn bench(
         learner_threads: (learner_threads > 0).then_some(learner_threads),
         resume: false,
         replays: None,
+        learner_isolation: graspbench::learn::Isolation::Sandboxed,
     };
     let summary = py.detach(|| guard(|| run_bench(&task, &specs, &options, &|| {}).map_err(to_py)))?;
     to_dict(py, &summary)

@@ -35,13 +35,14 @@ fn raised(op: &str, e: PyErr) -> LearnerError {
 }
 
 impl PyLearner {
-    /// Calls `factory(seed=…, epoch=…, task=…, percept_names=…, action_names=…,
+    /// Calls `factory(seed=…, nonce=…, epoch=…, task=…, percept_names=…, action_names=…,
     /// action_low=…, action_high=…)` and reads the learner's name and schedule.
     fn build(factory: &Py<PyAny>, ctx: &LearnerContext) -> Result<PyLearner, LearnerError> {
         Python::attach(|py| {
             let hello = || -> PyResult<Bound<'_, PyDict>> {
                 let kw = PyDict::new(py);
                 kw.set_item("seed", ctx.seed)?;
+                kw.set_item("nonce", ctx.nonce)?;
                 kw.set_item("epoch", ctx.epoch)?;
                 kw.set_item("task", ctx.task)?;
                 kw.set_item("percept_names", ctx.percept_names.to_vec())?;

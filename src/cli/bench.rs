@@ -6,7 +6,7 @@ use super::output::{finish_shard, first_failure, print_bench_summary, print_repl
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use graspbench::bench::{leaderboard, run_bench, write_leaderboard, BenchOptions, Task};
-use graspbench::learn::{LearnerContext, LearnerParams, LearnerSpec};
+use graspbench::learn::{Isolation, LearnerContext, LearnerParams, LearnerSpec};
 use graspbench::oracle::GraspOracle;
 use graspbench::run::run_bench_shard;
 use std::path::PathBuf;
@@ -48,12 +48,27 @@ pub struct BenchArgs {
     /// them (epochs already run in parallel, a child each); 0 leaves its environment as it is.
     #[arg(long, default_value_t = 1)]
     pub learner_threads: u32,
+    /// How exec: learners are isolated: `sandboxed` (a fresh empty working folder, a minimal
+    /// environment, Landlock rules where the kernel has them; hello carries a nonce, not the
+    /// seed) or `none` (a development aid: the child inherits everything and hello carries the
+    /// seed and the epoch; the leaderboard marks such a run). See docs/PROTOCOL.md.
+    #[arg(long, value_enum, default_value = "sandboxed")]
+    pub learner_isolation: IsolationArg,
     /// --shard I/N, --resume, --replay-dir and its selection (physics tasks).
     #[command(flatten)]
     pub flags: StudyFlags,
     /// Print the tasks and the built-in learners, and exit.
     #[arg(long)]
     pub list: bool,
+}
+
+/// `--learner-isolation`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum IsolationArg {
+    /// Fresh folder, minimal environment, Landlock where available, a nonce in hello.
+    Sandboxed,
+    /// Nothing isolated; hello carries the seed and the epoch (development only).
+    None,
 }
 
 /// `graspbench leaderboard`.
@@ -96,6 +111,10 @@ pub(super) fn bench(args: &BenchArgs) -> Result<()> {
         learner_threads: (args.learner_threads > 0).then_some(args.learner_threads),
         resume: args.flags.resume,
         replays: args.flags.replays.options(),
+        learner_isolation: match args.learner_isolation {
+            IsolationArg::Sandboxed => Isolation::Sandboxed,
+            IsolationArg::None => Isolation::None,
+        },
     };
     let bar = progress_bar((task.epochs() * task.interactions() * learners.len()) as u64, "benchmark", "interactions");
     if let Some(shard) = args.flags.shard {
@@ -133,7 +152,7 @@ pub(super) fn named_learners(
     }
     let oracle = oracle();
     let (names, space, params) = (oracle.percept_names(), oracle.action_space(), LearnerParams::default());
-    let ctx = LearnerContext { percept_names: &names, space: &space, seed, epoch: 0, task, params: &params, success_rule: None };
+    let ctx = LearnerContext { percept_names: &names, space: &space, seed, nonce: graspbench::learn::epoch_nonce(seed, 0), epoch: 0, task, params: &params, success_rule: None };
     Ok(LearnerSpec::named_by_learners(specs, &ctx)?)
 }
 

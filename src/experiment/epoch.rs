@@ -29,6 +29,10 @@ pub struct Protocol {
     pub independent_test: bool,
     /// The learners' settings.
     pub learner_params: LearnerParams,
+    /// The schedule every learner plays, where the task fixes it ([`super::TaskRules`]);
+    /// `None`: each learner's own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<Vec<Role>>,
 }
 
 impl Protocol {
@@ -186,6 +190,7 @@ pub fn run_epoch_with(
         percept_names: &percept_names,
         space: &space,
         seed: protocol.seed,
+        nonce: crate::learn::epoch_nonce(protocol.seed, epoch),
         epoch,
         task: kind.settings().task.as_deref(),
         params: &protocol.learner_params,
@@ -193,7 +198,7 @@ pub fn run_epoch_with(
     };
     let mut learner = kind.build(&context).map_err(fail)?;
     let mut rng = Streams::new(protocol.seed, epoch);
-    let schedule = learner.schedule().to_vec();
+    let schedule = protocol.schedule.clone().unwrap_or_else(|| learner.schedule().to_vec());
     let n = protocol.interactions;
     let mut out = EpochResult {
         learner: kind.clone(),

@@ -18,6 +18,7 @@ fn protocol(interactions: usize, classification_probe: bool) -> Protocol {
         successes_to_retire: 5,
         classification_probe,
         independent_test: false,
+        schedule: None,
         learner_params: LearnerParams::default(),
     }
 }

@@ -210,6 +210,7 @@ impl LabStudy {
             successes_to_retire: usize::MAX,
             classification_probe: false,
             independent_test: false,
+            schedule: None,
             learner_params: self.learner_params,
         }
     }

@@ -16,12 +16,13 @@ pub use perception::{
     scan_once, summarize_object, summarize_perception, PerceptionObjectSummary, PerceptionScan, PerceptionStudy, PerceptionSummary,
 };
 pub use physics_check::{Criterion, PhysicsCheck, PhysicsCheckConfig};
-pub use score::{bench_summary, score_lab, score_sim, BenchSummary, Checkpoint, FailedEpoch, LearnerScore};
+pub use score::{bench_summary, counted, score_lab, score_sim, BenchSummary, Checkpoint, FailedEpoch, LearnerScore};
 pub use session::{Episode, GraspSession};
 pub use sim::{SimStudy, RANDOM_BOXES_LABEL};
 pub use sim_summary::{summarize, ClassificationComparison, LearnerSummary, SimSummary};
 pub use stream::{ObjectStream, Retirement};
 pub use task::{Task, TaskProtocol, TaskStudy};
+pub use task_rules::TaskRules;
 
 mod crosscheck;
 pub mod difficulty;
@@ -43,6 +44,7 @@ mod sim;
 mod sim_summary;
 mod stream;
 mod task;
+mod task_rules;
 
 /// Whether a summary's `merged_shards` says the run was not a merge (0: run in one process),
 /// so that the field is written only for merged runs (sim, lab and bench summaries).

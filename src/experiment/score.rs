@@ -1,6 +1,13 @@
 //! The benchmark's canonical scores: per learner, the mean hit rate with a 95% interval over
 //! epochs, cumulative successes at the task's checkpoints, the normalised score and the
 //! epochs that failed. Computed from results only; the run layer writes them.
+//!
+//! **A failed epoch counts.** Every interaction of an epoch that failed (the learner
+//! crashed, hung, lied or exited) scores as a failure: the epoch's hit rate is 0 in the mean,
+//! its interval, the cumulative successes, the paired differences and the aggregates. A
+//! failed job keeps no results, so the interactions it completed before failing are not
+//! credited either: failing never raises a score (at best it leaves it where finishing the
+//! epoch with nothing but failures would have).
 
 use super::{mean_ci95, summarize, EpochResult, LabTrial, SimStudy, Task};
 use crate::learn::LearnerSpec;
@@ -41,7 +48,8 @@ pub struct LearnerScore {
     pub failed_epochs: usize,
     /// Why they failed.
     pub failures: Vec<FailedEpoch>,
-    /// Per epoch, its mean hit rate (`null` where it failed): what paired intervals use.
+    /// Per epoch, its mean hit rate (`null` where it failed; a failed epoch scores 0, see
+    /// [`LearnerScore::counted_hit_rates`]): what paired intervals use.
     pub per_epoch_hit_rate: Vec<Option<f64>>,
     /// The interquartile mean of the completed epochs' hit rates (rliable's IQM; absent in
     /// summaries written before it was computed).
@@ -85,6 +93,21 @@ pub struct BenchSummary {
     /// `attempts_per_s` is per second of that sum, whatever ran side by side.
     #[serde(default, skip_serializing_if = "super::run_in_one_process")]
     pub merged_shards: usize,
+    /// Which isolation held for the run's `exec:` learners (absent without one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub isolation: Option<crate::learn::IsolationReport>,
+}
+
+impl LearnerScore {
+    /// Per epoch, the hit rate that counts: a failed epoch's is 0 (every interaction a failure).
+    pub fn counted_hit_rates(&self) -> Vec<f64> {
+        counted(&self.per_epoch_hit_rate)
+    }
+}
+
+/// `per_epoch` with every failed epoch (`None`) scored 0.
+pub fn counted(per_epoch: &[Option<f64>]) -> Vec<f64> {
+    per_epoch.iter().map(|h| h.unwrap_or(0.0)).collect()
 }
 
 impl BenchSummary {
@@ -145,15 +168,23 @@ pub fn score_lab(
     scores
 }
 
+/// One learner's score from the mean and curve of its completed epochs; where an epoch
+/// failed, every number is over all epochs with the failed ones scored 0 (the module's rule).
 fn learner_score(mean: f64, curve: &[f64], checkpoints: &[usize], per_epoch: Vec<Option<f64>>, failed: Vec<FailedEpoch>) -> LearnerScore {
-    let completed: Vec<f64> = per_epoch.iter().flatten().copied().collect();
+    let completed = per_epoch.iter().flatten().count();
+    let (mean, scores, scale) = if completed == per_epoch.len() {
+        (mean, per_epoch.iter().flatten().copied().collect(), 1.0)
+    } else {
+        let all = counted(&per_epoch);
+        (all.iter().sum::<f64>() / all.len().max(1) as f64, all, completed as f64 / per_epoch.len() as f64)
+    };
     LearnerScore {
         mean_hit_rate: mean,
-        hit_rate_ci95: mean_ci95(&completed),
+        hit_rate_ci95: mean_ci95(&scores),
         cumulative_successes: checkpoints
             .iter()
             .filter(|&&c| c >= 1 && c <= curve.len())
-            .map(|&c| Checkpoint { interaction: c, mean: curve[c - 1] })
+            .map(|&c| Checkpoint { interaction: c, mean: curve[c - 1] * scale })
             .collect(),
         normalized_score: None,
         failed_epochs: failed.len(),
@@ -168,7 +199,7 @@ fn learner_score(mean: f64, curve: &[f64], checkpoints: &[usize], per_epoch: Vec
 /// Fills in every learner's IQM and probabilities of improvement over the others, seeded by
 /// the task's `seed` (the leaderboard computes the same numbers from the same scores).
 fn attach_aggregates(learners: &mut BTreeMap<String, LearnerScore>, seed: u64) {
-    let scores = learners.iter().map(|(k, l)| (k.clone(), vec![l.per_epoch_hit_rate.iter().flatten().copied().collect()])).collect();
+    let scores = learners.iter().map(|(k, l)| (k.clone(), vec![l.counted_hit_rates()])).collect();
     for (key, a) in learner_aggregates(&scores, seed) {
         if let Some(l) = learners.get_mut(&key) {
             (l.iqm, l.iqm_ci95, l.probability_of_improvement) = (Some(a.iqm), Some(a.iqm_ci95), a.probability_of_improvement);
@@ -211,6 +242,7 @@ pub fn bench_summary(
         attempts_per_s: attempts as f64 / wall_s.max(1e-9),
         resumed_epochs,
         merged_shards,
+        isolation: None,
     }
 }
 
@@ -255,14 +287,51 @@ mod tests {
         let failures = BTreeMap::from([("random".to_string(), vec![FailedEpoch { epoch: 2, error: "boom".into() }])]);
         let s = score_lab(&learners, &jobs, failures, &[1, 2, 3]);
         let random = &s["random"];
-        assert_eq!(random.mean_hit_rate, 0.25);
+        // The failed run counts: both its trials score as failures.
+        assert_eq!(random.mean_hit_rate, 0.5 / 3.0);
         assert_eq!(random.per_epoch_hit_rate, vec![Some(0.5), Some(0.0), None]);
-        assert_eq!(random.cumulative_successes, vec![Checkpoint { interaction: 1, mean: 0.5 }, Checkpoint { interaction: 2, mean: 0.5 }]);
+        assert_eq!(random.counted_hit_rates(), vec![0.5, 0.0, 0.0]);
+        assert_eq!(random.hit_rate_ci95, mean_ci95(&[0.5, 0.0, 0.0]));
+        let third = 0.5 * (2.0 / 3.0);
+        assert_eq!(random.cumulative_successes, vec![Checkpoint { interaction: 1, mean: third }, Checkpoint { interaction: 2, mean: third }]);
         assert_eq!((random.failed_epochs, random.failures[0].error.as_str()), (1, "boom"));
         // A failed reference leaves every normalised score undefined.
         assert!(s.values().all(|l| l.normalized_score.is_none()));
         let s = score_lab(&learners, &jobs, BTreeMap::new(), &[2]);
         assert_eq!(s["clairvoyant"].normalized_score, Some(1.0));
         assert_eq!(s["random"].normalized_score, Some(0.0));
+    }
+
+    /// The crash-to-win learner of issue 32: it exits whenever its running hit rate falls
+    /// below 0.45, so only its good epochs complete. Scored with the failed epochs as
+    /// failures, its score is below what finishing every epoch would have given.
+    #[test]
+    fn crashing_out_of_bad_epochs_never_raises_a_score() {
+        let learners = [LearnerSpec::parse("random").unwrap()];
+        let honest: Vec<f64> = vec![0.60, 0.40, 0.55, 0.30, 0.50, 0.42];
+        let lab = |rates: &[f64], crash_below: f64| -> (Vec<Vec<Option<Vec<LabTrial>>>>, BTreeMap<String, Vec<FailedEpoch>>) {
+            let mut failures = Vec::new();
+            let jobs = rates
+                .iter()
+                .enumerate()
+                .map(|(e, &r)| {
+                    if r < crash_below {
+                        failures.push(FailedEpoch { epoch: e as u32, error: "exited".into() });
+                        return None;
+                    }
+                    Some((0..100).map(|i| trial(f64::from(i) < (r * 100.0).round())).collect())
+                })
+                .collect();
+            (vec![jobs], BTreeMap::from([("random".to_string(), failures)]))
+        };
+        let (jobs, failures) = lab(&honest, 0.0);
+        let finished = score_lab(&learners, &jobs, failures, &[]);
+        let (jobs, failures) = lab(&honest, 0.45);
+        let crashed = score_lab(&learners, &jobs, failures, &[]);
+        let (f, c) = (&finished["random"], &crashed["random"]);
+        assert_eq!(c.failed_epochs, 3);
+        assert!((f.mean_hit_rate - 2.77 / 6.0).abs() < 1e-12, "{}", f.mean_hit_rate);
+        assert!(c.mean_hit_rate < f.mean_hit_rate, "crashing gained: {} ≥ {}", c.mean_hit_rate, f.mean_hit_rate);
+        assert!((c.mean_hit_rate - 1.65 / 6.0).abs() < 1e-12, "{}", c.mean_hit_rate);
     }
 }

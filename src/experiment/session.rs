@@ -131,6 +131,7 @@ mod tests {
             successes_to_retire: 5,
             classification_probe: true,
             independent_test: true,
+            schedule: None,
             learner_params: LearnerParams::default(),
         }
     }

@@ -166,6 +166,7 @@ impl SimStudy {
             successes_to_retire: self.successes_to_retire,
             classification_probe: true,
             independent_test: true,
+            schedule: None,
             learner_params: self.learner_params,
         }
     }

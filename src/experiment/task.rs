@@ -4,7 +4,7 @@
 //! measures makes a new version of its id. Physics tasks embed the whole scene (the copy
 //! built into graspbench), so the hash covers the gripper, the pad and the scanner too.
 
-use super::{GraspSession, LabStudy, Retirement, SimStudy};
+use super::{GraspSession, LabStudy, Retirement, SimStudy, TaskRules};
 use crate::learn::LearnerParams;
 use crate::objects::{RandomBoxes, PAPER_OBJECTS};
 use crate::oracle::{GraspOracle, OracleSpec, Perception};
@@ -69,6 +69,10 @@ pub struct Task {
     pub checkpoints: Vec<usize>,
     /// What runs.
     pub study: TaskStudy,
+    /// The rules of play a version fixes (left out of the JSON, and so of the hash, where
+    /// they are the v1 rules: the v1 tasks' definitions stay byte for byte what they were).
+    #[serde(default, skip_serializing_if = "TaskRules::is_v1")]
+    pub rules: TaskRules,
 }
 
 /// The scene of a truth-perception task: the embedded scene with the scanner the v1 tasks
@@ -121,6 +125,7 @@ impl Task {
                 objects: PAPER_OBJECTS.iter().map(|s| s.to_string()).collect(),
                 study: LabStudy { conditions: Vec::new(), shape_comparison: false, ..LabStudy::default() },
             },
+            rules: TaskRules::v1(),
         };
         let mut shape_scene = v1_scene();
         shape_scene.scanner.attributes = PerceptAttributes::ExtentsAndShape;
@@ -130,12 +135,24 @@ impl Task {
                 description: "the section 3.4 study: random boxes, the kinematic oracle, 200 epochs × 300 interactions".into(),
                 checkpoints: vec![50, 100, 200, 300],
                 study: sim_study(sim.oracle.clone(), protocol.clone(), sim.epochs),
+                rules: TaskRules::v1(),
+            },
+            Task {
+                id: "sim-kinematic-v2".into(),
+                description: "sim-kinematic-v1 under the v2 rules: one counted, learned-from attempt per interaction for every learner \
+                              (its own schedule ignored) and an uncounted greedy probe, verdicts replicated on the evaluation seed, \
+                              200 epochs × 300 interactions"
+                    .into(),
+                checkpoints: vec![50, 100, 200, 300],
+                study: sim_study(sim.oracle.clone(), protocol.clone(), sim.epochs),
+                rules: TaskRules::v2(),
             },
             Task {
                 id: "sim-physics-v1".into(),
                 description: "the section 3.4 protocol graded by the rapier trial (arm, true perception) on random boxes, 12 epochs × 200 interactions".into(),
                 checkpoints: vec![50, 100, 200],
                 study: sim_study(physics, TaskProtocol { interactions: 200, classification_window: 150, ..protocol }, 12),
+                rules: TaskRules::v1(),
             },
             lab("lab-v1", "the laboratory experiment: the paper's six objects, scanned, 20 runs × 30 trials per object", v1_scene()),
             lab(

@@ -3,6 +3,7 @@
 //! epoch), and how a child learner's process is hosted.
 
 use super::id3::Id3Params;
+use super::sandbox::Isolation;
 use super::{Action, ActionSpace, Learner, LearnerError, Percept};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -57,7 +58,11 @@ pub struct LearnerContext<'a> {
     /// The allowed actions.
     pub space: &'a ActionSpace,
     /// The run's master seed (the learner's draws still come through the `rng` arguments).
+    /// In-process learners see it; an `exec:` learner gets [`LearnerContext::nonce`] instead.
     pub seed: u64,
+    /// An opaque number of this epoch ([`epoch_nonce`]): what an `exec:` learner's `hello`
+    /// carries in place of the master seed and the epoch, to seed its own draws with.
+    pub nonce: u64,
     /// The epoch (a fresh learner per epoch).
     pub epoch: u32,
     /// The task's id, when the run is a versioned task.
@@ -83,11 +88,41 @@ pub struct HostSettings {
     /// variables of [`crate::learn::exec::THREAD_VARIABLES`] the user has not set; `None`
     /// leaves the child's environment as it is.
     pub child_threads: Option<u32>,
+    /// Whether a child is isolated ([`crate::learn::sandbox`]).
+    pub isolation: Isolation,
+    /// What an isolated child must not reach: the run's folder, the graspbench binary.
+    pub protected: Vec<PathBuf>,
+    /// The schedule the task fixes for every learner, if it does: a child's `select`
+    /// messages then carry the task's roles, whatever its `hello` answer declared.
+    pub schedule: Option<Vec<super::Role>>,
+}
+
+/// The nonce of epoch `epoch` of master seed `seed`: 53 bits of blake3's key derivation
+/// over both (53, so that every JSON reader holds it exactly). The same run gives the same
+/// nonces, so an `exec:` learner that seeds its draws with it is reproducible; it does not
+/// tell the learner the seed or the epoch (short of searching seeds and epochs through this
+/// public function, which is why the evaluation seeds are the ones verdicts rest on).
+pub fn epoch_nonce(seed: u64, epoch: u32) -> u64 {
+    let mut bytes = [0u8; 12];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    bytes[8..].copy_from_slice(&epoch.to_le_bytes());
+    let key = blake3::derive_key("graspbench learner epoch nonce v1", &bytes);
+    let mut head = [0u8; 8];
+    head.copy_from_slice(&key[..8]);
+    u64::from_le_bytes(head) & ((1 << 53) - 1)
 }
 
 impl Default for HostSettings {
     fn default() -> Self {
-        HostSettings { task: None, timeout: Duration::from_secs(30), stderr_dir: None, child_threads: Some(1) }
+        HostSettings {
+            task: None,
+            timeout: Duration::from_secs(30),
+            stderr_dir: None,
+            child_threads: Some(1),
+            isolation: Isolation::None,
+            protected: super::sandbox::protected_paths(None),
+            schedule: None,
+        }
     }
 }
 

@@ -12,6 +12,7 @@
 
 use super::checks::{check_action, check_probability, LearnerError};
 use super::context::{HostSettings, LearnerContext};
+use super::sandbox::{sandbox, Isolation};
 use super::{Action, ActionSpace, HostedSchedule, Learner, Outcome, Percept, Role};
 use crate::seed::ExpRng;
 use serde_json::{json, Map, Value};
@@ -22,8 +23,9 @@ use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
 use std::time::{Duration, Instant};
 
-/// The protocol version sent in `hello`.
-pub const PROTOCOL_VERSION: u32 = 1;
+/// The protocol version sent in `hello` (2: `hello` carries an opaque `nonce` in place of
+/// the master seed and the epoch, which an isolated child is no longer told).
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// The variables that size the thread pools of the usual maths libraries (OpenMP, OpenBLAS,
 /// MKL, BLIS, Accelerate, numexpr, Numba, Rayon, Polars, PyTorch's interop pool, TensorFlow).
@@ -67,6 +69,10 @@ pub struct ExecLearner {
     last_op: &'static str,
     observed: usize,
     propensity: Option<f64>,
+    /// The child's fresh working folder (isolated children), deleted with the learner.
+    _home: Option<tempfile::TempDir>,
+    /// Whether `hello` may tell the child the seed and the epoch (not isolated).
+    reveal: bool,
 }
 
 impl ExecLearner {
@@ -78,9 +84,24 @@ impl ExecLearner {
             Some(dir) => Stdio::from(stderr_file(dir, key, ctx.epoch)?),
             None => Stdio::null(),
         };
-        let mut child = Command::new(program)
-            .args(&argv[1..])
-            .envs(thread_environment(settings.child_threads, |v| std::env::var_os(v)))
+        let threads = thread_environment(settings.child_threads, |v| std::env::var_os(v));
+        let mut command = Command::new(program);
+        command.args(&argv[1..]);
+        let home = match settings.isolation {
+            Isolation::Sandboxed => {
+                let home = tempfile::Builder::new()
+                    .prefix("graspbench-learner-")
+                    .tempdir()
+                    .map_err(|e| LearnerError::call("hello", format!("cannot create the learner's working folder: {e}")))?;
+                sandbox(&mut command, argv, home.path(), &settings.protected, &threads);
+                Some(home)
+            }
+            Isolation::None => {
+                command.envs(threads);
+                None
+            }
+        };
+        let mut child = command
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(stderr)
@@ -100,18 +121,28 @@ impl ExecLearner {
             last_op: "hello",
             observed: 0,
             propensity: None,
+            reveal: home.is_none(),
+            _home: home,
         };
         learner.hello(ctx)?;
+        if let Some(fixed) = &settings.schedule {
+            learner.schedule = HostedSchedule::new(fixed.clone());
+        }
         Ok(learner)
     }
 
     /// Sends `hello` and reads the learner's name and schedule.
     fn hello(&mut self, ctx: &LearnerContext) -> Result<(), LearnerError> {
-        let message = json!({
-            "op": "hello", "protocol": PROTOCOL_VERSION, "task": ctx.task, "epoch": ctx.epoch, "seed": ctx.seed,
+        let mut message = json!({
+            "op": "hello", "protocol": PROTOCOL_VERSION, "task": ctx.task, "nonce": ctx.nonce,
             "percept_names": ctx.percept_names, "action_names": self.space.names,
             "action_low": self.space.low, "action_high": self.space.high,
         });
+        if self.reveal {
+            // Not isolated (`--learner-isolation none`, a development aid): the old fields too.
+            message["seed"] = json!(ctx.seed);
+            message["epoch"] = json!(ctx.epoch);
+        }
         let (answer, line) = self.request("hello", &message)?;
         self.name = match answer.get("name") {
             Some(Value::String(name)) => name.clone(),

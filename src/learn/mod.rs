@@ -13,7 +13,8 @@
 
 pub use builtins::{BuiltinInfo, KeyInfo};
 pub use checks::{check_action, check_probability, excerpt, LearnerError};
-pub use context::{Factory, HostSettings, LearnerContext, LearnerParams, SuccessRule};
+pub use context::{epoch_nonce, Factory, HostSettings, LearnerContext, LearnerParams, SuccessRule};
+pub use sandbox::{learner_build, Isolation, IsolationReport};
 pub use dataset::Dataset;
 pub use id3::{prune, Id3Params, Tree, TreeNode};
 pub use interval::{wilson_interval, wilson_upper, z_two_sided};
@@ -32,6 +33,7 @@ pub mod id3;
 pub mod ie_id3;
 pub mod interval;
 pub mod kernel_beta;
+pub mod sandbox;
 mod spec;
 
 use crate::seed::ExpRng;

@@ -152,6 +152,14 @@ impl LearnerSpec {
         matches!(self.kind.as_ref(), Kind::Exec(_))
     }
 
+    /// The command of an `exec:` learner (program and arguments), `None` for the others.
+    pub fn exec_argv(&self) -> Option<&[String]> {
+        match self.kind.as_ref() {
+            Kind::Exec(argv) => Some(argv),
+            _ => None,
+        }
+    }
+
     /// The same spec hosted with `settings` (task id, timeout, stderr folder).
     pub fn with_settings(mut self, settings: HostSettings) -> LearnerSpec {
         self.settings = Arc::new(settings);
@@ -169,7 +177,9 @@ impl LearnerSpec {
         let inner = match self.kind.as_ref() {
             Kind::Builtin(b, values) => (b.build)(values, ctx).map_err(|reason| LearnerError::spec(&self.text, reason))?,
             Kind::Exec(argv) => Box::new(ExecLearner::spawn(argv, ctx, &self.settings, &self.text)?),
-            Kind::Custom(factory) => factory(ctx)?,
+            // A custom learner never sees the task's success rule (only the built-in
+            // clairvoyant ceiling does): knowing it would make clairvoyance one line.
+            Kind::Custom(factory) => factory(&LearnerContext { success_rule: None, ..ctx.clone() })?,
         };
         Ok(Box::new(Checked { inner, space: ctx.space.clone() }))
     }
@@ -315,6 +325,7 @@ mod tests {
             percept_names: &[],
             space: &space,
             seed: 1,
+            nonce: 1,
             epoch: 0,
             task: None,
             params: &LearnerParams::default(),

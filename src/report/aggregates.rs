@@ -8,6 +8,7 @@ use super::leaderboard::Leaderboard;
 use super::plot::draw::write_both;
 use super::plot::model::{Band, Curve, Figure, LegendEntry, ProfileFigure, INK, LINE_SIZE, MID_GRAY, VERMILLION};
 use crate::error::Result;
+use crate::experiment::counted;
 use crate::learn::LearnerSpec;
 use crate::stats::{
     epochs_needed, learner_aggregates, minimum_detectable_difference, performance_profile, performance_profile_band, sample_sd, stream_for,
@@ -38,7 +39,7 @@ pub struct RowAggregates {
     /// The difference from IE-ID3 its run's epochs detect at level 0.05 with power 0.8
     /// (paired t-test on the per-epoch differences), where the run has IE-ID3.
     pub versus_ie_id3_mdd: Option<f64>,
-    /// Whether the paired 95% interval against IE-ID3 excludes zero.
+    /// Whether the simultaneous 95% interval against IE-ID3 (the verdicts') excludes zero.
     pub versus_ie_id3_separable: Option<bool>,
     /// Where it does not: the paired epochs that would detect the observed difference.
     pub versus_ie_id3_epochs_needed: Option<usize>,
@@ -59,8 +60,8 @@ pub(crate) fn attach(board: &mut Leaderboard) {
     let names = names(board);
     let per_epoch: Vec<Vec<Option<f64>>> = board.rows.iter().map(|r| r.per_epoch.clone()).collect();
     let seed = board.seed;
-    let completed = |e: &[Option<f64>]| -> Vec<f64> { e.iter().flatten().copied().collect() };
-    let scores: BTreeMap<String, Vec<Vec<f64>>> = names.iter().zip(&per_epoch).map(|(n, e)| (n.clone(), vec![completed(e)])).collect();
+    // A failed epoch scores 0 here as everywhere on the board.
+    let scores: BTreeMap<String, Vec<Vec<f64>>> = names.iter().zip(&per_epoch).map(|(n, e)| (n.clone(), vec![counted(e)])).collect();
     let mut table = learner_aggregates(&scores, seed);
     let ie_of = |run: &Path| board.rows.iter().position(|r| r.learner == LearnerSpec::IE_ID3 && r.run == run);
     let ies: Vec<Option<usize>> = board.rows.iter().map(|r| ie_of(&r.run)).collect();
@@ -73,9 +74,10 @@ pub(crate) fn attach(board: &mut Leaderboard) {
             probability_of_improvement: a.probability_of_improvement,
             ..RowAggregates::default()
         };
-        if let (Some((d, [lo, hi])), Some(ie)) = (row.versus_ie_id3, ies[i]) {
-            let diffs: Vec<f64> = per_epoch[i].iter().zip(&per_epoch[ie]).filter_map(|(a, b)| Some((*a)? - (*b)?)).collect();
-            let sd = sample_sd(&diffs);
+        if let (Some((d, [lo, hi])), Some(_), Some(diffs)) = (row.versus_ie_id3, ies[i], row.versus_diffs.as_ref()) {
+            let sd = sample_sd(diffs);
+            // Separable where the verdict is: by the simultaneous interval over the board's comparisons.
+            let [lo, hi] = row.versus_ie_id3_simultaneous.unwrap_or([lo, hi]);
             let separable = lo > 0.0 || hi < 0.0;
             agg.versus_ie_id3_mdd = Some(minimum_detectable_difference(sd, diffs.len(), LEVEL, POWER)).filter(|m| m.is_finite());
             agg.versus_ie_id3_separable = Some(separable);
@@ -167,7 +169,7 @@ pub(crate) fn write_profile(board: &Leaderboard, dir: &Path, stem: &str) -> Resu
     let palette = [INK, VERMILLION, RGBColor(0, 114, 178), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(230, 159, 0), MID_GRAY];
     let (mut curves, mut bands, mut legend) = (Vec::new(), Vec::new(), Vec::new());
     for ((name, row), color) in names(board).iter().zip(&board.rows).zip(palette.iter().cycle()) {
-        let tasks = vec![row.per_epoch.iter().flatten().copied().collect::<Vec<f64>>()];
+        let tasks = vec![counted(&row.per_epoch)];
         let band = performance_profile_band(&tasks, &taus, BOOTSTRAP_REPS, 0.95, &mut stream_for(seed, &format!("profile:{name}")));
         bands.push(Band { lo: band.iter().map(|b| b[0]).collect(), hi: band.iter().map(|b| b[1]).collect(), color: color.mix(0.15) });
         curves.push(Curve { points: performance_profile(&tasks, &taus), color: color.to_rgba(), width: 2, dashed: false });

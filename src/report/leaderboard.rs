@@ -1,12 +1,21 @@
 //! The leaderboard: benchmark runs of one task definition ranked by mean hit rate, each
 //! learner with the paired 95% interval of its per-epoch difference from IE-ID3 (learners in
-//! a run meet the same objects epoch by epoch, so the difference pairs).
+//! a run meet the same object stream epoch by epoch, so the difference pairs; in simulation
+//! the objects' retirement depends on outcomes, so the streams part after the first few
+//! interactions and pairing narrows the interval by little).
+//!
+//! A failed epoch scores 0 ([`crate::experiment::score`]'s rule) everywhere here, and its
+//! count stands beside the score. Fewer than two paired epochs give no interval and no
+//! verdict. Verdicts ("beats", "is behind") rest on the simultaneous (Bonferroni) 95%
+//! intervals over the board's comparisons with IE-ID3, never on the unadjusted ones, and each
+//! comparison prints its minimum detectable difference (paired t-test, level 0.05, power 0.8).
 
 use super::aggregates::{self, RowAggregates};
 use super::plot::draw::write_both;
 use super::plot::model::{label, Figure, IntervalFigure, IntervalRow, INK, LINE_SIZE, MID_GRAY, VERMILLION};
 use crate::error::{Error, Result};
-use crate::experiment::{mean_ci95, BenchSummary, LearnerScore};
+use crate::experiment::{counted, mean_ci95, BenchSummary, LearnerScore};
+use crate::stats::simultaneous_interval;
 use crate::learn::LearnerSpec;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -31,8 +40,15 @@ pub struct Row {
     /// Mean and 95% paired interval of (learner − IE-ID3) per epoch, where the runs hold
     /// IE-ID3 (in any folder: one task definition meets the same objects epoch by epoch).
     pub versus_ie_id3: Option<(f64, [f64; 2])>,
-    /// Failed epochs.
+    /// The simultaneous 95% interval of (learner − IE-ID3) over the board's comparisons
+    /// ([`crate::stats::simultaneous_interval`]): what the verdicts rest on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub versus_ie_id3_simultaneous: Option<[f64; 2]>,
+    /// Failed epochs (each scored 0).
     pub failed_epochs: usize,
+    /// Epochs its run loaded from a checkpoint (`--resume`) rather than ran in one go.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub resumed_epochs: usize,
     /// Epochs of the task.
     pub epochs: usize,
     /// Why `normalized_score` is empty, when it is.
@@ -47,6 +63,9 @@ pub struct Row {
     /// Per epoch, its hit rate (`None`: failed), for the aggregates and the profiles.
     #[serde(skip)]
     pub(crate) per_epoch: Vec<Option<f64>>,
+    /// The per-epoch differences from IE-ID3 (failed epochs scored 0), where paired.
+    #[serde(skip)]
+    pub(crate) versus_diffs: Option<Vec<f64>>,
 }
 
 impl Row {
@@ -65,6 +84,8 @@ pub struct Leaderboard {
     pub task_hash: String,
     /// Rows, best mean hit rate first (learners whose every epoch failed last).
     pub rows: Vec<Row>,
+    /// Comparisons with IE-ID3 the simultaneous intervals cover.
+    pub comparisons: usize,
     /// The task's master seed: the bootstrap streams' (not written; the hash fixes it).
     #[serde(skip)]
     pub(crate) seed: u64,
@@ -75,6 +96,11 @@ struct Entry {
     learner: String,
     runs: Vec<PathBuf>,
     score: LearnerScore,
+    resumed_epochs: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Reads the runs' `summary.json` files; they must share one task definition (id and hash).
@@ -99,7 +125,7 @@ pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
         for (key, score) in summary.learners {
             match entries.iter_mut().find(|e| e.learner == key && same_results(&e.score, &score)) {
                 Some(same) => same.runs.push(dir.clone()),
-                None => entries.push(Entry { learner: key, runs: vec![dir.clone()], score }),
+                None => entries.push(Entry { learner: key, runs: vec![dir.clone()], score, resumed_epochs: summary.resumed_epochs }),
             }
         }
     }
@@ -107,7 +133,11 @@ pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
         head.ok_or_else(|| Error::InvalidParam { name: "runs".into(), value: "none".into(), expected: "at least one run folder".into() })?;
     let mut rows = rows_of(&entries, epochs);
     rows.sort_by(|a, b| a.failed().cmp(&b.failed()).then(b.mean_hit_rate.total_cmp(&a.mean_hit_rate)));
-    let mut board = Leaderboard { task, task_hash, rows, seed };
+    let comparisons = rows.iter().filter(|r| r.versus_ie_id3.is_some()).count();
+    for r in &mut rows {
+        r.versus_ie_id3_simultaneous = r.versus_diffs.as_deref().and_then(|d| simultaneous_interval(d, comparisons, 0.05));
+    }
+    let mut board = Leaderboard { task, task_hash, rows, comparisons, seed };
     aggregates::attach(&mut board);
     Ok(board)
 }
@@ -152,55 +182,76 @@ fn rows_of(entries: &[Entry], epochs: usize) -> Vec<Row> {
         .map(|e| {
             let score = &e.score;
             let failed = score.failed_epochs >= epochs;
-            let versus: std::result::Result<(f64, [f64; 2]), String> = match &ie {
+            let diffs: std::result::Result<Vec<f64>, String> = match &ie {
                 _ if e.learner == LearnerSpec::IE_ID3 => Err("the reference itself".into()),
                 _ if failed => Err("every epoch failed".into()),
                 Err(why) => Err(why.clone()),
-                Ok(ie) => {
-                    paired(&score.per_epoch_hit_rate, &ie.score.per_epoch_hit_rate).ok_or_else(|| "no epoch completed by both".into())
-                }
+                Ok(ie) => paired_diffs(&score.per_epoch_hit_rate, &ie.score.per_epoch_hit_rate),
             };
+            let versus = diffs.as_ref().map(|d| (d.iter().sum::<f64>() / d.len() as f64, mean_ci95(d))).map_err(Clone::clone);
+            let (mean, ci) = counted_mean(score);
             let normalized = match &bounds {
                 _ if failed => Err("every epoch failed".to_string()),
-                Ok((random, ceiling)) => Ok((score.mean_hit_rate - random) / (ceiling - random)),
+                Ok((random, ceiling)) => Ok((counted_mean(score).0 - random) / (ceiling - random)),
                 Err(why) => Err(format!("{why}, so no range to normalise by")),
             };
             Row {
                 learner: e.learner.clone(),
                 run: e.runs[0].clone(),
                 runs: e.runs.clone(),
-                mean_hit_rate: score.mean_hit_rate,
-                hit_rate_ci95: score.hit_rate_ci95,
+                mean_hit_rate: mean,
+                hit_rate_ci95: ci,
                 normalized_score: normalized.as_ref().ok().copied(),
                 versus_ie_id3: versus.as_ref().ok().copied(),
+                versus_ie_id3_simultaneous: None,
                 failed_epochs: score.failed_epochs,
+                resumed_epochs: e.resumed_epochs,
                 epochs,
                 normalized_note: normalized.err(),
                 versus_note: versus.err(),
                 aggregates: RowAggregates::default(),
                 per_epoch: score.per_epoch_hit_rate.clone(),
+                versus_diffs: diffs.ok(),
             }
         })
         .collect()
 }
 
-/// Mean and 95% interval of the per-epoch differences `a − b` over the epochs both completed.
-fn paired(a: &[Option<f64>], b: &[Option<f64>]) -> Option<(f64, [f64; 2])> {
-    let diffs: Vec<f64> = a.iter().zip(b).filter_map(|(a, b)| Some((*a)? - (*b)?)).collect();
-    (!diffs.is_empty()).then(|| (diffs.iter().sum::<f64>() / diffs.len() as f64, mean_ci95(&diffs)))
+/// The per-epoch differences `a − b` over every epoch, a failed one scored 0; fewer than two
+/// epochs give no interval, so no verdict.
+fn paired_diffs(a: &[Option<f64>], b: &[Option<f64>]) -> std::result::Result<Vec<f64>, String> {
+    if a.len() < 2 || a.len() != b.len() {
+        return Err(format!("{} paired epochs: no interval and no verdict below two", a.len().min(b.len())));
+    }
+    Ok(counted(a).iter().zip(counted(b)).map(|(a, b)| a - b).collect())
 }
 
-/// A learner's mean hit rate and interval as a cell: `0.736 [0.709, 0.763]`, or `failed (all
-/// 20 epochs)` when no epoch completed (never `NaN`).
+/// A score's mean and 95% interval with every failed epoch scored 0: the summary's own
+/// numbers where no epoch failed (or where it was written under that rule), else recomputed.
+fn counted_mean(score: &LearnerScore) -> (f64, [f64; 2]) {
+    if score.per_epoch_hit_rate.iter().all(Option::is_some) {
+        return (score.mean_hit_rate, score.hit_rate_ci95);
+    }
+    let all = score.counted_hit_rates();
+    (all.iter().sum::<f64>() / all.len().max(1) as f64, mean_ci95(&all))
+}
+
+/// A learner's mean hit rate and interval as a cell: `0.736 [0.709, 0.763]`, `failed (all
+/// 20 epochs)` when no epoch completed (never `NaN`), no interval below two epochs, and the
+/// failed epochs (scored 0) named beside the score.
 pub fn hit_rate_cell(mean: f64, ci95: [f64; 2], failed_epochs: usize, epochs: usize) -> String {
     if failed_epochs >= epochs || !mean.is_finite() {
         return format!("failed (all {failed_epochs} epochs)");
     }
     let [lo, hi] = ci95;
-    if lo.is_finite() && hi.is_finite() {
+    let cell = if lo.is_finite() && hi.is_finite() && epochs >= 2 {
         format!("{mean:.3} [{lo:.3}, {hi:.3}]")
     } else {
         format!("{mean:.3} (one epoch: no interval)")
+    };
+    match failed_epochs {
+        0 => cell,
+        n => format!("{cell}, {n} of {epochs} epochs failed (scored 0)"),
     }
 }
 
@@ -239,7 +290,13 @@ impl Leaderboard {
                 (Some((d, [lo, hi])), _) => format!("{d:+.3} [{lo:+.3}, {hi:+.3}]"),
                 (None, note) => notes.dash(note.as_deref().unwrap_or("not computed")),
             };
-            let runs: Vec<String> = r.runs.iter().map(|p| p.display().to_string()).collect();
+            let mut runs: Vec<String> = r.runs.iter().map(|p| p.display().to_string()).collect();
+            if r.resumed_epochs > 0 {
+                runs.push(notes.dash(&format!(
+                    "resumed: {} epochs of its run were loaded from a checkpoint of the same configuration, its failed epochs rerun by the same learner build",
+                    r.resumed_epochs
+                )));
+            }
             let _ = writeln!(
                 out,
                 "| {} | `{}` | {} | {normalized} | {versus} | {} | {} |",
@@ -257,19 +314,43 @@ impl Leaderboard {
         if !notes.0.is_empty() {
             out.push('\n');
         }
-        for r in &self.rows {
-            if let Some((_, [lo, hi])) = r.versus_ie_id3 {
-                let verdict = if lo > 0.0 {
-                    "beats IE-ID3"
-                } else if hi < 0.0 {
-                    "is behind IE-ID3"
-                } else {
-                    "is not distinguishable from IE-ID3"
-                };
-                let _ = writeln!(out, "- `{}` {verdict} (paired 95% interval [{lo:+.3}, {hi:+.3}]).", r.learner);
-            }
-        }
+        out.push_str(&self.verdicts());
         out.push_str(&aggregates::markdown(self));
+        out
+    }
+}
+
+impl Leaderboard {
+    /// One sentence per comparison with IE-ID3, its verdict from the simultaneous interval,
+    /// with the minimum detectable difference beside it.
+    fn verdicts(&self) -> String {
+        let mut out = String::new();
+        if self.comparisons > 0 {
+            let _ = writeln!(
+                out,
+                "Verdicts rest on simultaneous 95% intervals over the {} comparisons with IE-ID3 (Bonferroni: each at {:.4}); \
+                 \"detectable\" is the difference the paired epochs detect with 80% power at level 0.05.\n",
+                self.comparisons,
+                1.0 - 0.05 / self.comparisons as f64
+            );
+        }
+        for r in &self.rows {
+            let Some((_, [lo, hi])) = r.versus_ie_id3 else { continue };
+            let mdd = r.aggregates.versus_ie_id3_mdd.map_or("—".to_string(), |m| format!("{m:.3}"));
+            let Some([slo, shi]) = r.versus_ie_id3_simultaneous else { continue };
+            let verdict = if slo > 0.0 {
+                "beats IE-ID3"
+            } else if shi < 0.0 {
+                "is behind IE-ID3"
+            } else {
+                "is not distinguishable from IE-ID3"
+            };
+            let _ = writeln!(
+                out,
+                "- `{}` {verdict} (simultaneous 95% interval [{slo:+.3}, {shi:+.3}]; unadjusted [{lo:+.3}, {hi:+.3}]; detectable {mdd}).",
+                r.learner
+            );
+        }
         out
     }
 }
@@ -333,7 +414,8 @@ mod tests {
     fn a_learner_whose_every_epoch_failed_reads_failed_never_nan() {
         assert_eq!(hit_rate_cell(f64::NAN, [f64::NAN, f64::NAN], 3, 3), "failed (all 3 epochs)");
         assert_eq!(hit_rate_cell(0.0, [f64::NAN, f64::NAN], 3, 3), "failed (all 3 epochs)");
-        assert_eq!(hit_rate_cell(0.5, [0.4, 0.6], 1, 3), "0.500 [0.400, 0.600]");
+        assert_eq!(hit_rate_cell(0.5, [0.4, 0.6], 1, 3), "0.500 [0.400, 0.600], 1 of 3 epochs failed (scored 0)");
+        assert_eq!(hit_rate_cell(0.5, [0.4, 0.6], 0, 3), "0.500 [0.400, 0.600]");
         assert_eq!(hit_rate_cell(0.5, [f64::NAN, f64::NAN], 0, 1), "0.500 (one epoch: no interval)");
     }
 }

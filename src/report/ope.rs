@@ -140,6 +140,7 @@ pub fn prepare_log(run: &Path, options: &OpeOptions) -> Result<PreparedLog> {
         percept_names: &percept_names,
         space: &space,
         seed: task.seed(),
+        nonce: crate::learn::epoch_nonce(task.seed(), 0),
         epoch: 0,
         task: Some(&task.id),
         params: &study.learner_params,

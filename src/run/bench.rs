@@ -23,7 +23,8 @@ use crate::experiment::{
     bench_summary, run_epoch_with, score_lab, score_sim, BenchSummary, EpochResult, FailedEpoch, LabStudy, LabTrial, LearnerScore,
     Protocol, SimStudy, Task, TaskStudy,
 };
-use crate::learn::{HostSettings, LearnerSpec};
+use crate::learn::sandbox::{protected_paths, report as isolation_report};
+use crate::learn::{learner_build, HostSettings, Isolation, IsolationReport, LearnerSpec};
 use crate::objects::{LoadOptions, ObjectCatalog, ObjectsDir, RandomBoxes, TableObject};
 use crate::oracle::{GraspOracle, PhysicsOracle};
 use crate::report::replays::ReplayJob;
@@ -50,6 +51,8 @@ pub struct BenchOptions {
     pub resume: bool,
     /// Replays of some trials (`--replay-dir`; physics tasks only), or none.
     pub replays: Option<ReplayOptions>,
+    /// How `exec:` learners are isolated (`--learner-isolation`; sandboxed by default).
+    pub learner_isolation: Isolation,
 }
 
 /// What a run is made with: a resume or a merge must match it exactly.
@@ -59,6 +62,17 @@ pub struct BenchConfig {
     learners: Vec<String>,
     crate_version: String,
     commit: Option<String>,
+    /// Per `exec:` learner, the hash of its command's files ([`learner_build`]): a resume
+    /// reruns a failed epoch only with the same learner build.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    learner_builds: Vec<String>,
+    /// How its `exec:` learners were isolated (absent: not isolated, as before it existed).
+    #[serde(default, skip_serializing_if = "is_not_isolated")]
+    learner_isolation: Isolation,
+}
+
+fn is_not_isolated(i: &Isolation) -> bool {
+    *i == Isolation::None
 }
 
 /// What one job produces, by kind of task.
@@ -132,6 +146,8 @@ pub struct BenchStudy {
     learner_timeout: Duration,
     learner_threads: Option<u32>,
     replays: Option<ReplayOptions>,
+    /// What an isolated child must not reach (the run's folder, the binary).
+    protected: Vec<PathBuf>,
     /// Whether the jobs load the task's objects (a merge runs none).
     load_objects: bool,
 }
@@ -139,12 +155,13 @@ pub struct BenchStudy {
 impl BenchStudy {
     fn new(task: &Task, learners: &[LearnerSpec], options: &BenchOptions) -> Result<Self> {
         Ok(BenchStudy {
-            config: bench_config(task, learners),
+            config: BenchConfig { learner_isolation: options.learner_isolation, ..bench_config(task, learners) },
             task: task.clone(),
             learners: learners.to_vec(),
             learner_timeout: options.learner_timeout,
             learner_threads: options.learner_threads,
             replays: options.replays.clone(),
+            protected: protected_paths(Some(&options.out)),
             load_objects: true,
         })
     }
@@ -195,6 +212,7 @@ impl Study for BenchStudy {
             learner_timeout: Duration::ZERO,
             learner_threads: None,
             replays: None,
+            protected: Vec::new(),
             load_objects: false,
         })
     }
@@ -215,6 +233,9 @@ impl Study for BenchStudy {
             timeout: self.learner_timeout,
             stderr_dir: logs.map(Path::to_path_buf),
             child_threads: self.learner_threads,
+            isolation: self.config.learner_isolation,
+            protected: self.protected.clone(),
+            schedule: self.task.rules.schedule.clone(),
         };
         plan.learners = plan.learners.into_iter().map(|l| l.with_settings(settings.clone())).collect();
         Ok(plan)
@@ -223,7 +244,8 @@ impl Study for BenchStudy {
     fn write(&self, results: Vec<JobResult<JobOut>>, run: RunDir, made: &RunMade) -> Result<BenchSummary> {
         let plan = plan(&self.task, &self.learners, false)?;
         // A merge's wall time is the shards' summed: attempts per second of one shard's worth of machine.
-        let summary = write_run(&plan, results, &run, made)?;
+        let isolation = self.learners.iter().any(LearnerSpec::is_exec).then(|| isolation_report(self.config.learner_isolation, &self.protected));
+        let summary = write_run(&plan, results, &run, made, isolation)?;
         for dir in &made.logs {
             copy_logs(dir, &run.path().join("logs"))?;
         }
@@ -241,6 +263,8 @@ fn bench_config(task: &Task, learners: &[LearnerSpec]) -> BenchConfig {
         learners: learners.iter().map(|l| l.text().to_string()).collect(),
         crate_version: build.crate_version,
         commit: build.commit,
+        learner_builds: learners.iter().filter_map(learner_build).collect(),
+        learner_isolation: Isolation::None,
     }
 }
 
@@ -254,7 +278,7 @@ fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) -> Result<Pla
         (TaskStudy::Sim { oracle, objects, .. }, Some(mut study)) => {
             study.learners = learners.to_vec();
             Kind::Sim {
-                protocol: study.protocol(),
+                protocol: Protocol { schedule: task.rules.schedule.clone(), ..study.protocol() },
                 study,
                 grader: oracle.build(),
                 physics: oracle.physics().map(Box::new),
@@ -372,7 +396,7 @@ impl Kind {
 
 /// Scores the jobs' results and writes `trials.csv`, `summary.json`, `task.json` and
 /// `manifest.json` into `run`.
-fn write_run(plan: &Plan, results: Vec<JobResult<JobOut>>, run: &RunDir, made: &RunMade) -> Result<BenchSummary> {
+fn write_run(plan: &Plan, results: Vec<JobResult<JobOut>>, run: &RunDir, made: &RunMade, isolation: Option<IsolationReport>) -> Result<BenchSummary> {
     let RunMade { wall_s, resumed_jobs: resumed, threads, merged_shards, .. } = *made;
     let mut failures: BTreeMap<String, Vec<FailedEpoch>> = BTreeMap::new();
     for (&(l, epoch), r) in plan.jobs.iter().zip(&results) {
@@ -406,7 +430,7 @@ fn write_run(plan: &Plan, results: Vec<JobResult<JobOut>>, run: &RunDir, made: &
             (score_lab(&plan.learners, &per_learner, failures, &plan.task.checkpoints), trials.len())
         }
     };
-    let summary = bench_summary(&plan.task, scores, attempts, wall_s, resumed, merged_shards);
+    let summary = BenchSummary { isolation, ..bench_summary(&plan.task, scores, attempts, wall_s, resumed, merged_shards) };
     run.write_json("summary.json", &summary)?;
     run.write_json("task.json", &plan.task)?;
     let files = ["summary.json", "trials.csv", "task.json", "manifest.json", "logs/"].map(String::from).to_vec();

@@ -18,6 +18,11 @@ fn bench(out: &Path, epochs: &str, learners: &[&str]) -> std::process::Output {
     for l in learners {
         args.extend(["--learner", l]);
     }
+    if learners.iter().any(|l| l.contains("misbehave.py")) {
+        // The fixture picks its epoch from hello's `epoch`, which only a learner run without
+        // isolation is told (tests/integration/isolation.rs tests the isolation itself).
+        args.extend(["--learner-isolation", "none"]);
+    }
     graspbench(&args)
 }
 
@@ -65,6 +70,44 @@ fn a_crashing_exec_learner_fails_the_run_and_leaves_the_others_complete() {
     assert_eq!(failed["failed_epochs"], 1);
     assert_eq!(failed["failures"][0]["error"], line);
     assert!(failed["per_epoch_hit_rate"][0].is_number() && failed["per_epoch_hit_rate"][1].is_null());
+    // The failed epoch counts, every interaction a failure: the mean is half the completed one's.
+    let completed = failed["per_epoch_hit_rate"][0].as_f64().unwrap();
+    assert_eq!(failed["mean_hit_rate"].as_f64().unwrap(), completed / 2.0);
+    // The leaderboard names the failed epoch beside the score.
+    let board = graspbench(&["leaderboard", dir.join("run").to_str().unwrap()]);
+    assert!(text(&board).0.contains("1 of 2 epochs failed (scored 0)"), "{:?}", text(&board));
+}
+
+#[test]
+fn a_one_epoch_run_gives_no_interval_and_no_verdict() {
+    let dir = temp_dir("bench-one-epoch");
+    assert!(bench(&dir.join("run"), "1", &["ie_id3", "random"]).status.success());
+    let o = graspbench(&["leaderboard", dir.join("run").to_str().unwrap()]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let md = text(&o).0;
+    assert!(md.contains("(one epoch: no interval)"), "{md}");
+    assert!(md.contains("1 paired epochs: no interval and no verdict below two"), "{md}");
+    for verdict in ["beats", "is behind", "not distinguishable"] {
+        assert!(!md.contains(verdict), "{verdict}: {md}");
+    }
+}
+
+#[test]
+fn verdicts_rest_on_simultaneous_intervals_with_the_detectable_difference() {
+    let dir = temp_dir("bench-simultaneous");
+    assert!(bench(&dir.join("run"), "4", &["ie_id3", "random", "open_loop"]).status.success());
+    let md = dir.join("board.md");
+    assert!(graspbench(&["leaderboard", dir.join("run").to_str().unwrap(), "--out", md.to_str().unwrap()]).status.success());
+    let json: Value = serde_json::from_str(&std::fs::read_to_string(md.with_extension("json")).unwrap()).unwrap();
+    assert_eq!(json["comparisons"], 2);
+    for row in json["rows"].as_array().unwrap().iter().filter(|r| r["learner"] != "ie_id3") {
+        let plain: Vec<f64> = row["versus_ie_id3"][1].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let wide: Vec<f64> = row["versus_ie_id3_simultaneous"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        assert!(wide[0] < plain[0] && wide[1] > plain[1], "{row}");
+    }
+    let board = std::fs::read_to_string(&md).unwrap();
+    assert!(board.contains("simultaneous 95% intervals over the 2 comparisons"), "{board}");
+    assert!(board.contains("; detectable 0."), "{board}");
 }
 
 #[test]
@@ -142,7 +185,8 @@ fn resume_reruns_only_the_epochs_that_failed() {
     let out = dir.join("run");
     let marker = dir.join("crashed-once");
     let flaky = misbehave("crash_once 2 1");
-    let args = ["bench", "--task", "sim-kinematic-v1", "--epochs", "2", "--interactions", "40", "--out", out.to_str().unwrap()];
+    // Without isolation: the fixture's marker lives outside any sandboxed working folder.
+    let args = ["bench", "--task", "sim-kinematic-v1", "--epochs", "2", "--interactions", "40", "--learner-isolation", "none", "--out", out.to_str().unwrap()];
     let run = |extra: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_graspbench"))
             .args(args)

@@ -173,6 +173,7 @@ fn exec_learners_are_named_by_their_hello_answer_uniquely_and_a_label_wins() {
         percept_names: &oracle.percept_names(),
         space: &oracle.action_space(),
         seed: 1,
+        nonce: 1,
         epoch: 0,
         task: None,
         params: &params,

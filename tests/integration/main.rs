@@ -7,6 +7,7 @@ mod cli;
 mod determinism;
 mod evaluation;
 mod fuzz;
+mod isolation;
 mod lab;
 mod learners;
 mod objects;
