@@ -10,7 +10,16 @@ fn round_trip(c: &mut Criterion) {
     let space = study.oracle.build().action_space();
     let names = study.oracle.build().percept_names();
     let params = LearnerParams::default();
-    let ctx = LearnerContext { percept_names: &names, space: &space, seed: 1, nonce: 1, epoch: 0, task: None, params: &params, success_rule: None };
+    let ctx = LearnerContext {
+        percept_names: &names,
+        space: &space,
+        seed: 1,
+        nonce: 1,
+        epoch: 0,
+        task: None,
+        params: &params,
+        success_rule: None,
+    };
     let spec = LearnerSpec::parse(&format!("exec:python3 {}/tests/fixtures/learners/trivial.py", env!("CARGO_MANIFEST_DIR")))
         .expect("a valid spec");
     let mut learner = spec.build(&ctx).expect("python3 runs the trivial learner");

@@ -50,9 +50,10 @@ pub struct BenchArgs {
     pub learner_threads: u32,
     /// How exec: learners are isolated: `sandboxed` (a fresh empty working folder, a minimal
     /// environment, Landlock rules where the kernel has them; hello carries a nonce, not the
-    /// seed) or `none` (a development aid: the child inherits everything and hello carries the
-    /// seed and the epoch; the leaderboard marks such a run). See docs/PROTOCOL.md.
-    #[arg(long, value_enum, default_value = "sandboxed")]
+    /// seed; name the interpreter itself, not a pyenv shim) or `none` (for now the default:
+    /// the child inherits everything and hello also carries the seed and the epoch; the run's
+    /// summary records which). See docs/PROTOCOL.md.
+    #[arg(long, value_enum, default_value = "none")]
     pub learner_isolation: IsolationArg,
     /// --shard I/N, --resume, --replay-dir and its selection (physics tasks).
     #[command(flatten)]
@@ -152,7 +153,16 @@ pub(super) fn named_learners(
     }
     let oracle = oracle();
     let (names, space, params) = (oracle.percept_names(), oracle.action_space(), LearnerParams::default());
-    let ctx = LearnerContext { percept_names: &names, space: &space, seed, nonce: graspbench::learn::epoch_nonce(seed, 0), epoch: 0, task, params: &params, success_rule: None };
+    let ctx = LearnerContext {
+        percept_names: &names,
+        space: &space,
+        seed,
+        nonce: graspbench::learn::epoch_nonce(seed, 0),
+        epoch: 0,
+        task,
+        params: &params,
+        success_rule: None,
+    };
     Ok(LearnerSpec::named_by_learners(specs, &ctx)?)
 }
 

@@ -293,7 +293,10 @@ mod tests {
         assert_eq!(random.counted_hit_rates(), vec![0.5, 0.0, 0.0]);
         assert_eq!(random.hit_rate_ci95, mean_ci95(&[0.5, 0.0, 0.0]));
         let third = 0.5 * (2.0 / 3.0);
-        assert_eq!(random.cumulative_successes, vec![Checkpoint { interaction: 1, mean: third }, Checkpoint { interaction: 2, mean: third }]);
+        assert_eq!(
+            random.cumulative_successes,
+            vec![Checkpoint { interaction: 1, mean: third }, Checkpoint { interaction: 2, mean: third }]
+        );
         assert_eq!((random.failed_epochs, random.failures[0].error.as_str()), (1, "boom"));
         // A failed reference leaves every normalised score undefined.
         assert!(s.values().all(|l| l.normalized_score.is_none()));

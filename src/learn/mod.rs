@@ -14,10 +14,10 @@
 pub use builtins::{BuiltinInfo, KeyInfo};
 pub use checks::{check_action, check_probability, excerpt, LearnerError};
 pub use context::{epoch_nonce, Factory, HostSettings, LearnerContext, LearnerParams, SuccessRule};
-pub use sandbox::{learner_build, Isolation, IsolationReport};
 pub use dataset::Dataset;
 pub use id3::{prune, Id3Params, Tree, TreeNode};
 pub use interval::{wilson_interval, wilson_upper, z_two_sided};
+pub use sandbox::{learner_build, Isolation, IsolationReport};
 pub use spec::LearnerSpec;
 
 pub mod bandits;

@@ -69,6 +69,9 @@ fn command_paths(argv: &[String], protected: &[PathBuf]) -> Vec<PathBuf> {
     let mut out = Vec::new();
     for file in files {
         let file = file.canonicalize().unwrap_or(file);
+        if protected.iter().any(|p| file.starts_with(p)) {
+            continue; // never granted, even when named on the command line
+        }
         match file.parent() {
             Some(dir) if !protected.iter().any(|p| p.starts_with(dir)) => out.push(dir.to_path_buf()),
             _ => out.push(file),

@@ -15,8 +15,8 @@ use super::plot::draw::write_both;
 use super::plot::model::{label, Figure, IntervalFigure, IntervalRow, INK, LINE_SIZE, MID_GRAY, VERMILLION};
 use crate::error::{Error, Result};
 use crate::experiment::{counted, mean_ci95, BenchSummary, LearnerScore};
-use crate::stats::simultaneous_interval;
 use crate::learn::LearnerSpec;
+use crate::stats::simultaneous_interval;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

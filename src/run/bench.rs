@@ -67,12 +67,16 @@ pub struct BenchConfig {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     learner_builds: Vec<String>,
     /// How its `exec:` learners were isolated (absent: not isolated, as before it existed).
-    #[serde(default, skip_serializing_if = "is_not_isolated")]
+    #[serde(default = "not_isolated", skip_serializing_if = "is_not_isolated")]
     learner_isolation: Isolation,
 }
 
 fn is_not_isolated(i: &Isolation) -> bool {
     *i == Isolation::None
+}
+
+fn not_isolated() -> Isolation {
+    Isolation::None
 }
 
 /// What one job produces, by kind of task.
@@ -244,7 +248,8 @@ impl Study for BenchStudy {
     fn write(&self, results: Vec<JobResult<JobOut>>, run: RunDir, made: &RunMade) -> Result<BenchSummary> {
         let plan = plan(&self.task, &self.learners, false)?;
         // A merge's wall time is the shards' summed: attempts per second of one shard's worth of machine.
-        let isolation = self.learners.iter().any(LearnerSpec::is_exec).then(|| isolation_report(self.config.learner_isolation, &self.protected));
+        let isolation =
+            self.learners.iter().any(LearnerSpec::is_exec).then(|| isolation_report(self.config.learner_isolation, &self.protected));
         let summary = write_run(&plan, results, &run, made, isolation)?;
         for dir in &made.logs {
             copy_logs(dir, &run.path().join("logs"))?;
@@ -396,7 +401,13 @@ impl Kind {
 
 /// Scores the jobs' results and writes `trials.csv`, `summary.json`, `task.json` and
 /// `manifest.json` into `run`.
-fn write_run(plan: &Plan, results: Vec<JobResult<JobOut>>, run: &RunDir, made: &RunMade, isolation: Option<IsolationReport>) -> Result<BenchSummary> {
+fn write_run(
+    plan: &Plan,
+    results: Vec<JobResult<JobOut>>,
+    run: &RunDir,
+    made: &RunMade,
+    isolation: Option<IsolationReport>,
+) -> Result<BenchSummary> {
     let RunMade { wall_s, resumed_jobs: resumed, threads, merged_shards, .. } = *made;
     let mut failures: BTreeMap<String, Vec<FailedEpoch>> = BTreeMap::new();
     for (&(l, epoch), r) in plan.jobs.iter().zip(&results) {

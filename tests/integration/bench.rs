@@ -186,7 +186,19 @@ fn resume_reruns_only_the_epochs_that_failed() {
     let marker = dir.join("crashed-once");
     let flaky = misbehave("crash_once 2 1");
     // Without isolation: the fixture's marker lives outside any sandboxed working folder.
-    let args = ["bench", "--task", "sim-kinematic-v1", "--epochs", "2", "--interactions", "40", "--learner-isolation", "none", "--out", out.to_str().unwrap()];
+    let args = [
+        "bench",
+        "--task",
+        "sim-kinematic-v1",
+        "--epochs",
+        "2",
+        "--interactions",
+        "40",
+        "--learner-isolation",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+    ];
     let run = |extra: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_graspbench"))
             .args(args)
@@ -208,7 +220,11 @@ fn resume_reruns_only_the_epochs_that_failed() {
     let after = summary(&out);
     assert_eq!(after["resumed_epochs"], 3);
     assert_eq!(after["learners"]["misbehave"]["failed_epochs"], 0);
-    assert_eq!(after["learners"]["random"], before["learners"]["random"]);
+    // The random learner's own results are unchanged (what is derived from the other
+    // learner's, the probability of improvement over it, follows that learner's scores).
+    for field in ["per_epoch_hit_rate", "mean_hit_rate", "hit_rate_ci95"] {
+        assert_eq!(after["learners"]["random"][field], before["learners"]["random"][field], "{field}");
+    }
     // The completed run leaves no checkpoint behind; a changed configuration is refused.
     assert!(!dir.join(".run.resume").exists());
     let fresh = graspbench(&[&args[..], &["--learner", "random", "--resume"]].concat());

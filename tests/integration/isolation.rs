@@ -5,6 +5,7 @@
 
 use super::util::{temp_dir, text};
 use serde_json::Value;
+use std::path::Path;
 use std::process::Command;
 
 /// Runs `bench` with the snoop fixture (two epochs, a few interactions) and returns the
@@ -14,11 +15,17 @@ fn snoop(isolation: &str) -> (Value, String) {
     let secret = dir.join("secret.txt");
     std::fs::write(&secret, "the master seed is 1").unwrap();
     let out = dir.join("run");
+    // The system's interpreter: a version manager's shim (pyenv's `python3`) is a script that
+    // runs an interpreter outside the folders a sandboxed child may read (docs/PROTOCOL.md).
+    let python = if Path::new("/usr/bin/python3").exists() { "/usr/bin/python3" } else { "python3" };
+    // Folders, not files, on the command line: a command's files are granted to it.
+    let binary = Path::new(env!("CARGO_BIN_EXE_graspbench"));
     let learner = format!(
-        "exec:python3 {}/tests/fixtures/learners/snoop.py {} {}",
+        "snoop=exec:{python} {}/tests/fixtures/learners/snoop.py {} {} {}",
         env!("CARGO_MANIFEST_DIR"),
-        secret.display(),
-        env!("CARGO_BIN_EXE_graspbench")
+        dir.display(),
+        binary.parent().unwrap().display(),
+        binary.file_name().unwrap().to_str().unwrap()
     );
     let o = Command::new(env!("CARGO_BIN_EXE_graspbench"))
         .args(["bench", "--task", "sim-kinematic-v1", "--epochs", "2", "--interactions", "3", "--threads", "1"])
@@ -28,7 +35,12 @@ fn snoop(isolation: &str) -> (Value, String) {
         .unwrap();
     assert!(o.status.success(), "{:?}", text(&o));
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let key = summary["learners"].as_object().unwrap().keys().next().unwrap().clone();
+    // The snoop reports what it managed on its stderr, kept per epoch under logs/.
+    let log = std::fs::read_dir(out.join("logs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().ends_with("epoch1.stderr.log"));
+    let key = std::fs::read_to_string(log.expect("the second epoch's stderr log")).unwrap().trim().to_string();
     (summary, key)
 }
 
