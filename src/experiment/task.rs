@@ -360,7 +360,7 @@ mod tests {
         assert_ne!(t.clone().with_seed(2).hash(), t.hash());
         assert_eq!(
             Task::find("nope").unwrap_err(),
-            "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-physics-v1, lab-v1, lab-shape-v1"
+            "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1, lab-v1, lab-shape-v1"
         );
     }
 
