@@ -16,7 +16,7 @@ pub use perception::{
     scan_once, summarize_object, summarize_perception, PerceptionObjectSummary, PerceptionScan, PerceptionStudy, PerceptionSummary,
 };
 pub use physics_check::{Criterion, PhysicsCheck, PhysicsCheckConfig};
-pub use score::{bench_summary, score_lab, score_sim, BenchSummary, Checkpoint, FailedEpoch, LearnerScore};
+pub use score::{bench_summary, counted, score_lab, score_sim, BenchSummary, Checkpoint, FailedEpoch, LearnerScore};
 pub use session::{Episode, GraspSession};
 pub use sim::{SimStudy, RANDOM_BOXES_LABEL};
 pub use sim_summary::{summarize, ClassificationComparison, LearnerSummary, SimSummary};
@@ -24,6 +24,7 @@ pub use splits::{suite_scores, GeneralisationGap, ObjectScore, SplitScore, Suite
 pub use stream::{ObjectStream, Retirement};
 pub use task::{Task, TaskObjects, TaskProtocol, TaskStudy};
 pub use task_file::FolderTask;
+pub use task_rules::TaskRules;
 
 mod crosscheck;
 pub mod difficulty;
@@ -47,6 +48,7 @@ mod splits;
 mod stream;
 mod task;
 mod task_file;
+mod task_rules;
 
 /// Whether a summary's `merged_shards` says the run was not a merge (0: run in one process),
 /// so that the field is written only for merged runs (sim, lab and bench summaries).

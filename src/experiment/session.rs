@@ -136,6 +136,7 @@ mod tests {
             successes_to_retire: 5,
             classification_probe: true,
             independent_test: true,
+            schedule: None,
             learner_params: LearnerParams::default(),
         }
     }

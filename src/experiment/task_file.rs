@@ -75,6 +75,8 @@ impl Task {
             ),
             checkpoints: [50, 100, 200, 300].into_iter().filter(|&c| c < spec.interactions).chain([spec.interactions]).collect(),
             study,
+            // A new task plays by the task-fixed budget of the v2 rules.
+            rules: super::TaskRules::v2(),
         };
         Ok(task)
     }
