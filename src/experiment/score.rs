@@ -316,7 +316,8 @@ mod tests {
     fn crashing_out_of_bad_epochs_never_raises_a_score() {
         let learners = [LearnerSpec::parse("random").unwrap()];
         let honest: Vec<f64> = vec![0.60, 0.40, 0.55, 0.30, 0.50, 0.42];
-        let lab = |rates: &[f64], crash_below: f64| -> (Vec<Vec<Option<Vec<LabTrial>>>>, BTreeMap<String, Vec<FailedEpoch>>) {
+        type LabJobs = (Vec<Vec<Option<Vec<LabTrial>>>>, BTreeMap<String, Vec<FailedEpoch>>);
+        let lab = |rates: &[f64], crash_below: f64| -> LabJobs {
             let mut failures = Vec::new();
             let jobs = rates
                 .iter()
