@@ -24,6 +24,7 @@ pub mod bandits;
 pub mod baselines;
 mod builtins;
 mod checks;
+mod child_env;
 pub mod clairvoyant;
 mod context;
 pub mod csv_data;

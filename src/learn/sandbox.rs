@@ -123,7 +123,7 @@ pub fn minimal_environment(home: &Path, threads: &[(&'static str, String)]) -> V
         ("TMPDIR".into(), home.into()),
         ("LANG".into(), std::env::var_os("LANG").unwrap_or_else(|| "C.UTF-8".into())),
     ];
-    for v in super::exec::THREAD_VARIABLES {
+    for v in super::child_env::THREAD_VARIABLES {
         if let Some(value) = std::env::var_os(v) {
             env.push((v.into(), value));
         }
@@ -268,7 +268,9 @@ mod tests {
         let home = Path::new("/tmp/x");
         let env = minimal_environment(home, &[("OMP_NUM_THREADS", "1".into())]);
         let names: Vec<&str> = env.iter().map(|(k, _)| k.as_str()).collect();
-        assert!(names.iter().all(|n| ["PATH", "HOME", "TMPDIR", "LANG"].contains(n) || super::super::exec::THREAD_VARIABLES.contains(n)));
+        assert!(names
+            .iter()
+            .all(|n| ["PATH", "HOME", "TMPDIR", "LANG"].contains(n) || super::super::child_env::THREAD_VARIABLES.contains(n)));
         assert!(env.contains(&("HOME".to_string(), home.into())));
         assert_eq!(report(Isolation::None, &[]).landlock, "off");
     }
