@@ -99,7 +99,9 @@ pub fn bench(
         learner_threads: (learner_threads > 0).then_some(learner_threads),
         resume: false,
         replays: None,
-        learner_isolation: graspbench::learn::Isolation::Sandboxed,
+        // As on the command line (`--learner-isolation none`): sandboxed needs an interpreter
+        // Landlock can reach (docs/PROTOCOL.md, Isolation).
+        learner_isolation: graspbench::learn::Isolation::None,
     };
     let summary = py.detach(|| guard(|| run_bench(&task, &specs, &options, &|| {}).map_err(to_py)))?;
     to_dict(py, &summary)
