@@ -161,6 +161,9 @@ def test_the_factory_gets_the_hello_fields(out):
         return Failing(epoch=0)
 
     graspbench.bench("sim-kinematic-v1", {"f": factory}, epochs=1, seed=4, out=out)
+    # In-process learners keep the seed and the epoch, and get the epoch's opaque nonce too.
+    nonce = seen[0].pop("nonce")
+    assert isinstance(nonce, int) and 0 <= nonce < 2**53
     assert seen == [{
         "seed": 4, "epoch": 0, "task": "sim-kinematic-v1", "percept_names": ["h_mm", "w_mm", "l_mm"],
         "action_names": ["theta_deg", "phi_deg"], "action_low": [0.0, 0.0], "action_high": [90.0, 90.0],
