@@ -2,31 +2,13 @@
 with the same rows, typed columns and the task's identity in the metadata."""
 
 import json
-import os
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
-import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _binary():
-    given = os.environ.get("GRASPBENCH_BIN")
-    candidates = [Path(given)] if given else [ROOT / "target" / p / "graspbench" for p in ("debug", "release")]
-    found = [c for c in candidates if c.is_file()]
-    if not found:
-        pytest.skip("no graspbench binary built (cargo build); scripts/test sets GRASPBENCH_BIN")
-    return max(found, key=lambda p: p.stat().st_mtime)
-
-
-def _run(*args):
-    done = subprocess.run([str(_binary()), *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stderr
-    return done.stdout
+from _cli import binary_or_skip, run as _run
 
 
 def test_the_parquet_file_holds_the_rows_of_trials_csv(tmp_path):
@@ -68,7 +50,7 @@ def test_the_parquet_file_holds_the_rows_of_trials_csv(tmp_path):
 
 
 def test_a_folder_without_trials_is_refused_by_name(tmp_path):
-    done = subprocess.run([str(_binary()), "dataset", "export", str(tmp_path), "--out", str(tmp_path / "x.parquet")],
+    done = subprocess.run([str(binary_or_skip()), "dataset", "export", str(tmp_path), "--out", str(tmp_path / "x.parquet")],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode != 0
     assert "no trials.csv" in done.stderr and str(tmp_path) in done.stderr

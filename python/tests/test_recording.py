@@ -14,17 +14,17 @@ import pytest
 
 from graspbench import recording
 
+from _cli import candidates, find_binary
+
 ROOT = Path(__file__).resolve().parents[2]
 RERUN = Path(sys.executable).with_name("rerun")
 
 
 def _binary():
-    """The graspbench binary: $GRASPBENCH_BIN, else the workspace's debug or release build."""
-    given = os.environ.get("GRASPBENCH_BIN")
-    candidates = [Path(given)] if given else [ROOT / "target" / p / "graspbench" for p in ("debug", "release")]
-    found = [c for c in candidates if c.is_file()]
-    assert found, f"no graspbench binary at {', '.join(map(str, candidates))}: run `cargo build` or set GRASPBENCH_BIN"
-    return max(found, key=lambda p: p.stat().st_mtime)
+    """The graspbench binary (:func:`_cli.find_binary`); this module's tests need it."""
+    found = find_binary()
+    assert found, f"no graspbench binary at {', '.join(map(str, candidates()))}: run `cargo build` or set GRASPBENCH_BIN"
+    return found
 
 
 def _graspbench(*args):

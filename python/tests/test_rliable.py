@@ -8,9 +8,6 @@ graspbench computes them through its CLI: `leaderboard` on one task (one stratum
 matrices."""
 
 import json
-import os
-import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,23 +15,9 @@ import pytest
 from rliable import library as rly  # rliable==1.2.0 with pandas<2.3 (scripts/test installs both)
 from rliable import metrics
 
-ROOT = Path(__file__).resolve().parents[2]
+from _cli import run as _run
+
 REPS = 2000  # graspbench's BOOTSTRAP_REPS
-
-
-def _binary():
-    given = os.environ.get("GRASPBENCH_BIN")
-    candidates = [Path(given)] if given else [ROOT / "target" / p / "graspbench" for p in ("debug", "release")]
-    found = [c for c in candidates if c.is_file()]
-    if not found:
-        pytest.skip("no graspbench binary built (cargo build); scripts/test sets GRASPBENCH_BIN")
-    return max(found, key=lambda p: p.stat().st_mtime)
-
-
-def _run(*args):
-    done = subprocess.run([str(_binary()), *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stderr
-    return done.stdout
 
 
 def _summary(task, learners, seed=11):

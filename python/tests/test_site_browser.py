@@ -21,6 +21,8 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 
+from _cli import find_binary
+
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
@@ -34,11 +36,9 @@ pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not instal
 
 
 def _binary():
-    given = os.environ.get("GRASPBENCH_BIN")
-    candidates = [Path(given)] if given else [ROOT / "target" / p / "graspbench" for p in ("debug", "release")]
-    found = [c for c in candidates if c.is_file()]
+    found = find_binary()
     assert found, "no graspbench binary: run `cargo build` or set GRASPBENCH_BIN"
-    return str(max(found, key=lambda p: p.stat().st_mtime))
+    return str(found)
 
 
 @pytest.fixture(scope="module")
