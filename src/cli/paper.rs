@@ -347,6 +347,10 @@ pub struct FiguresArgs {
     /// Epochs whose learned actions are drawn in figure 15.
     #[arg(long, default_value_t = 5)]
     pub scatter_epochs: u32,
+    /// Rewrite REPORT.md alone, from summary.json and the figures manifest.json lists: for a
+    /// committed reference folder (results/reference/*), which keeps no trials.csv.
+    #[arg(long)]
+    pub report_only: bool,
 }
 
 pub(super) fn paper_all(args: &PaperArgs) -> Result<()> {
@@ -422,7 +426,7 @@ pub(super) fn paper_lab(args: &LabArgs) -> Result<()> {
 }
 
 pub(super) fn figures(args: &FiguresArgs) -> Result<()> {
-    let files = report::redraw(&args.run, args.scatter_epochs)?;
+    let files = if args.report_only { report::rewrite_report(&args.run)? } else { report::redraw(&args.run, args.scatter_epochs)? };
     println!("redrew {} files in {}", files.len(), args.run.display());
     Ok(())
 }

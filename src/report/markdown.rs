@@ -1,7 +1,8 @@
 //! `REPORT.md`: the paper's numbers beside ours, with the figures. A pure function of the
 //! summary, so it can be regenerated from a run folder without re-simulating.
 
-use crate::experiment::{ClassificationComparison, LearnerSummary, SimSummary, RANDOM_BOXES_LABEL};
+use super::plot::model::{label, IE_ID3, OPEN_LOOP, RANDOM};
+use crate::experiment::{mean_ci95, ClassificationComparison, LearnerSummary, SimSummary, RANDOM_BOXES_LABEL};
 use std::fmt::Write as _;
 
 /// What the paper reports for its section 3.4 "250 interactions" test: the means it calls
@@ -27,7 +28,11 @@ fn ratio(a: f64, b: f64) -> String {
 pub fn sim_report(summary: &SimSummary, figures: &[String]) -> String {
     let mut md = String::new();
     let get = |k: &str| summary.learners.get(k);
-    let _ = writeln!(md, "# Section 3.4 simulation study: IE-ID3 vs open loop vs random\n");
+    let _ = writeln!(
+        md,
+        "# Section 3.4 simulation study: {}\n",
+        learner_order(summary).iter().map(|k| label(k)).collect::<Vec<_>>().join(" vs ")
+    );
     let timing = if summary.merged_shards > 0 {
         format!(
             "Simulated in {:.2} s wall summed over {} shards ({:.0} attempts/s of that sum, all roles, probes and independent cases)",
@@ -46,6 +51,7 @@ pub fn sim_report(summary: &SimSummary, figures: &[String]) -> String {
     );
     write_performance(&mut md, summary, get("ie_id3"), get("open_loop"), get("random"));
     write_classification(&mut md, summary);
+    write_per_learner_test(&mut md, summary);
     write_random_rates(&mut md, summary);
     let _ = writeln!(md, "## Figures\n");
     for f in figures.iter().filter(|f| f.ends_with(".svg")) {
@@ -86,15 +92,88 @@ fn write_performance(
             let _ = writeln!(md, "{}", row("open loop exploration / exploitation mean hit rate", "low / high (fig. 14)", ours));
         }
     }
-    if let Some(r) = rnd {
-        let _ = writeln!(md, "{}", row("random mean hit rate", "(fig. 13)", format!("{:.3}", r.mean_hit_rate)));
+    for key in learner_order(s) {
+        let theirs = match key {
+            RANDOM => "(fig. 13)",
+            IE_ID3 | OPEN_LOOP => "(figs. 12–13)",
+            _ => "not in the paper",
+        };
+        let _ = writeln!(md, "{}", row(&format!("{} mean hit rate", label(key)), theirs, format!("{:.3}", s.learners[key].mean_hit_rate)));
     }
+    write_cumulative(md, s, [ie, ol, rnd]);
+}
+
+/// Figure 13's table: every learner's mean cumulative successes, and the paper's ordering
+/// (IE-ID3 > open loop > random) tested only when all three of its learners ran.
+fn write_cumulative(md: &mut String, s: &SimSummary, paper_learners: [Option<&LearnerSummary>; 3]) {
+    let keys = learner_order(s);
+    let ordering = match paper_learners {
+        [Some(ie), Some(ol), Some(rnd)] => Some((ie, ol, rnd)),
+        _ => None,
+    };
     let _ = writeln!(md, "\nCumulative successes (figure 13), mean over epochs:\n");
-    let _ = writeln!(md, "| interaction | IE-ID3 | open loop | random | IE-ID3 > open loop > random |\n|---|---|---|---|---|");
+    let mut header = String::from("| interaction |");
+    for k in &keys {
+        let _ = write!(header, " {} |", label(k));
+    }
+    let columns = keys.len() + 1 + usize::from(ordering.is_some());
+    if ordering.is_some() {
+        header.push_str(" IE-ID3 > open loop > random |");
+    }
+    let _ = writeln!(md, "{header}\n|{}", "---|".repeat(columns));
     for i in cumulative_rows(s.interactions) {
-        let c = |l: Option<&LearnerSummary>| l.map_or(f64::NAN, |l| at(&l.cumulative_successes, i - 1));
-        let (a, b, r) = (c(ie), c(ol), c(rnd));
-        let _ = writeln!(md, "| {i} | {a:.1} | {b:.1} | {r:.1} | {} |", if a > b && b > r { "yes" } else { "**no**" });
+        let mut line = format!("| {i} |");
+        for k in &keys {
+            let _ = write!(line, " {:.1} |", at(&s.learners[*k].cumulative_successes, i - 1));
+        }
+        if let Some((ie, ol, rnd)) = ordering {
+            let (a, b, r) =
+                (at(&ie.cumulative_successes, i - 1), at(&ol.cumulative_successes, i - 1), at(&rnd.cumulative_successes, i - 1));
+            let _ = write!(line, " {} |", if a > b && b > r { "yes" } else { "**no**" });
+        }
+        let _ = writeln!(md, "{line}");
+    }
+    md.push('\n');
+}
+
+/// The learners of a run in the report's order: the paper's three (IE-ID3, open loop,
+/// random) first where they ran, then every other learner by key.
+pub(crate) fn learner_order(s: &SimSummary) -> Vec<&str> {
+    let paper = [IE_ID3, OPEN_LOOP, RANDOM];
+    let mut keys: Vec<&str> = paper.into_iter().filter(|k| s.learners.contains_key(*k)).collect();
+    keys.extend(s.learners.keys().map(String::as_str).filter(|k| !paper.contains(k)));
+    keys
+}
+
+/// Every learner's own greedy grasps and classifications over the test window, mean per
+/// epoch with a 95% Student-t interval: the paper compares only IE-ID3 and open loop, but
+/// every learner makes the greedy probe, so every learner is in this table.
+fn write_per_learner_test(md: &mut String, s: &SimSummary) {
+    let window = test_window(s);
+    let _ = writeln!(md, "Every learner in the first {window} interactions, mean per epoch with its 95% interval:\n");
+    let _ = writeln!(md, "| learner | successful greedy grasps | correct classifications, performance cases | correct classifications, independent cases |\n|---|---|---|---|");
+    for key in learner_order(s) {
+        let l = &s.learners[key];
+        let cell = |counts: &[u32]| -> String {
+            let x: Vec<f64> = counts.iter().map(|&c| f64::from(c)).collect();
+            match x.len() {
+                0 => "not measured".into(),
+                1 => format!("{:.2} (1 epoch)", x[0]),
+                n => {
+                    // A count lies in [0, window]: the interval is clipped to it.
+                    let [lo, hi] = mean_ci95(&x).map(|v| v.clamp(0.0, window as f64));
+                    format!("{:.2} [{lo:.2}, {hi:.2}]", x.iter().sum::<f64>() / n as f64)
+                }
+            }
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            label(key),
+            cell(&l.greedy_successes),
+            cell(&l.classification_correct),
+            cell(&l.classification_correct_independent)
+        );
     }
     md.push('\n');
 }
@@ -121,8 +200,14 @@ pub fn on_the_papers_objects(s: &SimSummary) -> bool {
 const OTHER_OBJECTS: &str = "This run grasped other objects than the paper's random boxes (see the oracle below), so the paper's section 3.4 numbers, measured on those boxes, are not set beside it.\n";
 
 /// The window of the run's 250-interaction test (the paper's 250 when the summary has none).
+/// A run shorter than its window counts every interaction it has.
 fn test_window(s: &SimSummary) -> usize {
-    s.greedy_successes.as_ref().or(s.classification.as_ref()).map_or(PAPER_CLASSIFICATION.window, |c| c.window)
+    let window = s.greedy_successes.as_ref().or(s.classification.as_ref()).map_or(PAPER_CLASSIFICATION.window, |c| c.window);
+    if s.interactions > 0 {
+        window.min(s.interactions)
+    } else {
+        window
+    }
 }
 
 fn verdict_cell(c: &ClassificationComparison) -> &'static str {
@@ -155,6 +240,18 @@ fn write_classification(md: &mut String, s: &SimSummary) {
     let window = test_window(s);
     let p = PAPER_CLASSIFICATION;
     let _ = writeln!(md, "## Classification (figure 16 and the {window}-interaction test)\n");
+    if s.greedy_successes.is_none() && s.classification.is_none() && s.classification_independent.is_none() {
+        let missing: Vec<&str> = [IE_ID3, OPEN_LOOP].into_iter().filter(|k| !s.learners.contains_key(*k)).map(label).collect();
+        let _ = writeln!(
+            md,
+            "The paper's test compares IE-ID3 with open loop; {} did not run here, so there is no such comparison (the paper's counts, in its first {} interactions: IE-ID3 {:.2}, open loop {:.2}).\n",
+            missing.join(" and "),
+            p.window,
+            p.mean_ie_id3,
+            p.mean_open_loop
+        );
+        return;
+    }
     let _ = writeln!(
         md,
         "Counts in the first `window` interactions, mean per epoch (in brackets per interaction); 99% Student-t interval of IE-ID3 − open loop. The paper's row is the one it calls \"correct classifications\" over 250 interactions; its counts match our **successful greedy grasps** (IE-ID3's greedy probe, open loop's test action), so it stands beside that row. Our correct classifications (the tree's prediction, success iff x/n > 0.5, matches the outcome) also score correctly predicted failures and are higher; they are shown for figure 16, not as the paper's number.\n"
@@ -231,166 +328,46 @@ fn is_physics(s: &SimSummary) -> bool {
 /// "How the paper was read", describing the oracle and objects this run used.
 fn write_interpretation(md: &mut String, s: &SimSummary) {
     let _ = writeln!(md, "## How the paper was read\n");
+    let open_loop = s.learners.contains_key(OPEN_LOOP);
+    let retirement = format!(
+        "An object is replaced after 10 interactions or 5 consecutive successes of the counted attempts{}.",
+        if open_loop { " (open loop: its test actions)" } else { "" }
+    );
     if is_physics(s) {
         let _ = writeln!(md, "* **Oracle.** Each attempt is a rapier grasp trial, `{}`: the gripper approaches along (θ, φ) in the object's frame, closes, lifts, and the grasp succeeds when the object is still held after the lift and the force check. The kinematic closing-extent rule plays no part here (its agreement with physics is measured by `graspbench crosscheck`).", s.oracle_reading);
-        let _ = writeln!(md, "* **Objects.** As named in the oracle above. An object is replaced after 10 interactions or 5 consecutive successes of the counted attempts (open loop: its test actions).");
+        let _ = writeln!(md, "* **Objects.** As named in the oracle above. {retirement}");
     } else {
         let _ = writeln!(md, "* **Oracle.** The kinematic model (this run: reading `{}`). The gripper approaches along (θ, φ); the grasp succeeds when the object's extent along the finger-closing axis is below the 70 mm span. Default reading `rz-rx-w`: the fingers start closing along w with the approach straight down, and R = Rz(θ)·Rx(φ), so the closing axis is (cos θ, sin θ, 0) and φ and h are irrelevant attributes. Readings `rz-rx-l` (fingers initially along l) and `rx-rz-w` (extrinsic order) are available with `--reading`.", s.oracle_reading);
-        let _ = writeln!(md, "* **Objects.** h uniform in 35–90 mm; exactly one of w, l (each with probability ½) uniform in 35–65 mm, the other in 70–90 mm. An object is replaced after 10 interactions or 5 consecutive successes of the counted attempts (open loop: its test actions).");
+        let _ = writeln!(md, "* **Objects.** h uniform in 35–90 mm; exactly one of w, l (each with probability ½) uniform in 35–65 mm, the other in 70–90 mm. {retirement}");
     }
-    md.push_str(INTERPRETATION);
+    if open_loop {
+        md.push_str(OPEN_LOOP_READING);
+    }
+    if s.learners.keys().any(|k| k.starts_with(IE_ID3) || k == OPEN_LOOP) {
+        md.push_str(TREES_READING);
+    }
+    let others: Vec<String> =
+        learner_order(s).into_iter().filter(|k| ![IE_ID3, OPEN_LOOP, RANDOM].contains(k)).map(|k| format!("`{k}`")).collect();
+    if !others.is_empty() {
+        let _ = writeln!(
+            md,
+            "* **Other learners.** {}: not in the paper; `graspbench bench --list` describes each built-in one.",
+            others.join(", ")
+        );
+    }
+    md.push_str(CLASSIFICATION_READING);
+    if s.learners.contains_key(IE_ID3) {
+        md.push_str(" IE-ID3 is not expected to lead there, because its data avoid the failure regions.");
+    }
+    md.push('\n');
 }
 
-const INTERPRETATION: &str = "* **Open loop.** Each interaction is one cycle: a uniformly random exploration action that is learned from, a rebuild, then a test action drawn in the feasible leaf with the highest raw success rate, not learned from. Its hit rate is the mean of the two; its cumulative successes add that mean, so all three curves count successes per interaction.
-* **Trees.** ID3 with real-valued binary splits at midpoints, rebuilt from all exemplars after each trial and pruned with C4.5's pessimistic bound at CF = 0.025; IE-ID3 picks the feasible leaf with the highest Wilson upper bound at α = 0.125 (the paper's equation (2) is a misprinted Wilson interval; we use the true one) and draws the action uniformly inside it.
-* **Classification.** At every interaction each tree learner's greedy raw-probability choice on the current object is tried without being learned from (for open loop this is its own test action); a case is correct when the tree's prediction (success iff the leaf's x/n > 0.5) matches the outcome, and a greedy success when the grasp succeeds. The independent stream scores, at every interaction, one uniformly random (object, action) case the same way. IE-ID3 is not expected to lead there, because its data avoid the failure regions.
-";
+const OPEN_LOOP_READING: &str = "* **Open loop.** Each interaction is one cycle: a uniformly random exploration action that is learned from, a rebuild, then a test action drawn in the feasible leaf with the highest raw success rate, not learned from. Its hit rate is the mean of the two; its cumulative successes add that mean, so every curve counts successes per interaction.\n";
+
+const TREES_READING: &str = "* **Trees.** ID3 with real-valued binary splits at midpoints, rebuilt from all exemplars after each trial and pruned with C4.5's pessimistic bound at CF = 0.025; IE-ID3 picks the feasible leaf with the highest Wilson upper bound at α = 0.125 (the paper's equation (2) is a misprinted Wilson interval; we use the true one) and draws the action uniformly inside it.\n";
+
+const CLASSIFICATION_READING: &str = "* **Classification.** At every interaction each learner's greedy choice on the current object (its exploit action; for open loop its own test action) is tried without being learned from; a case is correct when the learner's prediction (success iff p > 0.5; for a tree the leaf's x/n) matches the outcome, and a greedy success when the grasp succeeds. The independent stream scores, at every interaction, one uniformly random (object, action) case the same way.";
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use std::collections::BTreeMap;
-
-    fn learner(rate: f64, n: usize) -> LearnerSummary {
-        LearnerSummary {
-            mean_hit_rate: rate,
-            hit_rate: vec![rate; n],
-            cumulative_successes: (1..=n).map(|i| rate * i as f64).collect(),
-            streams: BTreeMap::new(),
-            classification_rate: vec![0.8; n],
-            classification_rate_independent: vec![0.7; n],
-            classification_correct: vec![200],
-            classification_correct_independent: vec![180],
-            greedy_successes: vec![170],
-        }
-    }
-
-    fn comparison(ie: f64, ol: f64, ci99: [f64; 2], window: usize) -> ClassificationComparison {
-        ClassificationComparison { mean_ie_id3: ie, mean_open_loop: ol, ci99, window }
-    }
-
-    /// A kinematic run of 300 interactions with a 250-interaction test.
-    fn summary() -> SimSummary {
-        let n = 300;
-        let learners = [("ie_id3", 0.7), ("open_loop", 0.4), ("random", 0.18)].map(|(k, r)| (k.to_string(), learner(r, n)));
-        SimSummary {
-            learners: learners.into_iter().collect(),
-            classification: Some(comparison(215.6, 188.7, [23.0, 30.8], 250)),
-            classification_independent: Some(comparison(209.9, 220.6, [-13.0, -8.4], 250)),
-            greedy_successes: Some(comparison(172.0, 150.0, [18.0, 26.0], 250)),
-            oracle_reading: "rz-rx-w".into(),
-            random_action_success_rate: BTreeMap::from([("rz-rx-w".to_string(), 0.18)]),
-            epochs: 200,
-            interactions: n,
-            seed: 1,
-            wall_s: 1.0,
-            attempts_per_s: 1.0,
-            merged_shards: 0,
-        }
-    }
-
-    fn row<'a>(md: &'a str, start: &str) -> &'a str {
-        md.lines().find(|l| l.starts_with(start)).unwrap_or_else(|| panic!("no row {start:?} in\n{md}"))
-    }
-
-    #[test]
-    fn a_short_run_gets_a_cumulative_table_of_its_own_length() {
-        let mut s = summary();
-        s.interactions = 30;
-        s.learners = s.learners.into_iter().map(|(k, l)| (k, learner(l.mean_hit_rate, 30))).collect();
-        let md = sim_report(&s, &[]);
-        let rows: Vec<&str> = md.lines().filter(|l| l.starts_with("| ") && l.contains(" | yes |") && !l.contains("window")).collect();
-        let firsts: Vec<&str> = rows.iter().filter_map(|r| r.split(" | ").next()).filter(|c| c[2..].parse::<usize>().is_ok()).collect();
-        assert_eq!(firsts, ["| 5", "| 10", "| 15", "| 20", "| 25", "| 30"], "{md}");
-        assert_eq!(cumulative_rows(300), [50, 100, 150, 200, 250, 300]);
-        assert_eq!(cumulative_rows(120), [50, 100, 120]);
-        assert_eq!(cumulative_rows(3), [1, 2, 3]);
-    }
-
-    #[test]
-    fn a_run_on_meshes_is_not_set_beside_the_papers_box_numbers() {
-        let mut s = summary();
-        s.oracle_reading = "physics (Arm mount, Truth perception, 3 meshes of objects/)".into();
-        let md = sim_report(&s, &[]);
-        assert!(!md.contains("| paper"), "{md}");
-        assert!(!md.contains("almost twice") && !md.contains("175.12"), "{md}");
-        assert!(md.contains("other objects than the paper's random boxes"), "{md}");
-        assert!(row(&md, "| ours, successful greedy grasps").contains("172.00"));
-        // Random boxes in physics keep the paper's column.
-        s.oracle_reading = format!("physics (Arm mount, Truth perception, {RANDOM_BOXES_LABEL})");
-        assert!(sim_report(&s, &[]).contains("| paper"));
-    }
-
-    #[test]
-    fn the_papers_counts_stand_beside_the_greedy_successes() {
-        let md = sim_report(&summary(), &[]);
-        assert!(md.contains("## Classification (figure 16 and the 250-interaction test)"));
-        assert!(row(&md, "| paper").contains("| 250 | 175.12 (0.700) | 151.12 (0.604) | [18.35, 29.47] | yes |"));
-        assert!(row(&md, "| ours, successful greedy grasps").contains("| 250 | 172.00 (0.688) | 150.00 (0.600) | [18.00, 26.00] | yes |"));
-        assert!(row(&md, "| ours, correct classifications, performance cases").contains("215.60"));
-        // The sentence follows the numbers: 172/175.12 − 1 = −1.8%, 150/151.121 − 1 = −0.7%.
-        assert!(
-            md.contains("IE-ID3 172.00 against the paper's 175.12 (-1.8%), open loop 150.00 against the paper's 151.12 (-0.7%)"),
-            "{md}"
-        );
-        assert!(
-            md.contains(
-                "the difference 22.00 against the paper's 24.00, inside the paper's 99% interval, and our own interval excludes zero"
-            ),
-            "{md}"
-        );
-        let mut s = summary();
-        s.greedy_successes = Some(comparison(200.0, 140.0, [-1.0, 120.0], 250));
-        let md = sim_report(&s, &[]);
-        assert!(
-            md.contains(
-                "the difference 60.00 against the paper's 24.00, outside the paper's 99% interval, and our own interval includes zero"
-            ),
-            "{md}"
-        );
-        assert!(row(&md, "| ours, successful greedy grasps").ends_with("| not significant |"));
-    }
-
-    #[test]
-    fn a_merged_run_says_its_wall_time_is_summed_over_its_shards() {
-        let one = sim_report(&summary(), &[]);
-        assert!(one.contains("Simulated in 1.00 s wall (1 attempts/s,"), "{one}");
-        let mut s = summary();
-        (s.merged_shards, s.wall_s, s.attempts_per_s) = (4, 2053.0, 263.0);
-        let merged = sim_report(&s, &[]);
-        assert!(merged.contains("Simulated in 2053.00 s wall summed over 4 shards (263 attempts/s of that sum,"), "{merged}");
-    }
-
-    #[test]
-    fn the_window_is_the_runs_own() {
-        let mut s = summary();
-        for c in [&mut s.classification, &mut s.classification_independent, &mut s.greedy_successes].into_iter().flatten() {
-            c.window = 150;
-        }
-        let md = sim_report(&s, &[]);
-        assert!(md.contains("## Classification (figure 16 and the 150-interaction test)"), "{md}");
-        assert!(!md.contains("250-interaction"));
-        assert!(row(&md, "| ours, successful greedy grasps").starts_with("| ours, successful greedy grasps | 150 |"));
-        // Different windows are compared per interaction: 172/150 = 1.147 against 0.700.
-        assert!(
-            md.contains("This run counts 150 interactions, the paper 250: per interaction, IE-ID3 1.15 against the paper's 0.70"),
-            "{md}"
-        );
-    }
-
-    #[test]
-    fn the_reading_section_describes_the_runs_oracle() {
-        let md = sim_report(&summary(), &[]);
-        assert!(md.contains("The kinematic model (this run: reading `rz-rx-w`)"));
-        assert!(!md.contains("rapier grasp trial"));
-        let mut s = summary();
-        s.oracle_reading = "physics (Arm mount, Truth perception, random boxes of section 3.4)".into();
-        s.random_action_success_rate.clear();
-        let md = sim_report(&s, &[]);
-        assert!(
-            md.contains("Each attempt is a rapier grasp trial, `physics (Arm mount, Truth perception, random boxes of section 3.4)`"),
-            "{md}"
-        );
-        assert!(!md.contains("kinematic model") && !md.contains("below the 70 mm span"), "{md}");
-    }
-}
+#[path = "markdown_tests.rs"]
+mod tests;

@@ -8,7 +8,7 @@ pub use perception::{perception_report, perception_table, shape_table, write_per
 pub use records::{
     build_dirty, read_trials_scatter, scatter_from_results, write_lab_trials_csv, write_trials_csv, InputSources, Manifest, RunDir,
 };
-pub use redraw::redraw;
+pub use redraw::{redraw, rewrite_report};
 
 pub mod aggregates;
 pub mod crosscheck;

@@ -40,6 +40,33 @@ pub fn redraw(run: &Path, scatter_epochs: u32) -> Result<Vec<String>> {
     Ok(files)
 }
 
+/// Rewrites the `REPORT.md` of the simulation or laboratory run in `run` from its
+/// `summary.json` and the file list of its `manifest.json`, drawing nothing: a committed
+/// reference folder keeps no `trials.csv`, and a change to the report's wording must still
+/// reach it. A laboratory report needs its trials, so it is refused without them.
+pub fn rewrite_report(run: &Path) -> Result<Vec<String>> {
+    let read = |name: &str| -> Result<String> {
+        let path = run.join(name);
+        fs::read_to_string(&path).map_err(|e| Error::io(&path, e))
+    };
+    let manifest_path = run.join("manifest.json");
+    let bad_manifest = |reason: String| Error::Results { path: manifest_path.clone(), reason };
+    let manifest: serde_json::Value = serde_json::from_str(&read("manifest.json")?).map_err(|e| bad_manifest(e.to_string()))?;
+    let files: Vec<String> =
+        serde_json::from_value(manifest["files"].clone()).map_err(|e| bad_manifest(format!("no list of files: {e}")))?;
+    let text = read("summary.json")?;
+    if serde_json::from_str::<LabSummary>(&text).is_ok() {
+        if !run.join("trials.csv").is_file() {
+            return Err(Error::Results { path: run.join("trials.csv"), reason: "a laboratory report needs its trials".into() });
+        }
+        return redraw(run, 0);
+    }
+    let summary: SimSummary = serde_json::from_str(&text)
+        .map_err(|e| Error::Results { path: run.join("summary.json"), reason: format!("not a simulation summary: {e}") })?;
+    write_report(run, &sim_report(&summary, &files))?;
+    Ok(vec!["REPORT.md".into()])
+}
+
 /// The laboratory trials of a run's `trials.csv`.
 fn read_lab_trials(path: &Path) -> Result<Vec<LabTrial>> {
     let data_err = |row: Option<usize>, reason: String| Error::Data { path: path.to_path_buf(), row, column: None, reason };

@@ -68,10 +68,23 @@ fn raw_and_smoothed(
     }
 }
 
+/// Colours for learners beyond the paper's three (Okabe–Ito, after the paper's black, grey and
+/// vermillion), reused in turn when a run has more learners than colours.
+const OTHER_COLORS: [RGBColor; 5] =
+    [RGBColor(0, 114, 178), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(230, 159, 0), RGBColor(86, 180, 233)];
+
+/// The run's learners that are not the paper's three, each with its colour, by key.
+fn other_learners(summary: &SimSummary) -> Vec<(&str, RGBColor)> {
+    let keys = summary.learners.keys().map(String::as_str).filter(|k| ![IE_ID3, OPEN_LOOP, RANDOM].contains(k));
+    keys.zip(OTHER_COLORS.iter().copied().cycle()).collect()
+}
+
 fn fig12_hit_rate(summary: &SimSummary) -> Figure {
     let mut curves = Vec::new();
     let mut legend = Vec::new();
-    raw_and_smoothed(summary, &[(IE_ID3, INK), (OPEN_LOOP, MID_GRAY)], |l| &l.hit_rate, &mut curves, &mut legend);
+    let mut learners = vec![(IE_ID3, INK), (OPEN_LOOP, MID_GRAY)];
+    learners.extend(other_learners(summary));
+    raw_and_smoothed(summary, &learners, |l| &l.hit_rate, &mut curves, &mut legend);
     Figure::Lines(LineFigure {
         title: "Fig. 12 — hit rate per interaction".into(),
         note: join_notes(&[&epochs_note(summary), &format!("bold: {MA_WINDOW}-interaction centred moving average, light: raw")]),
@@ -89,7 +102,9 @@ fn fig12_hit_rate(summary: &SimSummary) -> Figure {
 fn fig13_cumulative(summary: &SimSummary) -> Figure {
     let mut curves = Vec::new();
     let mut legend = Vec::new();
-    for (key, color, dashed) in [(IE_ID3, INK, false), (OPEN_LOOP, MID_GRAY, false), (RANDOM, VERMILLION, true)] {
+    let paper = [(IE_ID3, INK, false), (OPEN_LOOP, MID_GRAY, false), (RANDOM, VERMILLION, true)];
+    let others = other_learners(summary).into_iter().map(|(k, c)| (k, c, false));
+    for (key, color, dashed) in paper.into_iter().chain(others) {
         if let Some(l) = summary.learners.get(key) {
             curves.push(Curve { points: l.cumulative_successes.clone(), color: color.to_rgba(), width: 3, dashed });
             legend.push(LegendEntry::line(label(key), color, 3, dashed));

@@ -133,6 +133,32 @@ fn small_sim_run_writes_a_complete_folder_and_redraws() {
 }
 
 #[test]
+fn a_sim_report_of_any_learners_has_each_in_every_table_and_no_nan() {
+    let dir = temp_dir("sim-any-learners");
+    let out = dir.join("run");
+    let args = ["paper", "sim", "--learners", "ie_id3,kernel_beta,random", "--epochs", "3", "--interactions", "40", "--out"];
+    let o = graspbench(&[&args[..], &[out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", text(&o).1);
+    let md = fs::read_to_string(out.join("REPORT.md")).unwrap();
+    assert!(!md.contains("NaN") && !md.contains("open loop |") && !md.contains("IE-ID3 > open loop > random"), "{md}");
+    let header = md.lines().find(|l| l.starts_with("| interaction |")).expect("a cumulative table");
+    assert_eq!(header, "| interaction | IE-ID3 | random | kernel_beta |");
+    for name in ["IE-ID3", "random", "kernel_beta"] {
+        assert!(md.lines().any(|l| l.starts_with(&format!("| {name} mean hit rate |"))), "{name} has no hit-rate row:\n{md}");
+        let test_row =
+            md.lines().find(|l| l.starts_with(&format!("| {name} | "))).unwrap_or_else(|| panic!("{name} has no test row:\n{md}"));
+        assert_eq!(test_row.matches(" [").count(), 3, "{test_row}");
+    }
+    assert!(md.contains("open loop did not run here"), "{md}");
+    // A folder without its trials (as the committed references are) gets its report back.
+    fs::remove_file(out.join("trials.csv")).unwrap();
+    fs::write(out.join("REPORT.md"), "stale").unwrap();
+    let o = graspbench(&["figures", "--report-only", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o).1);
+    assert_eq!(fs::read_to_string(out.join("REPORT.md")).unwrap(), md);
+}
+
+#[test]
 fn bad_sim_parameters_are_refused() {
     let dir = temp_dir("sim-bad");
     let out = dir.join("run");

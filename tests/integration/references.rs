@@ -15,7 +15,8 @@
 //! --out results/reference/sim-physics`, `paper lab --out results/reference/lab`, `paper
 //! perception --out results/reference/perception`, `crosscheck --per-band 500`; the full-size
 //! `paper sim --oracle physics --full --out results/reference/sim-physics-full` takes 20 minutes
-//! on 2 cores, or shards), and commit only the files git already tracks.
+//! on 2 cores, or shards), and commit only the files git already tracks. A change to a
+//! simulation report's wording alone needs no rerun: `graspbench figures --report-only FOLDER`.
 
 use super::util::temp_dir;
 use graspbench::experiment::{cross_check, summarize, summarize_cross_check, LabJob, LabStudy, SimStudy, SimSummary};
