@@ -24,6 +24,7 @@ mod suite;
 mod task;
 mod tree;
 mod trial;
+mod urdf;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};

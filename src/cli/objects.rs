@@ -4,8 +4,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use graspbench::objects::generate::{write_paper_objects, GENERATED_SOURCE};
 use graspbench::objects::{
-    check_path, mesh_files, resolve_object, CheckLine, LoadOptions, Mesh, MeshObject, ObjectsDir, ReadLimits, ResolvedObject, Scale,
-    Sidecar, Units, Verdict, VhacdParams,
+    add_object, check_path, mesh_files, resolve_object, Added, CheckLine, LoadOptions, Mesh, NewObject, ObjectsDir, ReadLimits,
+    ResolvedObject, Scale, Sidecar, Units, Verdict,
 };
 use graspbench::scene::SceneSpec;
 use std::path::{Path, PathBuf};
@@ -44,8 +44,11 @@ pub enum ObjectsCommand {
     /// tapered and bent; L, T, U and H extrusions; turned parts), measure each one's
     /// complexity and difficulty, and split them into train, test_similar and test_novel.
     Procedural(super::suite::ProceduralArgs),
-    /// List or check an object suite (a folder with a suite.toml).
+    /// List, check or create an object suite (a folder with a suite.toml).
     Suite(super::suite::SuiteArgs),
+    /// Import URDF objects (one link, one mesh each) into a folder; those that cannot be
+    /// imported are listed with their reasons.
+    ImportUrdf(super::urdf::ImportUrdfArgs),
 }
 
 /// Options shared by the commands that load meshes.
@@ -194,6 +197,7 @@ pub(super) fn objects(args: &ObjectsArgs) -> Result<()> {
         ObjectsCommand::Generate(a) => generate(a),
         ObjectsCommand::Procedural(a) => super::suite::procedural(a),
         ObjectsCommand::Suite(a) => super::suite::suite(a),
+        ObjectsCommand::ImportUrdf(a) => super::urdf::import_urdf(a),
     }
 }
 
@@ -270,66 +274,42 @@ fn report(lines: &[CheckLine]) -> Result<()> {
 fn add(args: &AddArgs) -> Result<()> {
     graspbench::objects::check_name(&args.name).map_err(anyhow::Error::msg)?;
     let ext = args.mesh.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-    let dest = args.dir.join(format!("{}.{ext}", args.name));
-    let sidecar_path = Sidecar::path_for(&dest);
+    let sidecar_path = Sidecar::path_for(&args.dir.join(format!("{}.{ext}", args.name)));
     if sidecar_path.exists() && !args.force {
         bail!("{} exists: choose another --name, or --force to replace it", sidecar_path.display());
     }
-    let options = args.load.options();
-    let mesh = Mesh::load_scaled(&args.mesh, args.units, args.scale, &options.limits)?;
-    let sidecar = Sidecar {
+    let new = NewObject {
         name: args.name.clone(),
-        mesh: format!("{}.{ext}", args.name),
+        mesh: args.mesh.clone(),
         units: args.units,
         scale: args.scale,
         mass_kg: args.mass,
-        density_kg_per_m3: if args.mass.is_none() {
-            Some(args.density.unwrap_or(graspbench::objects::DEFAULT_DENSITY_KG_PER_M3))
-        } else {
-            None
-        },
+        density_kg_per_m3: args.density,
         friction: args.friction,
         notes: args.notes.clone(),
         source: args.source.clone().unwrap_or_else(|| format!("added from {}", args.mesh.display())),
         license: args.license.clone(),
-        centroid_offset: Some(mesh.centroid_offset.map(|c| (c * 1e4).round() / 1e4)),
-        vhacd: VhacdParams::default(),
     };
-    sidecar.validate().map_err(|(field, reason)| anyhow::anyhow!("--{}: {reason}", field.replace("_kg_per_m3", "").replace("_kg", "")))?;
-    std::fs::create_dir_all(&args.dir).with_context(|| format!("creating {}", args.dir.display()))?;
-    // What --force replaces, restored if the new object turns out unusable.
-    let previous = (fs_read(&sidecar_path), fs_read(&dest));
-    let copied = !same_file(&args.mesh, &dest);
-    if copied {
-        std::fs::copy(&args.mesh, &dest).with_context(|| format!("copying {} to {}", args.mesh.display(), dest.display()))?;
-    }
-    sidecar.write(&sidecar_path)?;
-    let object = match MeshObject::load(&dest, &options) {
-        Ok(o) => o,
-        Err(e) => {
-            // Leave the folder as it was: the object either works or is not added.
-            let _ = std::fs::remove_file(&sidecar_path);
-            if copied {
-                let _ = std::fs::remove_file(&dest);
-            }
-            if let (Some(sidecar), Some(mesh)) = previous {
-                let _ = graspbench::files::write_atomic(&sidecar_path, &sidecar);
-                let _ = graspbench::files::write_atomic(&dest, &mesh);
-            }
-            return Err(e.into());
-        }
-    };
+    let options = args.load.options();
+    let added = add_object(&args.dir, &new, true, &options)?;
+    println!("added {} as {} with {}", args.mesh.display(), added.mesh.display(), added.sidecar.display());
+    print_added(&added, args.scale, args.units, &options);
+    Ok(())
+}
+
+/// The size, mass, centring and decomposition of an object just added.
+fn print_added(added: &Added, scale: Scale, units: Units, options: &LoadOptions) {
+    let object = &added.object;
     let c = object.mesh.centroid_offset;
     let [h, w, l] = object.mesh.stats.hwl_mm();
     let r = &object.decomposition.report;
-    println!("added {} as {} with {}", args.mesh.display(), dest.display(), sidecar_path.display());
     println!("  size {h:.1} x {w:.1} x {l:.1} mm (h x w x l), mass {:.3} kg, {} triangles", object.mass_kg, object.mesh.stats.triangles);
     println!(
         "  centroid at ({:.4}, {:.4}, {:.4}) {} in the file's coordinates: recorded as centroid_offset",
         c[0],
         c[1],
         c[2],
-        if args.scale.is_one() { args.units.as_str() } else { "units" }
+        if scale.is_one() { units.as_str() } else { "units" }
     );
     println!(
         "  decomposition: {} hull{}, hull/mesh volume {:.2} (convex hull {:.2}), {:.2} s{}",
@@ -338,20 +318,11 @@ fn add(args: &AddArgs) -> Result<()> {
         r.volume_ratio,
         r.convex_hull_ratio,
         r.seconds,
-        options.cache_for(&dest).map(|d| format!(", cached in {}", d.display())).unwrap_or_default()
+        options.cache_for(&added.mesh).map(|d| format!(", cached in {}", d.display())).unwrap_or_default()
     );
     for w in &object.warnings {
         println!("  warning: {w}");
     }
-    Ok(())
-}
-
-fn fs_read(path: &Path) -> Option<Vec<u8>> {
-    std::fs::read(path).ok()
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
 }
 
 fn generate(args: &GenerateArgs) -> Result<()> {

@@ -6,9 +6,9 @@ use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use graspbench::objects::suite::{Split, SuiteFile};
 use graspbench::objects::{LoadOptions, MeshObject};
-use graspbench::run::{build_procedural_suite, ProceduralSuiteOptions};
+use graspbench::run::{build_folder_suite, build_procedural_suite, ProceduralSuiteOptions, SuiteBuild, SuiteMeasurement};
 use graspbench::scene::{Mount, SceneSpec};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// `graspbench objects procedural`.
 #[derive(Debug, Args)]
@@ -24,6 +24,14 @@ pub struct ProceduralArgs {
     /// The suite folder to write (replaced whole if it exists; written under a hidden name first).
     #[arg(long)]
     pub dir: PathBuf,
+    /// How the objects are measured and split.
+    #[command(flatten)]
+    pub measure: MeasureFlags,
+}
+
+/// How a suite's objects are measured and split (`objects procedural`, `objects suite create`).
+#[derive(Debug, Args)]
+pub struct MeasureFlags {
     /// Random-action physics trials per object, for its difficulty.
     #[arg(long, default_value_t = 24)]
     pub trials: u32,
@@ -42,6 +50,23 @@ pub struct ProceduralArgs {
     /// Seed and threads.
     #[command(flatten)]
     pub run: SeedThreadFlags,
+}
+
+impl MeasureFlags {
+    /// The library's measurement, with the command line recorded as the suite's source.
+    fn measurement(&self) -> Result<SuiteMeasurement> {
+        let (scene, _) = SceneSpec::locate(self.scene.scene.as_deref())?;
+        Ok(SuiteMeasurement {
+            seed: self.run.seed,
+            trials: self.trials,
+            grid: self.grid,
+            novel_cells: self.novel_cells,
+            scene,
+            mount: self.mount,
+            threads: self.run.threads,
+            command: std::iter::once("graspbench".to_string()).chain(std::env::args().skip(1)).collect::<Vec<_>>().join(" "),
+        })
+    }
 }
 
 /// `graspbench objects suite`.
@@ -65,6 +90,19 @@ pub enum SuiteCommand {
         /// The suite folder (holding suite.toml).
         dir: PathBuf,
     },
+    /// Make a suite of a folder's objects as they are (`objects add`, `objects import-urdf` or
+    /// your own meshes with sidecars): measure each one's complexity and difficulty, split
+    /// them, and write suite.toml into the folder.
+    Create {
+        /// The objects folder.
+        dir: PathBuf,
+        /// The suite's name (default: the folder's name).
+        #[arg(long)]
+        name: Option<String>,
+        /// How the objects are measured and split.
+        #[command(flatten)]
+        measure: MeasureFlags,
+    },
 }
 
 fn parse_grid(s: &str) -> std::result::Result<[usize; 2], String> {
@@ -77,23 +115,30 @@ fn parse_grid(s: &str) -> std::result::Result<[usize; 2], String> {
 }
 
 pub(super) fn procedural(args: &ProceduralArgs) -> Result<()> {
-    let (scene, _) = SceneSpec::locate(args.scene.scene.as_deref())?;
-    let options = ProceduralSuiteOptions {
-        count: args.count,
-        seed: args.run.seed,
-        dir: args.dir.clone(),
-        trials: args.trials,
-        grid: args.grid,
-        novel_cells: args.novel_cells,
-        scene,
-        mount: args.mount,
-        threads: args.run.threads,
-        command: std::iter::once("graspbench".to_string()).chain(std::env::args().skip(1)).collect::<Vec<_>>().join(" "),
-    };
+    let options = ProceduralSuiteOptions { count: args.count, dir: args.dir.clone(), measurement: args.measure.measurement()? };
     let bar = super::output::progress_bar(u64::from(args.count), "objects", "measured");
     let started = std::time::Instant::now();
     let build = build_procedural_suite(&options, &|| bar.inc(1))?;
     bar.finish_and_clear();
+    print_build(&build, started);
+    Ok(())
+}
+
+/// `objects suite create`.
+fn create(dir: &Path, name: Option<&str>, measure: &MeasureFlags) -> Result<()> {
+    let folder_name = dir.canonicalize().ok().and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()));
+    let name = name.map(str::to_string).or(folder_name).unwrap_or_else(|| "suite".into());
+    let count = graspbench::objects::mesh_files(dir)?.len();
+    let bar = super::output::progress_bar(count as u64, "objects", "measured");
+    let started = std::time::Instant::now();
+    let build = build_folder_suite(dir, &name, &measure.measurement()?, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    print_build(&build, started);
+    Ok(())
+}
+
+/// What a suite build kept and left out, its speed, and the suite.
+fn print_build(build: &SuiteBuild, started: std::time::Instant) {
     for r in &build.rejected {
         eprintln!("left out {}: {}", r.name, r.reason);
     }
@@ -107,7 +152,6 @@ pub(super) fn procedural(args: &ProceduralArgs) -> Result<()> {
         build.trials_run as f64 / secs.max(1e-9)
     );
     print_suite(&build.suite);
-    Ok(())
 }
 
 pub(super) fn suite(args: &SuiteArgs) -> Result<()> {
@@ -117,6 +161,7 @@ pub(super) fn suite(args: &SuiteArgs) -> Result<()> {
             Ok(())
         }
         SuiteCommand::Check { dir } => check(dir),
+        SuiteCommand::Create { dir, name, measure } => create(dir, name.as_deref(), measure),
     }
 }
 

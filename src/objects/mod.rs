@@ -23,6 +23,7 @@
 //! drop test on the foam pad.
 
 pub use crate::scene::{check_name, check_object_arg};
+pub use add::{add_object, Added, NewObject};
 pub use catalog::{ObjectCatalog, PAPER_OBJECTS};
 pub use check::{check_file, check_path, mesh_files, CheckLine, Verdict};
 pub use decompose::{decompose, Decomposition, DecompositionReport, Hull};
@@ -36,6 +37,7 @@ pub use sidecar::{Sidecar, VhacdParams, DEFAULT_DENSITY_KG_PER_M3, DEFAULT_FRICT
 pub use source::{ObjectDims, ObjectSource, RandomBoxes, TableObject};
 pub use task_suite::{SplitRule, SuiteSource, TaskObject, TaskSuite};
 
+mod add;
 mod catalog;
 mod check;
 pub mod decompose;
@@ -53,6 +55,7 @@ mod source;
 pub mod suite;
 mod task_suite;
 mod topology;
+pub mod urdf;
 
 use crate::error::{Error, Result};
 use crate::scene::ObjectGeometry;

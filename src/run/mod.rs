@@ -18,6 +18,7 @@ pub use checkpoint::CheckpointDir;
 pub use crosscheck::{
     merge_crosscheck, run_crosscheck, run_crosscheck_shard, CrossCheckRunOptions, CrossCheckRunOutput, CrossCheckStudy, BANDS,
 };
+pub use import::{find_urdfs, import_urdfs, Imported, NotImported, UrdfImport, UrdfImportOptions, IMPORT_RECORD};
 pub use jobs::{JobResult, Jobs, Shard};
 pub use lab::{merge_lab, run_lab, run_lab_shard, LabRunOptions, LabRunOutput, LabRunStudy};
 pub use perception::{run_perception, run_perception_shard, PerceptionRunOptions, PerceptionRunOutput, PerceptionRunStudy};
@@ -28,7 +29,7 @@ pub use runner::{merge_study, run_study, run_study_shard, RunPlace};
 pub use shard::{machine_type, shard_machines, shard_study, ShardReport};
 pub use sim::{merge_sim, run_sim, run_sim_shard, SimObjects, SimRunOptions, SimRunOutput, SimRunStudy};
 pub use study::{finished, RunMade, Study};
-pub use suite::{build_procedural_suite, ProceduralSuiteOptions, Rejected, SuiteBuild};
+pub use suite::{build_folder_suite, build_procedural_suite, ProceduralSuiteOptions, Rejected, SuiteBuild, SuiteMeasurement};
 pub use verify::{unpack, verify, Refusal, Verdict, Verification, VerifyOptions};
 
 mod bench;
@@ -36,6 +37,7 @@ mod build;
 mod bundle;
 mod checkpoint;
 mod crosscheck;
+mod import;
 mod jobs;
 mod lab;
 mod perception;

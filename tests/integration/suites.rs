@@ -113,3 +113,67 @@ fn trials_csv_names_each_object_and_how_each_attempt_ended() {
     }
     assert!(modes.len() >= 2, "{modes:?}");
 }
+
+/// A box mesh of `l x w x h` units as OBJ text (8 vertices, 12 triangles, outward faces).
+fn box_obj(l: f64, w: f64, h: f64) -> String {
+    let mut s = String::new();
+    for (x, y, z) in [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)] {
+        s += &format!("v {} {} {}\n", f64::from(x) * w, f64::from(y) * l, f64::from(z) * h);
+    }
+    for f in ["1 3 2", "1 4 3", "5 6 7", "5 7 8", "1 2 6", "1 6 5", "2 3 7", "2 7 6", "3 4 8", "3 8 7", "4 1 5", "4 5 8"] {
+        s += &format!("f {f}\n");
+    }
+    s
+}
+
+/// A one-link URDF in PyBullet's form around `geometry`.
+fn urdf(name: &str, geometry: &str) -> String {
+    format!(
+        r#"<robot name="{name}"><link name="body"><contact><lateral_friction value="0.7"/></contact>
+        <inertial><mass value="0.12"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0"/></inertial>
+        <collision><geometry>{geometry}</geometry></collision></link></robot>"#
+    )
+}
+
+#[test]
+fn urdf_objects_are_imported_with_the_rest_listed_and_made_a_suite() {
+    let root = temp_dir("urdf-import");
+    let set = root.join("set");
+    for i in 0..5 {
+        let folder = set.join(format!("{i:03}"));
+        std::fs::create_dir_all(&folder).unwrap();
+        // Unitless boxes of 2 x 1 x 1.2 to 2 x 1 x 2 units, 25 mm a unit: 50 x 25 x 30..50 mm.
+        std::fs::write(folder.join("part.obj"), box_obj(2.0, 1.0, 1.2 + 0.2 * f64::from(i))).unwrap();
+        let mesh = r#"<mesh filename="part.obj" scale="0.025 0.025 0.025"/>"#;
+        std::fs::write(folder.join("part.urdf"), urdf(&format!("Block {i}"), mesh)).unwrap();
+    }
+    std::fs::write(set.join("ball.urdf"), urdf("ball", r#"<sphere radius="0.02"/>"#)).unwrap();
+    std::fs::write(set.join("lost.urdf"), urdf("lost", r#"<mesh filename="nowhere.obj"/>"#)).unwrap();
+    let dir = root.join("objects");
+    let d = dir.to_str().unwrap();
+    let o = graspbench(&["objects", "import-urdf", set.to_str().unwrap(), "--dir", d, "--license", "CC0-1.0", "--threads", "2"]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    assert!(out.contains("imported 5 of 7 URDFs"), "{out}");
+    assert!(err.contains("ball.urdf: the collision geometry is a primitive (sphere), not a mesh"), "{err}");
+    assert!(err.contains("lost.urdf: its mesh 'nowhere.obj' is not at"), "{err}");
+    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("import.json")).unwrap()).unwrap();
+    assert_eq!((record["imported"].as_array().unwrap().len(), record["rejected"].as_array().unwrap().len()), (5, 2));
+    let sidecar = std::fs::read_to_string(dir.join("block_0.toml")).unwrap();
+    for line in ["units = \"m\"", "scale = 0.025", "mass_kg = 0.12", "friction = 0.7", "license = \"CC0-1.0\"", "set/000/part.urdf"] {
+        assert!(sidecar.contains(line), "{line} not in\n{sidecar}");
+    }
+    let o = graspbench(&["objects", "list", "--dir", d]);
+    assert!(text(&o).0.contains("block_4") && text(&o).0.contains("50.0 x 25.0 x 50.0"), "{:?}", text(&o));
+
+    // The folder as it is becomes a suite, which checks.
+    let args = ["objects", "suite", "create", d, "--name", "blocks", "--trials", "2", "--grid", "2x2", "--novel-cells", "1"];
+    let o = graspbench(&[&args[..], &["--mount", "free", "--threads", "2"]].concat());
+    assert!(o.status.success(), "{:?}", text(&o));
+    assert!(text(&o).0.contains("5 objects (0 left out)"), "{:?}", text(&o));
+    let suite = SuiteFile::load(&dir).unwrap();
+    assert_eq!((suite.suite.name.as_str(), suite.objects.len()), ("blocks", 5));
+    assert!(suite.objects.iter().all(|o| o.family == "folder"));
+    let o = graspbench(&["objects", "suite", "check", d]);
+    assert!(o.status.success(), "{:?}", text(&o));
+}
