@@ -12,6 +12,7 @@ fn round_trip(c: &mut Criterion) {
     let params = LearnerParams::default();
     let ctx = LearnerContext {
         percept_names: &names,
+        percept_fields: &graspbench::learn::scalar_fields(&names),
         space: &space,
         seed: 1,
         nonce: 1,

@@ -161,6 +161,7 @@ pub(super) fn named_learners(
     let (names, space, params) = (oracle.percept_names(), oracle.action_space(), LearnerParams::default());
     let ctx = LearnerContext {
         percept_names: &names,
+        percept_fields: &oracle.percept_fields(),
         space: &space,
         seed,
         nonce: graspbench::learn::epoch_nonce(seed, 0),

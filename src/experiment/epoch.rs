@@ -91,7 +91,8 @@ pub struct TrialRecord {
     pub object_name: std::sync::Arc<str>,
     /// The true object.
     pub dims: ObjectDims,
-    /// What the learner perceived.
+    /// What the learner perceived: its scalar fields ([`crate::learn::logged_values`]; a
+    /// range image or points are not logged, the true object is).
     pub percept: Percept,
     /// The action tried.
     pub action: Action,
@@ -186,8 +187,10 @@ pub fn run_epoch_with(
     let space = oracle.action_space();
     let fail = |cause: LearnerError| Error::Learner { learner: kind.key().to_string(), epoch, cause: Box::new(cause) };
     let percept_names = oracle.percept_names();
+    let percept_fields = oracle.percept_fields();
     let context = LearnerContext {
         percept_names: &percept_names,
+        percept_fields: &percept_fields,
         space: &space,
         seed: protocol.seed,
         nonce: crate::learn::epoch_nonce(protocol.seed, epoch),
@@ -231,7 +234,7 @@ pub fn run_epoch_with(
                 kind: what,
                 object_name: table.name.clone(),
                 dims: table.dims,
-                percept: sight.percept.clone(),
+                percept: crate::learn::logged_values(&percept_fields, &sight.percept),
                 action,
                 predicted,
                 propensity,

@@ -77,6 +77,11 @@ impl GraspSession {
         self.oracle.percept_names()
     }
 
+    /// The percept's fields with their shapes and units ([`crate::learn::Field`]).
+    pub fn percept_fields(&self) -> Vec<crate::learn::Field> {
+        self.oracle.percept_fields()
+    }
+
     /// The grading oracle's gripper opening, mm ([`GraspOracle::gripper_span_mm`]).
     pub fn gripper_span_mm(&self) -> Option<f64> {
         self.oracle.gripper_span_mm()

@@ -140,7 +140,8 @@ impl Task {
         };
         let mut shape_scene = v1_scene();
         shape_scene.scanner.attributes = PerceptAttributes::ExtentsAndShape;
-        vec![
+        let levels = super::task_levels::level_tasks(&sim, &protocol);
+        let mut all = vec![
             Task {
                 id: "sim-kinematic-v1".into(),
                 description: "the section 3.4 study: random boxes, the kinematic oracle, 200 epochs × 300 interactions".into(),
@@ -171,7 +172,9 @@ impl Task {
                 "lab-v1 with section 4.1's shape attributes in the percept: h, w, l and the superquadric's ε1, ε2 and a concavity measure",
                 shape_scene,
             ),
-        ]
+        ];
+        all.extend(levels);
+        all
     }
 
     /// The task called `id`; the error lists the known ids.
@@ -376,7 +379,8 @@ mod tests {
         assert_ne!(t.clone().with_seed(2).hash(), t.hash());
         assert_eq!(
             Task::find("nope").unwrap_err(),
-            "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1, lab-v1, lab-shape-v1"
+            "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1, lab-v1, lab-shape-v1, \
+             sim-kinematic-range-v1, sim-kinematic-preshape-v1"
         );
     }
 

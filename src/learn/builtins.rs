@@ -10,6 +10,7 @@ use super::context::LearnerContext;
 use super::id3::Id3Params;
 use super::ie_id3::{IeId3, IeId3Params};
 use super::kernel_beta::{KernelBeta, KernelBetaParams};
+use super::knn_ci::{KnnCi, KnnCiParams};
 use super::Learner;
 
 /// The values a built-in parameter accepts.
@@ -181,6 +182,35 @@ pub(super) const BUILTINS: &[BuiltinInfo] = &[
                 candidates: v.or("candidates", 64.0) as usize,
             };
             Ok(Box::new(KernelBeta::new(params, ctx.percept_names, ctx.space)))
+        },
+    },
+    BuiltinInfo {
+        name: "knn_ci",
+        label: "kNN CI",
+        doc: "nearest neighbours with a Wilson interval, the highest upper bound chosen (section 4.3); reads every percept level",
+        keys: &[
+            KeyInfo { name: "k", doc: "most neighbours counted (default 10)", range: Range::Count(1, 10_000) },
+            KeyInfo { name: "radius", doc: "neighbourhood radius in scale units (default 1)", range: Range::Positive },
+            KeyInfo { name: "percept_mm", doc: "scale of a percept field in mm, deg or N (default 10)", range: Range::Positive },
+            KeyInfo {
+                name: "action_scale",
+                doc: "scale of an action attribute, as a fraction of its range (default 0.1)",
+                range: Range::Positive,
+            },
+            KeyInfo { name: "alpha", doc: "confidence of the interval (default 0.125, as IE-ID3)", range: Range::Open01 },
+            KeyInfo { name: "candidates", doc: "candidate actions scored per choice (default 64)", range: Range::Count(1, 100_000) },
+        ],
+        build: |v, ctx| {
+            let params = KnnCiParams {
+                k: v.or("k", 10.0) as usize,
+                radius: v.or("radius", 1.0),
+                percept_mm: v.or("percept_mm", 10.0),
+                action_scale: v.or("action_scale", 0.1),
+                alpha: v.or("alpha", 0.125),
+                candidates: v.or("candidates", 64.0) as usize,
+            };
+            let fields = if ctx.percept_fields.is_empty() { super::scalar_fields(ctx.percept_names) } else { ctx.percept_fields.to_vec() };
+            Ok(Box::new(KnnCi::new(params, &fields, ctx.space)))
         },
     },
     BuiltinInfo {

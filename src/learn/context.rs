@@ -53,8 +53,12 @@ pub trait SuccessRule: Send + Sync {
 /// Everything a learner is built from at the start of an epoch.
 #[derive(Clone)]
 pub struct LearnerContext<'a> {
-    /// The perceptual attributes, in percept order.
+    /// The perceptual attributes, in percept order: one name per value (an array field's
+    /// values as `name[i,j]`, [`super::flat_names`]).
     pub percept_names: &'a [String],
+    /// The percept's fields with their shapes and units ([`super::Field`]); a percept's values
+    /// are theirs concatenated. Scalar fields of `percept_names` where the oracle has no arrays.
+    pub percept_fields: &'a [super::Field],
     /// The allowed actions.
     pub space: &'a ActionSpace,
     /// The run's master seed (the learner's draws still come through the `rng` arguments).

@@ -12,6 +12,7 @@
 
 use super::checks::{check_action, check_probability, LearnerError};
 use super::context::{HostSettings, LearnerContext};
+use super::fields::{action_spec, encode_percept, percept_spec, scalar_fields, v1_refusal, values_len, Field};
 use super::sandbox::{sandbox, Isolation};
 use super::{Action, ActionSpace, HostedSchedule, Learner, Outcome, Percept, Role};
 use crate::seed::ExpRng;
@@ -24,7 +25,10 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
 use std::time::{Duration, Instant};
 
 /// The protocol version sent in `hello` (2: `hello` carries an opaque `nonce` in place of
-/// the master seed and the epoch, which an isolated child is no longer told).
+/// the master seed and the epoch, which an isolated child is no longer told, and the
+/// `percept_spec` and `action_spec`; a learner that answers `"protocol": 2` gets percepts
+/// by field, arrays as base64 of float32; one that does not gets flat arrays of numbers, as
+/// in version 1, on tasks whose percepts are all numbers).
 pub const PROTOCOL_VERSION: u32 = 2;
 
 pub use super::child_env::{thread_environment, THREAD_VARIABLES};
@@ -49,6 +53,10 @@ pub struct ExecLearner {
     _home: Option<tempfile::TempDir>,
     /// Whether `hello` may tell the child the seed and the epoch (not isolated).
     reveal: bool,
+    /// The percept's fields, as told in `hello`.
+    fields: Vec<Field>,
+    /// The protocol the learner answered `hello` with (1 without a `protocol` field).
+    version: u32,
 }
 
 impl ExecLearner {
@@ -99,6 +107,8 @@ impl ExecLearner {
             propensity: None,
             reveal: home.is_none(),
             _home: home,
+            fields: if ctx.percept_fields.is_empty() { scalar_fields(ctx.percept_names) } else { ctx.percept_fields.to_vec() },
+            version: 1,
         };
         learner.hello(ctx)?;
         if let Some(fixed) = &settings.schedule {
@@ -113,6 +123,7 @@ impl ExecLearner {
             "op": "hello", "protocol": PROTOCOL_VERSION, "task": ctx.task, "nonce": ctx.nonce,
             "percept_names": ctx.percept_names, "action_names": self.space.names,
             "action_low": self.space.low, "action_high": self.space.high,
+            "percept_spec": percept_spec(&self.fields), "action_spec": action_spec(&self.space),
         });
         if self.reveal {
             // Not isolated (`--learner-isolation none`, a development aid): the old fields too.
@@ -129,7 +140,29 @@ impl ExecLearner {
             self.schedule =
                 HostedSchedule::new(parse_schedule(schedule).map_err(|reason| LearnerError::call_with_text("hello", reason, &line))?);
         }
+        self.version = match answer.get("protocol") {
+            None | Some(Value::Null) => 1,
+            Some(v) => match v.as_u64() {
+                Some(n @ 1..=2) => n as u32,
+                _ => return Err(LearnerError::call_with_text("hello", format!("`protocol` is {v}; graspbench speaks 1 and 2"), &line)),
+            },
+        };
+        if self.version < 2 {
+            if let Some(reason) = v1_refusal(&self.fields) {
+                return Err(LearnerError::call_with_text("hello", reason, &line));
+            }
+        }
         Ok(())
+    }
+
+    /// A percept as the learner's protocol sends it: by field (protocol 2) or as one array
+    /// of numbers (protocol 1).
+    fn percept_json(&self, percept: &Percept) -> Value {
+        if self.version >= 2 && values_len(&self.fields) == percept.0.len() {
+            encode_percept(&self.fields, &percept.0)
+        } else {
+            json!(percept.0)
+        }
     }
 
     /// Writes `message` as one line and reads one line back: the answer as a JSON object
@@ -317,18 +350,19 @@ impl Learner for ExecLearner {
 
     fn select(&mut self, percept: &Percept, _space: &ActionSpace, _rng: &mut ExpRng) -> Result<Action, LearnerError> {
         let role = self.schedule.next_select().key();
-        self.ask_action("select", &json!({"op": "select", "role": role, "percept": percept.0}))
+        self.ask_action("select", &json!({"op": "select", "role": role, "percept": self.percept_json(percept)}))
     }
 
     fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome) -> Result<(), LearnerError> {
-        let message = json!({"op": "observe", "percept": percept.0, "action": action.0, "success": outcome_json(outcome)});
+        let message = json!({"op": "observe", "percept": self.percept_json(percept), "action": action.0, "success": outcome_json(outcome)});
         self.request("observe", &message)?;
         self.observed += 1;
         Ok(())
     }
 
     fn predict(&mut self, percept: &Percept, action: &Action) -> Result<f64, LearnerError> {
-        let (answer, line) = self.request("predict", &json!({"op": "predict", "percept": percept.0, "action": action.0}))?;
+        let message = json!({"op": "predict", "percept": self.percept_json(percept), "action": action.0});
+        let (answer, line) = self.request("predict", &message)?;
         let p = answer.get("p").ok_or_else(|| LearnerError::call_with_text("predict", "missing field `p`", &line))?;
         let p = p.as_f64().ok_or_else(|| LearnerError::call_with_text("predict", "`p` is not a number", &line))?;
         check_probability(p).map_err(|reason| LearnerError::call_with_text("predict", reason, &line))?;
@@ -336,7 +370,7 @@ impl Learner for ExecLearner {
     }
 
     fn exploit(&mut self, percept: &Percept, _space: &ActionSpace, _rng: &mut ExpRng) -> Result<Action, LearnerError> {
-        self.ask_action("exploit", &json!({"op": "exploit", "percept": percept.0}))
+        self.ask_action("exploit", &json!({"op": "exploit", "percept": self.percept_json(percept)}))
     }
 
     fn propensity(&self) -> Option<f64> {

@@ -15,6 +15,10 @@ pub use builtins::{BuiltinInfo, KeyInfo};
 pub use checks::{check_action, check_probability, excerpt, LearnerError};
 pub use context::{epoch_nonce, Factory, HostSettings, LearnerContext, LearnerParams, SuccessRule};
 pub use dataset::Dataset;
+pub use fields::{
+    action_spec, decode_f32, encode_percept, flat_names, logged_names, logged_values, percept_spec, scalar_fields, unit_of, v1_refusal,
+    values_len, Field, JSON_MAX_VALUES,
+};
 pub use id3::{prune, Id3Params, Tree, TreeNode};
 pub use interval::{wilson_interval, wilson_upper, z_two_sided};
 pub use sandbox::{learner_build, Isolation, IsolationReport};
@@ -30,10 +34,12 @@ mod context;
 pub mod csv_data;
 mod dataset;
 pub mod exec;
+mod fields;
 pub mod id3;
 pub mod ie_id3;
 pub mod interval;
 pub mod kernel_beta;
+pub mod knn_ci;
 pub mod sandbox;
 mod spec;
 

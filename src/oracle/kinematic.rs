@@ -17,12 +17,22 @@
 //!
 //! The extent of a box along a unit axis `c` is `w|c_x| + l|c_y| + h|c_z|`; the grasp
 //! succeeds when it is strictly below the span.
+//!
+//! With richer levels ([`KinematicOracle::with_levels`]) the same rule grows: a grasp point
+//! `s` mm along the long axis shifts the fingers' centre by `s·(e_long·c)` along the closing
+//! axis, so the fingers clear the object when `E + 2|s·(e_long·c)| < opening`, and a point
+//! beyond the object's end (`|s| ≥ long/2`) closes on nothing (`EmptyClose`); a preshape's
+//! opening takes the span's place, and a grip force below the Coulomb hold force
+//! `m g / (2 μ)` (the scene's object mass, the larger of the pad's and the object's friction)
+//! lets the object slip (`Slipped`). The percept is the true box at the task's level
+//! ([`PerceptLevel::of_box`]).
 
 use super::{Attempt, GraspOracle, Sight};
 use crate::learn::{Action, ActionSpace, Outcome, Percept, SuccessRule};
 use crate::objects::{ObjectDims, ObjectSource, TableObject};
 use crate::scene::SceneSpec;
 use crate::seed::ExpRng;
+use crate::shape::{ActionLevel, PerceptLevel};
 use serde::{Deserialize, Serialize};
 
 /// How the paper's rotation sentence is read; see the module docs.
@@ -76,6 +86,15 @@ pub struct KinematicOracle {
     pub theta_max_deg: f64,
     /// Upper bound of φ, degrees (φ ∈ [0, 90]).
     pub phi_max_deg: f64,
+    /// What the learner is shown (left out of the JSON at the default, so old hashes stay).
+    #[serde(default, skip_serializing_if = "PerceptLevel::is_extents")]
+    pub percept: PerceptLevel,
+    /// What the learner chooses (left out of the JSON at the default).
+    #[serde(default, skip_serializing_if = "ActionLevel::is_approach")]
+    pub action: ActionLevel,
+    /// The smallest grip force that holds the object, N (preshape tasks; `None` elsewhere).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_force_n: Option<f64>,
 }
 
 impl Default for KinematicOracle {
@@ -91,7 +110,45 @@ impl KinematicOracle {
     /// gripper changes the kinematic study as it changes the physics. θ and φ range over the
     /// paper's [0°, 90°].
     pub fn from_scene(scene: &SceneSpec, reading: OracleReading) -> Self {
-        KinematicOracle { reading, span_mm: scene.gripper.max_opening_mm, theta_max_deg: 90.0, phi_max_deg: 90.0 }
+        KinematicOracle {
+            reading,
+            span_mm: scene.gripper.max_opening_mm,
+            theta_max_deg: 90.0,
+            phi_max_deg: 90.0,
+            percept: PerceptLevel::Extents,
+            action: ActionLevel::Approach,
+            hold_force_n: None,
+        }
+    }
+
+    /// The same model at other levels. A preshape level takes its opening range from the
+    /// scene's gripper unless it names one, its force range up to the finger motor's limit,
+    /// and the hold force from the scene's object and friction (see the module docs).
+    pub fn with_levels(self, scene: &SceneSpec, percept: PerceptLevel, action: ActionLevel) -> Self {
+        let hold_force_n = matches!(action, ActionLevel::Preshape { .. }).then(|| {
+            let mu = scene.gripper.pad_friction.max(scene.object.friction);
+            scene.object.mass_kg * 9.81 / (2.0 * mu)
+        });
+        KinematicOracle { percept, action, hold_force_n, ..self }
+    }
+
+    /// How `action` ends on a box of `object`'s extents: the clearance of the fingers, the
+    /// grasp point on the object, the grip force. `(success, mode, closing extent)`.
+    fn judge(&self, object: &ObjectDims, action: &Action) -> (bool, &'static str, f64) {
+        let a = self.action.read(action);
+        let extent = self.closing_extent_mm(object, a.theta_deg, a.phi_deg);
+        let opening = a.opening_mm.unwrap_or(self.span_mm);
+        let (long, long_axis) = if object.l_mm >= object.w_mm { (object.l_mm, 1) } else { (object.w_mm, 0) };
+        let shift = a.offset_mm * self.reading.closing_axis(a.theta_deg, a.phi_deg)[long_axis];
+        if a.offset_mm.abs() >= long / 2.0 {
+            (false, "EmptyClose", extent)
+        } else if extent + 2.0 * shift.abs() >= opening {
+            (false, "TooWide", extent)
+        } else if a.grip_force_n.is_some_and(|f| f < self.hold_force_n.unwrap_or(0.0)) {
+            (false, "Slipped", extent)
+        } else {
+            (true, "Success", extent)
+        }
     }
 
     /// The object's extent along the closing axis, mm.
@@ -117,33 +174,34 @@ impl KinematicOracle {
 
 impl GraspOracle for KinematicOracle {
     fn percept_names(&self) -> Vec<String> {
-        vec!["h_mm".into(), "w_mm".into(), "l_mm".into()]
+        crate::learn::flat_names(&self.percept.fields())
+    }
+
+    fn percept_fields(&self) -> Vec<crate::learn::Field> {
+        self.percept.fields()
     }
 
     fn action_space(&self) -> ActionSpace {
-        ActionSpace::new(&[("theta_deg", 0.0, self.theta_max_deg), ("phi_deg", 0.0, self.phi_max_deg)])
+        self.action.space([0.0, self.theta_max_deg], [0.0, self.phi_max_deg])
     }
 
-    /// The kinematic study perceives the true extents.
+    /// The kinematic study perceives the true box, at the oracle's percept level.
     fn perceive(&self, object: &TableObject, _rng: &mut ExpRng) -> Sight {
         let d = &object.dims;
-        Sight::of_percept(Percept(vec![d.h_mm, d.w_mm, d.l_mm]))
+        Sight::of_percept(Percept(self.percept.of_box([d.h_mm, d.w_mm, d.l_mm])))
     }
 
     fn attempt(&self, object: &TableObject, _sight: &Sight, action: &Action, _rng: &mut ExpRng) -> Attempt {
-        let extent = self.closing_extent_mm(&object.dims, action.0[0], action.0[1]);
-        let success = extent < self.span_mm;
-        Attempt {
-            outcome: Outcome::from_success(success),
-            mode: if success { "Success" } else { "TooWide" },
-            closing_extent_mm: extent,
-            wall_ms: 0.0,
-            detail: None,
-        }
+        let (success, mode, extent) = self.judge(&object.dims, action);
+        Attempt { outcome: Outcome::from_success(success), mode, closing_extent_mm: extent, wall_ms: 0.0, detail: None }
     }
 
+    /// The rule as a function of the percept: the extents (or the shape level's semi-axes)
+    /// fix the box; a range image or points would have to be measured first, so those levels
+    /// offer no rule (no clairvoyant ceiling).
     fn success_rule(&self) -> Option<std::sync::Arc<dyn SuccessRule>> {
-        Some(std::sync::Arc::new(*self))
+        matches!(self.percept, PerceptLevel::Extents | PerceptLevel::Shape)
+            .then(|| std::sync::Arc::new(*self) as std::sync::Arc<dyn SuccessRule>)
     }
 
     fn gripper_span_mm(&self) -> Option<f64> {
@@ -155,8 +213,12 @@ impl GraspOracle for KinematicOracle {
 /// the percept and the action.
 impl SuccessRule for KinematicOracle {
     fn success_probability(&self, percept: &Percept, action: &Action) -> f64 {
-        let dims = ObjectDims { h_mm: percept.0[0], w_mm: percept.0[1], l_mm: percept.0[2] };
-        f64::from(u8::from(self.closing_extent_mm(&dims, action.0[0], action.0[1]) < self.span_mm))
+        let v = |i: usize| percept.0.get(i).copied().unwrap_or(f64::NAN);
+        let dims = match self.percept {
+            PerceptLevel::Shape => ObjectDims { h_mm: 2.0 * v(2), w_mm: 2.0 * v(0), l_mm: 2.0 * v(1) },
+            _ => ObjectDims { h_mm: v(0), w_mm: v(1), l_mm: v(2) },
+        };
+        f64::from(u8::from(self.judge(&dims, action).0))
     }
 }
 
@@ -188,5 +250,34 @@ mod tests {
         let x = KinematicOracle { reading: OracleReading::RxRzW, ..KinematicOracle::default() };
         // θ = 90, φ = 90: axis (0, 0, 1) → h.
         assert!((x.closing_extent_mm(&BOX, 90.0, 90.0) - 80.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn richer_levels_add_a_grasp_point_an_opening_and_a_force() {
+        let scene = SceneSpec::embedded();
+        let pre = ActionLevel::Preshape { offset_max_mm: 45.0, opening_mm: [5.0, 70.0], grip_force_n: [0.5, 40.0] };
+        let o = KinematicOracle::default().with_levels(&scene, PerceptLevel::RangeImage, pre);
+        let hold = o.hold_force_n.unwrap();
+        assert!(hold > 0.0 && hold < 40.0, "{hold}");
+        let judge = |a: &[f64]| o.judge(&BOX, &Action(a.to_vec())).1;
+        // θ = 0 closes across w = 50 mm; the long axis is l = 85 mm.
+        assert_eq!(judge(&[0.0, 0.0, 10.0, 60.0, hold + 1.0]), "Success");
+        assert_eq!(judge(&[0.0, 0.0, 43.0, 60.0, hold + 1.0]), "EmptyClose", "past the end (42.5 mm)");
+        assert_eq!(judge(&[0.0, 0.0, 0.0, 49.0, hold + 1.0]), "TooWide", "opened narrower than w");
+        assert_eq!(judge(&[0.0, 0.0, 0.0, 60.0, hold * 0.5]), "Slipped");
+        // θ = 90 closes along l: a shifted point pushes a finger into the object.
+        let wide = KinematicOracle { span_mm: 100.0, ..KinematicOracle::default() }.with_levels(
+            &scene,
+            PerceptLevel::Extents,
+            ActionLevel::ApproachPoint { offset_max_mm: 45.0 },
+        );
+        assert_eq!(wide.judge(&BOX, &Action(vec![90.0, 0.0, 0.0])).1, "Success");
+        assert_eq!(wide.judge(&BOX, &Action(vec![90.0, 0.0, 10.0])).1, "TooWide", "85 + 2·10 ≥ 100");
+        assert_eq!(o.action_space().dim(), 5);
+        assert_eq!(o.percept_names().len(), 2 * 64 * 64);
+        assert!(o.success_rule().is_none(), "no rule reads a range image");
+        // The default levels leave the serialised oracle (and so every v1 hash) as it was.
+        let json = serde_json::to_string(&KinematicOracle::default()).unwrap();
+        assert!(!json.contains("percept") && !json.contains("action") && !json.contains("hold"), "{json}");
     }
 }

@@ -102,8 +102,14 @@ impl Sight {
 
 /// Decides grasp outcomes and says what the robot perceives of an object.
 pub trait GraspOracle: Send + Sync {
-    /// Names of the perceptual attributes, with units.
+    /// Names of the perceptual attributes, with units: one per value of a percept (an array
+    /// field's values as `name[i,j]`).
     fn percept_names(&self) -> Vec<String>;
+    /// The percept's fields with their shapes and units, in the order of its values; scalar
+    /// fields named by [`percept_names`](Self::percept_names) unless the oracle shows arrays.
+    fn percept_fields(&self) -> Vec<crate::learn::Field> {
+        crate::learn::scalar_fields(&self.percept_names())
+    }
     /// The allowed actions.
     fn action_space(&self) -> ActionSpace;
     /// Puts `object` on the table and perceives it.

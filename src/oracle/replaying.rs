@@ -80,6 +80,10 @@ impl GraspOracle for ReplayingOracle<'_> {
         self.inner.percept_names()
     }
 
+    fn percept_fields(&self) -> Vec<crate::learn::Field> {
+        self.inner.percept_fields()
+    }
+
     fn action_space(&self) -> ActionSpace {
         self.inner.action_space()
     }

@@ -138,6 +138,7 @@ pub fn prepare_log(run: &Path, options: &OpeOptions) -> Result<PreparedLog> {
     let propensities = trials.iter().map(|t| checked_propensity(&path, t)).collect::<Result<Vec<f64>>>()?;
     let ctx = LearnerContext {
         percept_names: &percept_names,
+        percept_fields: &grader.percept_fields(),
         space: &space,
         seed: task.seed(),
         nonce: crate::learn::epoch_nonce(task.seed(), 0),

@@ -93,7 +93,7 @@ pub enum JobOut {
 /// How a task's jobs run and score.
 enum Kind {
     Sim {
-        study: SimStudy,
+        study: Box<SimStudy>,
         protocol: Protocol,
         grader: Box<dyn GraspOracle>,
         physics: Option<Box<PhysicsOracle>>,
@@ -300,7 +300,7 @@ pub(super) fn plan(task: &Task, learners: &[LearnerSpec], load_objects: bool) ->
             };
             Kind::Sim {
                 protocol: Protocol { schedule: task.rules.schedule.clone(), ..study.protocol() },
-                study,
+                study: Box::new(study),
                 grader: oracle.build(),
                 physics: oracle.physics().map(Box::new),
                 objects,
@@ -443,7 +443,7 @@ fn write_run(
                     _ => None,
                 })
                 .collect();
-            write_trials_csv(&csv, &done, &grader.percept_names(), &grader.action_space().names)?;
+            write_trials_csv(&csv, &done, &crate::learn::logged_names(&grader.percept_fields()), &grader.action_space().names)?;
             let mut scores = score_sim(study, &done, failures, &plan.task.checkpoints);
             if let Some(suite) = plan.task.suite() {
                 for (key, score) in scores.iter_mut() {

@@ -252,7 +252,12 @@ fn write_sim(w: &SimShardConfig, results: &[EpochResult], run: RunDir, made: &Ru
         }
     }
     let oracle = study.oracle.build();
-    write_trials_csv(&run.path().join("trials.csv"), results, &oracle.percept_names(), &oracle.action_space().names)?;
+    write_trials_csv(
+        &run.path().join("trials.csv"),
+        results,
+        &crate::learn::logged_names(&oracle.percept_fields()),
+        &oracle.action_space().names,
+    )?;
     run.write_json("summary.json", &summary)?;
     let scatter = scatter_from_results(results, w.scatter_epochs);
     let mut files = vec!["trials.csv".to_string(), "summary.json".to_string()];

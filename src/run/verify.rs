@@ -291,8 +291,13 @@ fn rerun(
         let hit = fresh.hit.iter().sum::<f64>() / fresh.hit.len().max(1) as f64;
         let path = dir.path().join("trials.csv");
         let oracle = task.grader();
-        crate::report::write_trials_csv(&path, std::slice::from_ref(&fresh), &oracle.percept_names(), &oracle.action_space().names)
-            .map_err(|err| Refusal { part: "verifier".into(), reason: err.to_string() })?;
+        crate::report::write_trials_csv(
+            &path,
+            std::slice::from_ref(&fresh),
+            &crate::learn::logged_names(&oracle.percept_fields()),
+            &oracle.action_space().names,
+        )
+        .map_err(|err| Refusal { part: "verifier".into(), reason: err.to_string() })?;
         let text = std::fs::read_to_string(&path).unwrap_or_default();
         let again = trial_rows(&text)?;
         compare_rows(rows, &again, key, *e)?;

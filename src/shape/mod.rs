@@ -17,6 +17,7 @@
 pub use cloud::{check_cloud, moments, non_isolated, parse_xyz, read_xyz, CloudMoments, MIN_POINTS};
 pub use enclosure::{enclose, Enclosure, SweepGrid, YAW_SEARCH_DEG};
 pub use frame::{approach_axis, approach_rotation, closing_axis, wrap_deg, yaw_of, ActionFrame};
+pub use levels::{cell_centre_mm, cell_of_mm, ActionLevel, GraspAction, PerceptLevel, GRID_CELLS, GRID_PITCH_MM, POINT_COUNT};
 pub use outline::convex_hull_2d;
 pub use percept::{axis_angle, CanonicalForm};
 pub use superquadric::{Axis, Superquadric};
@@ -27,6 +28,7 @@ pub use top_view::{TopView, TopViewGrid};
 mod cloud;
 mod enclosure;
 mod frame;
+mod levels;
 mod outline;
 mod percept;
 mod superquadric;

@@ -171,6 +171,7 @@ fn exec_learners_are_named_by_their_hello_answer_uniquely_and_a_label_wins() {
     let params = graspbench::learn::LearnerParams::default();
     let ctx = graspbench::learn::LearnerContext {
         percept_names: &oracle.percept_names(),
+        percept_fields: &oracle.percept_fields(),
         space: &oracle.action_space(),
         seed: 1,
         nonce: 1,

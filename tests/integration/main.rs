@@ -10,6 +10,7 @@ mod fuzz;
 mod isolation;
 mod lab;
 mod learners;
+mod levels;
 mod objects;
 mod own_study;
 mod paper_sim;
