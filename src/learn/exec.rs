@@ -1,4 +1,4 @@
-//! Learners in any language: the JSON-lines protocol v1 over a child process's stdin and
+//! Learners in any language: the JSON-lines protocol (version 2) over a child process's stdin and
 //! stdout (`--learner exec:CMD ARGS…`, no shell). One process per epoch; graspbench writes
 //! one JSON object per line and reads exactly one line back for each, except `end`. The
 //! protocol, with a worked transcript, is in `docs/PROTOCOL.md`.
