@@ -16,6 +16,46 @@ from graspbench import _native, render
 #: Bounds of the observation space, mm: a percept is the extents of an object on the table.
 PERCEPT_RANGE_MM = (0.0, 1000.0)
 
+#: Bounds of an array field of the observation (a range image's heights, points), by unit:
+#: object-centred coordinates in mm may be negative; a mask is 0 or 1.
+ARRAY_RANGE = {"mm": (-1000.0, 1000.0), "1": (0.0, 1.0)}
+
+
+class _Layout:
+    """How a percept's flat values become an observation: one float32 ``Box`` of every value
+    where all fields are numbers (the tasks before percept levels), otherwise a ``Dict`` with
+    one ``Box`` per field of its shape (``height_mm`` (64, 64), ``valid`` (64, 64), ...)."""
+
+    def __init__(self, fields):
+        self.fields = [(name, tuple(shape), unit) for name, shape, unit in fields]
+        self.flat = all(shape == () for _, shape, _ in self.fields)
+
+    def space(self, n_values: int):
+        if self.flat:
+            return spaces.Box(*PERCEPT_RANGE_MM, shape=(n_values,), dtype=np.float32)
+        boxes = {}
+        for name, shape, unit in self.fields:
+            low, high = ARRAY_RANGE.get(unit, PERCEPT_RANGE_MM) if shape else PERCEPT_RANGE_MM
+            boxes[name] = spaces.Box(low, high, shape=shape, dtype=np.float32)
+        return spaces.Dict(boxes)
+
+    def copy(self, observation):
+        """A copy of ``observation`` (the step returns its own)."""
+        return observation.copy() if self.flat else {k: v.copy() for k, v in observation.items()}
+
+    def observation(self, values):
+        """``values`` (the session's float64 ``percept_array``) as this layout's observation:
+        float32 views cut from one converted array, reshaped without per-value work."""
+        values = np.asarray(values, dtype=np.float32)
+        if self.flat:
+            return values
+        out, at = {}, 0
+        for name, shape, _ in self.fields:
+            size = int(np.prod(shape)) if shape else 1
+            out[name] = values[at:at + size].reshape(shape)
+            at += size
+        return out
+
 
 def environment_tasks() -> list[str]:
     """The tasks the environment serves: the simulation tasks, whose objects come one at a
@@ -35,9 +75,10 @@ def _spaces(task: str):
     session = _native.Session(task, definition["seed"])
     names, low, high = session.action_space
     percept_names = session.percept_names
-    observation = spaces.Box(*PERCEPT_RANGE_MM, shape=(len(percept_names),), dtype=np.float32)
+    layout = _Layout(session.percept_fields)
+    observation = layout.space(len(percept_names))
     action = spaces.Box(np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32)
-    return observation, action, definition, list(names), list(percept_names)
+    return observation, action, definition, list(names), list(percept_names), layout
 
 
 def _action_values(action, n: int) -> list[float]:
@@ -74,7 +115,10 @@ class GraspEnv(gymnasium.Env):
     the next interaction of the same stream (the first unseeded reset uses the task's seed).
     For seed S the episodes are the ``learn`` attempts of ``graspbench bench --seed S`` epoch
     ``epoch`` for a learner that chose the same actions. The observation is the percept
-    (``info["percept_names"]``, mm, float32; ``info["percept"]`` holds it in float64). The
+    (``info["percept_names"]``, mm, float32; ``info["percept"]`` holds it in float64); on a
+    task whose percept holds arrays (``range_image``, ``points``) it is a ``Dict`` with one
+    float32 ``Box`` per field of its shape (``session.percept_fields``: name, shape, unit) and
+    ``info["percept"]`` holds the number fields only. The
     step's info has ``mode`` (``"Success"`` or the failure mode), ``finger_forces_n``,
     ``lift_m``, ``slip_m`` (physics tasks; ``None`` on the kinematic one), ``true_dims_mm``,
     ``perceived_dims_mm``, ``closing_extent_mm`` (kinematic task), the placement, the
@@ -88,7 +132,8 @@ class GraspEnv(gymnasium.Env):
             raise ValueError(f"render_mode {render_mode!r} is not supported (None or 'rgb_array')")
         if invalid not in ("raise", "fail"):
             raise ValueError(f"invalid must be 'raise' or 'fail', not {invalid!r}")
-        self.observation_space, self.action_space, self.task_definition, self.action_names, self.percept_names = _spaces(task)
+        (self.observation_space, self.action_space, self.task_definition, self.action_names, self.percept_names,
+         self._layout) = _spaces(task)
         self.task = task
         self.epoch = int(epoch)
         self.invalid = invalid
@@ -105,16 +150,16 @@ class GraspEnv(gymnasium.Env):
         if seed is not None:
             self._session.restart(int(seed), self.epoch)
         shown = self._session.present()
-        self._presented = shown["percept"]
+        self._presented = self._layout.observation(shown.pop("percept_array"))
         self._last_info = None
-        return _observation(shown["percept"]), shown
+        return self._presented, shown
 
     def step(self, action):
         """Tries ``action`` = (theta_deg, phi_deg) on the presented object."""
         if self._presented is None:
             raise gymnasium.error.ResetNeeded("call reset() before step()")
         info = self._session.grasp(_action_values(action, len(self.action_names)))
-        observation = _observation(self._presented)
+        observation = self._layout.copy(self._presented)
         self._presented = None
         self._last_info = info
         if info["mode"] == "PhysicsInvalid" and self.invalid == "raise":
@@ -149,7 +194,10 @@ class GraspVecEnv(VectorEnv):
                              "GraspEnv renders one grasp)")
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, not {num_envs}")
-        single_obs, single_action, self.task_definition, self.action_names, self.percept_names = _spaces(task)
+        single_obs, single_action, self.task_definition, self.action_names, self.percept_names, layout = _spaces(task)
+        if not layout.flat:
+            raise ValueError(f"task {task!r} shows arrays ({', '.join(n for n, s, _ in layout.fields if s)}): the vector "
+                             "environment batches flat percepts only; use GraspEnv for it")
         self.num_envs = int(num_envs)
         self.single_observation_space = single_obs
         self.single_action_space = single_action
@@ -175,7 +223,7 @@ class GraspVecEnv(VectorEnv):
 
     def _present(self):
         shown = self._sessions.present()
-        self._presented = np.stack([_observation(s["percept"]) for s in shown])
+        self._presented = np.stack([_observation(s.pop("percept_array")) for s in shown])
         infos = {}
         for i, s in enumerate(shown):
             infos = self._add_info(infos, s, i)

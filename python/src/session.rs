@@ -5,8 +5,9 @@
 use crate::errors::{guard, to_py};
 use graspbench::bench::Task;
 use graspbench::experiment::{Episode, GraspSession};
-use graspbench::learn::{check_action, Action};
+use graspbench::learn::{check_action, logged_names, logged_values, Action, Field};
 use graspbench::oracle::Sight;
+use numpy::IntoPyArray;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -47,8 +48,9 @@ struct Presented<'a> {
     perception_failure: Option<&'a str>,
 }
 
-fn step_info(py: Python<'_>, e: &Episode) -> PyResult<Py<PyAny>> {
+fn step_info(py: Python<'_>, e: &Episode, fields: &[Field]) -> PyResult<Py<PyAny>> {
     let d = e.object.dims;
+    let perceived = logged_values(fields, &e.sight.percept);
     let detail = e.attempt.detail.as_deref();
     let info = StepInfo {
         mode: e.attempt.mode,
@@ -58,7 +60,7 @@ fn step_info(py: Python<'_>, e: &Episode) -> PyResult<Py<PyAny>> {
         object_name: &e.object.name,
         retired: e.retired,
         true_dims_mm: [d.h_mm, d.w_mm, d.l_mm],
-        perceived_dims_mm: &e.sight.percept.0,
+        perceived_dims_mm: &perceived.0,
         action: &e.action.0,
         closing_extent_mm: Some(e.attempt.closing_extent_mm).filter(|v| v.is_finite()),
         finger_forces_n: detail.map(|t| t.finger_forces_n),
@@ -82,9 +84,17 @@ pub fn to_dict(py: Python<'_>, value: &impl Serialize) -> PyResult<Py<PyAny>> {
     Ok(pythonize::pythonize(py, &json)?.unbind())
 }
 
-fn presented(py: Python<'_>, sight: &Sight, names: Vec<String>, object_name: &str) -> PyResult<Py<PyAny>> {
-    let p = Presented { percept: &sight.percept.0, percept_names: names, object_name, perception_failure: sight.failure.as_deref() };
-    to_dict(py, &p)
+/// The reset's dict: the percept's number fields as a list under `percept` (with their
+/// `percept_names`; every value where all fields are numbers), and the whole percept as a
+/// float64 NumPy array under `percept_array`, which takes over a copy of the Rust buffer (one
+/// `memcpy`, no Python object per value).
+fn presented(py: Python<'_>, sight: &Sight, fields: &[Field], object_name: &str) -> PyResult<Py<PyAny>> {
+    let logged = logged_values(fields, &sight.percept);
+    let names = if fields.is_empty() { Vec::new() } else { logged_names(fields) };
+    let p = Presented { percept: &logged.0, percept_names: names, object_name, perception_failure: sight.failure.as_deref() };
+    let dict = to_dict(py, &p)?;
+    dict.bind(py).set_item("percept_array", sight.percept.0.clone().into_pyarray(py))?;
+    Ok(dict)
 }
 
 fn find_task(task: &str) -> PyResult<Task> {
@@ -126,10 +136,10 @@ impl Session {
     /// same sight.
     fn present(&mut self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         guard(|| {
-            let names = self.inner.percept_names();
+            let fields = self.inner.percept_fields();
             let name = self.inner.object().name.clone();
             let sight = py.detach(|| self.inner.present().clone());
-            presented(py, &sight, names, &name)
+            presented(py, &sight, &fields, &name)
         })
     }
 
@@ -140,7 +150,7 @@ impl Session {
             let action = checked_action(&self.inner, action).map_err(PyValueError::new_err)?;
             let episode = py.detach(|| self.inner.grasp(&action)).map_err(to_py)?;
             self.last_wall_ms = episode.attempt.wall_ms;
-            step_info(py, &episode)
+            step_info(py, &episode, &self.inner.percept_fields())
         })
     }
 
@@ -162,6 +172,13 @@ impl Session {
     #[getter]
     fn percept_names(&self) -> Vec<String> {
         self.inner.percept_names()
+    }
+
+    /// The percept's fields as `(name, shape, unit)`, in the order of its values (a shape of
+    /// `[]` is one number): what the environment's observation space is made from.
+    #[getter]
+    fn percept_fields(&self) -> Vec<(String, Vec<usize>, String)> {
+        self.inner.percept_fields().into_iter().map(|f| (f.name, f.shape, f.unit)).collect()
     }
 
     /// The gripper's full opening, mm, as the task's oracle has it (the renderer draws the
@@ -212,7 +229,7 @@ impl VecSession {
         guard(|| {
             let Self { sessions, pool } = self;
             let sights: Vec<Sight> = py.detach(|| pool.install(|| sessions.par_iter_mut().map(|s| s.present().clone()).collect()));
-            sights.iter().zip(&self.sessions).map(|(sight, s)| presented(py, sight, s.percept_names(), &s.object().name)).collect()
+            sights.iter().zip(&self.sessions).map(|(sight, s)| presented(py, sight, &s.percept_fields(), &s.object().name)).collect()
         })
     }
 
@@ -236,7 +253,8 @@ impl VecSession {
                     sessions.par_iter_mut().zip(&actions).map(|(s, a)| s.grasp(a)).collect::<graspbench::Result<Vec<Episode>>>()
                 })
             });
-            episodes.map_err(to_py)?.iter().map(|e| step_info(py, e)).collect()
+            let fields = self.sessions.first().map(GraspSession::percept_fields).unwrap_or_default();
+            episodes.map_err(to_py)?.iter().map(|e| step_info(py, e, &fields)).collect()
         })
     }
 

@@ -258,8 +258,8 @@ def test_actions_of_another_shape_and_unknown_keywords_are_refused():
 
 def test_tasks_say_which_the_environment_serves():
     assert graspbench.tasks() == ["sim-kinematic-v1", "sim-kinematic-v2", "sim-physics-v1", "lab-v1", "lab-shape-v1", "sim-kinematic-range-v1", "sim-kinematic-preshape-v1"]
-    assert graspbench.tasks(environment=True) == ["sim-kinematic-v1", "sim-kinematic-v2", "sim-physics-v1"]
-    with pytest.raises(ValueError, match=r"task 'lab-v1' is a benchmark task for graspbench.bench.*serves sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1"):
+    assert graspbench.tasks(environment=True) == ["sim-kinematic-v1", "sim-kinematic-v2", "sim-physics-v1", "sim-kinematic-range-v1", "sim-kinematic-preshape-v1"]
+    with pytest.raises(ValueError, match=r"task 'lab-v1' is a benchmark task for graspbench.bench.*serves sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1, sim-kinematic-range-v1"):
         gymnasium.make("graspbench/Grasp-v0", task="lab-v1")
 
 
