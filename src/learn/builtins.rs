@@ -190,7 +190,7 @@ pub(super) const BUILTINS: &[BuiltinInfo] = &[
         doc: "nearest neighbours with a Wilson interval, the highest upper bound chosen (section 4.3); reads every percept level",
         keys: &[
             KeyInfo { name: "k", doc: "most neighbours counted (default 10)", range: Range::Count(1, 10_000) },
-            KeyInfo { name: "radius", doc: "neighbourhood radius in scale units (default 1)", range: Range::Positive },
+            KeyInfo { name: "radius", doc: "neighbourhood radius in scale units (default 3)", range: Range::Positive },
             KeyInfo { name: "percept_mm", doc: "scale of a percept field in mm, deg or N (default 10)", range: Range::Positive },
             KeyInfo {
                 name: "action_scale",
@@ -203,7 +203,7 @@ pub(super) const BUILTINS: &[BuiltinInfo] = &[
         build: |v, ctx| {
             let params = KnnCiParams {
                 k: v.or("k", 10.0) as usize,
-                radius: v.or("radius", 1.0),
+                radius: v.or("radius", 3.0),
                 percept_mm: v.or("percept_mm", 10.0),
                 action_scale: v.or("action_scale", 0.1),
                 alpha: v.or("alpha", 0.125),

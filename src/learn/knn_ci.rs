@@ -17,7 +17,9 @@ pub struct KnnCiParams {
     /// Most neighbours counted.
     pub k: usize,
     /// Neighbourhood radius in scaled units (a field's scale, or `action_scale` of an
-    /// action's range, is one unit).
+    /// action's range, is one unit). The built-in's default, 3, was chosen on 4 epochs of
+    /// `sim-kinematic-v1` (mean hit rate 0.698 against 0.222 at radius 1, random 0.190,
+    /// IE-ID3 0.749) and `sim-kinematic-range-v1` (0.484 against random 0.112).
     pub radius: f64,
     /// Scale of a length field, mm (degrees and newtons likewise; pure numbers scale by 1).
     pub percept_mm: f64,
