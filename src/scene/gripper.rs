@@ -76,7 +76,11 @@ impl Gripper {
                     .density((spec.finger_mass_kg / volume) as f32)
                     .friction(spec.pad_friction as f32)
                     .friction_combine_rule(physics.pad_friction_combine.rule())
-                    .active_hooks(if physics.pad_twist_patch { ActiveHooks::MODIFY_SOLVER_CONTACTS } else { ActiveHooks::empty() })
+                    .active_hooks(if physics.pad_twist_patch || physics.grip_anchor {
+                        ActiveHooks::MODIFY_SOLVER_CONTACTS
+                    } else {
+                        ActiveHooks::empty()
+                    })
                     .collision_groups(InteractionGroups::new(Group::ALL, Group::ALL.difference(ARM_GROUP), InteractionTestMode::And)),
                 Some(body),
             );

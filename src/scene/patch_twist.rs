@@ -61,6 +61,32 @@ impl PhysicsHooks for PatchTwist {
     }
 }
 
+/// The pads' twist capacity on `object`: Σ Nₖ·dₖ over the pair's solved contacts, N·m (the
+/// friction coefficient times it is the torque the pad's twist friction resists), dₖ the
+/// contacts' distances from their centroid in the tangent plane, pulled to the uniformly
+/// pressed patch's as [`PatchTwist`] pulls them when `patch` is set (rapier's four corners
+/// otherwise). The normal forces are those of the last step.
+pub fn twist_capacity(world: &PhysicsWorld, pad: ColliderHandle, object: ColliderHandle, patch: bool) -> f64 {
+    let Some(pair) = world.narrow_phase.contact_pair(pad, object) else { return 0.0 };
+    let Some(pad_pose) = world.colliders.get(pad).map(|c| *c.position()) else { return 0.0 };
+    let dt = f64::from(world.integration_parameters.dt);
+    let mut total = 0.0;
+    for m in pair.solver_manifolds() {
+        let points: Vec<(Vector, f32)> = super::solved_points(m)
+            .map(|p| (pad_pose.transform_point(if pair.collider1 == pad { p.local_p1 } else { p.local_p2 }), p.data.impulse))
+            .collect();
+        if points.len() < 2 {
+            continue;
+        }
+        let normal = m.data.normal.normalize_or_zero();
+        let centre = points.iter().map(|(p, _)| *p).sum::<Vector>() / points.len() as f32;
+        let offsets: Vec<Vector> = points.iter().map(|(p, _)| *p - centre - normal * (*p - centre).dot(normal)).collect();
+        let factor = if patch { pull_factor(&offsets, normal).unwrap_or(1.0) } else { 1.0 };
+        total += points.iter().zip(&offsets).map(|((_, n), r)| f64::from(*n * r.length() * factor)).sum::<f64>() / dt;
+    }
+    total
+}
+
 /// The factor that brings the points at `offsets` (from their centroid, in the plane normal
 /// to `normal`) to the mean distance of the uniformly pressed rectangle spanning them (their
 /// smallest-area bounding rectangle, one side along the line through two of them: a patch's

@@ -70,6 +70,12 @@ pub struct PhysicsSpec {
     /// hook pulls the pads' solver contacts toward their centroid ([`crate::scene::PatchTwist`]).
     /// false (v1): rapier's.
     pub pad_twist_patch: bool,
+    /// Static friction in the grasp: once both fingers hold, a joint pins the object to the
+    /// palm (but along the closing axis) while the pads' friction can carry its load, and
+    /// releases it to rapier's friction when it cannot (`trial/anchor.rs`). rapier's friction
+    /// alone creeps a little every step, so the turn and slip in the grasp depended on the
+    /// held step. false (v1): rapier's friction alone.
+    pub grip_anchor: bool,
 }
 
 impl PhysicsSpec {

@@ -13,6 +13,7 @@ pub use lift::LiftProfile;
 pub use outcome::{snake_case, OutcomeFilter, TrialOutcome, TrialReport};
 pub use replay::{MeshRole, Replay, ReplayContact, ReplayFrame, ReplayMesh};
 
+mod anchor;
 mod glide;
 mod health;
 mod judge;
@@ -122,6 +123,7 @@ impl<'a> PreparedTrial<'a> {
             glided: 0,
             link_colliders,
             centring: None,
+            anchor: None,
         };
         let result = match invalid {
             Some(reason) => Err(Stop::Invalid(format!("while settling: {reason}"))),

@@ -1,6 +1,7 @@
 //! The phases of a grasp, one physics step at a time: transit to the stand-off, the guarded
 //! approach, the guarded close, the lift and the hold, then the check.
 
+use super::anchor::{Grip, GripAnchor};
 use super::glide::{FreeSpace, Mover};
 use super::health::body_health;
 use super::lift::LiftProfile;
@@ -9,7 +10,7 @@ use super::replay::{FrameState, Recorder};
 use super::TrialReport;
 use crate::math::Iso;
 use crate::scene::spec::SceneSpec;
-use crate::scene::{at_rest, pair_normal_impulse, Carrier, CarrierStop, Gripper, PatchTwist, Scene};
+use crate::scene::{at_rest, pair_normal_impulse, Carrier, CarrierStop, Gripper, PadHooks, Scene};
 use crate::shape::{yaw_of, ActionFrame};
 use nalgebra::{Translation3, Vector3};
 use rapier3d::prelude::ColliderHandle;
@@ -51,6 +52,8 @@ pub(super) struct Run<'a> {
     /// The fingers' travels at the last step once both hold (the centring servo's state;
     /// `None` before the close ends or without the servo).
     pub(super) centring: Option<[f64; 2]>,
+    /// The static-friction anchor once both fingers hold (the scene's `physics.grip_anchor`).
+    pub(super) anchor: Option<GripAnchor>,
 }
 
 /// Why a phase ended the trial early.
@@ -66,6 +69,11 @@ pub(super) enum Stop {
 
 /// How long the grip settles after the close, before the lift, s.
 const GRIP_SETTLE_S: f64 = 0.1;
+
+/// The least impulse a finger must apply to the object over the close and the grip's settling
+/// to have touched it (with the scene's `physics.outcome_by_support`), N·s: 10 N (the grip) for 5 ms, a
+/// twentieth of the impulse of the grip's settling; a finger that grazed the object does not count.
+const TOUCH_N_S: f64 = 0.05;
 
 /// Steps between samples of the force trace and the replay.
 const TRACE_EVERY: usize = 5;
@@ -104,12 +112,30 @@ impl Run<'_> {
         }
         self.previous = self.pose;
         self.pose = pose;
-        if self.spec.physics.pad_twist_patch {
-            self.scene.world.step_with_events(&PatchTwist, &());
+        let physics = &self.spec.physics;
+        let sticks = self.anchor.as_ref().is_some_and(GripAnchor::sticks);
+        let recycling = self.scene.world.integration_parameters.contact_recycling;
+        if self.anchor.as_mut().is_some_and(GripAnchor::take_refresh) {
+            self.scene.world.integration_parameters.contact_recycling = false;
+        }
+        if physics.pad_twist_patch || sticks {
+            let hooks = PadHooks { twist_patch: physics.pad_twist_patch, frictionless_with: sticks.then_some(self.scene.object.1) };
+            self.scene.world.step_with_events(&hooks, &());
         } else {
             self.scene.world.step();
         }
+        self.scene.world.integration_parameters.contact_recycling = recycling;
         self.tick();
+        if let Some(anchor) = self.anchor.as_mut() {
+            let grip = Grip {
+                gripper: &self.gripper,
+                object: self.scene.object,
+                patch: physics.pad_twist_patch,
+                min_force_n: self.spec.guards.check_n,
+                t_s: self.sim_s,
+            };
+            anchor.update(&mut self.scene.world, &grip);
+        }
         self.check_health()?;
         self.check_links()?;
         if self.steps % TRACE_EVERY == 0 {
@@ -318,6 +344,7 @@ impl Run<'_> {
         let mut target = [0.0f64; 2];
         let mut holding = [false; 2];
         let mut touched = [false; 2];
+        let mut pressed_n_s = [0.0f64; 2];
         for _ in 0..self.steps_for(self.spec.trial.max_close_s) {
             for i in 0..2 {
                 if holding[i] {
@@ -338,7 +365,7 @@ impl Run<'_> {
                 break;
             }
             self.step_to(self.pose)?;
-            self.note_touches(&mut touched);
+            self.note_touches(&mut pressed_n_s);
         }
         // Fingers that did not trip the guard hold the grip force too (they may rest on
         // the object below the threshold).
@@ -351,21 +378,29 @@ impl Run<'_> {
             self.centring = Some([self.gripper.travel(&self.scene.world, 0), self.gripper.travel(&self.scene.world, 1)]);
         }
         self.hold_step();
+        if self.spec.physics.grip_anchor {
+            self.anchor = Some(GripAnchor::default());
+        }
         for _ in 0..self.steps_for(GRIP_SETTLE_S) {
             self.step_to(self.pose)?;
-            self.note_touches(&mut touched);
+            self.note_touches(&mut pressed_n_s);
+        }
+        if self.spec.physics.outcome_by_support {
+            return Ok(pressed_n_s.map(|p| p >= TOUCH_N_S));
         }
         let f = self.object_forces();
         Ok([touched[0] || f[0] > 0.0, touched[1] || f[1] > 0.0])
     }
 
-    /// With the scene's `physics.outcome_by_support`, marks the fingers that press on the
-    /// object now: a finger touched it if it did at any step of the close or the grip's
-    /// settling (v1: at its guard's trip or at the end of the settling only).
-    fn note_touches(&self, touched: &mut [bool; 2]) {
+    /// With the scene's `physics.outcome_by_support`, adds the impulse each finger applied to
+    /// the object in the last step, N·s: a finger touched the object if it pressed on it with
+    /// at least [`TOUCH_N_S`] over the close and the grip's settling, a sum that does not
+    /// depend on the step (a graze of one step at any force did, when any force counted; v1:
+    /// a force at its guard's trip or at the end of the settling).
+    fn note_touches(&self, pressed_n_s: &mut [f64; 2]) {
         if self.spec.physics.outcome_by_support {
-            for (i, t) in touched.iter_mut().enumerate() {
-                *t |= self.gripper.finger_force_on(&self.scene.world, i, self.scene.object.1) > 0.0;
+            for (i, p) in pressed_n_s.iter_mut().enumerate() {
+                *p += self.gripper.finger_force_on(&self.scene.world, i, self.scene.object.1) * self.dt_s;
             }
         }
     }

@@ -16,7 +16,7 @@ fn centre() -> Placement {
 }
 
 /// The criterion the v2 physics does not meet yet (docs/PERFORMANCE.md): its outcomes agree
-/// with its no-glide reference at `dt_s` in 95.9% of the full grid's 315 trials, not 99%.
+/// with its no-glide reference at `dt_s` in 96.8% of the full grid's 315 trials, not 99%.
 const NOT_YET_MET: [&str; 1] = ["agreement: outcomes against the no-glide reference at dt_s"];
 
 #[test]
@@ -63,4 +63,32 @@ fn the_phases_time_steps_are_the_scenes() {
     let steps = phase_time_steps(&v2());
     assert_eq!(steps.map(|(p, _)| p), ["transit", "approach", "close", "grip", "lift", "hold"]);
     assert_eq!(steps.map(|(_, dt)| dt), [0.002, 0.002, 0.002, 0.004, 0.004, 0.004]);
+}
+
+#[test]
+fn the_grip_anchor_holds_the_eraser_still_whatever_the_held_step() {
+    // Issue 31: rapier's friction creeps a little every step, so without static friction the
+    // eraser at θ 22.5°/φ 10° turned 6° in the grasp with the 2 ms held step and 17° with 4 ms
+    // (a success against a `Slipped` at the 10° bound). Pinned while its load is inside the
+    // pads' friction, it turns by nothing at 2, 4 and 6 ms.
+    use graspbench::objects::{resolve_object, LoadOptions, ObjectsDir};
+    let dir = ObjectsDir::locate(None).expect("the objects folder");
+    let eraser = resolve_object("eraser", dir.path(), &LoadOptions::default()).expect("the eraser loads");
+    let mut turns = Vec::new();
+    for held_dt_s in [0.002, 0.004, 0.006] {
+        let mut spec = v2();
+        assert!(spec.physics.grip_anchor);
+        spec.integration.glide_clearance_m = 0.0;
+        spec.integration.held_dt_s = Some(held_dt_s);
+        let r = run_trial(&spec, &eraser, &centre(), 22.5, 10.0, Mount::Arm, None);
+        assert_eq!(r.outcome.name(), "Success", "{held_dt_s}: {r:?}");
+        assert!(r.turned_in_grasp_deg < 0.1 && r.slip_m < 1e-4, "{held_dt_s}: {r:?}");
+        turns.push(r.turned_in_grasp_deg);
+        if held_dt_s == 0.004 {
+            spec.physics.grip_anchor = false;
+            let creeping = run_trial(&spec, &eraser, &centre(), 22.5, 10.0, Mount::Arm, None);
+            assert!(creeping.turned_in_grasp_deg > 1.0, "without the anchor the eraser turns: {creeping:?}");
+        }
+    }
+    assert_eq!(turns.len(), 3);
 }
