@@ -108,6 +108,20 @@ fn v1_scene() -> SceneSpec {
     scene
 }
 
+/// `scenes/lab-v2.toml`, the validated physics of issue 31 (the profiled lift, the held step,
+/// per-pair friction, the static-friction grip anchor, rolling resistance), embedded so that a
+/// v2 task is defined wherever the binary runs. Editing that file changes the v2 tasks' hashes:
+/// a new physics is a new task version.
+const LAB_V2_SCENE: &str = include_str!("../../scenes/lab-v2.toml");
+
+/// The scene of a truth-perception v2 physics task: lab-v2 with the v1 scanner (never used:
+/// such a task does not scan), as [`truth_scene`] is for v1.
+fn truth_scene_v2() -> SceneSpec {
+    let scene = SceneSpec::parse(LAB_V2_SCENE, std::path::Path::new("scenes/lab-v2.toml"))
+        .expect("invariant: the embedded scenes/lab-v2.toml parses (the task tests load it)");
+    SceneSpec { scanner: ScannerSpec::v1(), ..scene }
+}
+
 impl Task {
     /// Every task graspbench ships.
     pub fn all() -> Vec<Task> {
@@ -165,6 +179,19 @@ impl Task {
                 checkpoints: vec![50, 100, 200],
                 study: sim_study(physics, TaskProtocol { interactions: 200, classification_window: 150, ..protocol }, 12),
                 rules: TaskRules::v1(),
+            },
+            Task {
+                id: "sim-physics-v2".into(),
+                description: "sim-physics-v1 on the validated physics of scenes/lab-v2.toml under the v2 rules (one counted, \
+                              learned-from attempt per interaction and an uncounted greedy probe), 12 epochs × 200 interactions"
+                    .into(),
+                checkpoints: vec![50, 100, 200],
+                study: sim_study(
+                    OracleSpec::Physics { scene: Box::new(truth_scene_v2()), mount: Mount::Arm, perception: Perception::Truth },
+                    TaskProtocol { interactions: 200, classification_window: 150, ..protocol.clone() },
+                    12,
+                ),
+                rules: TaskRules::v2(),
             },
             lab("lab-v1", "the laboratory experiment: the paper's six objects, scanned, 20 runs × 30 trials per object", v1_scene()),
             lab(
@@ -379,7 +406,7 @@ mod tests {
         assert_ne!(t.clone().with_seed(2).hash(), t.hash());
         assert_eq!(
             Task::find("nope").unwrap_err(),
-            "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1, lab-v1, lab-shape-v1, \
+            "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1, sim-physics-v2, lab-v1, lab-shape-v1, \
              sim-kinematic-range-v1, sim-kinematic-preshape-v1"
         );
     }

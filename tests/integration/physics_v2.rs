@@ -92,3 +92,37 @@ fn the_grip_anchor_holds_the_eraser_still_whatever_the_held_step() {
     }
     assert_eq!(turns.len(), 3);
 }
+
+/// `sim-physics-v2` is the v2 physics: the embedded definition carries scenes/lab-v2.toml's
+/// physics (any edit of that file is a new task version), the v2 rules, and runs the same on
+/// one thread as on two.
+#[test]
+fn the_v2_physics_task_runs_lab_v2_under_the_v2_rules_deterministically() {
+    use graspbench::experiment::{Task, TaskRules, TaskStudy};
+    use graspbench::oracle::OracleSpec;
+    let task = Task::find("sim-physics-v2").unwrap();
+    assert_eq!(task.rules, TaskRules::v2());
+    let TaskStudy::Sim { oracle: OracleSpec::Physics { scene, mount, .. }, epochs, .. } = &task.study else {
+        panic!("sim-physics-v2 is a physics simulation task")
+    };
+    let file = v2();
+    assert_eq!((scene.physics.clone(), scene.integration.clone(), scene.trial.clone()), (file.physics, file.integration, file.trial));
+    assert_eq!((*mount, *epochs), (Mount::Arm, 12));
+    assert_ne!(task.hash(), Task::find("sim-physics-v1").unwrap().hash());
+
+    let dir = crate::util::temp_dir("sim-physics-v2");
+    let run = |threads: &str| {
+        let out = dir.join(format!("t{threads}"));
+        let args =
+            ["bench", "--task", "sim-physics-v2", "--epochs", "2", "--interactions", "3", "--learner", "random", "--threads", threads];
+        let o = crate::util::graspbench(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
+        assert!(o.status.success(), "{:?}", crate::util::text(&o));
+        std::fs::read_to_string(out.join("trials.csv")).unwrap()
+    };
+    let one = run("1");
+    // Per interaction: the counted attempt, the greedy probe and the independent case.
+    for role in ["learn", "probe", "independent"] {
+        assert_eq!(one.lines().filter(|l| l.split(',').nth(4) == Some(role)).count(), 2 * 3, "{role} rows:\n{one}");
+    }
+    assert_eq!(one, run("2"));
+}
