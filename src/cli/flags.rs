@@ -1,8 +1,8 @@
 //! Flag groups that several commands share, declared once and flattened into each command's
 //! arguments (`#[command(flatten)]`), so their names, defaults and help never drift apart.
 
-use super::objects::LoadArgs;
 use clap::Args;
+use graspbench::objects::{LoadOptions, ReadLimits};
 use graspbench::oracle::ReplaySelection;
 use graspbench::report::replays::ReplayFormat;
 use graspbench::run::{ReplayOptions, Shard};
@@ -134,5 +134,31 @@ pub fn positive_seconds(text: &str) -> std::result::Result<f64, String> {
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 && v < 1e9 => Ok(v),
         _ => Err(format!("'{text}' is not a positive number of seconds")),
+    }
+}
+
+/// Options shared by the commands that load meshes.
+#[derive(Debug, Args)]
+pub struct LoadArgs {
+    /// Cache decompositions here instead of in a `.cache` folder beside each mesh.
+    #[arg(long, value_name = "DIR")]
+    pub cache_dir: Option<PathBuf>,
+    /// Neither read nor write the decomposition cache.
+    #[arg(long)]
+    pub no_cache: bool,
+    /// Refuse meshes with more triangles than this.
+    #[arg(long, default_value_t = ReadLimits::default().max_triangles)]
+    pub max_triangles: usize,
+}
+
+impl LoadArgs {
+    /// The library's load options.
+    pub(super) fn options(&self) -> LoadOptions {
+        LoadOptions {
+            limits: ReadLimits { max_triangles: self.max_triangles, ..ReadLimits::default() },
+            cache_dir: self.cache_dir.clone(),
+            no_cache: self.no_cache,
+            scale: None,
+        }
     }
 }

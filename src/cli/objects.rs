@@ -1,6 +1,7 @@
 //! `graspbench objects`: list, check, add and generate object meshes.
 
 use anyhow::{bail, Context, Result};
+use super::flags::LoadArgs;
 use clap::{Args, Subcommand};
 use graspbench::objects::generate::{write_paper_objects, GENERATED_SOURCE};
 use graspbench::objects::{
@@ -49,32 +50,6 @@ pub enum ObjectsCommand {
     /// Import URDF objects (one link, one mesh each) into a folder; those that cannot be
     /// imported are listed with their reasons.
     ImportUrdf(super::urdf::ImportUrdfArgs),
-}
-
-/// Options shared by the commands that load meshes.
-#[derive(Debug, Args)]
-pub struct LoadArgs {
-    /// Cache decompositions here instead of in a `.cache` folder beside each mesh.
-    #[arg(long, value_name = "DIR")]
-    pub cache_dir: Option<PathBuf>,
-    /// Neither read nor write the decomposition cache.
-    #[arg(long)]
-    pub no_cache: bool,
-    /// Refuse meshes with more triangles than this.
-    #[arg(long, default_value_t = ReadLimits::default().max_triangles)]
-    pub max_triangles: usize,
-}
-
-impl LoadArgs {
-    /// The library's load options.
-    pub(super) fn options(&self) -> LoadOptions {
-        LoadOptions {
-            limits: ReadLimits { max_triangles: self.max_triangles, ..ReadLimits::default() },
-            cache_dir: self.cache_dir.clone(),
-            no_cache: self.no_cache,
-            scale: None,
-        }
-    }
 }
 
 /// The object of `--object` (or the scene's default), resolved; the error names the flag or the

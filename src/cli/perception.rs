@@ -2,7 +2,7 @@
 //! yaws and noise seeds against the true extents).
 
 use super::flags::{SceneFlag, StudyFlags};
-use super::objects::LoadArgs;
+use super::flags::LoadArgs;
 use super::output::{finish_shard, print_perception_summary, progress_bar};
 use anyhow::{Context, Result};
 use clap::Args;

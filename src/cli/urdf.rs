@@ -1,7 +1,7 @@
 //! `graspbench objects import-urdf`: URDF objects (PyBullet's random objects, YCB and EGAD
 //! conversions) into an objects folder, with every one left out listed with its reason.
 
-use super::objects::LoadArgs;
+use super::flags::LoadArgs;
 use anyhow::{bail, Result};
 use clap::Args;
 use graspbench::objects::DEFAULT_DENSITY_KG_PER_M3;
