@@ -60,11 +60,17 @@ pub struct LabObjectSummary {
     pub learning: LabConditionSummary,
     /// The random-approach condition.
     pub random: LabConditionSummary,
-    /// `learning.cumulative − random.cumulative`.
+    /// `learning.cumulative − random.cumulative` where both conditions hold the same runs;
+    /// otherwise the mean of the per-run differences over the runs both hold.
     pub difference: f64,
     /// 95% paired Student-t interval of the difference: run i of both conditions meets the
-    /// same placements and scans, so the per-run differences are the samples.
+    /// same placements and scans, so the per-run differences are the samples, the runs
+    /// matched on their index ([`matched_runs`]).
     pub difference_ci95: [f64; 2],
+    /// Run indices held by only one of the learning and the random condition, left out of
+    /// the paired difference (empty, and then not written, where every run pairs).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unpaired_runs: Vec<u32>,
     /// The paper's (learning, random), where it reports them.
     pub paper: Option<[f64; 2]>,
     /// The learning condition with the shape attributes (with the study's shape comparison on).
@@ -107,9 +113,33 @@ pub struct LabSummary {
     pub merged_shards: usize,
 }
 
+/// Per run, its successes over its trials.
+fn success_rates(runs: &[Vec<&LabTrial>]) -> Vec<f64> {
+    runs.iter().map(|r| r.iter().filter(|t| t.success).count() as f64 / r.len().max(1) as f64).collect()
+}
+
+/// The runs of two conditions (each as [`by_run`] groups them) matched on the run index:
+/// the runs of `a` and of `b` whose index both hold, in index order, and the indices only
+/// one of them holds. Pairing by position would silently compare run i with run i + 1
+/// wherever a run is missing.
+pub fn matched_runs<'a>(a: &[Vec<&'a LabTrial>], b: &[Vec<&'a LabTrial>]) -> (Vec<Vec<&'a LabTrial>>, Vec<Vec<&'a LabTrial>>, Vec<u32>) {
+    let index = |runs: &[Vec<&'a LabTrial>]| -> BTreeMap<u32, Vec<&'a LabTrial>> {
+        runs.iter().filter_map(|r| r.first().map(|t| (t.run, r.clone()))).collect()
+    };
+    let (mut a, mut b) = (index(a), index(b));
+    let unpaired: Vec<u32> = a.keys().filter(|k| !b.contains_key(k)).chain(b.keys().filter(|k| !a.contains_key(k))).copied().collect();
+    for k in &unpaired {
+        a.remove(k);
+        b.remove(k);
+    }
+    let mut unpaired = unpaired;
+    unpaired.sort_unstable();
+    (a.into_values().collect(), b.into_values().collect(), unpaired)
+}
+
 /// Summarises one condition: `runs[i]` is run i's trials in order.
 fn summarize_condition(learner: &str, runs: &[Vec<&LabTrial>], window: usize) -> LabConditionSummary {
-    let per_run: Vec<f64> = runs.iter().map(|r| r.iter().filter(|t| t.success).count() as f64 / r.len().max(1) as f64).collect();
+    let per_run = success_rates(runs);
     let (cumulative, _) = mean_var(&per_run);
     let trials = runs.iter().map(Vec::len).min().unwrap_or(0);
     let positions = if trials >= window { trials - window + 1 } else { 0 };
@@ -162,14 +192,19 @@ pub fn summarize_lab(study: &LabStudy, objects: &[String], trials: &[LabTrial], 
         let of = |key: &str| by_run(&all.iter().copied().filter(|t| t.condition == key).collect::<Vec<_>>());
         let mine: Vec<&LabTrial> = all.iter().copied().filter(|t| t.condition == learning_key || t.condition == random_key).collect();
         let learning_runs = of(learning_key);
+        let random_runs = of(random_key);
         let learning = summarize_condition(learning_key, &learning_runs, study.window);
-        let random = summarize_condition(random_key, &of(random_key), study.window);
+        let random = summarize_condition(random_key, &random_runs, study.window);
         let shape_runs = shape_key.as_deref().map(|k| (k, of(k)));
         let learning_shape = shape_runs.as_ref().map(|(k, runs)| summarize_condition(k, runs, study.window));
-        let shape_comparison =
-            shape_runs.as_ref().map(|(k, runs)| compare_shape((learning_key, &learning_runs), (k, runs), study.trials, study.window));
-        let paired: Vec<f64> = learning.per_run.iter().zip(&random.per_run).map(|(a, b)| a - b).collect();
+        let shape_comparison = shape_runs.as_ref().map(|(k, runs)| {
+            let (without, with, _) = matched_runs(&learning_runs, runs);
+            compare_shape((learning_key, &without), (k, &with), study.trials, study.window)
+        });
+        let (l_paired, r_paired, unpaired_runs) = matched_runs(&learning_runs, &random_runs);
+        let paired: Vec<f64> = success_rates(&l_paired).iter().zip(success_rates(&r_paired)).map(|(a, b)| a - b).collect();
         let [lo, hi] = mean_ci95(&paired);
+        let difference = if unpaired_runs.is_empty() { learning.cumulative - random.cumulative } else { mean_var(&paired).0 };
         let column = |f: fn(&LabTrial) -> f64| mine.iter().map(|t| f(t)).collect::<Vec<f64>>();
         let stats = [column(|t| t.seen_h_mm), column(|t| t.seen_w_mm), column(|t| t.seen_l_mm)].map(|c| mean_var(&c));
         let first = mine.first();
@@ -182,8 +217,9 @@ pub fn summarize_lab(study: &LabStudy, objects: &[String], trials: &[LabTrial], 
                 median_centroid_error_mm: median(mine.iter().filter_map(|t| t.centroid_error_mm).collect()),
                 median_yaw_error_deg: median(mine.iter().filter_map(|t| t.yaw_error_deg).collect()),
                 fit_failures: mine.iter().filter(|t| t.fitted == Some(false)).count(),
-                difference: learning.cumulative - random.cumulative,
+                difference,
                 difference_ci95: [lo, hi],
+                unpaired_runs,
                 paper: PAPER_CUMULATIVE.iter().find(|p| p.0 == name).map(|p| [p.1, p.2]),
                 learning,
                 random,

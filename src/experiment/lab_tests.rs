@@ -116,3 +116,44 @@ fn mean_interval_matches_the_t_table() {
     let [lo, hi] = mean_ci95(&[1.0, 2.0, 3.0]);
     assert!((lo - (2.0 - 2.484_1)).abs() < 1e-3 && (hi - (2.0 + 2.484_1)).abs() < 1e-3);
 }
+
+#[test]
+fn a_missing_run_is_left_out_of_the_pairs_not_shifted_into_them() {
+    // Learning runs 0, 1, 2 succeed in 4, 2, 0 of 4 trials; random holds runs 0 and 2
+    // only, with 2 and 0 successes. Matched on the index the pairs are (4 − 2, 0 − 0)/4:
+    // differences 0.5 and 0. By position run 1 would have been set against random's run 2
+    // (2 − 0)/4 and run 2 left out, differences 0.5 and 0.5 (a zero-width interval).
+    let study = LabStudy { runs: 3, trials: 4, window: 2, ..LabStudy::default() };
+    let mut trials = Vec::new();
+    for (run, wins) in [(0u32, 4u32), (1, 2), (2, 0)] {
+        for k in 0..4 {
+            trials.push(trial(run, k, k < wins, "ie_id3"));
+        }
+    }
+    for (run, wins) in [(0u32, 2u32), (2, 0)] {
+        for k in 0..4 {
+            trials.push(trial(run, k, k < wins, "random"));
+        }
+    }
+    let s = summarize_lab(&study, &["o".into()], &trials, 1.0, 1);
+    let o = &s.objects["o"];
+    assert_eq!(o.unpaired_runs, vec![1]);
+    assert!((o.difference - 0.25).abs() < 1e-12, "{}", o.difference);
+    // mean 0.25, sd 0.3536, n 2, t(0.975, 1) = 12.706: 0.25 ± 3.177.
+    assert!(
+        (o.difference_ci95[0] - (0.25 - 3.1766)).abs() < 1e-3 && (o.difference_ci95[1] - (0.25 + 3.1766)).abs() < 1e-3,
+        "{:?}",
+        o.difference_ci95
+    );
+}
+
+#[test]
+fn matched_runs_pair_on_the_index() {
+    let a = [trial(0, 0, true, "a"), trial(3, 0, false, "a")];
+    let b = [trial(3, 0, true, "b"), trial(5, 0, true, "b")];
+    let (ra, rb) = ([vec![&a[0]], vec![&a[1]]], [vec![&b[0]], vec![&b[1]]]);
+    let (pa, pb, unpaired) = matched_runs(&ra, &rb);
+    assert_eq!((pa.len(), pb.len()), (1, 1));
+    assert_eq!((pa[0][0].run, pb[0][0].run), (3, 3));
+    assert_eq!(unpaired, vec![0, 5]);
+}

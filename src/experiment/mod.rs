@@ -9,7 +9,7 @@ pub use crosscheck::{cross_check, summarize_cross_check, Agreement, BandSummary,
 pub use epoch::{run_epoch, run_epoch_with, EpochResult, Protocol, RecordKind, TrialRecord};
 pub use lab::{LabJob, LabStudy};
 pub use lab_shape::{compare_shape, LowPhiComparison, PairedDifference, PhiRegion, ShapeComparison};
-pub use lab_summary::{summarize_lab, LabConditionSummary, LabObjectSummary, LabSummary, PAPER_CUMULATIVE};
+pub use lab_summary::{matched_runs, summarize_lab, LabConditionSummary, LabObjectSummary, LabSummary, PAPER_CUMULATIVE};
 pub use lab_trial::{LabTrial, LOW_PHI_LIMIT_DEG};
 pub use metrics::{mean_ci95, percentile_rank, prediction_interval95, run_range95, student_t_interval};
 pub use perception::{

@@ -6,9 +6,10 @@
 
 use super::lab_figures::{display_name, lab_figure_stem, paper_figure};
 use super::lab_shape_markdown::write_shape_comparison;
-use super::wording::{interval, percent, signed_interval, verdict_of, Verdict};
-use crate::experiment::{percentile_rank, run_range95, LabConditionSummary, LabObjectSummary, LabSummary, LabTrial};
+use super::wording::{claim_or_not_shown, interval, lab_pairing, percent, signed_interval, verdict_of, Verdict};
+use crate::experiment::{percentile_rank, run_range95, student_t_interval, LabConditionSummary, LabObjectSummary, LabSummary, LabTrial};
 use crate::oracle::Perception;
+use crate::stats::difference95;
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
@@ -82,8 +83,11 @@ fn write_cumulative(md: &mut String, objects: &[(&str, &LabObjectSummary)], summ
     let _ = writeln!(md, "## Cumulative success probability\n");
     let _ = writeln!(
         md,
-        "Successes over the {} trials of a run, mean over {} runs, with 95% Student-t intervals over runs. The difference's interval is paired: run i of both conditions meets the same placements and scans, so it is the Student-t interval of the {} per-run differences.\n",
-        summary.trials, summary.runs, summary.runs
+        "Successes over the {} trials of a run, mean over {} runs, with 95% Student-t intervals over runs. {}{}\n",
+        summary.trials,
+        summary.runs,
+        lab_pairing("learning", "random", paired_runs(objects, summary.runs)),
+        unpaired_note(objects)
     );
     let _ = writeln!(md, "| object | paper figure | learning (IE-ID3) | random | learning − random | paper: learning / random |");
     let _ = writeln!(md, "|---|---|---|---|---|---|");
@@ -114,6 +118,25 @@ fn write_cumulative(md: &mut String, objects: &[(&str, &LabObjectSummary)], summ
         let _ = writeln!(md, "- {}: {line}.", display_name(name));
     }
     md.push('\n');
+}
+
+/// Runs paired on every object (the fewest, where a run is missing from one condition).
+fn paired_runs(objects: &[(&str, &LabObjectSummary)], runs: usize) -> usize {
+    objects.iter().map(|(_, o)| (o.learning.per_run.len() + o.random.per_run.len() - o.unpaired_runs.len()) / 2).min().unwrap_or(runs)
+}
+
+/// Which runs were left out of the pairs, object by object (nothing where every run pairs).
+fn unpaired_note(objects: &[(&str, &LabObjectSummary)]) -> String {
+    let left: Vec<String> = objects
+        .iter()
+        .filter(|(_, o)| !o.unpaired_runs.is_empty())
+        .map(|(n, o)| format!("{}: run {}", display_name(n), o.unpaired_runs.iter().map(u32::to_string).collect::<Vec<_>>().join(", ")))
+        .collect();
+    if left.is_empty() {
+        String::new()
+    } else {
+        format!(" Runs held by one condition only, left out of the difference: {}.", left.join("; "))
+    }
 }
 
 fn write_outcomes(md: &mut String, objects: &[(&str, &LabObjectSummary)]) {
@@ -246,23 +269,35 @@ fn write_agreement(md: &mut String, objects: &[(&str, &LabObjectSummary)], summa
                     placed(gap, &diffs)
                 )
             }
-            (None, Some(s)) if LIKE_THE_STAPLER.contains(&name) => {
-                let overlap = o.learning.ci95[0] <= s.learning.ci95[1] && s.learning.ci95[0] <= o.learning.ci95[1];
-                format!(
-                    "the paper says only \"similar to the stapler\". Learning {:.2} {} against our stapler's {:.2} {}: the intervals {}; the verdict on learning vs random is {} the stapler's.",
-                    o.learning.cumulative,
-                    interval(o.learning.ci95),
-                    s.learning.cumulative,
-                    interval(s.learning.ci95),
-                    if overlap { "overlap" } else { "do not overlap, so not similar" },
-                    if verdict(o) == verdict(s) { "the same as" } else { "not the same as" }
-                )
-            }
+            (None, Some(s)) if LIKE_THE_STAPLER.contains(&name) => format!(
+                "the paper says only \"similar to the stapler\". Learning {:.2} {} against our stapler's {:.2} {}: {}; the verdict on learning vs random is {} the stapler's.",
+                o.learning.cumulative,
+                interval(o.learning.ci95),
+                s.learning.cumulative,
+                interval(s.learning.ci95),
+                like_the_stapler(o, s),
+                if verdict(o) == verdict(s) { "the same as" } else { "not the same as" }
+            ),
             _ => "not in the paper's numbers.".into(),
         };
         let _ = writeln!(md, "- **{}**: {text} {}", display_name(name), curve_shape(&o.learning, &o.random));
     }
     md.push('\n');
+}
+
+/// Whether learning on `o` differs from learning on the stapler `s`, from the interval of
+/// the difference itself (two-sample Student-t over runs: runs on two objects do not pair),
+/// never from whether the two objects' own intervals overlap.
+fn like_the_stapler(o: &LabObjectSummary, s: &LabObjectSummary) -> String {
+    let (lo, hi) = student_t_interval(&o.learning.per_run, &s.learning.per_run, 0.05);
+    let d = o.learning.cumulative - s.learning.cumulative;
+    let what = claim_or_not_shown(
+        [lo, hi],
+        "learning succeeds more often than on the stapler, so not similar",
+        "learning succeeds less often than on the stapler, so not similar",
+        "no difference from the stapler is shown",
+    );
+    format!("the difference {d:+.2} (two-sample Student-t over runs, the objects' runs do not pair): {what}")
 }
 
 /// "a", "a and b", "a, b and c".
@@ -355,16 +390,7 @@ fn write_spool(md: &mut String, spool: &LabObjectSummary, trials: &[LabTrial], s
         r_above.text()
     );
     // Judge on random approach alone: the learner's own choices are not spread evenly.
-    let gap = r_below.rate() - r_above.rate();
-    let _ = if r_below.n == 0 || r_above.n == 0 {
-        writeln!(md, "One side of the split has no random trials, so it says nothing.")
-    } else if gap > 0.05 {
-        writeln!(md, "As in the paper, the low approaches are the better ones.")
-    } else if gap < -0.05 {
-        writeln!(md, "Unlike the paper, the low approaches are the worse ones here.")
-    } else {
-        writeln!(md, "Unlike the paper, the low and the high approaches do about equally well here.")
-    };
+    let _ = writeln!(md, "{}", low_against_high(r_below, r_above));
     write_spool_failures(md, &mine);
     // Did the learner concentrate below the limit in the last third of its runs?
     let late = (summary.trials * 2 / 3) as u32;
@@ -388,6 +414,24 @@ fn write_spool(md: &mut String, spool: &LabObjectSummary, trials: &[LabTrial], s
             "the learner has not concentrated on the low approaches, unlike figure 11."
         }
     );
+}
+
+/// The sentence on random approach's success below against above the φ limit, from
+/// Newcombe's 95% interval of the difference of the two rates (random's trials are
+/// independent draws; the learner's are not spread evenly, so they are not pooled in).
+fn low_against_high(below: Tally, above: Tally) -> String {
+    let Some(ci) = difference95(below.ok, below.n, above.ok, above.n) else {
+        return "One side of the split has no random trials, so it says nothing.".into();
+    };
+    let d = below.rate() - above.rate();
+    let limit = SPOOL_PHI_LIMIT_DEG;
+    let what = claim_or_not_shown(
+        ci,
+        "as in the paper, the low approaches are the better ones",
+        "unlike the paper, the low approaches are the worse ones here",
+        "these trials neither confirm nor contradict the paper's finding that the low approaches are the better ones",
+    );
+    format!("Under random approach, success at φ < {limit:.0}° minus success at φ ≥ {limit:.0}° is {d:+.2} (Newcombe's interval of two proportions): {what}.")
 }
 
 /// The commonest failure at large φ on the spool, and whether it is an approach collision.

@@ -83,7 +83,8 @@ fn spool_split_is_computed_from_the_trials() {
     let (_, md) = report_of(1.0);
     // Synthetic failures at φ ≥ 30° are all approach collisions.
     assert!(md.contains("failures at φ ≥ 30° are `ApproachCollision`"));
-    assert!(md.contains("As in the paper, the low approaches are the better ones."));
+    assert!(md.contains("Under random approach, success at φ < 30° minus success at φ ≥ 30° is +"), "{md}");
+    assert!(md.contains("as in the paper, the low approaches are the better ones (95% interval [+"), "{md}");
     let trials = synthetic_trials(&SIX, 6, 30, 1.0);
     let summary = synthetic_summary(&SIX, &trials, 6, 30, 10);
     let md = lab_report(&summary, &[], &[]);
@@ -121,4 +122,59 @@ fn the_difference_interval_is_called_paired() {
     let (summary, md) = report_of(1.0);
     assert!(md.contains(&format!("the Student-t interval of the {} per-run differences", summary.runs)), "{md}");
     assert!(!md.contains("independent samples"));
+}
+
+#[test]
+fn the_spool_split_claims_only_what_its_interval_shows() {
+    // The reference run's random trials on the spool: 84 of 309 below 30°, 71 of 291 above.
+    let even = low_against_high(Tally { ok: 84, n: 309 }, Tally { ok: 71, n: 291 });
+    assert_eq!(
+        even,
+        "Under random approach, success at φ < 30° minus success at φ ≥ 30° is +0.03 (Newcombe's interval of two proportions): these trials neither confirm nor contradict the paper's finding that the low approaches are the better ones (95% interval [-0.04, +0.10] includes zero)."
+    );
+    let better = low_against_high(Tally { ok: 200, n: 300 }, Tally { ok: 80, n: 300 });
+    assert!(
+        better.contains("+0.40") && better.contains("as in the paper, the low approaches are the better ones (95% interval [+0."),
+        "{better}"
+    );
+    let worse = low_against_high(Tally { ok: 80, n: 300 }, Tally { ok: 200, n: 300 });
+    assert!(worse.contains("unlike the paper, the low approaches are the worse ones here (95% interval [-0."), "{worse}");
+    assert!(low_against_high(Tally { ok: 0, n: 0 }, Tally { ok: 3, n: 9 }).starts_with("One side of the split has no random trials"));
+}
+
+#[test]
+fn likeness_to_the_stapler_rests_on_the_interval_of_the_difference() {
+    let (summary, _) = report_of(1.0);
+    let (mut eraser, mut stapler) = (summary.objects["eraser"].clone(), summary.objects["stapler"].clone());
+    // Intervals of their own that do not overlap ([0.79, 0.81] and [0.69, 0.71] or so), and
+    // a difference whose two-sample interval excludes zero: "not similar".
+    let set = |o: &mut LabObjectSummary, runs: &[f64]| {
+        o.learning.per_run = runs.to_vec();
+        o.learning.cumulative = runs.iter().sum::<f64>() / runs.len() as f64;
+    };
+    set(&mut eraser, &[0.80, 0.81, 0.79, 0.80]);
+    set(&mut stapler, &[0.70, 0.71, 0.69, 0.70]);
+    let s = like_the_stapler(&eraser, &stapler);
+    assert!(s.starts_with("the difference +0.10 (two-sample Student-t over runs"), "{s}");
+    assert!(
+        s.contains("learning succeeds more often than on the stapler, so not similar (95% interval [+0.09, +0.11], above zero)"),
+        "{s}"
+    );
+    // Spread runs: the difference's interval includes zero, so no claim either way.
+    set(&mut eraser, &[0.5, 0.9, 0.6, 1.0]);
+    set(&mut stapler, &[0.4, 0.8, 0.9, 0.5]);
+    let s = like_the_stapler(&eraser, &stapler);
+    assert!(s.contains("no difference from the stapler is shown (95% interval [") && s.ends_with("includes zero)"), "{s}");
+    assert!(!s.contains("similar"), "{s}");
+}
+
+#[test]
+fn a_run_missing_from_one_condition_is_named_and_the_pairs_counted() {
+    let (mut summary, _) = report_of(1.0);
+    let o = summary.objects.get_mut("spool").unwrap();
+    o.random.per_run.pop();
+    o.unpaired_runs = vec![5];
+    let md = lab_report(&summary, &[], &[]);
+    assert!(md.contains("the Student-t interval of the 5 per-run differences (learning − random)"), "{md}");
+    assert!(md.contains("Runs held by one condition only, left out of the difference: spool: run 5."), "{md}");
 }

@@ -4,8 +4,9 @@
 //! φ < 30° region both ways. Every sentence is generated from the numbers.
 
 use super::lab_figures::{display_name, lab_figure_stem};
-use super::wording::{signed_interval, verdict_of, Verdict};
+use super::wording::{lab_pairing, signed_interval, verdict_of, Verdict};
 use crate::experiment::{LabObjectSummary, LabSummary, PairedDifference, PhiRegion, ShapeComparison};
+use crate::stats::simultaneous_from_ci95;
 use std::fmt::Write as _;
 
 /// The section's title, as the report heads it.
@@ -38,19 +39,31 @@ fn effect(what: &str, p: &PairedDifference) -> String {
     }
 }
 
-/// The sentence for one object: whether the shape attributes change its learning, judged by
-/// the paired 95% intervals of the cumulative and the last-window success.
-pub fn shape_sentence(c: &ShapeComparison) -> String {
+/// The sentence for one object: whether the shape attributes change its learning. Each
+/// measure (the cumulative and the last-window success) is described by its paired 95%
+/// interval; the conclusion rests on the simultaneous (Bonferroni) intervals over the
+/// section's `comparisons` intervals (two per object), since among a dozen 95% intervals one
+/// excludes zero by chance about half the time.
+pub fn shape_sentence(c: &ShapeComparison, comparisons: usize) -> String {
     let cumulative = effect("the cumulative success", &c.cumulative);
     let last = effect("the last window's hit rate", &c.final_hit_rate);
-    let neither =
-        [c.cumulative.difference_ci95, c.final_hit_rate.difference_ci95].iter().all(|&ci| verdict_of(ci) == Verdict::NotSignificant);
-    let conclusion = if neither {
-        "the extra attributes do not detectably change learning on this object"
-    } else if [c.cumulative.difference_ci95, c.final_hit_rate.difference_ci95].iter().any(|&ci| verdict_of(ci) == Verdict::Unknown) {
-        "too few runs to tell"
+    let both = [c.cumulative.difference_ci95, c.final_hit_rate.difference_ci95];
+    let simultaneous = both.map(|ci| simultaneous_from_ci95(ci, c.runs, comparisons.max(1), 0.05));
+    let conclusion = if both.iter().any(|&ci| verdict_of(ci) == Verdict::Unknown) {
+        "too few runs to tell".to_string()
+    } else if let Some(ci) = simultaneous.iter().flatten().find(|&&ci| verdict_of(ci) != Verdict::NotSignificant && ci[0] != ci[1]) {
+        format!(
+            "the extra attributes change learning on this object (simultaneous 95% interval over the section's {comparisons} intervals {}, excluding zero)",
+            signed_interval(*ci)
+        )
+    } else if both.iter().any(|&ci| verdict_of(ci) != Verdict::NotSignificant && ci != [0.0, 0.0]) {
+        let widened: Vec<String> = simultaneous.iter().flatten().map(|&ci| signed_interval(ci)).collect();
+        format!(
+            "no change in learning is shown, as the simultaneous 95% intervals over the section's {comparisons} intervals, {}, include zero (among {comparisons} intervals at 95% one excludes zero by chance often)",
+            widened.join(" and ")
+        )
     } else {
-        "the extra attributes change learning on this object"
+        "the extra attributes do not detectably change learning on this object".to_string()
     };
     format!("{cumulative}; {last}: {conclusion}.")
 }
@@ -86,15 +99,13 @@ pub fn write_shape_comparison(md: &mut String, objects: &[(&str, &LabObjectSumma
     let _ = writeln!(md, "## {SHAPE_SECTION}\n");
     let _ = writeln!(
         md,
-        "A third condition, `{}`, runs the learning condition again with the scan's ε1, ε2 and concavity measure beside h, w and l in its percept (the `lab-shape-v1` percept; the paper's section 4.1 asks for such attributes). Run i of `{}` and `{}` is paired: both meet the same re-placements and the same scans, and start their learner streams from the same seed, so the extents in their percepts are the same trial by trial{}. Their actions, and so their outcomes, part as soon as the two trees differ: the pairing is by run, not by trial, and the intervals below are Student-t intervals of the {} per-run differences (with − without).\n",
+        "A third condition, `{}`, runs the learning condition again with the scan's ε1, ε2 and concavity measure beside h, w and l in its percept (the `lab-shape-v1` percept; the paper's section 4.1 asks for such attributes). {} They also start their learner streams from the same seed, so the extents in their percepts are the same trial by trial{}. Their actions, and so their outcomes, part as soon as the two trees differ: the pairing is by run, not by trial.\n",
         first.with,
-        first.without,
-        first.with,
+        lab_pairing(&format!("`{}`", first.with), &format!("`{}`", first.without), first.runs),
         match compared.iter().fold((0, 0), |(s, n), (_, c)| (s + c.same_extents_trials, n + c.paired_trials)) {
             (_, 0) => String::new(),
             (same, n) => format!(" (here {same} of the {n} paired trials saw bit-identical extents)"),
         },
-        first.runs
     );
     let _ = writeln!(
         md,
@@ -117,7 +128,7 @@ pub fn write_shape_comparison(md: &mut String, objects: &[(&str, &LabObjectSumma
     }
     md.push('\n');
     for &(name, c) in &compared {
-        let _ = writeln!(md, "- **{}**: {}", display_name(name), shape_sentence(c));
+        let _ = writeln!(md, "- **{}**: {}", display_name(name), shape_sentence(c, 2 * compared.len()));
     }
     md.push('\n');
     let (most, least) = spread_range(&compared);
@@ -209,31 +220,65 @@ mod tests {
 
     #[test]
     fn no_detectable_difference_where_both_intervals_cover_zero() {
-        let s = shape_sentence(&comparison([-0.05, 0.03], [-0.10, 0.08], 0.46, [-0.1, 0.1]));
+        let s = shape_sentence(&comparison([-0.05, 0.03], [-0.10, 0.08], 0.46, [-0.1, 0.1]), 12);
         assert!(s.contains("no detectable difference in the cumulative success (-0.01, 95% interval [-0.05, +0.03] includes zero)"), "{s}");
         assert!(s.contains("no detectable difference in the last window's hit rate"), "{s}");
         assert!(s.ends_with("the extra attributes do not detectably change learning on this object."), "{s}");
     }
 
     #[test]
-    fn a_difference_is_named_where_an_interval_excludes_zero() {
-        let up = shape_sentence(&comparison([0.02, 0.10], [-0.10, 0.08], 0.46, [-0.1, 0.1]));
+    fn a_change_is_claimed_only_where_the_simultaneous_interval_excludes_zero() {
+        // 20 runs: the simultaneous interval over 12 is about 1.53 times as wide as the 95%
+        // one (t(1 − 0.05/24, 19) / t(0.975, 19)), so [+0.10, +0.20] stays above zero.
+        let strong = comparison([0.10, 0.20], [-0.10, 0.08], 0.46, [-0.1, 0.1]);
+        let up = shape_sentence(&strong, 12);
         assert!(
-            up.contains("the shape attributes raise the cumulative success by +0.06 (95% interval [+0.02, +0.10], above zero)"),
+            up.contains("the shape attributes raise the cumulative success by +0.15 (95% interval [+0.10, +0.20], above zero)"),
             "{up}"
         );
-        assert!(up.ends_with("the extra attributes change learning on this object."), "{up}");
-        let down = shape_sentence(&comparison([-0.05, 0.03], [-0.20, -0.04], 0.46, [-0.1, 0.1]));
+        let widened = simultaneous_from_ci95([0.10, 0.20], 20, 12, 0.05).unwrap();
+        assert!(widened[0] > 0.0 && widened[1] - widened[0] > 1.5 * 0.10, "{widened:?}");
         assert!(
-            down.contains("the shape attributes lower the last window's hit rate by -0.12 (95% interval [-0.20, -0.04], below zero)"),
+            up.ends_with(&format!(
+                "the extra attributes change learning on this object (simultaneous 95% interval over the section's 12 intervals {}, excluding zero).",
+                signed_interval(widened)
+            )),
+            "{up}"
+        );
+        // With one comparison the simultaneous interval is the 95% one.
+        assert!(shape_sentence(&strong, 1).contains("the section's 1 intervals [+0.10, +0.20], excluding zero"));
+        let down = shape_sentence(&comparison([-0.05, 0.03], [-0.30, -0.14], 0.46, [-0.1, 0.1]), 12);
+        assert!(
+            down.contains("the shape attributes lower the last window's hit rate by -0.22 (95% interval [-0.30, -0.14], below zero)"),
             "{down}"
         );
-        assert!(down.ends_with("the extra attributes change learning on this object."), "{down}");
-        let zero = shape_sentence(&comparison([0.0, 0.0], [-0.10, 0.08], 0.46, [-0.1, 0.1]));
+        assert!(down.contains("the extra attributes change learning on this object"), "{down}");
+        let zero = shape_sentence(&comparison([0.0, 0.0], [-0.10, 0.08], 0.46, [-0.1, 0.1]), 12);
         assert!(zero.starts_with("no difference in the cumulative success in any run"), "{zero}");
         assert!(zero.ends_with("the extra attributes do not detectably change learning on this object."), "{zero}");
-        let unknown = shape_sentence(&comparison([f64::NAN, f64::NAN], [f64::NAN, f64::NAN], 0.46, [-0.1, 0.1]));
+        let unknown = shape_sentence(&comparison([f64::NAN, f64::NAN], [f64::NAN, f64::NAN], 0.46, [-0.1, 0.1]), 12);
         assert!(unknown.ends_with("too few runs to tell."), "{unknown}");
+    }
+
+    #[test]
+    fn one_interval_of_twelve_barely_excluding_zero_is_no_claim() {
+        // The reference run's screwdriver: cumulative [−0.029, −0.001], last window
+        // [−0.05, +0.00], 20 paired runs, 12 intervals in the section.
+        let s = shape_sentence(&comparison([-0.029, -0.001], [-0.05, 0.004], 0.46, [-0.1, 0.1]), 12);
+        assert!(
+            s.contains("the shape attributes lower the cumulative success by ") && s.contains("(95% interval [-0.03, -0.00], below zero)"),
+            "{s}"
+        );
+        assert!(!s.contains("change learning on this object"), "{s}");
+        let widened = simultaneous_from_ci95([-0.029, -0.001], 20, 12, 0.05).unwrap();
+        assert!(widened[0] < 0.0 && widened[1] > 0.0, "{widened:?}");
+        assert!(
+            s.contains(&format!(
+                "no change in learning is shown, as the simultaneous 95% intervals over the section's 12 intervals, {} and",
+                signed_interval(widened)
+            )),
+            "{s}"
+        );
     }
 
     #[test]
@@ -257,7 +302,7 @@ mod tests {
         assert!(md.contains("6 objects × 3 conditions"), "{md}");
         for name in SIX {
             let c = summary.objects[name].shape_comparison.as_ref().unwrap();
-            let line = format!("- **{}**: {}", display_name(name), shape_sentence(c));
+            let line = format!("- **{}**: {}", display_name(name), shape_sentence(c, 2 * SIX.len()));
             assert!(md.contains(&line), "{name}: {line}");
         }
         let spool = summary.objects["spool"].shape_comparison.as_ref().unwrap();

@@ -322,6 +322,9 @@ impl Leaderboard {
         if !notes.0.is_empty() {
             out.push('\n');
         }
+        if self.rows.iter().any(|r| r.versus_ie_id3.is_some()) {
+            let _ = writeln!(out, "{}\n", super::wording::BENCH_PAIRING);
+        }
         out.push_str(&self.verdicts());
         let suites: Vec<_> = self.rows.iter().filter_map(|r| r.suite.as_ref().map(|s| (r.learner.as_str(), s))).collect();
         out.push_str(&super::leaderboard_splits::markdown(&suites));

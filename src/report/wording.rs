@@ -46,3 +46,31 @@ pub fn percent(ok: usize, n: usize) -> String {
         format!("{:.0}%", 100.0 * ok as f64 / n as f64)
     }
 }
+
+/// How a benchmark run's learners are paired, as the leaderboard states it: which epochs
+/// pair, what the paired interval is over, and what the pairing shares and does not.
+pub const BENCH_PAIRING: &str = "Pairing: epoch i of every learner ranked here draws its objects and placements from the same seeds (one task definition, one master seed), and the paired interval of a learner against IE-ID3 is the Student-t interval of the per-epoch differences (learner − IE-ID3, a failed epoch scored 0) over the epochs i that both hold. What is shared is the object sequence, not the object met at each interaction: an object retires after the learner's own successes or attempts, so two learners' streams part after the first few interactions and pairing narrows the interval by little.";
+
+/// How the laboratory experiment pairs two conditions on one object: run `i` of one with run
+/// `i` of the other (matched on the run index, never on position), over `pairs` such runs.
+pub fn lab_pairing(first: &str, second: &str, pairs: usize) -> String {
+    format!(
+        "Run i of {first} and run i of {second} are paired, matched on the run index (a run present in one condition only is left out): both meet the same re-placements and the same scans, so the difference's interval is the Student-t interval of the {pairs} per-run differences ({first} − {second}), not a two-sample interval."
+    )
+}
+
+/// The sentence a difference's interval allows: `claim` only where the interval excludes
+/// zero on the side it names, and otherwise "not shown" with the interval.
+pub fn claim_or_not_shown(ci: [f64; 2], above: &str, below: &str, neither: &str) -> String {
+    let text = signed_interval(ci);
+    match verdict_of(ci) {
+        Verdict::LearningBetter => format!("{above} (95% interval {text}, above zero)"),
+        Verdict::RandomBetter => format!("{below} (95% interval {text}, below zero)"),
+        Verdict::NotSignificant => format!("{neither} (95% interval {text} includes zero)"),
+        Verdict::Unknown => format!("{neither} (no interval: too few samples)"),
+    }
+}
+
+#[cfg(test)]
+#[path = "wording_tests.rs"]
+mod tests;

@@ -12,15 +12,17 @@ pub use aggregate::{
     stratified_bootstrap_pair_ci, Estimate, BOOTSTRAP_REPS,
 };
 pub use compare::{learner_aggregates, LearnerAggregates};
-pub use multiple::simultaneous_interval;
+pub use multiple::{simultaneous_from_ci95, simultaneous_interval};
 pub use ope::{effective_sample_size, gaussian_kernel, kernel_bandwidth, off_policy, OffPolicyEstimate, OffPolicySample};
 pub use power::{epochs_needed, minimum_detectable_difference, sample_sd};
+pub use proportions::{difference95, wilson95};
 
 pub mod aggregate;
 pub mod compare;
 pub mod multiple;
 pub mod ope;
 pub mod power;
+pub mod proportions;
 
 use crate::seed::{ExpRng, Purpose, SeedStream};
 

@@ -22,6 +22,20 @@ pub fn simultaneous_interval(diffs: &[f64], comparisons: usize, alpha: f64) -> O
     Some([mean - half, mean + half])
 }
 
+/// The simultaneous interval at level `1 − alpha` over `comparisons` comparisons of a mean
+/// whose ordinary 95% Student-t interval over `n` samples is `ci95`: the same standard error,
+/// the Bonferroni quantile (`None` below two samples, without a comparison, or where
+/// `ci95` is not finite).
+pub fn simultaneous_from_ci95(ci95: [f64; 2], n: usize, comparisons: usize, alpha: f64) -> Option<[f64; 2]> {
+    if n < 2 || comparisons == 0 || !(ci95[0].is_finite() && ci95[1].is_finite()) {
+        return None;
+    }
+    let t = StudentsT::new(0.0, 1.0, n as f64 - 1.0).ok()?;
+    let (mid, half95) = ((ci95[0] + ci95[1]) / 2.0, (ci95[1] - ci95[0]) / 2.0);
+    let half = half95 / t.inverse_cdf(0.975) * t.inverse_cdf(1.0 - alpha / (2.0 * comparisons as f64));
+    Some([mid - half, mid + half])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -36,6 +50,17 @@ mod tests {
         assert!(lo6 < lo && hi6 > hi);
         // t(1 − 0.05/12, 4) = 4.851 (R: qt(1 - 0.05/12, 4)).
         assert!((hi6 - 0.2 - 4.851 * 0.158_113_9 / 5f64.sqrt()).abs() < 2e-3, "{hi6}");
+    }
+
+    #[test]
+    fn widening_a_95_interval_is_the_simultaneous_interval_of_its_samples() {
+        let d = [0.1, 0.3, 0.2, 0.4, 0.0];
+        let ci95 = simultaneous_interval(&d, 1, 0.05).unwrap();
+        let direct = simultaneous_interval(&d, 12, 0.05).unwrap();
+        let widened = simultaneous_from_ci95(ci95, d.len(), 12, 0.05).unwrap();
+        assert!((direct[0] - widened[0]).abs() < 1e-12 && (direct[1] - widened[1]).abs() < 1e-12, "{direct:?} {widened:?}");
+        assert_eq!(simultaneous_from_ci95(ci95, 1, 12, 0.05), None);
+        assert_eq!(simultaneous_from_ci95([f64::NAN, 1.0], 5, 12, 0.05), None);
     }
 
     #[test]
