@@ -35,6 +35,9 @@ fn the_reference_leaderboards_rebuild_byte_for_byte_from_their_runs() {
                 "{id}.{ext} differs from the committed one: regenerate with `graspbench leaderboard {run} --out results/bench/LEADERBOARD-{id}.md`"
             );
         }
+        // The board states its pairing, in the words every report shares.
+        let board = std::fs::read_to_string(&md).unwrap();
+        assert!(board.contains(graspbench::report::wording::BENCH_PAIRING), "{id}: no pairing sentence");
         let profile = dir.join(format!("LEADERBOARD-{id}-profile.svg"));
         assert!(std::fs::metadata(&profile).unwrap().len() > 1000);
     }
