@@ -94,22 +94,36 @@ fn ranking_row(t: &TaskRuns, i: usize, r: &LeaderboardRow) -> Vec<String> {
     ]
 }
 
+/// The verdicts against IE-ID3, as the leaderboard's: on the simultaneous intervals over the
+/// board's comparisons, the unadjusted one beside, after the pairing sentence.
 fn verdicts(t: &TaskRuns) -> String {
-    let mut out = String::from("<ul>\n");
+    let mut out = String::new();
+    if t.board.rows.iter().any(|r| r.versus_ie_id3.is_some()) {
+        let _ = writeln!(out, "<p>{}</p>", esc(crate::report::wording::BENCH_PAIRING));
+    }
+    out.push_str("<ul>\n");
     for r in &t.board.rows {
-        if let Some((_, [lo, hi])) = r.versus_ie_id3 {
-            let verdict = if lo > 0.0 {
-                "beats IE-ID3"
-            } else if hi < 0.0 {
-                "is behind IE-ID3"
-            } else {
-                "is not distinguishable from IE-ID3"
-            };
-            let _ = writeln!(out, "<li><code>{}</code> {verdict} (paired 95% interval [{lo:+.3}, {hi:+.3}]).</li>", esc(&r.learner));
-        }
+        let (Some((_, [lo, hi])), Some([slo, shi])) = (r.versus_ie_id3, r.versus_ie_id3_simultaneous) else { continue };
+        let _ = writeln!(
+            out,
+            "<li><code>{}</code> {} (simultaneous 95% interval [{slo:+.3}, {shi:+.3}]; unadjusted paired [{lo:+.3}, {hi:+.3}]).</li>",
+            esc(&r.learner),
+            site_verdict([slo, shi])
+        );
     }
     out.push_str("</ul>\n");
     out
+}
+
+/// The words of a verdict on a simultaneous interval of (learner − IE-ID3).
+fn site_verdict([lo, hi]: [f64; 2]) -> &'static str {
+    if lo > 0.0 {
+        "beats IE-ID3"
+    } else if hi < 0.0 {
+        "is behind IE-ID3"
+    } else {
+        "is not distinguishable from IE-ID3"
+    }
 }
 
 fn improvement(t: &TaskRuns) -> String {
@@ -132,4 +146,17 @@ fn improvement(t: &TaskRuns) -> String {
         })
         .collect();
     table("Probability that the row's learner scores higher on a random epoch (ties half), 95% bootstrap interval", &header, &rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::site_verdict;
+
+    #[test]
+    fn a_site_verdict_follows_the_simultaneous_interval() {
+        assert_eq!(site_verdict([0.003, 0.049]), "beats IE-ID3");
+        assert_eq!(site_verdict([-0.014, 0.031]), "is not distinguishable from IE-ID3");
+        assert_eq!(site_verdict([0.0, 0.031]), "is not distinguishable from IE-ID3");
+        assert_eq!(site_verdict([-0.3, -0.2]), "is behind IE-ID3");
+    }
 }
