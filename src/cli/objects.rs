@@ -1,7 +1,7 @@
 //! `graspbench objects`: list, check, add and generate object meshes.
 
-use anyhow::{bail, Context, Result};
 use super::flags::LoadArgs;
+use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use graspbench::objects::generate::{write_paper_objects, GENERATED_SOURCE};
 use graspbench::objects::{

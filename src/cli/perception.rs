@@ -1,8 +1,8 @@
 //! `graspbench paper perception`: the perception study (per object, the scan percept over
 //! yaws and noise seeds against the true extents).
 
-use super::flags::{SceneFlag, StudyFlags};
 use super::flags::LoadArgs;
+use super::flags::{SceneFlag, StudyFlags};
 use super::output::{finish_shard, print_perception_summary, progress_bar};
 use anyhow::{Context, Result};
 use clap::Args;
