@@ -198,16 +198,38 @@ impl SuiteFile {
 /// blake3 over every entry's name, mesh bytes and sidecar bytes, in name order, each length-
 /// prefixed: `blake3:<hex>`. Fails naming the file that cannot be read.
 pub fn hash_objects(dir: &Path, entries: &[SuiteEntry]) -> Result<String> {
-    let mut sorted: Vec<&SuiteEntry> = entries.iter().collect();
-    sorted.sort_by(|a, b| a.name.cmp(&b.name));
+    hash_named_meshes(dir, entries.iter().map(|e| (e.name.as_str(), e.mesh.as_str())), MissingSidecar::Error)
+}
+
+/// What [`hash_named_meshes`] does with a mesh that has no sidecar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum MissingSidecar {
+    /// An error naming it (a suite's objects all have sidecars).
+    Error,
+    /// Hashed as empty (a task may be made of bare meshes).
+    Empty,
+}
+
+/// blake3 over every (name, mesh file in `dir`) pair's name, mesh bytes and sidecar bytes, in
+/// name order, each length-prefixed: `blake3:<hex>`. The one object hash of suites
+/// ([`hash_objects`]) and of tasks made from a folder (`task_suite::hash_task_objects`).
+pub(crate) fn hash_named_meshes<'a>(
+    dir: &Path,
+    objects: impl Iterator<Item = (&'a str, &'a str)>,
+    missing: MissingSidecar,
+) -> Result<String> {
+    let mut sorted: Vec<(&str, &str)> = objects.collect();
+    sorted.sort_by(|a, b| a.0.cmp(b.0));
     let mut hasher = blake3::Hasher::new();
-    for e in sorted {
-        let mesh = dir.join(&e.mesh);
+    for (name, mesh) in sorted {
+        let mesh = dir.join(mesh);
         let sidecar = super::Sidecar::path_for(&mesh);
-        hasher.update(&(e.name.len() as u64).to_le_bytes());
-        hasher.update(e.name.as_bytes());
-        for path in [mesh, sidecar] {
-            let bytes = std::fs::read(&path).map_err(|err| Error::io(&path, err))?;
+        hasher.update(&(name.len() as u64).to_le_bytes());
+        hasher.update(name.as_bytes());
+        let read = |path: &Path| std::fs::read(path).map_err(|err| Error::io(path, err));
+        let mesh_bytes = read(&mesh)?;
+        let sidecar_bytes = if missing == MissingSidecar::Empty && !sidecar.is_file() { Vec::new() } else { read(&sidecar)? };
+        for bytes in [mesh_bytes, sidecar_bytes] {
             hasher.update(&(bytes.len() as u64).to_le_bytes());
             hasher.update(&bytes);
         }

@@ -3,8 +3,8 @@
 //! object stream it makes ([`SuiteSource`]): the first `train_objects` objects of an epoch come
 //! from the `train` split; after them the unseen test splits take turns.
 
-use super::suite::{Split, SuiteFile};
-use super::{LoadOptions, MeshObject, ObjectCatalog, ObjectSource, Sidecar, TableObject};
+use super::suite::{hash_named_meshes, MissingSidecar, Split, SuiteFile};
+use super::{LoadOptions, MeshObject, ObjectCatalog, ObjectSource, TableObject};
 use crate::error::{Error, Result};
 use crate::seed::{ExpRng, Purpose, SeedStream};
 use rand::seq::SliceRandom;
@@ -203,22 +203,7 @@ fn assign(objects: &mut [TaskObject], dir: &Path, rule: SplitRule, seed: u64) ->
 /// blake3 over every object's name, mesh bytes and sidecar bytes (a mesh without a sidecar:
 /// an empty one), in name order, each length-prefixed: `blake3:<hex>`.
 pub fn hash_task_objects(dir: &Path, objects: &[TaskObject]) -> Result<String> {
-    let mut sorted: Vec<&TaskObject> = objects.iter().collect();
-    sorted.sort_by(|a, b| a.name.cmp(&b.name));
-    let mut hasher = blake3::Hasher::new();
-    for o in sorted {
-        let mesh = dir.join(&o.mesh);
-        let sidecar = Sidecar::path_for(&mesh);
-        hasher.update(&(o.name.len() as u64).to_le_bytes());
-        hasher.update(o.name.as_bytes());
-        let mesh_bytes = std::fs::read(&mesh).map_err(|e| Error::io(&mesh, e))?;
-        let sidecar_bytes = if sidecar.is_file() { std::fs::read(&sidecar).map_err(|e| Error::io(&sidecar, e))? } else { Vec::new() };
-        for bytes in [mesh_bytes, sidecar_bytes] {
-            hasher.update(&(bytes.len() as u64).to_le_bytes());
-            hasher.update(&bytes);
-        }
-    }
-    Ok(format!("blake3:{}", hasher.finalize().to_hex()))
+    hash_named_meshes(dir, objects.iter().map(|o| (o.name.as_str(), o.mesh.as_str())), MissingSidecar::Empty)
 }
 
 /// `path` made absolute and free of `.` and `..` (it must exist).
