@@ -6,7 +6,7 @@
 
 use super::leaderboard::Leaderboard;
 use super::plot::draw::write_both;
-use super::plot::model::{Band, Curve, Figure, LegendEntry, ProfileFigure, INK, LINE_SIZE, MID_GRAY, VERMILLION};
+use super::plot::model::{Band, Curve, Figure, LegendEntry, ProfileFigure, ACCENTS, INK, LINE_SIZE, MID_GRAY, VERMILLION};
 use crate::error::Result;
 use crate::experiment::counted;
 use crate::learn::LearnerSpec;
@@ -14,7 +14,7 @@ use crate::stats::{
     epochs_needed, learner_aggregates, minimum_detectable_difference, performance_profile, performance_profile_band, sample_sd, stream_for,
     Estimate, BOOTSTRAP_REPS,
 };
-use plotters::style::{Color, RGBColor};
+use plotters::style::Color;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -166,7 +166,7 @@ fn taus() -> Vec<f64> {
 pub(crate) fn write_profile(board: &Leaderboard, dir: &Path, stem: &str) -> Result<Vec<PathBuf>> {
     let taus = taus();
     let seed = board.seed;
-    let palette = [INK, VERMILLION, RGBColor(0, 114, 178), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(230, 159, 0), MID_GRAY];
+    let palette = [INK, VERMILLION, ACCENTS[0], ACCENTS[1], ACCENTS[2], ACCENTS[3], MID_GRAY];
     let (mut curves, mut bands, mut legend) = (Vec::new(), Vec::new(), Vec::new());
     for ((name, row), color) in names(board).iter().zip(&board.rows).zip(palette.iter().cycle()) {
         let tasks = vec![counted(&row.per_epoch)];

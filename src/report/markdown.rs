@@ -152,20 +152,9 @@ fn write_per_learner_test(md: &mut String, s: &SimSummary) {
     let window = test_window(s);
     let _ = writeln!(md, "Every learner in the first {window} interactions, mean per epoch with its 95% interval:\n");
     let _ = writeln!(md, "| learner | successful greedy grasps | correct classifications, performance cases | correct classifications, independent cases |\n|---|---|---|---|");
+    let cell = |counts: &[u32]| count_cell(counts, window);
     for key in learner_order(s) {
         let l = &s.learners[key];
-        let cell = |counts: &[u32]| -> String {
-            let x: Vec<f64> = counts.iter().map(|&c| f64::from(c)).collect();
-            match x.len() {
-                0 => "not measured".into(),
-                1 => format!("{:.2} (1 epoch)", x[0]),
-                n => {
-                    // A count lies in [0, window]: the interval is clipped to it.
-                    let [lo, hi] = mean_ci95(&x).map(|v| v.clamp(0.0, window as f64));
-                    format!("{:.2} [{lo:.2}, {hi:.2}]", x.iter().sum::<f64>() / n as f64)
-                }
-            }
-        };
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} |",
@@ -176,6 +165,20 @@ fn write_per_learner_test(md: &mut String, s: &SimSummary) {
         );
     }
     md.push('\n');
+}
+
+/// Per-epoch counts out of `window` as a table cell: their mean with its 95% interval, clipped
+/// to [0, window] where a count lies; one epoch's count alone; "not measured" without any.
+fn count_cell(counts: &[u32], window: usize) -> String {
+    let x: Vec<f64> = counts.iter().map(|&c| f64::from(c)).collect();
+    match x.len() {
+        0 => "not measured".into(),
+        1 => format!("{:.2} (1 epoch)", x[0]),
+        n => {
+            let [lo, hi] = mean_ci95(&x).map(|v| v.clamp(0.0, window as f64));
+            format!("{:.2} [{lo:.2}, {hi:.2}]", x.iter().sum::<f64>() / n as f64)
+        }
+    }
 }
 
 /// The interactions the cumulative table shows: every 50th, as figure 13's grid, and the last

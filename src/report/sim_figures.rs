@@ -7,7 +7,7 @@
 use super::plot::draw::write_both;
 use super::plot::model::{
     join_notes, label, moving_average, outcome_legend, Curve, Figure, LegendEntry, LineFigure, ScatterFigure, ScatterPanel, ScatterPoint,
-    IE_ID3, INK, LIGHT_GRAY, LINE_SIZE, MID_GRAY, OPEN_LOOP, RANDOM, SCATTER_SIZE, VERMILLION,
+    ACCENTS, IE_ID3, INK, LIGHT_GRAY, LINE_SIZE, MID_GRAY, OPEN_LOOP, RANDOM, SCATTER_SIZE, VERMILLION,
 };
 use crate::error::{Error, Result};
 use crate::experiment::{LearnerSummary, SimSummary};
@@ -68,15 +68,11 @@ fn raw_and_smoothed(
     }
 }
 
-/// Colours for learners beyond the paper's three (Okabe–Ito, after the paper's black, grey and
-/// vermillion), reused in turn when a run has more learners than colours.
-const OTHER_COLORS: [RGBColor; 5] =
-    [RGBColor(0, 114, 178), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(230, 159, 0), RGBColor(86, 180, 233)];
-
-/// The run's learners that are not the paper's three, each with its colour, by key.
+/// The run's learners that are not the paper's three, each with its colour ([`ACCENTS`], reused
+/// in turn when a run has more), by key.
 fn other_learners(summary: &SimSummary) -> Vec<(&str, RGBColor)> {
     let keys = summary.learners.keys().map(String::as_str).filter(|k| ![IE_ID3, OPEN_LOOP, RANDOM].contains(k));
-    keys.zip(OTHER_COLORS.iter().copied().cycle()).collect()
+    keys.zip(ACCENTS.iter().copied().cycle()).collect()
 }
 
 fn fig12_hit_rate(summary: &SimSummary) -> Figure {

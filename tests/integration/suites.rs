@@ -114,18 +114,6 @@ fn trials_csv_names_each_object_and_how_each_attempt_ended() {
     assert!(modes.len() >= 2, "{modes:?}");
 }
 
-/// A box mesh of `l x w x h` units as OBJ text (8 vertices, 12 triangles, outward faces).
-fn box_obj(l: f64, w: f64, h: f64) -> String {
-    let mut s = String::new();
-    for (x, y, z) in [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)] {
-        s += &format!("v {} {} {}\n", f64::from(x) * w, f64::from(y) * l, f64::from(z) * h);
-    }
-    for f in ["1 3 2", "1 4 3", "5 6 7", "5 7 8", "1 2 6", "1 6 5", "2 3 7", "2 7 6", "3 4 8", "3 8 7", "4 1 5", "4 5 8"] {
-        s += &format!("f {f}\n");
-    }
-    s
-}
-
 /// A one-link URDF in PyBullet's form around `geometry`.
 fn urdf(name: &str, geometry: &str) -> String {
     format!(
@@ -139,13 +127,14 @@ fn urdf(name: &str, geometry: &str) -> String {
 fn urdf_objects_are_imported_with_the_rest_listed_and_made_a_suite() {
     let root = temp_dir("urdf-import");
     let set = root.join("set");
+    let cube = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/meshes/block_m.obj");
     for i in 0..5 {
         let folder = set.join(format!("{i:03}"));
         std::fs::create_dir_all(&folder).unwrap();
-        // Unitless boxes of 2 x 1 x 1.2 to 2 x 1 x 2 units, 25 mm a unit: 50 x 25 x 30..50 mm.
-        std::fs::write(folder.join("part.obj"), box_obj(2.0, 1.0, 1.2 + 0.2 * f64::from(i))).unwrap();
-        let mesh = r#"<mesh filename="part.obj" scale="0.025 0.025 0.025"/>"#;
-        std::fs::write(folder.join("part.urdf"), urdf(&format!("Block {i}"), mesh)).unwrap();
+        // The fixtures' 50 mm cube (in metres) scaled per axis: 25 x 50 x 30..50 mm (w, l, h).
+        std::fs::copy(&cube, folder.join("part.obj")).unwrap();
+        let mesh = format!(r#"<mesh filename="part.obj" scale="0.5 1 {}"/>"#, 0.6 + 0.1 * f64::from(i));
+        std::fs::write(folder.join("part.urdf"), urdf(&format!("Block {i}"), &mesh)).unwrap();
     }
     std::fs::write(set.join("ball.urdf"), urdf("ball", r#"<sphere radius="0.02"/>"#)).unwrap();
     std::fs::write(set.join("lost.urdf"), urdf("lost", r#"<mesh filename="nowhere.obj"/>"#)).unwrap();
@@ -160,7 +149,9 @@ fn urdf_objects_are_imported_with_the_rest_listed_and_made_a_suite() {
     let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("import.json")).unwrap()).unwrap();
     assert_eq!((record["imported"].as_array().unwrap().len(), record["rejected"].as_array().unwrap().len()), (5, 2));
     let sidecar = std::fs::read_to_string(dir.join("block_0.toml")).unwrap();
-    for line in ["units = \"m\"", "scale = 0.025", "mass_kg = 0.12", "friction = 0.7", "license = \"CC0-1.0\"", "set/000/part.urdf"] {
+    for line in
+        ["units = \"m\"", "scale = [0.5, 1.0, 0.6]", "mass_kg = 0.12", "friction = 0.7", "license = \"CC0-1.0\"", "set/000/part.urdf"]
+    {
         assert!(sidecar.contains(line), "{line} not in\n{sidecar}");
     }
     let o = graspbench(&["objects", "list", "--dir", d]);

@@ -42,6 +42,10 @@ pub(crate) const MID_GRAY: RGBColor = RGBColor(120, 120, 120);
 pub(crate) const LIGHT_GRAY: RGBColor = RGBColor(175, 175, 175);
 /// The random baseline's curves.
 pub(crate) const VERMILLION: RGBColor = RGBColor(213, 94, 0);
+/// Learners beyond the first three in a figure (Okabe–Ito's blue, bluish green, reddish
+/// purple, orange and sky blue, after the paper's black, grey and vermillion), taken in turn.
+pub(crate) const ACCENTS: [RGBColor; 5] =
+    [RGBColor(0, 114, 178), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(230, 159, 0), RGBColor(86, 180, 233)];
 /// A successful action's dot.
 pub(crate) const SUCCESS_DOT: RGBColor = RGBColor(30, 30, 30);
 /// A failed action's cross.
