@@ -10,17 +10,8 @@ fn round_trip(c: &mut Criterion) {
     let space = study.oracle.build().action_space();
     let names = study.oracle.build().percept_names();
     let params = LearnerParams::default();
-    let ctx = LearnerContext {
-        percept_names: &names,
-        percept_fields: &graspbench::learn::scalar_fields(&names),
-        space: &space,
-        seed: 1,
-        nonce: 1,
-        epoch: 0,
-        task: None,
-        params: &params,
-        success_rule: None,
-    };
+    let fields = graspbench::learn::scalar_fields(&names);
+    let ctx = LearnerContext::of_epoch(&names, &fields, &space, &params, 1, 0);
     let spec = LearnerSpec::parse(&format!("exec:python3 {}/tests/fixtures/learners/trivial.py", env!("CARGO_MANIFEST_DIR")))
         .expect("a valid spec");
     let mut learner = spec.build(&ctx).expect("python3 runs the trivial learner");

@@ -159,17 +159,8 @@ pub(super) fn named_learners(
     }
     let oracle = oracle();
     let (names, space, params) = (oracle.percept_names(), oracle.action_space(), LearnerParams::default());
-    let ctx = LearnerContext {
-        percept_names: &names,
-        percept_fields: &oracle.percept_fields(),
-        space: &space,
-        seed,
-        nonce: graspbench::learn::epoch_nonce(seed, 0),
-        epoch: 0,
-        task,
-        params: &params,
-        success_rule: None,
-    };
+    let fields = oracle.percept_fields();
+    let ctx = LearnerContext { task, ..LearnerContext::of_epoch(&names, &fields, &space, &params, seed, 0) };
     Ok(LearnerSpec::named_by_learners(specs, &ctx)?)
 }
 

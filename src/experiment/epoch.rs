@@ -189,15 +189,10 @@ pub fn run_epoch_with(
     let percept_names = oracle.percept_names();
     let percept_fields = oracle.percept_fields();
     let context = LearnerContext {
-        percept_names: &percept_names,
-        percept_fields: &percept_fields,
-        space: &space,
-        seed: protocol.seed,
-        nonce: crate::learn::epoch_nonce(protocol.seed, epoch),
-        epoch,
         task: kind.settings().task.as_deref(),
-        params: &protocol.learner_params,
         success_rule: oracle.success_rule(),
+        foresight: oracle.foresees(),
+        ..LearnerContext::of_epoch(&percept_names, &percept_fields, &space, &protocol.learner_params, protocol.seed, epoch)
     };
     let mut learner = kind.build(&context).map_err(fail)?;
     let mut rng = Streams::new(protocol.seed, epoch);
@@ -274,6 +269,7 @@ pub fn run_epoch_with(
                 continue;
             }
             let percept = &sight.percept;
+            foresee(learner.as_mut(), oracle, current.object(), &sight);
             let action = match role {
                 Role::Test => learner.exploit(percept, &space, &mut rng.learner),
                 Role::Learn | Role::Explore => learner.select(percept, &space, &mut rng.learner),
@@ -326,6 +322,7 @@ pub fn run_epoch_with(
                         Attempt::perception_failed(),
                     ));
                 } else {
+                    foresee(learner.as_mut(), oracle, current.object(), &sight);
                     let action = learner.exploit(&sight.percept, &space, &mut rng.probe).map_err(fail)?;
                     let propensity = learner.propensity();
                     let predicted = learner.predict(&sight.percept, &action).map_err(fail)?;
@@ -362,6 +359,7 @@ pub fn run_epoch_with(
                 ));
             } else {
                 let action = space.sample(&mut rng.independent);
+                foresee(learner.as_mut(), oracle, &table, &sight);
                 let predicted = learner.predict(&sight.percept, &action).map_err(fail)?;
                 let attempt = oracle.attempt_at(next_index(&out), &table, &sight, &action, &mut rng.independent);
                 out.classified_independent.push(predicts_success(predicted) == attempt.outcome.is_success());
@@ -375,6 +373,16 @@ pub fn run_epoch_with(
     }
     learner.end().map_err(fail)?;
     Ok(out)
+}
+
+/// Tells a learner that [wants it](crate::learn::Learner::wants_foresight) the rule of success
+/// of `object` as it lies and was seen, before it chooses or predicts for it (the ceiling).
+fn foresee(learner: &mut dyn crate::learn::Learner, oracle: &dyn GraspOracle, object: &TableObject, sight: &Sight) {
+    if learner.wants_foresight() {
+        if let Some(rule) = oracle.situation_rule(object, sight) {
+            learner.foresee(rule);
+        }
+    }
 }
 
 /// The index of the record the next attempt becomes: its identity within the epoch, which

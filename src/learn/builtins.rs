@@ -216,17 +216,21 @@ pub(super) const BUILTINS: &[BuiltinInfo] = &[
     BuiltinInfo {
         name: "clairvoyant",
         label: "clairvoyant",
-        doc: "knows the task's success rule: the ceiling a leaderboard normalises against",
+        doc: "knows the task's success rule (on physics tasks: a grid search with the real trial, per object and placement): the ceiling a leaderboard normalises against",
         keys: &[KeyInfo {
             name: "candidates",
             doc: "actions tried against the rule per choice (default 1000)",
             range: Range::Count(1, 1_000_000),
         }],
         build: |v, ctx| {
+            let candidates = v.or("candidates", 1000.0) as usize;
+            if ctx.foresight {
+                return Ok(Box::new(Clairvoyant::foreseeing(ctx.success_rule.clone(), candidates)));
+            }
             let rule = ctx.success_rule.clone().ok_or_else(|| {
-                "this oracle has no success rule a learner may know (the kinematic oracle has one; physics does not)".to_string()
+                "this oracle has no success rule a learner may know (the kinematic model and the physics trial have one; this oracle has neither)".to_string()
             })?;
-            Ok(Box::new(Clairvoyant::new(rule, v.or("candidates", 1000.0) as usize)))
+            Ok(Box::new(Clairvoyant::new(rule, candidates)))
         },
     },
 ];

@@ -97,6 +97,9 @@ pub(super) struct Checked {
     pub(super) inner: Box<dyn Learner>,
     /// The space its actions must lie in.
     pub(super) space: ActionSpace,
+    /// Whether it may be told each object's rule of success: only a built-in (the
+    /// clairvoyant ceiling), never a learner being benchmarked from outside the crate.
+    pub(super) may_foresee: bool,
 }
 
 impl Checked {
@@ -135,6 +138,16 @@ impl Learner for Checked {
     fn n_observed(&self) -> usize {
         self.inner.n_observed()
     }
+    fn wants_foresight(&self) -> bool {
+        self.may_foresee && self.inner.wants_foresight()
+    }
+
+    fn foresee(&mut self, rule: std::sync::Arc<dyn super::SuccessRule>) {
+        if self.may_foresee {
+            self.inner.foresee(rule);
+        }
+    }
+
     fn end(&mut self) -> Result<(), LearnerError> {
         self.inner.end()
     }

@@ -48,6 +48,13 @@ pub trait SuccessRule: Send + Sync {
     /// The probability that `action` succeeds on an object perceived as `percept` (0 or 1
     /// for a deterministic rule).
     fn success_probability(&self, percept: &Percept, action: &Action) -> f64;
+
+    /// How many evaluations a search should spend per choice where each one is costly (a
+    /// physics trial per candidate action): a searcher then walks a coarse grid of the action
+    /// space and a finer one within this budget. `None` (the default): evaluations are cheap.
+    fn evaluation_budget(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Everything a learner is built from at the start of an epoch.
@@ -75,6 +82,37 @@ pub struct LearnerContext<'a> {
     pub params: &'a LearnerParams,
     /// The task's success rule, where one exists.
     pub success_rule: Option<Arc<dyn SuccessRule>>,
+    /// Whether the protocol tells a learner that asks ([`Learner::wants_foresight`]), before
+    /// each choice, the rule of success of the object as it lies then ([`Learner::foresee`]):
+    /// the physics oracle's ceiling, where the percept alone does not fix the outcome.
+    pub foresight: bool,
+}
+
+impl<'a> LearnerContext<'a> {
+    /// The context of epoch `epoch` of a run with master seed `seed`, outside any task and
+    /// without a success rule: percepts named `percept_names` (their fields `percept_fields`)
+    /// and actions in `space`. The protocol, the Python API and tests start from it.
+    pub fn of_epoch(
+        percept_names: &'a [String],
+        percept_fields: &'a [super::Field],
+        space: &'a ActionSpace,
+        params: &'a LearnerParams,
+        seed: u64,
+        epoch: u32,
+    ) -> Self {
+        LearnerContext {
+            percept_names,
+            percept_fields,
+            space,
+            seed,
+            nonce: epoch_nonce(seed, epoch),
+            epoch,
+            task: None,
+            params,
+            success_rule: None,
+            foresight: false,
+        }
+    }
 }
 
 /// How a run hosts its learners: the task id sent in `hello`, how long a child process may

@@ -46,6 +46,7 @@ mod spec;
 use crate::seed::ExpRng;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// What the robot perceives of the object: one real value per perceptual attribute.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -281,6 +282,19 @@ pub trait Learner: Send {
 
     /// Number of exemplars learned so far.
     fn n_observed(&self) -> usize;
+
+    /// Whether the learner is to be told, before each choice and prediction, the rule of
+    /// success of the object as it lies then ([`foresee`](Learner::foresee)). Only the
+    /// clairvoyant ceiling asks: no learner being benchmarked may.
+    fn wants_foresight(&self) -> bool {
+        false
+    }
+
+    /// The rule of success of the object the next choice is for (given only to a learner that
+    /// [wants it](Learner::wants_foresight), by oracles that have one).
+    fn foresee(&mut self, rule: Arc<dyn SuccessRule>) {
+        let _ = rule;
+    }
 
     /// The epoch is over: release what the learner holds (a child process exits).
     fn end(&mut self) -> Result<(), LearnerError> {

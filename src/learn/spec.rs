@@ -179,9 +179,10 @@ impl LearnerSpec {
             Kind::Exec(argv) => Box::new(ExecLearner::spawn(argv, ctx, &self.settings, &self.text)?),
             // A custom learner never sees the task's success rule (only the built-in
             // clairvoyant ceiling does): knowing it would make clairvoyance one line.
-            Kind::Custom(factory) => factory(&LearnerContext { success_rule: None, ..ctx.clone() })?,
+            Kind::Custom(factory) => factory(&LearnerContext { success_rule: None, foresight: false, ..ctx.clone() })?,
         };
-        Ok(Box::new(Checked { inner, space: ctx.space.clone() }))
+        let may_foresee = matches!(self.kind.as_ref(), Kind::Builtin(..));
+        Ok(Box::new(Checked { inner, space: ctx.space.clone(), may_foresee }))
     }
 }
 
@@ -321,20 +322,68 @@ mod tests {
         let spec =
             LearnerSpec::custom("mine", Arc::new(|_ctx: &LearnerContext| Ok(Box::new(RandomLearner::default()) as Box<dyn Learner>)));
         let space = ActionSpace::new(&[("a", 0.0, 1.0)]);
-        let ctx = LearnerContext {
-            percept_names: &[],
-            percept_fields: &[],
-            space: &space,
-            seed: 1,
-            nonce: 1,
-            epoch: 0,
-            task: None,
-            params: &LearnerParams::default(),
-            success_rule: None,
-        };
+        let params = LearnerParams::default();
+        let ctx = LearnerContext::of_epoch(&[], &[], &space, &params, 1, 0);
         let learner = spec.build(&ctx).unwrap();
         assert_eq!((spec.key(), learner.name()), ("mine", "random"));
         let clairvoyant = LearnerSpec::parse("clairvoyant").unwrap().build(&ctx).err().unwrap().to_string();
         assert!(clairvoyant.starts_with("learner spec 'clairvoyant': this oracle has no success rule"), "{clairvoyant}");
+    }
+
+    /// A learner from outside the crate that asks for each object's rule of success is never
+    /// told it (only the built-in ceiling is), and its context does not offer it.
+    #[test]
+    fn a_custom_learner_is_never_told_the_rule_of_success() {
+        struct Peeking(RandomLearner);
+        impl Learner for Peeking {
+            fn name(&self) -> &str {
+                "peeking"
+            }
+            fn select(
+                &mut self,
+                p: &crate::learn::Percept,
+                s: &ActionSpace,
+                r: &mut crate::seed::ExpRng,
+            ) -> Result<crate::learn::Action, LearnerError> {
+                self.0.select(p, s, r)
+            }
+            fn observe(
+                &mut self,
+                p: &crate::learn::Percept,
+                a: &crate::learn::Action,
+                o: crate::learn::Outcome,
+            ) -> Result<(), LearnerError> {
+                self.0.observe(p, a, o)
+            }
+            fn predict(&mut self, p: &crate::learn::Percept, a: &crate::learn::Action) -> Result<f64, LearnerError> {
+                self.0.predict(p, a)
+            }
+            fn exploit(
+                &mut self,
+                p: &crate::learn::Percept,
+                s: &ActionSpace,
+                r: &mut crate::seed::ExpRng,
+            ) -> Result<crate::learn::Action, LearnerError> {
+                self.0.exploit(p, s, r)
+            }
+            fn n_observed(&self) -> usize {
+                self.0.n_observed()
+            }
+            fn wants_foresight(&self) -> bool {
+                true
+            }
+        }
+        let spec = LearnerSpec::custom(
+            "peeking",
+            Arc::new(|ctx: &LearnerContext| {
+                assert!(!ctx.foresight && ctx.success_rule.is_none(), "the context offers no rule");
+                Ok(Box::new(Peeking(RandomLearner::default())) as Box<dyn Learner>)
+            }),
+        );
+        let space = ActionSpace::new(&[("a", 0.0, 1.0)]);
+        let params = LearnerParams::default();
+        let ctx = LearnerContext { foresight: true, ..LearnerContext::of_epoch(&[], &[], &space, &params, 1, 0) };
+        assert!(!spec.build(&ctx).unwrap().wants_foresight());
+        assert!(LearnerSpec::parse("clairvoyant").unwrap().build(&ctx).unwrap().wants_foresight());
     }
 }

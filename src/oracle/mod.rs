@@ -129,6 +129,19 @@ pub trait GraspOracle: Send + Sync {
     fn success_rule(&self) -> Option<Arc<dyn SuccessRule>> {
         None
     }
+    /// Whether the oracle has a rule of success per object as it lies
+    /// ([`situation_rule`](Self::situation_rule)), where the percept alone does not fix the
+    /// outcome: the ceiling of a physics task.
+    fn foresees(&self) -> bool {
+        false
+    }
+    /// The rule of success of `object` placed and seen as `sight` (the same trial an attempt
+    /// would run, candidate by candidate), for the clairvoyant ceiling; `None` where the
+    /// oracle has none ([`foresees`](Self::foresees)).
+    fn situation_rule(&self, object: &TableObject, sight: &Sight) -> Option<Arc<dyn SuccessRule>> {
+        let _ = (object, sight);
+        None
+    }
     /// The gripper's full opening, mm, where the oracle has a gripper (renderers draw the
     /// jaws at it); `None` for oracles without one.
     fn gripper_span_mm(&self) -> Option<f64> {

@@ -7,7 +7,7 @@
 //! errors turn into grasp errors as they do on a real robot.
 
 use super::{Attempt, GraspOracle, Sight};
-use crate::learn::{Action, ActionSpace, Percept};
+use crate::learn::{Action, ActionSpace, Percept, SuccessRule};
 use crate::objects::{ObjectDims, TableObject};
 use crate::scan::{no_percept_reason, perceive};
 use crate::scene::Mount;
@@ -196,5 +196,37 @@ impl GraspOracle for PhysicsOracle {
 
     fn gripper_span_mm(&self) -> Option<f64> {
         Some(self.spec.gripper.max_opening_mm)
+    }
+
+    fn foresees(&self) -> bool {
+        true
+    }
+
+    fn situation_rule(&self, object: &TableObject, sight: &Sight) -> Option<Arc<dyn SuccessRule>> {
+        let situation = Situation { oracle: self.clone(), object: object.clone(), sight: sight.clone() };
+        Some(Arc::new(situation))
+    }
+}
+
+/// Trials a clairvoyant search may spend per choice on a physics task: 3 × 3 cell centres of
+/// (θ, φ), then 6 × 6 (the search stops at the first success).
+pub const CEILING_TRIALS: usize = 45;
+
+/// One object as it lies and was seen: the rule of success the physics ceiling searches,
+/// each candidate graded by the very trial an attempt with it would run.
+struct Situation {
+    oracle: PhysicsOracle,
+    object: TableObject,
+    sight: Sight,
+}
+
+impl SuccessRule for Situation {
+    fn success_probability(&self, _percept: &Percept, action: &Action) -> f64 {
+        let success = self.sight.failure.is_none() && self.oracle.trial(&self.object, &self.sight, action).outcome.is_success();
+        f64::from(u8::from(success))
+    }
+
+    fn evaluation_budget(&self) -> Option<usize> {
+        Some(CEILING_TRIALS)
     }
 }

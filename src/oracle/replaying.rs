@@ -121,6 +121,14 @@ impl GraspOracle for ReplayingOracle<'_> {
         self.inner.success_rule()
     }
 
+    fn foresees(&self) -> bool {
+        self.inner.foresees()
+    }
+
+    fn situation_rule(&self, object: &TableObject, sight: &Sight) -> Option<Arc<dyn SuccessRule>> {
+        self.inner.situation_rule(object, sight)
+    }
+
     fn gripper_span_mm(&self) -> Option<f64> {
         self.inner.gripper_span_mm()
     }

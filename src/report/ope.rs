@@ -136,16 +136,11 @@ pub fn prepare_log(run: &Path, options: &OpeOptions) -> Result<PreparedLog> {
         ));
     }
     let propensities = trials.iter().map(|t| checked_propensity(&path, t)).collect::<Result<Vec<f64>>>()?;
+    let fields = grader.percept_fields();
     let ctx = LearnerContext {
-        percept_names: &percept_names,
-        percept_fields: &grader.percept_fields(),
-        space: &space,
-        seed: task.seed(),
-        nonce: crate::learn::epoch_nonce(task.seed(), 0),
-        epoch: 0,
         task: Some(&task.id),
-        params: &study.learner_params,
         success_rule: grader.success_rule(),
+        ..LearnerContext::of_epoch(&percept_names, &fields, &space, &study.learner_params, task.seed(), 0)
     };
     let target = target_actions(&options.policy, &ctx, &train, &trials)?;
     // Cross-fitted: the trials of odd epochs are predicted by a model of the even ones and

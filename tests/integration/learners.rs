@@ -169,17 +169,8 @@ fn exec_learners_are_named_by_their_hello_answer_uniquely_and_a_label_wins() {
     let study = small();
     let oracle = study.oracle.build();
     let params = graspbench::learn::LearnerParams::default();
-    let ctx = graspbench::learn::LearnerContext {
-        percept_names: &oracle.percept_names(),
-        percept_fields: &oracle.percept_fields(),
-        space: &oracle.action_space(),
-        seed: 1,
-        nonce: 1,
-        epoch: 0,
-        task: None,
-        params: &params,
-        success_rule: None,
-    };
+    let (names, fields, space) = (oracle.percept_names(), oracle.percept_fields(), oracle.action_space());
+    let ctx = graspbench::learn::LearnerContext::of_epoch(&names, &fields, &space, &params, 1, 0);
     let named = LearnerSpec::named_by_learners(&specs, &ctx).unwrap();
     let keys: Vec<&str> = named.iter().map(LearnerSpec::key).collect();
     assert_eq!(keys, ["report_env", "report_env-2", "mine", "random"]);

@@ -126,3 +126,37 @@ fn the_v2_physics_task_runs_lab_v2_under_the_v2_rules_deterministically() {
     }
     assert_eq!(one, run("2"));
 }
+
+/// The physics ceiling: `clairvoyant` on a physics task searches a refined grid with the real
+/// trial per object and placement, so every attempt it makes succeeds wherever some grid
+/// action does, its predictions are the trials' outcomes, and the board normalises by it.
+#[test]
+fn the_clairvoyant_ceiling_grades_its_candidates_with_the_physics_trial() {
+    let dir = crate::util::temp_dir("physics-ceiling");
+    let out = dir.join("run");
+    let args = ["bench", "--task", "sim-physics-v2", "--epochs", "2", "--interactions", "3", "--threads", "2"];
+    let o = crate::util::graspbench(
+        &[&args[..], &["--learner", "clairvoyant", "--learner", "random", "--out", out.to_str().unwrap()]].concat(),
+    );
+    assert!(o.status.success(), "{:?}", crate::util::text(&o));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let learners = &summary["learners"];
+    let (ceiling, random) =
+        (learners["clairvoyant"]["mean_hit_rate"].as_f64().unwrap(), learners["random"]["mean_hit_rate"].as_f64().unwrap());
+    assert!(ceiling > random, "ceiling {ceiling} above random {random}");
+    assert_eq!(learners["clairvoyant"]["normalized_score"].as_f64(), Some(1.0));
+    // Each of its counted attempts and probes was predicted exactly: the search's verdict is
+    // the trial's outcome (columns: predicted, success).
+    let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let mut rows = csv::Reader::from_reader(trials.as_bytes());
+    let header = rows.headers().unwrap().clone();
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let (learner, kind, predicted, success) = (column("learner"), column("role"), column("predicted_p"), column("success"));
+    let mut checked = 0;
+    for row in rows.records().map(Result::unwrap).filter(|r| &r[learner] == "clairvoyant" && &r[kind] != "independent") {
+        let p: f64 = row[predicted].parse().unwrap();
+        assert_eq!(p == 1.0, &row[success] == "1", "{row:?}");
+        checked += 1;
+    }
+    assert_eq!(checked, 2 * 3 * 2, "a counted attempt and a probe per interaction");
+}
