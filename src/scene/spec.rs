@@ -8,7 +8,11 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 mod limits;
+mod rules;
+mod scanner;
 pub use limits::{PhaseWork, TrialWork, MAX_SCAN_SAMPLES, MAX_TRIAL_STEPS, MAX_TRIAL_SUBSTEPS, MIN_DT_S};
+use rules::{check_field, key_at, Rule, FRICTION, MAX_DT_S, MAX_EROSION_RADIUS, MAX_EXTRA_SUBSTEPS, MAX_SUBSTEPS, MAX_TARGET_POINTS};
+pub use scanner::{PerceptAttributes, ScannerSpec};
 
 /// A whole scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -407,148 +411,6 @@ impl SceneSpec {
             }
         }
         super::check_object_arg(&self.object.shape).map_err(|e| ("object.shape".to_string(), e))
-    }
-}
-
-/// Friction coefficients: 0 (ice) to 3 (far above rubber on rubber), as in object sidecars.
-const FRICTION: Rule = Rule::Within(0.0, 3.0);
-/// Coarsest time step that still resolves contact, s.
-const MAX_DT_S: f64 = 0.01;
-/// Most solver substeps per step (the cost of a step grows with them; 4 suffices).
-const MAX_SUBSTEPS: f64 = 64.0;
-/// Most extra substeps for the pad's island.
-const MAX_EXTRA_SUBSTEPS: f64 = 32.0;
-/// Largest erosion radius, cells: beyond it the opening removes whole hand-sized objects.
-const MAX_EROSION_RADIUS: f64 = 10.0;
-/// Most points the fit is given (its cost grows with them; the paper used about 2,000).
-const MAX_TARGET_POINTS: f64 = 100_000.0;
-
-/// Checks one numeric field against its rule: the error is (field, why) as the file spells it.
-fn check_field(field: &str, value: f64, rule: Rule) -> std::result::Result<(), (String, String)> {
-    rule.check(value).map_err(|why| (field.to_string(), format!("{value} {why}")))
-}
-
-/// The dotted key (`integration.dt_s`) of the line holding byte `offset`, found by reading
-/// back to the line's `key =` and the last `[table]` header above it.
-fn key_at(text: &str, offset: usize) -> Option<String> {
-    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
-    let line = text[line_start..].lines().next()?;
-    let key = line.split_once('=').map(|(k, _)| k.trim()).filter(|k| !k.is_empty() && !k.starts_with('['));
-    let table = text[..line_start].lines().rev().find_map(|l| l.trim().strip_prefix('[').and_then(|t| t.split(']').next()).map(str::trim));
-    match (table, key) {
-        (Some(t), Some(k)) => Some(format!("{t}.{k}")),
-        (None, Some(k)) => Some(k.to_string()),
-        (Some(t), None) => Some(t.to_string()),
-        (None, None) => None,
-    }
-}
-
-/// What a numeric field must satisfy. Every rule refuses NaN and infinities.
-#[derive(Debug, Clone, Copy)]
-enum Rule {
-    /// Any finite number.
-    Finite,
-    /// More than 0.
-    Positive,
-    /// 0 or more.
-    NonNegative,
-    /// From the first to the second bound, both included.
-    Within(f64, f64),
-}
-
-impl Rule {
-    fn check(self, v: f64) -> std::result::Result<(), String> {
-        match self {
-            _ if !v.is_finite() => Err("is not a finite number".into()),
-            Rule::Positive if v <= 0.0 => Err("must be positive".into()),
-            Rule::NonNegative if v < 0.0 => Err("must not be negative".into()),
-            Rule::Within(lo, hi) if !(lo..=hi).contains(&v) => Err(format!("must be from {lo} to {hi}")),
-            _ => Ok(()),
-        }
-    }
-}
-
-/// The scanner's geometry and its imperfections (the scene file's `[scanner]` table).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ScannerSpec {
-    /// Height of the scanner head above the table top during the sweep, m.
-    pub height_m: f64,
-    /// Distance from the laser to the camera along the sweep direction, m.
-    pub baseline_m: f64,
-    /// Half-width of the scanned window in x and half-length in y, centred on the pad, m.
-    pub half_window_m: [f64; 2],
-    /// Spacing of the samples along a stripe and of the stripes along the sweep, m.
-    pub resolution_m: f64,
-    /// Standard deviation of the range (height) noise, m.
-    pub range_noise_m: f64,
-    /// Probability that a visible point is not measured.
-    pub dropout: f64,
-    /// Probability that a sample is a spurious return at a random height.
-    pub outliers: f64,
-    /// Highest spurious return above the table, m.
-    pub outlier_max_height_m: f64,
-    /// Points closer than this to the pad's top are background, m.
-    pub background_tolerance_m: f64,
-    /// Radius of the square structuring element of the erosion, cells.
-    pub erosion_radius: usize,
-    /// Subsample the object's points to about this many.
-    pub target_points: usize,
-    /// What the percept holds: the paper's three extents, or those and section 4.1's shape
-    /// attributes. Left out of the serialised scene when it is the default, so a scene (and a
-    /// task embedding it) written before the field existed keeps its exact form.
-    #[serde(default, skip_serializing_if = "PerceptAttributes::is_extents")]
-    pub attributes: PerceptAttributes,
-}
-
-impl ScannerSpec {
-    /// The scanner of graspbench's first scene file, frozen: what the truth-perception tasks
-    /// (`sim-physics-v1`) embed, since they never scan and must keep their definition when the
-    /// default scanner changes.
-    pub fn v1() -> Self {
-        ScannerSpec {
-            height_m: 0.35,
-            baseline_m: 0.08,
-            half_window_m: [0.10, 0.10],
-            resolution_m: 0.0015,
-            range_noise_m: 0.0005,
-            dropout: 0.01,
-            outliers: 0.002,
-            outlier_max_height_m: 0.15,
-            background_tolerance_m: 0.003,
-            erosion_radius: 1,
-            target_points: 2000,
-            attributes: PerceptAttributes::Extents,
-        }
-    }
-}
-
-/// The attributes of a scan percept (the scene file's `[scanner] attributes`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PerceptAttributes {
-    /// The paper's section 3.1 percept: h, w, l (mm).
-    #[default]
-    Extents,
-    /// h, w, l and section 4.1's shape attributes: the superquadric's ε1 and ε2 and the
-    /// concavity measure (the enclosing box's volume fraction not under the scanned surface).
-    ExtentsAndShape,
-}
-
-impl PerceptAttributes {
-    /// Whether these are the paper's three extents alone.
-    pub fn is_extents(&self) -> bool {
-        *self == PerceptAttributes::Extents
-    }
-
-    /// The names of the percept's attributes, in order (the learner's feature names).
-    pub fn names(self) -> Vec<String> {
-        let extents = ["h_mm", "w_mm", "l_mm"];
-        let shape = ["eps1", "eps2", "concavity"];
-        match self {
-            PerceptAttributes::Extents => extents.iter().map(|s| s.to_string()).collect(),
-            PerceptAttributes::ExtentsAndShape => extents.iter().chain(&shape).map(|s| s.to_string()).collect(),
-        }
     }
 }
 
