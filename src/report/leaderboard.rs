@@ -117,6 +117,10 @@ pub fn leaderboard(runs: &[PathBuf]) -> Result<Leaderboard> {
     let mut entries: Vec<Entry> = Vec::new();
     for dir in runs {
         let summary = read_summary(dir)?;
+        summary.check_scores().map_err(|reason| Error::Results {
+            path: dir.join("summary.json"),
+            reason: format!("{reason}: its scores do not follow from its epochs, so it is not ranked"),
+        })?;
         let (task, hash, _, _) =
             head.get_or_insert_with(|| (summary.task.clone(), summary.task_hash.clone(), summary.epochs, summary.seed));
         if (summary.task.as_str(), summary.task_hash.as_str()) != (task.as_str(), hash.as_str()) {

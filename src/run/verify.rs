@@ -7,7 +7,7 @@
 use super::bundle::{manifest_learners, BinaryId, Bundle, LearnerIdentity};
 use super::jobs::Jobs;
 use crate::error::{Error, Result};
-use crate::experiment::{mean_ci95, BenchSummary, Task};
+use crate::experiment::{BenchSummary, Task};
 use std::collections::BTreeMap;
 
 /// How to verify.
@@ -63,7 +63,10 @@ pub fn verify(bundle: &Bundle, options: &VerifyOptions) -> Result<Verdict> {
         check_build(&manifest, &summary, &options.verifier)?;
         check_task(&task, &summary)?;
         check_learners(&manifest, &bundle.learners, &summary)?;
-        check_scores(&summary, task.epochs())?;
+        if summary.epochs != task.epochs() {
+            return refuse("summary.json", format!("it scores {} epochs, the task's are {}", summary.epochs, task.epochs()));
+        }
+        summary.check_scores().or_else(|reason| refuse("summary.json", reason))?;
         let rows = trial_rows(bundle.file("trials.csv").unwrap_or_default())?;
         check_rows_cover(&rows, &summary)?;
         let picks = sample(&bundle.hash(), &bundle.learners, &summary, options.epochs_per_learner);
@@ -173,33 +176,6 @@ fn check_learners(manifest: &serde_json::Value, ids: &[LearnerIdentity], summary
     }
     if summary.learners.len() != ids.len() {
         return refuse("summary.json", "it scores learners the manifest does not list");
-    }
-    Ok(())
-}
-
-/// Each learner's mean, interval and failures follow from its per-epoch hit rates.
-fn check_scores(summary: &BenchSummary, epochs: usize) -> std::result::Result<(), Refusal> {
-    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 || (a.is_nan() && b.is_nan());
-    for (key, s) in &summary.learners {
-        let done: Vec<f64> = s.per_epoch_hit_rate.iter().flatten().copied().collect();
-        let failed = s.per_epoch_hit_rate.len() - done.len();
-        if s.per_epoch_hit_rate.len() != epochs || failed != s.failed_epochs || failed != s.failures.len() {
-            return refuse("summary.json", format!("learner `{key}`: its epochs and failures do not add up to the task's {epochs} epochs"));
-        }
-        let mean = done.iter().sum::<f64>() / done.len() as f64;
-        if !done.is_empty() && !close(mean, s.mean_hit_rate) {
-            return refuse(
-                "summary.json",
-                format!("learner `{key}`: mean hit rate {} is not the mean of its per-epoch hit rates, {mean}", s.mean_hit_rate),
-            );
-        }
-        let ci = mean_ci95(&done);
-        if done.len() > 1 && !(close(ci[0], s.hit_rate_ci95[0]) && close(ci[1], s.hit_rate_ci95[1])) {
-            return refuse(
-                "summary.json",
-                format!("learner `{key}`: interval {:?} is not that of its per-epoch hit rates, {ci:?}", s.hit_rate_ci95),
-            );
-        }
     }
     Ok(())
 }

@@ -132,6 +132,23 @@ fn leaderboard_refuses_runs_of_different_task_definitions() {
     assert!(text(&o).0.contains("| 1 | `random` |"), "{:?}", text(&o));
 }
 
+/// A summary whose scores do not follow from its own per-epoch hit rates (a mean edited by
+/// hand) is not ranked: the leaderboard names the file and the learner.
+#[test]
+fn leaderboard_refuses_a_summary_whose_scores_do_not_follow_from_its_epochs() {
+    let dir = temp_dir("bench-forged");
+    let run = dir.join("run");
+    assert!(bench(&run, "2", &["random"]).status.success());
+    let mut forged = summary(&run);
+    forged["learners"]["random"]["mean_hit_rate"] = 0.99.into();
+    std::fs::write(run.join("summary.json"), serde_json::to_string_pretty(&forged).unwrap()).unwrap();
+    let o = graspbench(&["leaderboard", run.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let (_, err) = text(&o);
+    assert!(err.contains("summary.json") && err.contains("learner `random`: mean hit rate 0.99 is not the mean"), "{err}");
+    assert!(err.contains("not ranked"), "{err}");
+}
+
 #[test]
 fn bench_list_prints_the_tasks_and_the_built_ins() {
     let o = graspbench(&["bench", "--list"]);
