@@ -131,10 +131,12 @@ fn parse_real(path: &Path, line: usize, column: &str, cell: &str) -> Result<f64>
 mod tests {
     use super::*;
 
-    fn write(name: &str, text: &str) -> std::path::PathBuf {
-        let p = std::env::temp_dir().join(format!("graspbench-csv-{}-{name}", std::process::id()));
+    /// `text` as the file `name` in a fresh temporary folder, deleted when the guard drops.
+    fn write(name: &str, text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(name);
         std::fs::write(&p, text).unwrap();
-        p
+        (dir, p)
     }
 
     fn spec(label: &str) -> CsvSpec {
@@ -143,7 +145,7 @@ mod tests {
 
     #[test]
     fn reads_features_and_labels() {
-        let p = write("ok.csv", "a,b,y\n1,2,0\n3, 4 ,1\n");
+        let (_dir, p) = write("ok.csv", "a,b,y\n1,2,0\n3, 4 ,1\n");
         let t = read_exemplars(&p, &spec("y")).unwrap();
         assert_eq!(t.features, ["a", "b"]);
         assert_eq!(t.rows, vec![vec![1.0, 2.0], vec![3.0, 4.0]]);
@@ -152,7 +154,7 @@ mod tests {
 
     #[test]
     fn filters_and_feature_lists_skip_text_columns() {
-        let p = write("log.csv", "learner,role,x,success\nie_id3,learn,1,1\nrandom,learn,2,0\nie_id3,probe,3,0\n");
+        let (_dir, p) = write("log.csv", "learner,role,x,success\nie_id3,learn,1,1\nrandom,learn,2,0\nie_id3,probe,3,0\n");
         let s = CsvSpec {
             label: "success".into(),
             features: Some(vec!["x".into()]),
@@ -174,7 +176,7 @@ mod tests {
             ("ragged.csv", "a,y\n1,0\n1,0,5\n", "y", "line 3: 3 fields where the header has 2"),
         ];
         for (name, text, label, expected) in cases {
-            let p = write(name, text);
+            let (_dir, p) = write(name, text);
             let e = read_exemplars(&p, &spec(label)).unwrap_err().to_string();
             assert!(e.contains(expected), "{name}: {e}");
             assert!(e.contains(name), "{name}: the message names the file: {e}");

@@ -296,12 +296,6 @@ pub(super) mod tests {
 
     pub(crate) const SIX: [&str; 6] = ["balsa_block", "eraser", "flashlight", "spool", "screwdriver", "stapler"];
 
-    fn temp_dir(name: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("graspbench-lab-figures-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        dir
-    }
-
     #[test]
     fn stems_follow_the_paper_figures() {
         let expected = [
@@ -321,8 +315,8 @@ pub(super) mod tests {
     fn writes_every_object_s_figures() {
         let trials = synthetic_trials(&SIX, 5, 30, 1.0);
         let summary = synthetic_summary(&SIX, &trials, 5, 30, 10);
-        let dir = temp_dir("six");
-        let names = write_lab_figures(&dir, &summary, &trials).unwrap();
+        let dir = tempfile::Builder::new().prefix("graspbench-lab-figures-").tempdir().unwrap();
+        let names = write_lab_figures(dir.path(), &summary, &trials).unwrap();
         let expected: Vec<String> = SIX
             .iter()
             .flat_map(|o| {
@@ -336,30 +330,28 @@ pub(super) mod tests {
         assert!(names.contains(&"fig08_balsa_block_hit_rate.svg".to_string()));
         assert!(names.contains(&"lab_screwdriver_actions.png".to_string()));
         for name in &names {
-            let bytes = std::fs::read(dir.join(name)).unwrap();
+            let bytes = std::fs::read(dir.path().join(name)).unwrap();
             assert!(!bytes.is_empty(), "{name}");
             if name.ends_with(".png") {
                 assert!(bytes.starts_with(&[0x89, b'P', b'N', b'G']), "{name}");
             }
         }
-        let svg = std::fs::read_to_string(dir.join("fig08_balsa_block_hit_rate.svg")).unwrap();
+        let svg = std::fs::read_to_string(dir.path().join("fig08_balsa_block_hit_rate.svg")).unwrap();
         assert!(svg.contains("Fig. 8 (a) — balsa block: hit rate over a sliding 10-trial window"), "title missing");
         assert!(svg.contains("paper 0.83 / 0.43"));
         // The shape comparison is ours, not the paper's figure: no figure number.
-        let svg = std::fs::read_to_string(dir.join("fig11_spool_shape_hit_rate.svg")).unwrap();
+        let svg = std::fs::read_to_string(dir.path().join("fig11_spool_shape_hit_rate.svg")).unwrap();
         assert!(
             svg.contains("Spool: IE-ID3 with and without the shape attributes, hit rate over a sliding 10-trial window"),
             "shape title"
         );
         assert!(svg.contains("not in the paper") && svg.contains("IE-ID3 + shape"));
-        let svg = std::fs::read_to_string(dir.join("lab_eraser_actions.svg")).unwrap();
+        let svg = std::fs::read_to_string(dir.path().join("lab_eraser_actions.svg")).unwrap();
         assert!(svg.contains("Eraser: chosen approach directions"));
         assert!(svg.contains("no figure in the paper"));
         assert!(svg.contains("φ (deg)"));
-        if std::env::var_os("GRASPBENCH_KEEP_FIGURES").is_none() {
-            let _ = std::fs::remove_dir_all(&dir);
-        } else {
-            eprintln!("figures kept in {}", dir.display());
+        if std::env::var_os("GRASPBENCH_KEEP_FIGURES").is_some() {
+            eprintln!("figures kept in {}", dir.keep().display());
         }
     }
 
@@ -370,11 +362,10 @@ pub(super) mod tests {
         let trials = synthetic_trials(&["spool"], 1, 6, 1.0);
         let mut summary = synthetic_summary(&["spool"], &trials, 1, 6, 10);
         summary.object_order.push("ghost".into());
-        let dir = temp_dir("degenerate");
-        let names = write_lab_figures(&dir, &summary, &[]).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let names = write_lab_figures(dir.path(), &summary, &[]).unwrap();
         assert_eq!(names.len(), 6, "hit rate, actions and the shape comparison, SVG and PNG");
-        let svg = std::fs::read_to_string(dir.join("fig11_spool_actions.svg")).unwrap();
+        let svg = std::fs::read_to_string(dir.path().join("fig11_spool_actions.svg")).unwrap();
         assert!(svg.contains("no data"));
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -260,12 +260,6 @@ mod tests {
         }
     }
 
-    fn temp_dir(name: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("graspbench-figures-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        dir
-    }
-
     fn scatter() -> BTreeMap<String, Vec<ScatterPoint>> {
         let points = |k: usize| -> Vec<ScatterPoint> {
             (0..200).map(|i| ScatterPoint { x: (i * 37 % 91) as f64, y: 30.0 + (i * k % 66) as f64, success: i % 3 != 0 }).collect()
@@ -296,10 +290,9 @@ mod tests {
             (OPEN_LOOP.to_string(), learner(n, 0.6, true)),
             (RANDOM.to_string(), learner(n, 0.3, false)),
         ]);
-        let dir = temp_dir("full");
-        let names = write_sim_figures(&dir, &summary(learners), &scatter()).unwrap();
-        check_files(&dir, &names);
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir = tempfile::tempdir().unwrap();
+        let names = write_sim_figures(dir.path(), &summary(learners), &scatter()).unwrap();
+        check_files(dir.path(), &names);
     }
 
     #[test]
@@ -308,12 +301,11 @@ mod tests {
         s.classification = None;
         s.epochs = 0;
         s.interactions = 0;
-        let dir = temp_dir("empty");
-        let names = write_sim_figures(&dir, &s, &BTreeMap::new()).unwrap();
-        check_files(&dir, &names);
-        let svg = std::fs::read_to_string(dir.join("fig12_hit_rate.svg")).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let names = write_sim_figures(dir.path(), &s, &BTreeMap::new()).unwrap();
+        check_files(dir.path(), &names);
+        let svg = std::fs::read_to_string(dir.path().join("fig12_hit_rate.svg")).unwrap();
         assert!(svg.contains("no data"));
-        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
@@ -328,9 +320,8 @@ mod tests {
         ol.streams.remove("explore");
         let s = summary(BTreeMap::from([(IE_ID3.to_string(), ie), (OPEN_LOOP.to_string(), ol)]));
         let odd = BTreeMap::from([(IE_ID3.to_string(), vec![ScatterPoint { x: f64::NAN, y: 200.0, success: true }])]);
-        let dir = temp_dir("degenerate");
-        let names = write_sim_figures(&dir, &s, &odd).unwrap();
-        check_files(&dir, &names);
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir = tempfile::tempdir().unwrap();
+        let names = write_sim_figures(dir.path(), &s, &odd).unwrap();
+        check_files(dir.path(), &names);
     }
 }

@@ -2,7 +2,7 @@
 //! unusual files, arbitrary bytes, a 2-million-triangle mesh, the decomposition cache, catalogs
 //! and `objects add`.
 
-use super::util::{graspbench, temp_dir, text};
+use super::util::{graspbench, temp_dir, text, TestDir};
 use graspbench::objects::generate::cube;
 use graspbench::objects::ObjectSource;
 use graspbench::objects::{
@@ -159,7 +159,7 @@ fn binary_ply() -> Vec<u8> {
 }
 
 /// The fixtures folder plus binary files, in a temp copy.
-fn malformed_folder(name: &str) -> PathBuf {
+fn malformed_folder(name: &str) -> TestDir {
     let dir = temp_dir(name);
     for entry in fs::read_dir(fixtures()).unwrap() {
         let p = entry.unwrap().path();

@@ -18,7 +18,8 @@ fn root() -> PathBuf {
 }
 
 fn paper_objects(cache: &str) -> Vec<TableObject> {
-    let options = LoadOptions { cache_dir: Some(temp_dir(cache)), ..LoadOptions::default() };
+    let cache = temp_dir(cache);
+    let options = LoadOptions { cache_dir: Some(cache.to_path_buf()), ..LoadOptions::default() };
     let catalog = ObjectCatalog::paper(&root().join("objects"), &options).unwrap();
     catalog.objects().iter().map(|o| TableObject::shaped(&o.sidecar.name, o.clone())).collect()
 }

@@ -62,7 +62,8 @@ fn the_kinematic_sim_reference_is_reproduced() {
     let folder = root().join("results/reference/sim");
     let manifest = json(&folder.join("manifest.json"));
     let study: SimStudy = serde_json::from_value(manifest["config"].clone()).unwrap();
-    let out = temp_dir("reference-sim").join("run");
+    let dir = temp_dir("reference-sim");
+    let out = dir.join("run");
     let options = SimRunOptions {
         out: out.clone(),
         threads: 2,
@@ -150,8 +151,9 @@ fn physics_sim_reference(name: &str, command: &str, reduced: usize) {
     }
 }
 
-fn lab_object(name: &str) -> TableObject {
-    let options = LoadOptions { cache_dir: Some(temp_dir("reference-lab-cache")), ..LoadOptions::default() };
+/// The paper object `name`, its collision shapes cached under `cache`.
+fn lab_object(name: &str, cache: &Path) -> TableObject {
+    let options = LoadOptions { cache_dir: Some(cache.to_path_buf()), ..LoadOptions::default() };
     let catalog = ObjectCatalog::paper(&root().join("objects"), &options).unwrap();
     TableObject::shaped(name, catalog.get(name).unwrap_or_else(|| panic!("no {name} in objects/")).clone())
 }
@@ -166,8 +168,9 @@ fn the_lab_reference_is_reproduced_at_reduced_size() {
     let oracle = study.oracle(&spec);
     let names: Vec<String> = serde_json::from_value(config["objects"].clone()).unwrap();
     let (objects, runs) = if full_size() { (names, study.runs as u32) } else { (vec!["balsa_block".to_string()], 1) };
+    let cache = temp_dir("reference-lab-cache");
     for name in &objects {
-        let object = lab_object(name);
+        let object = lab_object(name, &cache);
         // The shape condition (IE-ID3 with the shape attributes) is the third where it ran.
         let keys: &[&str] = if study.shape_comparison { &["learning", "random", "learning_shape"] } else { &["learning", "random"] };
         for (condition, &key) in keys.iter().enumerate() {

@@ -78,7 +78,8 @@ fn a_procedural_suite_is_built_split_and_verified() {
 
 #[test]
 fn bad_suite_options_are_refused_by_name_before_any_work() {
-    let dir = temp_dir("procedural-bad").join("s");
+    let root = temp_dir("procedural-bad");
+    let dir = root.join("s");
     let d = dir.to_str().unwrap();
     for (args, needle) in [
         (vec!["--count", "0"], "count"),
@@ -97,7 +98,8 @@ fn bad_suite_options_are_refused_by_name_before_any_work() {
 
 #[test]
 fn trials_csv_names_each_object_and_how_each_attempt_ended() {
-    let dir = temp_dir("trials-object-mode").join("sim");
+    let root = temp_dir("trials-object-mode");
+    let dir = root.join("sim");
     let o = graspbench(&["paper", "sim", "--epochs", "1", "--interactions", "20", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{:?}", text(&o));
     let mut reader = csv::Reader::from_path(dir.join("trials.csv")).unwrap();
