@@ -135,8 +135,24 @@ pub struct EpochResult {
     /// its schedule has one (open loop), else the classification probe (empty when neither
     /// ran). The paper's 250-interaction counts are counts of these successes.
     pub greedy: Vec<bool>,
-    /// Every attempt, in order.
+    /// Per interaction, the name of the object its scheduled attempts met.
+    #[serde(default)]
+    pub objects: Vec<std::sync::Arc<str>>,
+    /// How many attempts the epoch made: its records, counted still once they are taken out.
+    #[serde(default)]
+    pub attempts: usize,
+    /// Every attempt, in order; empty once [taken out](Self::take_records), as a run does to
+    /// stream them to its `trials.csv` when the epoch ends, keeping only the rest (whose size
+    /// grows with the interactions, not with the attempts' records).
     pub records: Vec<TrialRecord>,
+}
+
+impl EpochResult {
+    /// Takes the records out, leaving every summary of the epoch ([`attempts`](Self::attempts)
+    /// still counts them).
+    pub fn take_records(&mut self) -> Vec<TrialRecord> {
+        std::mem::take(&mut self.records)
+    }
 }
 
 /// The random streams of one epoch, one per purpose (the objects' stream is the
@@ -211,6 +227,8 @@ pub fn run_epoch_with(
         classified: Vec::with_capacity(n),
         classified_independent: Vec::with_capacity(n),
         greedy: Vec::with_capacity(n),
+        objects: Vec::with_capacity(n),
+        attempts: 0,
         records: Vec::new(),
     };
     let mut current =
@@ -246,6 +264,7 @@ pub fn run_epoch_with(
                 fitted: sight.fitted,
             }
         };
+        out.objects.push(current.object().name.clone());
         let mut successes = 0usize;
         let mut test_case = None;
         for (slot, &role) in schedule.iter().enumerate() {
@@ -374,6 +393,7 @@ pub fn run_epoch_with(
         tick();
     }
     learner.end().map_err(fail)?;
+    out.attempts = out.records.len();
     Ok(out)
 }
 

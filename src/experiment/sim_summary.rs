@@ -213,6 +213,8 @@ mod tests {
             classified: classified.to_vec(),
             classified_independent: Vec::new(),
             greedy: greedy.to_vec(),
+            objects: Vec::new(),
+            attempts: 0,
             records: Vec::new(),
         }
     }

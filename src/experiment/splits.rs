@@ -7,7 +7,7 @@
 //! the *greedy hit rate* its exploit attempt's (the classification probe, or the schedule's own
 //! test attempt): the learner's best guess, never learned from.
 
-use super::{mean_ci95, EpochResult, RecordKind};
+use super::{mean_ci95, EpochResult};
 use crate::objects::suite::Split;
 use crate::objects::TaskSuite;
 use serde::{Deserialize, Serialize};
@@ -88,13 +88,7 @@ impl Tally {
 
 /// The name of the object each interaction of `epoch` presented (its scheduled attempts').
 fn interaction_objects(epoch: &EpochResult) -> Vec<Option<&str>> {
-    let mut names = vec![None; epoch.hit.len()];
-    for r in epoch.records.iter().filter(|r| matches!(r.kind, RecordKind::Attempt(_))) {
-        if let Some(slot) = names.get_mut(r.interaction as usize) {
-            slot.get_or_insert(&*r.object_name);
-        }
-    }
-    names
+    (0..epoch.hit.len()).map(|i| epoch.objects.get(i).map(|name| &**name)).collect()
 }
 
 /// One epoch's tallies per split and per object.

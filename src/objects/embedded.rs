@@ -125,6 +125,24 @@ fn write_embedded(dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// The objects called `names` among the ones built into graspbench (a task's objects never
+/// depend on the working directory).
+pub fn embedded_objects(names: &[String]) -> Result<Vec<super::TableObject>> {
+    let dir = ObjectsDir::embedded()?;
+    let catalog = super::ObjectCatalog::from_dir(dir.path(), &super::LoadOptions::default())?;
+    names
+        .iter()
+        .map(|name| {
+            let object = catalog.get(name).ok_or_else(|| Error::InvalidParam {
+                name: "objects".into(),
+                value: name.clone(),
+                expected: "an object built into graspbench".into(),
+            })?;
+            Ok(super::TableObject::shaped(name, object.clone()))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -27,7 +27,7 @@ pub use add::{add_object, Added, NewObject};
 pub use catalog::{ObjectCatalog, PAPER_OBJECTS};
 pub use check::{check_file, check_path, mesh_files, CheckLine, Verdict};
 pub use decompose::{decompose, Decomposition, DecompositionReport, Hull};
-pub use embedded::{user_cache_dir, ObjectsDir, DEFAULT_OBJECTS, EMBEDDED_OBJECTS};
+pub use embedded::{embedded_objects, user_cache_dir, ObjectsDir, DEFAULT_OBJECTS, EMBEDDED_OBJECTS};
 pub use mesh::{Mesh, MeshStats, Units, GRIPPER_MAX_OPENING_M};
 pub use read::{Format, RawMesh, ReadLimits};
 pub use resolve::{resolve_object, ResolvedObject};

@@ -6,7 +6,8 @@ pub use lab_markdown::lab_report;
 pub use leaderboard::{hit_rate_cell, leaderboard, write_leaderboard, Leaderboard, Row as LeaderboardRow};
 pub use perception::{perception_report, perception_table, shape_table, write_perception_csv, write_perception_figure};
 pub use records::{
-    build_dirty, read_trials_scatter, scatter_from_results, write_lab_trials_csv, write_trials_csv, InputSources, Manifest, RunDir,
+    build_dirty, collect_scatter, epoch_scatter, read_trials_scatter, scatter_from_results, trial_rows, trials_header,
+    write_lab_trials_csv, write_trials_csv, write_trials_from_rows, InputSources, Manifest, RunDir,
 };
 pub use redraw::{redraw, rewrite_report};
 

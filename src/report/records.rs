@@ -2,7 +2,7 @@
 //! manifest that says how the run was made.
 
 use crate::error::{Error, Result};
-use crate::experiment::{EpochResult, RecordKind};
+use crate::experiment::{EpochResult, RecordKind, TrialRecord};
 use crate::files::{output_name, parent_of, sync_dir, write_atomic, write_atomic_with, OutputLock};
 use crate::learn::LearnerSpec;
 use crate::report::plot::model::ScatterPoint;
@@ -99,13 +99,15 @@ impl Drop for RunDir {
     }
 }
 
-/// Removes `.<name>.partial-*` and `.<name>.old-*` folders left by killed runs.
+/// Removes `.<name>.partial-*`, `.<name>.old-*` and `.<name>.rows-*` (a run's spooled trial
+/// rows) folders left by killed runs.
 fn clear_stale_partials(parent: &Path, name: &str) {
     let Ok(entries) = fs::read_dir(parent) else { return };
+    let stale = [format!(".{name}.partial-"), format!(".{name}.old-"), format!(".{name}.rows-")];
     for entry in entries.flatten() {
         let file = entry.file_name();
         let file = file.to_string_lossy();
-        if file.starts_with(&format!(".{name}.partial-")) || file.starts_with(&format!(".{name}.old-")) {
+        if stale.iter().any(|prefix| file.starts_with(prefix.as_str())) {
             let _ = fs::remove_dir_all(entry.path());
         }
     }
@@ -184,24 +186,58 @@ impl<C: Serialize> Manifest<C> {
 /// closing_extent_mm, propensity` (the last empty where the learner does not know it; it is
 /// last so readers of older logs keep working). Reals are written with six decimals at most,
 /// the propensity (a density that can be small) with seven significant digits.
+///
+/// The file is [`trials_header`] followed by each epoch's [`trial_rows`]: a run that writes
+/// each epoch's rows out as it finishes and joins them at the end
+/// ([`write_trials_from_rows`]) writes the same bytes.
 pub fn write_trials_csv(path: &Path, results: &[EpochResult], percept_names: &[String], action_names: &[String]) -> Result<()> {
-    write_atomic_with(path, |out| write_trials(out, results, percept_names, action_names).map_err(std::io::Error::other))
+    let header = trials_header(percept_names, action_names)?;
+    write_atomic_with(path, |out| {
+        out.write_all(&header)?;
+        results.iter().try_for_each(|e| write_rows(&mut *out, &e.records).map_err(std::io::Error::other))
+    })
 }
 
-fn write_trials(
-    out: &mut dyn std::io::Write,
-    results: &[EpochResult],
-    percept_names: &[String],
-    action_names: &[String],
-) -> csv::Result<()> {
-    let mut w = csv::Writer::from_writer(out);
+/// The header line of `trials.csv` ([`write_trials_csv`] lists the columns).
+pub fn trials_header(percept_names: &[String], action_names: &[String]) -> Result<Vec<u8>> {
     let mut header: Vec<&str> = vec!["learner", "epoch", "interaction", "object", "role", "true_h_mm", "true_w_mm", "true_l_mm"];
     header.extend(percept_names.iter().map(String::as_str));
     header.extend(action_names.iter().map(String::as_str));
     header.extend(["predicted_p", "success", "closing_extent_mm", "propensity", "object_name", "mode"]);
-    w.write_record(&header)?;
-    let mut fields: Vec<String> = Vec::with_capacity(header.len());
-    for r in results.iter().flat_map(|e| &e.records) {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(&header).map_err(csv_error)?;
+    w.into_inner().map_err(|e| csv_error(e.into_error()))
+}
+
+/// The lines of `trials.csv` that `records` make, without the header: what one epoch adds
+/// to the file.
+pub fn trial_rows(records: &[TrialRecord]) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    write_rows(&mut bytes, records).map_err(csv_error)?;
+    Ok(bytes)
+}
+
+/// Writes `trials.csv` at `path` from its header and the row files `parts` ([`trial_rows`]
+/// of each epoch, in the order they are to appear), streamed: the run never holds the rows.
+pub fn write_trials_from_rows(path: &Path, header: &[u8], parts: &[PathBuf]) -> Result<()> {
+    write_atomic_with(path, |out| {
+        out.write_all(header)?;
+        for part in parts {
+            let mut file = fs::File::open(part).map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", part.display())))?;
+            std::io::copy(&mut file, out)?;
+        }
+        Ok(())
+    })
+}
+
+fn csv_error(e: impl std::fmt::Display) -> Error {
+    Error::Results { path: PathBuf::from("trials.csv"), reason: e.to_string() }
+}
+
+fn write_rows(out: &mut dyn std::io::Write, records: &[TrialRecord]) -> csv::Result<()> {
+    let mut w = csv::Writer::from_writer(out);
+    let mut fields: Vec<String> = Vec::new();
+    for r in records {
         fields.clear();
         fields.extend([
             r.learner.key().to_string(),
@@ -238,17 +274,26 @@ fn decimal(v: f64, places: usize) -> String {
 /// The actions each tree learner learned from (IE-ID3's attempts, open loop's exploration),
 /// as (x = θ, y = l) points for figure 15, from the first `epochs` epochs.
 pub fn scatter_from_results(results: &[EpochResult], epochs: u32) -> BTreeMap<String, Vec<ScatterPoint>> {
+    let points: Vec<Vec<ScatterPoint>> = results.iter().map(|e| epoch_scatter(e, epochs)).collect();
+    collect_scatter(results.iter().zip(&points).map(|(e, p)| (e.learner.key(), p.as_slice())))
+}
+
+/// One epoch's share of [`scatter_from_results`] (none from epoch `epochs` on, or for the
+/// random learner): what a run keeps of an epoch's records for figure 15.
+pub fn epoch_scatter(e: &EpochResult, epochs: u32) -> Vec<ScatterPoint> {
+    if e.epoch >= epochs || e.learner.key() == LearnerSpec::RANDOM {
+        return Vec::new();
+    }
+    let learned = e.records.iter().filter(|r| matches!(r.kind, RecordKind::Attempt(role) if role.learns()));
+    learned.map(|r| ScatterPoint { x: r.action.0[0], y: r.percept.0[2], success: r.success }).collect()
+}
+
+/// The figure-15 points by learner from each epoch's [`epoch_scatter`] (learner key, points),
+/// in job order: the map [`scatter_from_results`] makes.
+pub fn collect_scatter<'a>(epochs: impl IntoIterator<Item = (&'a str, &'a [ScatterPoint])>) -> BTreeMap<String, Vec<ScatterPoint>> {
     let mut out: BTreeMap<String, Vec<ScatterPoint>> = BTreeMap::new();
-    for r in results.iter().filter(|e| e.epoch < epochs && e.learner.key() != LearnerSpec::RANDOM).flat_map(|e| &e.records) {
-        if let RecordKind::Attempt(role) = r.kind {
-            if role.learns() {
-                out.entry(r.learner.key().to_string()).or_default().push(ScatterPoint {
-                    x: r.action.0[0],
-                    y: r.percept.0[2],
-                    success: r.success,
-                });
-            }
-        }
+    for (key, points) in epochs.into_iter().filter(|(_, p)| !p.is_empty()) {
+        out.entry(key.to_string()).or_default().extend_from_slice(points);
     }
     out
 }

@@ -25,10 +25,10 @@ use crate::experiment::{
 };
 use crate::learn::sandbox::{protected_paths, report as isolation_report};
 use crate::learn::{learner_build, HostSettings, Isolation, IsolationReport, LearnerSpec};
-use crate::objects::{LoadOptions, ObjectCatalog, ObjectSource, ObjectsDir, RandomBoxes, TableObject};
+use crate::objects::{embedded_objects, ObjectSource, RandomBoxes, TableObject};
 use crate::oracle::{GraspOracle, PhysicsOracle};
 use crate::report::replays::ReplayJob;
-use crate::report::{write_lab_trials_csv, write_trials_csv, Manifest, RunDir};
+use crate::report::{trial_rows, trials_header, write_lab_trials_csv, write_trials_from_rows, Manifest, RunDir};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -84,8 +84,9 @@ fn not_isolated() -> Isolation {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum JobOut {
-    /// An epoch of the section 3.4 protocol.
-    Sim(EpochResult),
+    /// An epoch of the section 3.4 protocol (boxed: its summaries outweigh a trial list's
+    /// handle).
+    Sim(Box<EpochResult>),
     /// A laboratory run's trials.
     Lab(Vec<LabTrial>),
 }
@@ -365,6 +366,19 @@ impl Jobs for Plan {
     fn ticks(&self, _: &JobOut) -> usize {
         self.kind.ticks()
     }
+
+    /// Simulation tasks' epochs stream their records (a laboratory run's trials are its
+    /// scores' input: they stay).
+    fn streams_rows(&self) -> bool {
+        matches!(self.kind, Kind::Sim { .. })
+    }
+
+    fn take_rows(&self, out: &mut JobOut) -> Result<Option<Vec<u8>>> {
+        match out {
+            JobOut::Sim(epoch) => trial_rows(&epoch.take_records()).map(Some),
+            JobOut::Lab(_) => Ok(None),
+        }
+    }
 }
 
 impl Kind {
@@ -389,7 +403,7 @@ impl Kind {
     fn run(&self, oracle: &dyn GraspOracle, learner: &LearnerSpec, e: u32, progress: &(dyn Fn() + Sync)) -> Result<JobOut> {
         match self {
             Kind::Sim { protocol, objects, .. } => {
-                run_epoch_with(protocol, learner, e, oracle, objects.as_ref(), progress).map(JobOut::Sim)
+                run_epoch_with(protocol, learner, e, oracle, objects.as_ref(), progress).map(|r| JobOut::Sim(Box::new(r)))
             }
             Kind::Lab { study, objects, .. } => {
                 let runs = study.runs as u32;
@@ -436,14 +450,17 @@ fn write_run(
     let csv = run.path().join("trials.csv");
     let (scores, attempts): (BTreeMap<String, LearnerScore>, usize) = match &plan.kind {
         Kind::Sim { study, grader, .. } => {
-            let done: Vec<EpochResult> = results
-                .into_iter()
-                .filter_map(|r| match r {
-                    Ok(JobOut::Sim(e)) => Some(e),
+            let (names, done): (Vec<&str>, Vec<EpochResult>) = plan
+                .names
+                .iter()
+                .zip(results)
+                .filter_map(|(name, r)| match r {
+                    Ok(JobOut::Sim(e)) => Some((name.as_str(), *e)),
                     _ => None,
                 })
-                .collect();
-            write_trials_csv(&csv, &done, &crate::learn::logged_names(&grader.percept_fields()), &grader.action_space().names)?;
+                .unzip();
+            let header = trials_header(&crate::learn::logged_names(&grader.percept_fields()), &grader.action_space().names)?;
+            write_trials_from_rows(&csv, &header, &made.rows.parts(names)?)?;
             let mut scores = score_sim(study, &done, failures, &plan.task.checkpoints);
             if let Some(suite) = plan.task.suite() {
                 for (key, score) in scores.iter_mut() {
@@ -451,7 +468,7 @@ fn write_run(
                     score.suite = Some(suite_scores(&epochs, suite));
                 }
             }
-            (scores, done.iter().map(|e| e.records.len()).sum())
+            (scores, done.iter().map(|e| e.attempts).sum())
         }
         Kind::Lab { .. } => {
             let mut per_learner: Vec<Vec<Option<Vec<LabTrial>>>> = vec![Vec::new(); plan.learners.len()];
@@ -473,22 +490,4 @@ fn write_run(
     let manifest = Manifest::new("bench", &plan.config, plan.task.seed(), threads, wall_s, files);
     run.write_json("manifest.json", &manifest)?;
     Ok(summary)
-}
-
-/// The objects called `names` among the ones built into graspbench (a task's objects never
-/// depend on the working directory).
-fn embedded_objects(names: &[String]) -> Result<Vec<TableObject>> {
-    let dir = ObjectsDir::embedded()?;
-    let catalog = ObjectCatalog::from_dir(dir.path(), &LoadOptions::default())?;
-    names
-        .iter()
-        .map(|name| {
-            let object = catalog.get(name).ok_or_else(|| Error::InvalidParam {
-                name: "objects".into(),
-                value: name.clone(),
-                expected: "an object built into graspbench".into(),
-            })?;
-            Ok(TableObject::shaped(name, object.clone()))
-        })
-        .collect()
 }

@@ -4,6 +4,7 @@
 //! and which of them one shard of a run owns ([`Shard`]).
 
 use super::checkpoint::CheckpointDir;
+use super::rows::RowSpool;
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 use serde::de::DeserializeOwned;
@@ -73,21 +74,40 @@ pub trait Jobs: Sync {
     fn valid(&self, k: usize, out: &Self::Out) -> bool;
     /// Progress ticks one finished job stands for (loaded jobs tick at once).
     fn ticks(&self, out: &Self::Out) -> usize;
+
+    /// Whether the jobs' trial rows stream to disk ([`super::rows`]): each finished job's
+    /// [`take_rows`](Jobs::take_rows) goes to a file of its own, and the run keeps only what
+    /// is left of the result. Studies whose summaries need every row keep them (the default).
+    fn streams_rows(&self) -> bool {
+        false
+    }
+
+    /// Takes the trial rows out of a finished job's result, as the lines they add to the
+    /// run's `trials.csv`, leaving the summaries the run needs (asked only of jobs that
+    /// [stream them](Jobs::streams_rows)); `None`: the result keeps its rows (the default).
+    fn take_rows(&self, _out: &mut Self::Out) -> Result<Option<Vec<u8>>> {
+        Ok(None)
+    }
 }
 
 /// Runs (or loads from `checkpoint`, when the run keeps one) every job of `shard` (all
 /// without one), in job order, saving each into the checkpoint as it finishes; `None` for
-/// other shards' jobs. A job that fails is recorded, never fatal to the others; a checkpoint
-/// that cannot be written stops the run. Also returns how many jobs were loaded.
+/// other shards' jobs. With a `rows` spool (jobs that [stream rows](Jobs::streams_rows)) each
+/// finished job's trial rows are written there first ([`Jobs::take_rows`]), and a
+/// checkpointed job loads only if its rows are there too.
+/// A job that fails is recorded, never fatal to the others; a checkpoint or rows file that
+/// cannot be written stops the run. Also returns how many jobs were loaded.
 pub(super) fn execute<J: Jobs>(
     jobs: &J,
     checkpoint: Option<&CheckpointDir>,
+    rows: Option<&RowSpool>,
     shard: Option<Shard>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Executed<J::Out>> {
     let mine = |k: usize| shard.is_none_or(|s| s.owns(k));
     let names = jobs.names();
-    let load = |k: usize| checkpoint.and_then(|c| c.load(&names[k], |o| jobs.valid(k, o)));
+    let has_rows = |k: usize| rows.is_none_or(|r| r.has(&names[k]));
+    let load = |k: usize| checkpoint.filter(|_| has_rows(k)).and_then(|c| c.load(&names[k], |o| jobs.valid(k, o)));
     let loaded: Vec<Option<J::Out>> = (0..names.len()).map(|k| mine(k).then(|| load(k)).flatten()).collect();
     let resumed = loaded.iter().flatten().count();
     for _ in 0..loaded.iter().flatten().map(|o| jobs.ticks(o)).sum::<usize>() {
@@ -100,17 +120,26 @@ pub(super) fn execute<J: Jobs>(
             Some(done) => Ok(Some(Ok(done))),
             None if !mine(k) => Ok(None),
             None => match jobs.run(k, progress) {
-                Ok(done) => {
-                    if let Some(checkpoint) = checkpoint {
-                        checkpoint.save(&names[k], &done)?;
-                    }
-                    Ok(Some(Ok(done)))
-                }
+                Ok(done) => keep(jobs, &names[k], done, checkpoint, rows).map(|done| Some(Ok(done))),
                 Err(e) => Ok(Some(Err(e.to_string()))),
             },
         })
         .collect::<Result<Vec<_>>>()?;
     Ok((results, resumed))
+}
+
+/// Keeps a finished job: its trial rows into the `rows` spool (jobs that stream them), then
+/// what is left of its result into the checkpoint (a job loads only if both are there).
+fn keep<J: Jobs>(jobs: &J, name: &str, mut done: J::Out, checkpoint: Option<&CheckpointDir>, rows: Option<&RowSpool>) -> Result<J::Out> {
+    if let Some(rows) = rows {
+        if let Some(lines) = jobs.take_rows(&mut done)? {
+            rows.save(name, &lines)?;
+        }
+    }
+    if let Some(checkpoint) = checkpoint {
+        checkpoint.save(name, &done)?;
+    }
+    Ok(done)
 }
 
 /// The results of a whole (unsharded) run, or the first failure in job order as the error.

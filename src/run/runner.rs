@@ -9,6 +9,7 @@
 
 use super::checkpoint::CheckpointDir;
 use super::jobs::{all_done, execute, Jobs, Shard};
+use super::rows::{RowFiles, RowSpool, ROWS_DIR};
 use super::shard::{write_shard, ShardHead, ShardReport, ShardSet};
 use super::study::{RunMade, Study};
 use super::thread_pool;
@@ -36,21 +37,30 @@ pub fn run_study<S: Study>(study: &S, place: &RunPlace, progress: &(dyn Fn() + S
     let started = Instant::now();
     study.check()?;
     // Locked before the study runs: a second run for this folder stops here, not at the end.
-    let lock = OutputLock::acquire(&place.out)?;
+    let run = RunDir::with_lock(OutputLock::acquire(&place.out)?)?;
     let pool = thread_pool(place.threads)?;
     let checkpoint =
         if S::RESUMABLE { Some(CheckpointDir::open(&place.out, study.config(), place.resume, S::CONFIG_FIELDS)?) } else { None };
     let logs = checkpoint.as_ref().map(|c| c.dir().join("logs"));
     let jobs = study.jobs(logs.as_deref())?;
+    let rows = row_spool(&jobs, &place.out, checkpoint.as_ref())?;
     let ran = Instant::now();
-    let (results, resumed_jobs) = pool.install(|| execute(&jobs, checkpoint.as_ref(), None, progress))?;
+    let (results, resumed_jobs) = pool.install(|| execute(&jobs, checkpoint.as_ref(), rows.as_ref(), None, progress))?;
     let wall_s = ran.elapsed().as_secs_f64();
     let results: Vec<_> = results.into_iter().flatten().collect();
     let results = if S::KEEPS_FAILURES { results } else { all_done(results, jobs.names())?.into_iter().map(Ok).collect() };
     let failed = results.iter().any(|r| r.is_err());
-    let made =
-        RunMade { wall_s, threads: pool.current_num_threads(), resumed_jobs, merged_shards: 0, started, logs: logs.into_iter().collect() };
-    let output = study.write(results, RunDir::with_lock(lock)?, &made)?;
+    let made = RunMade {
+        wall_s,
+        threads: pool.current_num_threads(),
+        resumed_jobs,
+        merged_shards: 0,
+        started,
+        logs: logs.into_iter().collect(),
+        rows: RowFiles::new(rows.iter().map(|r| r.dir().to_path_buf()).collect()),
+    };
+    let output = study.write(results, run, &made)?;
+    drop(rows);
     if let Some(checkpoint) = checkpoint.filter(|_| !failed) {
         checkpoint.remove()?;
     }
@@ -68,8 +78,9 @@ pub fn run_study_shard<S: Study>(study: &S, place: &RunPlace, shard: Shard, prog
     let run = RunDir::with_lock(lock)?;
     let logs = checkpoint.dir().join("logs");
     let jobs = study.jobs(Some(&logs))?;
+    let rows = row_spool(&jobs, &place.out, Some(&checkpoint))?;
     let started = Instant::now();
-    let (results, _) = pool.install(|| execute(&jobs, Some(&checkpoint), Some(shard), progress))?;
+    let (results, _) = pool.install(|| execute(&jobs, Some(&checkpoint), rows.as_ref(), Some(shard), progress))?;
     let head = ShardHead {
         kind: S::KIND,
         manifest_study: S::SHARD_STUDY,
@@ -78,7 +89,7 @@ pub fn run_study_shard<S: Study>(study: &S, place: &RunPlace, shard: Shard, prog
         seed: study.seed(),
         wall_s: started.elapsed().as_secs_f64(),
     };
-    let report = write_shard(&head, jobs.names(), results, &logs, run, pool.current_num_threads())?;
+    let report = write_shard(&head, jobs.names(), results, &logs, rows.as_ref(), run, pool.current_num_threads())?;
     if report.failed.is_empty() {
         checkpoint.remove()?;
     }
@@ -100,6 +111,20 @@ pub fn merge_study<S: Study>(shards: &[PathBuf], out: &Path) -> Result<S::Output
     let results = set.collect(&jobs, S::KEEPS_FAILURES)?;
     drop(jobs);
     let logs = set.dirs().map(|d| d.join("logs")).collect();
-    let made = RunMade { wall_s: set.wall_s(), threads: 1, resumed_jobs: 0, merged_shards: set.len(), started, logs };
+    let rows = RowFiles::new(set.dirs().map(|d| d.join(ROWS_DIR)).collect());
+    let made = RunMade { wall_s: set.wall_s(), threads: 1, resumed_jobs: 0, merged_shards: set.len(), started, logs, rows };
     study.write(results, RunDir::with_lock(lock)?, &made)
+}
+
+/// Where a run of `jobs` at `out` writes its trial rows: into its checkpoint, which a resume
+/// reads them back from, else into a hidden folder beside `out` that goes with the run; none
+/// when the jobs keep their rows in their results.
+fn row_spool<J: Jobs>(jobs: &J, out: &Path, checkpoint: Option<&CheckpointDir>) -> Result<Option<RowSpool>> {
+    if !jobs.streams_rows() {
+        return Ok(None);
+    }
+    match checkpoint {
+        Some(c) => RowSpool::at(c.dir().join(ROWS_DIR)).map(Some),
+        None => RowSpool::beside(out).map(Some),
+    }
 }

@@ -6,6 +6,8 @@
 //! - `shard.json`: which study, its whole configuration (with the graspbench version and
 //!   commit), which shard, the jobs done and the jobs failed (with why), its wall time;
 //! - `jobs/<name>.toml`: each finished job's result (TOML keeps NaN bit for bit);
+//! - `rows/<name>.csv`: each finished job's trial rows, for studies that stream them
+//!   ([`super::rows`]);
 //! - `logs/`: child learners' stderr; `manifest.json`.
 //!
 //! A shard runs like a resumable run: its jobs are checkpointed as they finish
@@ -17,6 +19,7 @@
 use super::build::Build;
 use super::checkpoint::CheckpointDir;
 use super::jobs::{JobResult, Jobs, Shard};
+use super::rows::{RowSpool, ROWS_DIR};
 use crate::error::{Error, Result};
 use crate::report::{Manifest, RunDir};
 use serde::de::DeserializeOwned;
@@ -121,16 +124,19 @@ pub(super) struct ShardHead<'a, C> {
 }
 
 /// Writes the shard folder at `run` from its jobs' `results` (in job order, `None` for other
-/// shards' jobs) and the child learners' logs in `logs`, and commits it.
+/// shards' jobs), their trial rows in `rows` (studies that stream them) and the child
+/// learners' logs in `logs`, and commits it.
 pub(super) fn write_shard<C: Serialize, T: Serialize>(
     head: &ShardHead<C>,
     names: &[String],
     results: Vec<Option<JobResult<T>>>,
     logs: &Path,
+    rows: Option<&RowSpool>,
     run: RunDir,
     threads: usize,
 ) -> Result<ShardReport> {
     let store = CheckpointDir::at(run.path().join("jobs"))?;
+    let row_store = rows.map(|_| RowSpool::at(run.path().join(ROWS_DIR))).transpose()?;
     let mut file = ShardFile {
         study: head.kind.to_string(),
         config: head.config,
@@ -144,6 +150,9 @@ pub(super) fn write_shard<C: Serialize, T: Serialize>(
         match result {
             Some(Ok(out)) => {
                 store.save(name, &out)?;
+                if let (Some(from), Some(to)) = (rows, &row_store) {
+                    from.copy_to(name, to)?;
+                }
                 file.done.push(name.clone());
             }
             Some(Err(why)) => {
@@ -154,7 +163,10 @@ pub(super) fn write_shard<C: Serialize, T: Serialize>(
     }
     run.write_json("shard.json", &file)?;
     copy_logs(logs, &run.path().join("logs"))?;
-    let files = ["shard.json", "jobs/", "logs/", "manifest.json"].map(String::from).to_vec();
+    let mut files = ["shard.json", "jobs/", "logs/", "manifest.json"].map(String::from).to_vec();
+    if row_store.is_some() {
+        files.insert(2, format!("{ROWS_DIR}/"));
+    }
     let manifest = Manifest::new(head.manifest_study, head.config, head.seed, threads, head.wall_s, files);
     run.write_json("manifest.json", &manifest)?;
     let path = run.commit()?;

@@ -6,6 +6,7 @@
 
 use super::build::Build;
 use super::jobs::{JobResult, Jobs};
+use super::rows::RowFiles;
 use crate::error::Result;
 use crate::report::RunDir;
 use serde::de::DeserializeOwned;
@@ -75,6 +76,9 @@ pub struct RunMade {
     pub started: Instant,
     /// Folders of child learners' stderr logs to copy into the run folder's `logs/`.
     pub logs: Vec<PathBuf>,
+    /// Where the finished jobs' trial rows are, for studies whose jobs
+    /// [stream them](super::Jobs::STREAMS_ROWS) (empty for the others).
+    pub rows: RowFiles,
 }
 
 /// The results of the jobs that finished, in job order.

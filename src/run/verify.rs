@@ -284,7 +284,7 @@ fn rerun(
     for (l, key, e) in picks {
         let job = l * task.epochs() + *e as usize;
         let fresh = match plan.run(job, &|| {}) {
-            Ok(super::bench::JobOut::Sim(r)) => r,
+            Ok(super::bench::JobOut::Sim(r)) => *r,
             Ok(_) => return refuse("task.json", "verify re-runs simulation tasks only"),
             Err(err) => return refuse(&format!("learner {key}"), format!("epoch {e} did not re-run: {err}")),
         };

@@ -9,7 +9,7 @@ use std::ops::Range;
 
 /// One chosen action of a scatter panel: figure 15's (θ, l) or the laboratory figures' (θ, φ).
 /// The figure names the axes and their units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ScatterPoint {
     /// The horizontal value (figure 15: the approach angle θ, degrees).
     pub x: f64,
