@@ -13,8 +13,9 @@ fn git(args: &[&str]) -> Option<String> {
 }
 
 /// What the binary is built from: `dirty` looks at these paths only (the embedded scene and
-/// objects, and the recording script the binary embeds, included).
-const SOURCES: [&str; 7] = ["src", "Cargo.toml", "Cargo.lock", "build.rs", "scenes", "objects", "python/graspbench/recording.py"];
+/// objects, the shipped suite tasks' manifests and the recording script the binary embeds,
+/// included).
+const SOURCES: [&str; 8] = ["src", "Cargo.toml", "Cargo.lock", "build.rs", "scenes", "objects", "tasks", "python/graspbench/recording.py"];
 
 fn main() {
     // The real paths of HEAD, the branch refs and the index (in a worktree `.git` is a file),
@@ -23,7 +24,7 @@ fn main() {
         let path = git(&["rev-parse", "--git-path", name]).unwrap_or_else(|| format!(".git/{name}"));
         println!("cargo:rerun-if-changed={path}");
     }
-    for input in ["src", "Cargo.toml", "Cargo.lock", "build.rs", "scenes", "python/graspbench/recording.py"] {
+    for input in ["src", "Cargo.toml", "Cargo.lock", "build.rs", "scenes", "tasks", "python/graspbench/recording.py"] {
         println!("cargo:rerun-if-changed={input}");
     }
     // The committed objects one by one: their `.cache` folder changes with every test run.

@@ -49,6 +49,7 @@ mod stream;
 mod task;
 mod task_file;
 mod task_levels;
+mod task_objects;
 mod task_rules;
 
 /// Whether a summary's `merged_shards` says the run was not a merge (0: run in one process),

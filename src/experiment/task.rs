@@ -116,7 +116,7 @@ const LAB_V2_SCENE: &str = include_str!("../../scenes/lab-v2.toml");
 
 /// The scene of a truth-perception v2 physics task: lab-v2 with the v1 scanner (never used:
 /// such a task does not scan), as [`truth_scene`] is for v1.
-fn truth_scene_v2() -> SceneSpec {
+pub(super) fn truth_scene_v2() -> SceneSpec {
     let scene = SceneSpec::parse(LAB_V2_SCENE, std::path::Path::new("scenes/lab-v2.toml"))
         .expect("invariant: the embedded scenes/lab-v2.toml parses (the task tests load it)");
     SceneSpec { scanner: ScannerSpec::v1(), ..scene }
@@ -201,6 +201,7 @@ impl Task {
             ),
         ];
         all.extend(levels);
+        all.extend(super::task_objects::suite_tasks(&protocol));
         all
     }
 
@@ -407,7 +408,7 @@ mod tests {
         assert_eq!(
             Task::find("nope").unwrap_err(),
             "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1, sim-physics-v2, lab-v1, lab-shape-v1, \
-             sim-kinematic-range-v1, sim-kinematic-preshape-v1"
+             sim-kinematic-range-v1, sim-kinematic-preshape-v1, objects-procedural-v2, objects-pybullet-v2"
         );
     }
 

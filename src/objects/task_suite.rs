@@ -37,6 +37,11 @@ pub struct TaskSuite {
     pub train_objects: u32,
     /// The objects, in name order.
     pub objects: Vec<TaskObject>,
+    /// The command that builds the folder where it is missing (a shipped task's suite, whose
+    /// meshes are not committed: `scripts/procedural-suite`), named by the error a missing or
+    /// changed folder gives. Left out of the JSON (and so of the hash) when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub build: Option<String>,
     /// Where `folder` is on this machine (set when the task is read from its file).
     #[serde(skip)]
     root: Option<PathBuf>,
@@ -44,7 +49,8 @@ pub struct TaskSuite {
 
 impl PartialEq for TaskSuite {
     fn eq(&self, other: &Self) -> bool {
-        (&self.folder, &self.hash, self.train_objects, &self.objects) == (&other.folder, &other.hash, other.train_objects, &other.objects)
+        (&self.folder, &self.hash, self.train_objects, &self.objects, &self.build)
+            == (&other.folder, &other.hash, other.train_objects, &other.objects, &other.build)
     }
 }
 
@@ -111,7 +117,24 @@ impl TaskSuite {
         assign(&mut objects, dir, rule, seed)?;
         let hash = hash_task_objects(dir, &objects)?;
         let folder = relative_to(&absolute(task_dir)?, &absolute(dir)?).to_string_lossy().into_owned();
-        Ok(TaskSuite { folder, hash, train_objects, objects, root: Some(dir.to_path_buf()) })
+        Ok(TaskSuite { folder, hash, train_objects, objects, build: None, root: Some(dir.to_path_buf()) })
+    }
+
+    /// The suite of a suite file's objects with their splits and its hash, the folder at
+    /// `folder` (relative to where the task is located) and built by `build` where it is
+    /// missing: a shipped task whose manifest is committed and whose meshes are not.
+    pub fn from_suite_file(suite: &SuiteFile, folder: &str, train_objects: u32, build: &str) -> TaskSuite {
+        let mut objects: Vec<TaskObject> =
+            suite.objects.iter().map(|e| TaskObject { name: e.name.clone(), mesh: e.mesh.clone(), split: e.split }).collect();
+        objects.sort_by(|a, b| a.name.cmp(&b.name));
+        TaskSuite {
+            folder: folder.into(),
+            hash: suite.suite.hash.clone(),
+            train_objects,
+            objects,
+            build: Some(build.into()),
+            root: Some(PathBuf::from(folder)),
+        }
     }
 
     /// Places the suite's folder relative to `task_dir` (the task file's folder).
@@ -136,13 +159,18 @@ impl TaskSuite {
             value: self.folder.clone(),
             expected: "a task read from its file (the folder is relative to it)".into(),
         })?;
+        self.check_present(root)?;
         let actual = hash_task_objects(root, &self.objects)?;
         if actual != self.hash {
             return Err(Error::Config {
                 path: root.to_path_buf(),
                 line: None,
                 field: Some("objects.hash".into()),
-                reason: format!("the objects' bytes hash to {actual}, the task says {}: a mesh or sidecar changed", self.hash),
+                reason: format!(
+                    "the objects' bytes hash to {actual}, the task says {}: a mesh or sidecar changed{}",
+                    self.hash,
+                    self.build_hint("rebuild")
+                ),
             });
         }
         let loaded: Vec<(Split, TableObject)> = self
@@ -156,6 +184,31 @@ impl TaskSuite {
         let pick = |s: Split| loaded.iter().filter(|(split, _)| *split == s).map(|(_, o)| o.clone()).collect::<Vec<_>>();
         let tests: Vec<Vec<TableObject>> = [Split::TestSimilar, Split::TestNovel].map(pick).into_iter().filter(|v| !v.is_empty()).collect();
         Ok(SuiteSource { train: pick(Split::Train), tests, train_objects: self.train_objects })
+    }
+}
+
+impl TaskSuite {
+    /// Fails naming the folder (and the command that builds it) where the folder or one of
+    /// its objects' meshes is missing, before any object is read.
+    fn check_present(&self, root: &Path) -> Result<()> {
+        let missing = if !root.is_dir() {
+            "the folder does not exist".to_string()
+        } else if let Some(o) = self.objects.iter().find(|o| !root.join(&o.mesh).is_file()) {
+            format!("its object '{}' ({}) is missing", o.name, o.mesh)
+        } else {
+            return Ok(());
+        };
+        Err(Error::Config {
+            path: root.to_path_buf(),
+            line: None,
+            field: Some("objects.folder".into()),
+            reason: format!("the task's object suite is not here: {missing}{}", self.build_hint("build")),
+        })
+    }
+
+    /// `; build it with `CMD` from the repository root` where the suite names its command.
+    fn build_hint(&self, verb: &str) -> String {
+        self.build.as_deref().map(|cmd| format!("; {verb} it with `{cmd}` (from the repository root)")).unwrap_or_default()
     }
 }
 

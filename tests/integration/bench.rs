@@ -137,8 +137,27 @@ fn bench_list_prints_the_tasks_and_the_built_ins() {
     let o = graspbench(&["bench", "--list"]);
     assert!(o.status.success());
     let (out, _) = text(&o);
-    for name in ["sim-kinematic-v1", "sim-physics-v1", "lab-v1", "ie_id3", "thompson_tree", "clairvoyant"] {
+    for name in ["sim-kinematic-v1", "sim-physics-v1", "sim-physics-v2", "objects-procedural-v2", "objects-pybullet-v2", "lab-v1", "ie_id3"]
+    {
         assert!(out.contains(name), "{name} missing from:\n{out}");
+    }
+    assert!(out.contains("thompson_tree") && out.contains("clairvoyant"), "{out}");
+}
+
+#[test]
+fn a_shipped_suite_task_without_its_folder_says_how_to_build_it() {
+    // The suites' meshes are not committed: where the folder is missing, the exact command.
+    let dir = temp_dir("bench-no-suite");
+    for (task, script) in [("objects-procedural-v2", "scripts/procedural-suite"), ("objects-pybullet-v2", "scripts/pybullet-suite")] {
+        let out = dir.join(task);
+        let o = Command::new(env!("CARGO_BIN_EXE_graspbench"))
+            .args(["bench", "--task", task, "--learner", "random", "--epochs", "1", "--interactions", "2", "--out", out.to_str().unwrap()])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        let (_, err) = text(&o);
+        assert!(!o.status.success(), "{task} ran without its suite");
+        assert!(err.contains(&format!("build it with `{script}`")) && err.contains("objects.folder"), "{task}: {err}");
     }
 }
 

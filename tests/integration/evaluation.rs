@@ -22,11 +22,27 @@ fn graspbench_at_root(args: &[&str]) -> std::process::Output {
 #[test]
 fn the_reference_leaderboards_rebuild_byte_for_byte_from_their_runs() {
     let dir = temp_dir("eval-board-rebuild");
-    for id in ["sim-kinematic-v1", "sim-physics-v1"] {
+    for id in ["sim-kinematic-v1", "sim-physics-v1", "sim-physics-v2", "objects-procedural-v2", "objects-pybullet-v2"] {
         let md = dir.join(format!("LEADERBOARD-{id}.md"));
-        let run = format!("results/bench/{id}");
-        let o = graspbench_at_root(&["leaderboard", &run, "--out", md.to_str().unwrap()]);
-        assert!(o.status.success(), "{:?}", text(&o));
+        // A board's runs: the task's run folder, and its clairvoyant ceiling's where committed
+        // (scripts/bench-board writes both).
+        let ceiling = format!("results/bench/{id}-clairvoyant");
+        let mut args = vec!["leaderboard".to_string(), format!("results/bench/{id}")];
+        args.extend(root().join(&ceiling).join("summary.json").is_file().then_some(ceiling));
+        let run = args[1..].join(" ");
+        args.extend(["--out".to_string(), md.to_str().unwrap().to_string()]);
+        let o = graspbench_at_root(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(o.status.success(), "{id}: {:?}", text(&o));
+        // Every run of the board is of the shipped definition.
+        for folder in &args[1..args.len() - 2] {
+            let summary: Value = serde_json::from_str(&std::fs::read_to_string(root().join(folder).join("summary.json")).unwrap()).unwrap();
+            let shipped = graspbench::experiment::Task::find(id).unwrap().hash();
+            assert_eq!(
+                summary["task_hash"].as_str(),
+                Some(shipped.as_str()),
+                "{folder} is not of the shipped {id}: rerun `scripts/bench-board {id}`"
+            );
+        }
         for ext in ["md", "json"] {
             let committed = std::fs::read_to_string(root().join(format!("results/bench/LEADERBOARD-{id}.{ext}"))).unwrap();
             let rebuilt = std::fs::read_to_string(md.with_extension(ext)).unwrap();
