@@ -22,7 +22,7 @@ fn graspbench_at_root(args: &[&str]) -> std::process::Output {
 #[test]
 fn the_reference_leaderboards_rebuild_byte_for_byte_from_their_runs() {
     let dir = temp_dir("eval-board-rebuild");
-    for id in ["sim-kinematic-v1", "sim-physics-v1", "sim-physics-v2"] {
+    for id in ["sim-kinematic-v1", "sim-physics-v1", "sim-physics-v2", "objects-procedural-v2"] {
         let md = dir.join(format!("LEADERBOARD-{id}.md"));
         // A board's runs: the task's run folder, and its clairvoyant ceiling's where committed
         // (scripts/bench-board writes both).
