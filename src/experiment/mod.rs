@@ -51,6 +51,7 @@ mod task_file;
 mod task_levels;
 mod task_objects;
 mod task_rules;
+mod task_scenes;
 
 /// Whether a summary's `merged_shards` says the run was not a merge (0: run in one process),
 /// so that the field is written only for merged runs (sim, lab and bench summaries).

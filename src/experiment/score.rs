@@ -120,7 +120,7 @@ impl BenchSummary {
     }
 
     /// Whether every learner's mean, interval and failures follow from its per-epoch hit
-    /// rates over the summary's epochs: what a leaderboard and `verify` check before they
+    /// rates over the summary's epochs (a failed epoch scored 0): what a leaderboard and `verify` check before they
     /// rank or accept it (a hand-edited mean or interval is refused, with the learner named).
     pub fn check_scores(&self) -> std::result::Result<(), String> {
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 || (a.is_nan() && b.is_nan());
@@ -130,15 +130,17 @@ impl BenchSummary {
             if s.per_epoch_hit_rate.len() != self.epochs || failed != s.failed_epochs || failed != s.failures.len() {
                 return Err(format!("learner `{key}`: its epochs and failures do not add up to the run's {} epochs", self.epochs));
             }
-            let mean = done.iter().sum::<f64>() / done.len() as f64;
-            if !done.is_empty() && !close(mean, s.mean_hit_rate) {
+            // Every number is over all epochs, a failed one scored 0 (as `learner_score` makes them).
+            let all = s.counted_hit_rates();
+            let mean = all.iter().sum::<f64>() / all.len().max(1) as f64;
+            if !all.is_empty() && !close(mean, s.mean_hit_rate) {
                 return Err(format!(
                     "learner `{key}`: mean hit rate {} is not the mean of its per-epoch hit rates, {mean}",
                     s.mean_hit_rate
                 ));
             }
-            let ci = mean_ci95(&done);
-            if done.len() > 1 && !(close(ci[0], s.hit_rate_ci95[0]) && close(ci[1], s.hit_rate_ci95[1])) {
+            let ci = mean_ci95(&all);
+            if all.len() > 1 && !(close(ci[0], s.hit_rate_ci95[0]) && close(ci[1], s.hit_rate_ci95[1])) {
                 return Err(format!("learner `{key}`: interval {:?} is not that of its per-epoch hit rates, {ci:?}", s.hit_rate_ci95));
             }
         }

@@ -11,7 +11,7 @@
 //! licence): the folder is read from `suites/` in the working directory, checked against the
 //! hash, and where it is missing the error names the script that builds it.
 
-use super::task::truth_scene_v2;
+use super::task_scenes::truth_scene_v2;
 use super::{Task, TaskObjects, TaskProtocol, TaskRules, TaskStudy};
 use crate::learn::LearnerParams;
 use crate::objects::suite::{Split, SuiteFile};
