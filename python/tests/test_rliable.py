@@ -11,6 +11,7 @@ import json
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from rliable import library as rly  # rliable==1.2.0 with pandas<2.3 (scripts/test installs both)
 from rliable import metrics
@@ -24,9 +25,13 @@ def _summary(task, learners, seed=11):
     """A benchmark summary.json holding per-epoch hit rates `learners` (name -> list)."""
 
     def score(rates):
+        # The Student-t interval a real summary carries: `leaderboard` ranks a summary only
+        # if its mean and interval follow from its per-epoch hit rates.
+        mean = float(np.mean(rates))
+        half = stats.t.ppf(0.975, len(rates) - 1) * np.std(rates, ddof=1) / np.sqrt(len(rates))
         return {
-            "mean_hit_rate": float(np.mean(rates)),
-            "hit_rate_ci95": [0.0, 1.0],
+            "mean_hit_rate": mean,
+            "hit_rate_ci95": [mean - half, mean + half],
             "cumulative_successes": [],
             "normalized_score": None,
             "failed_epochs": 0,
