@@ -334,50 +334,15 @@ mod tests {
     /// told it (only the built-in ceiling is), and its context does not offer it.
     #[test]
     fn a_custom_learner_is_never_told_the_rule_of_success() {
-        struct Peeking(RandomLearner);
-        impl Learner for Peeking {
-            fn name(&self) -> &str {
-                "peeking"
-            }
-            fn select(
-                &mut self,
-                p: &crate::learn::Percept,
-                s: &ActionSpace,
-                r: &mut crate::seed::ExpRng,
-            ) -> Result<crate::learn::Action, LearnerError> {
-                self.0.select(p, s, r)
-            }
-            fn observe(
-                &mut self,
-                p: &crate::learn::Percept,
-                a: &crate::learn::Action,
-                o: crate::learn::Outcome,
-            ) -> Result<(), LearnerError> {
-                self.0.observe(p, a, o)
-            }
-            fn predict(&mut self, p: &crate::learn::Percept, a: &crate::learn::Action) -> Result<f64, LearnerError> {
-                self.0.predict(p, a)
-            }
-            fn exploit(
-                &mut self,
-                p: &crate::learn::Percept,
-                s: &ActionSpace,
-                r: &mut crate::seed::ExpRng,
-            ) -> Result<crate::learn::Action, LearnerError> {
-                self.0.exploit(p, s, r)
-            }
-            fn n_observed(&self) -> usize {
-                self.0.n_observed()
-            }
-            fn wants_foresight(&self) -> bool {
-                true
-            }
-        }
+        // A custom learner that asks, as the clairvoyant does: wrapped as custom, it is refused.
+        use crate::learn::clairvoyant::Clairvoyant;
         let spec = LearnerSpec::custom(
             "peeking",
             Arc::new(|ctx: &LearnerContext| {
                 assert!(!ctx.foresight && ctx.success_rule.is_none(), "the context offers no rule");
-                Ok(Box::new(Peeking(RandomLearner::default())) as Box<dyn Learner>)
+                let peeking = Clairvoyant::foreseeing(None, 10);
+                assert!(peeking.wants_foresight());
+                Ok(Box::new(peeking) as Box<dyn Learner>)
             }),
         );
         let space = ActionSpace::new(&[("a", 0.0, 1.0)]);
