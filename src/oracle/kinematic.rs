@@ -127,7 +127,7 @@ impl KinematicOracle {
     pub fn with_levels(self, scene: &SceneSpec, percept: PerceptLevel, action: ActionLevel) -> Self {
         let hold_force_n = matches!(action, ActionLevel::Preshape { .. }).then(|| {
             let mu = scene.gripper.pad_friction.max(scene.object.friction);
-            scene.object.mass_kg * 9.81 / (2.0 * mu)
+            scene.object.mass_kg * crate::scene::GRAVITY_M_S2 / (2.0 * mu)
         });
         KinematicOracle { percept, action, hold_force_n, ..self }
     }

@@ -213,21 +213,35 @@ fn test_window(s: &SimSummary) -> usize {
     }
 }
 
-fn verdict_cell(c: &ClassificationComparison) -> &'static str {
-    if c.ci99[0] > 0.0 {
+/// Whether IE-ID3 is ahead, by `interval` (the paired one where the run has it).
+fn verdict_cell(interval: [f64; 2]) -> &'static str {
+    if interval[0] > 0.0 {
         "yes"
-    } else if c.ci99[1] < 0.0 {
+    } else if interval[1] < 0.0 {
         "no (open loop ahead)"
     } else {
         "not significant"
     }
 }
 
-/// One row of the test's table: means, their rates per interaction, the interval.
-fn comparison_row(name: &str, c: &ClassificationComparison) -> String {
+/// The paired 99% Student-t interval of IE-ID3 − open loop over per-epoch counts: epoch i of
+/// both learners draws its objects from the same seeds, so the per-epoch differences are the
+/// samples. `None` where the two learners ran different numbers of epochs, or fewer than two.
+fn paired_ci99(ie_id3: &[u32], open_loop: &[u32]) -> Option<[f64; 2]> {
+    if ie_id3.len() != open_loop.len() {
+        return None;
+    }
+    let diffs: Vec<f64> = ie_id3.iter().zip(open_loop).map(|(&a, &b)| f64::from(a) - f64::from(b)).collect();
+    crate::stats::simultaneous_interval(&diffs, 1, 0.01)
+}
+
+/// One row of the test's table: means, their rates per interaction, the pooled interval (the
+/// paper's method), the paired one (`None` for the paper's row: it gives none), the verdict.
+fn comparison_row(name: &str, c: &ClassificationComparison, paired: Option<[f64; 2]>) -> String {
     let w = c.window.max(1) as f64;
+    let paired_cell = paired.map_or("—".to_string(), |[lo, hi]| format!("[{lo:.2}, {hi:.2}]"));
     format!(
-        "| {name} | {} | {:.2} ({:.3}) | {:.2} ({:.3}) | [{:.2}, {:.2}] | {} |\n",
+        "| {name} | {} | {:.2} ({:.3}) | {:.2} ({:.3}) | [{:.2}, {:.2}] | {paired_cell} | {} |\n",
         c.window,
         c.mean_ie_id3,
         c.mean_ie_id3 / w,
@@ -235,8 +249,13 @@ fn comparison_row(name: &str, c: &ClassificationComparison) -> String {
         c.mean_open_loop / w,
         c.ci99[0],
         c.ci99[1],
-        verdict_cell(c)
+        verdict_cell(paired.unwrap_or(c.ci99))
     )
+}
+
+/// The per-epoch counts of IE-ID3 and open loop that `pick` takes from their summaries.
+fn per_epoch(s: &SimSummary, pick: fn(&LearnerSummary) -> &Vec<u32>) -> Option<(&[u32], &[u32])> {
+    Some((pick(s.learners.get(IE_ID3)?).as_slice(), pick(s.learners.get(OPEN_LOOP)?).as_slice()))
 }
 
 fn write_classification(md: &mut String, s: &SimSummary) {
@@ -257,36 +276,47 @@ fn write_classification(md: &mut String, s: &SimSummary) {
     }
     let _ = writeln!(
         md,
-        "Counts in the first `window` interactions, mean per epoch (in brackets per interaction); 99% Student-t interval of IE-ID3 − open loop. The paper's row is the one it calls \"correct classifications\" over 250 interactions; its counts match our **successful greedy grasps** (IE-ID3's greedy probe, open loop's test action), so it stands beside that row. Our correct classifications (the tree's prediction, success iff x/n > 0.5, matches the outcome) also score correctly predicted failures and are higher; they are shown for figure 16, not as the paper's number.\n"
+        "Counts in the first `window` interactions, mean per epoch (in brackets per interaction); 99% Student-t intervals of IE-ID3 − open loop: pooled over the two samples of epochs, as the paper computes it, and paired over epoch i of both learners (which draw their objects from the same seeds), on which the verdict rests. The paper's row is the one it calls \"correct classifications\" over 250 interactions; its counts match our **successful greedy grasps** (IE-ID3's greedy probe, open loop's test action), so it stands beside that row. Our correct classifications (the tree's prediction, success iff x/n > 0.5, matches the outcome) also score correctly predicted failures and are higher; they are shown for figure 16, not as the paper's number.\n"
     );
-    let _ = writeln!(md, "| | window | IE-ID3 | open loop | 99% CI of the difference | IE-ID3 ahead |\n|---|---|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "| | window | IE-ID3 | open loop | 99% CI of the difference, pooled | paired | IE-ID3 ahead |\n|---|---|---|---|---|---|---|"
+    );
     let paper = on_the_papers_objects(s);
     if paper {
-        md.push_str(&comparison_row("paper (its \"correct classifications\")", &p));
+        md.push_str(&comparison_row("paper (its \"correct classifications\")", &p, None));
     }
+    let paired = |pick: fn(&LearnerSummary) -> &Vec<u32>| per_epoch(s, pick).and_then(|(a, b)| paired_ci99(a, b));
     if let Some(g) = &s.greedy_successes {
-        md.push_str(&comparison_row("ours, successful greedy grasps", g));
+        md.push_str(&comparison_row("ours, successful greedy grasps", g, paired(|l| &l.greedy_successes)));
     }
     if let Some(c) = &s.classification {
-        md.push_str(&comparison_row("ours, correct classifications, performance cases", c));
+        md.push_str(&comparison_row("ours, correct classifications, performance cases", c, paired(|l| &l.classification_correct)));
     }
     if let Some(c) = &s.classification_independent {
-        md.push_str(&comparison_row("ours, correct classifications, independent uniform cases", c));
+        let row = comparison_row(
+            "ours, correct classifications, independent uniform cases",
+            c,
+            paired(|l| &l.classification_correct_independent),
+        );
+        md.push_str(&row);
     }
     md.push('\n');
     match &s.greedy_successes {
-        Some(g) if paper => md.push_str(&greedy_against_paper(g)),
+        Some(g) if paper => md.push_str(&greedy_against_paper(g, paired(|l| &l.greedy_successes))),
         _ if !paper => md.push_str(OTHER_OBJECTS),
         _ => {}
     }
 }
 
-/// How close our greedy successes come to the paper's counts, in words.
-fn greedy_against_paper(g: &ClassificationComparison) -> String {
+/// How close our greedy successes come to the paper's counts, in words; our verdict rests
+/// on the `paired` interval where the run has one.
+fn greedy_against_paper(g: &ClassificationComparison, paired: Option<[f64; 2]>) -> String {
     let p = PAPER_CLASSIFICATION;
     let off = |ours: f64, paper: f64| format!("{ours:.2} against the paper's {paper:.2} ({:+.1}%)", 100.0 * (ours / paper - 1.0));
     let (ours_gap, paper_gap) = (g.mean_ie_id3 - g.mean_open_loop, p.mean_ie_id3 - p.mean_open_loop);
     let inside = (p.ci99[0]..=p.ci99[1]).contains(&ours_gap);
+    let ours = paired.unwrap_or(g.ci99);
     if g.window != p.window {
         let (w, pw) = (g.window as f64, p.window as f64);
         return format!(
@@ -298,11 +328,12 @@ fn greedy_against_paper(g: &ClassificationComparison) -> String {
         );
     }
     format!(
-        "Successful greedy grasps: IE-ID3 {}, open loop {}; the difference {ours_gap:.2} against the paper's {paper_gap:.2}, {} the paper's 99% interval, and our own interval {} zero.\n\n",
+        "Successful greedy grasps: IE-ID3 {}, open loop {}; the difference {ours_gap:.2} against the paper's {paper_gap:.2}, {} the paper's 99% interval, and our own ({}) interval {} zero.\n\n",
         off(g.mean_ie_id3, p.mean_ie_id3),
         off(g.mean_open_loop, p.mean_open_loop),
         if inside { "inside" } else { "outside" },
-        if g.ci99[0] > 0.0 || g.ci99[1] < 0.0 { "excludes" } else { "includes" }
+        if paired.is_some() { "paired" } else { "pooled" },
+        if ours[0] > 0.0 || ours[1] < 0.0 { "excludes" } else { "includes" }
     ) + GREEDY_DIFFERENCES
 }
 

@@ -77,20 +77,24 @@ fn a_run_on_meshes_is_not_set_beside_the_papers_box_numbers() {
 fn the_papers_counts_stand_beside_the_greedy_successes() {
     let md = sim_report(&summary(), &[]);
     assert!(md.contains("## Classification (figure 16 and the 250-interaction test)"));
-    assert!(row(&md, "| paper").contains("| 250 | 175.12 (0.700) | 151.12 (0.604) | [18.35, 29.47] | yes |"));
-    assert!(row(&md, "| ours, successful greedy grasps").contains("| 250 | 172.00 (0.688) | 150.00 (0.600) | [18.00, 26.00] | yes |"));
+    assert!(row(&md, "| paper").contains("| 250 | 175.12 (0.700) | 151.12 (0.604) | [18.35, 29.47] | — | yes |"));
+    assert!(row(&md, "| ours, successful greedy grasps").contains("| 250 | 172.00 (0.688) | 150.00 (0.600) | [18.00, 26.00] | — | yes |"));
     assert!(row(&md, "| ours, correct classifications, performance cases").contains("215.60"));
     // The sentence follows the numbers: 172/175.12 − 1 = −1.8%, 150/151.121 − 1 = −0.7%.
     assert!(md.contains("IE-ID3 172.00 against the paper's 175.12 (-1.8%), open loop 150.00 against the paper's 151.12 (-0.7%)"), "{md}");
     assert!(
-        md.contains("the difference 22.00 against the paper's 24.00, inside the paper's 99% interval, and our own interval excludes zero"),
+        md.contains(
+            "the difference 22.00 against the paper's 24.00, inside the paper's 99% interval, and our own (pooled) interval excludes zero"
+        ),
         "{md}"
     );
     let mut s = summary();
     s.greedy_successes = Some(comparison(200.0, 140.0, [-1.0, 120.0], 250));
     let md = sim_report(&s, &[]);
     assert!(
-        md.contains("the difference 60.00 against the paper's 24.00, outside the paper's 99% interval, and our own interval includes zero"),
+        md.contains(
+            "the difference 60.00 against the paper's 24.00, outside the paper's 99% interval, and our own (pooled) interval includes zero"
+        ),
         "{md}"
     );
     assert!(row(&md, "| ours, successful greedy grasps").ends_with("| not significant |"));
@@ -173,4 +177,23 @@ fn the_papers_three_keep_the_ordering_verdict_and_every_learner_has_its_test_row
         assert_eq!(row(&md, &format!("| {name} | 170")), format!("| {name} | 170.00 (1 epoch) | 200.00 (1 epoch) | 180.00 (1 epoch) |"));
     }
     assert!(md.contains("* **Open loop.**") && !md.contains("Other learners"));
+}
+
+#[test]
+fn the_paired_interval_is_the_t_interval_of_per_epoch_differences() {
+    // Differences 2, 3, 1: mean 2, sd 1, se 1/√3; t(0.995, 2) = 9.9248: 2 ± 5.7301.
+    let [lo, hi] = paired_ci99(&[3, 5, 4], &[1, 2, 3]).unwrap();
+    assert!((lo - (2.0 - 5.730_1)).abs() < 1e-3 && (hi - (2.0 + 5.730_1)).abs() < 1e-3, "{lo} {hi}");
+    // Epochs that do not pair, or too few of them, give no interval (and no paired verdict).
+    assert_eq!(paired_ci99(&[3, 5, 4], &[1, 2]), None);
+    assert_eq!(paired_ci99(&[3], &[1]), None);
+}
+
+#[test]
+fn the_verdict_rests_on_the_paired_interval_where_there_is_one() {
+    let c = comparison(200.0, 190.0, [-1.0, 21.0], 250);
+    let row = comparison_row("ours", &c, Some([2.0, 18.0]));
+    assert!(row.contains("[-1.00, 21.00] | [2.00, 18.00] | yes"), "{row}");
+    let row = comparison_row("paper", &c, None);
+    assert!(row.contains("[-1.00, 21.00] | — | not significant"), "{row}");
 }
