@@ -57,8 +57,9 @@ def bench(task: str, learners: dict, epochs: int | None = None, seed: int | None
         learners: name -> learner. A learner is a built-in spec string (``"random"``,
             ``"ie_id3:alpha=0.05"``, ``"exec:python3 my.py"``) or a factory called once per
             epoch with the protocol's ``hello`` fields as keyword arguments (``seed``,
-            ``epoch``, ``task``, ``percept_names``, ``action_names``, ``action_low``,
-            ``action_high``) that returns an object with ``select(percept, role)``,
+            ``epoch``, ``task``, ``percept_names``, ``percept_fields`` (each field of the
+            flat percept as ``(name, shape, unit)``, in order: reshape a range image with
+            it), ``action_names``, ``action_low``, ``action_high``) that returns an object with ``select(percept, role)``,
             ``observe(percept, action, success)``, ``predict(percept, action)`` and
             ``exploit(percept)``, and optionally ``schedule`` (a list of ``"learn"``,
             ``"explore"``, ``"test"``; default ``["learn"]``), ``name`` and ``end()``.

@@ -35,8 +35,11 @@ fn raised(op: &str, e: PyErr) -> LearnerError {
 }
 
 impl PyLearner {
-    /// Calls `factory(seed=…, nonce=…, epoch=…, task=…, percept_names=…, action_names=…,
-    /// action_low=…, action_high=…)` and reads the learner's name and schedule.
+    /// Calls `factory(seed=…, nonce=…, epoch=…, task=…, percept_names=…, percept_fields=…,
+    /// action_names=…, action_low=…, action_high=…)` and reads the learner's name and
+    /// schedule. `percept_fields` lists each field of the percept as (name, shape, unit), in
+    /// the order of its values (a range image's `height_mm` 64 × 64, then `valid`), so a
+    /// learner can reshape the flat percept it is handed.
     fn build(factory: &Py<PyAny>, ctx: &LearnerContext) -> Result<PyLearner, LearnerError> {
         Python::attach(|py| {
             let hello = || -> PyResult<Bound<'_, PyDict>> {
@@ -46,6 +49,9 @@ impl PyLearner {
                 kw.set_item("epoch", ctx.epoch)?;
                 kw.set_item("task", ctx.task)?;
                 kw.set_item("percept_names", ctx.percept_names.to_vec())?;
+                let fields: Vec<(&str, &[usize], &str)> =
+                    ctx.percept_fields.iter().map(|f| (f.name.as_str(), f.shape.as_slice(), f.unit.as_str())).collect();
+                kw.set_item("percept_fields", fields)?;
                 kw.set_item("action_names", ctx.space.names.clone())?;
                 kw.set_item("action_low", ctx.space.low.clone())?;
                 kw.set_item("action_high", ctx.space.high.clone())?;
