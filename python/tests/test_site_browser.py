@@ -11,6 +11,7 @@ when it is set (docs/site/ holds the committed ones)."""
 
 import functools
 import http.server
+import json
 import os
 import shutil
 import subprocess
@@ -50,11 +51,29 @@ def site(tmp_path_factory):
     subprocess.run([_binary(), "bench", "--task", "sim-physics-v1", "--epochs", "1", "--interactions", "1", "--learner", "random",
                     "--out", str(tmp / "run"), "--replay-dir", str(replays), "--replay-first", "2", "--replay-format", fmt],
                    check=True, cwd=ROOT, env=env, capture_output=True)
+    suite_run = _suite_run(tmp)
     viewer = ["--viewer", str(VIEWER)] if (VIEWER / "widget.js").exists() else []
     out = tmp / "site"
-    subprocess.run([_binary(), "site", *RUNS, "--replays", str(replays), *viewer, "--out", str(out)], check=True, cwd=ROOT,
-                   capture_output=True)
+    subprocess.run([_binary(), "site", *RUNS, str(suite_run), "--replays", str(replays), *viewer, "--out", str(out)], check=True,
+                   cwd=ROOT, capture_output=True)
     return out
+
+
+def _suite_run(tmp):
+    """A suite task of five of the paper's objects (task new), one epoch of two learners: its
+    objects get thumbnails and pages on the site."""
+    objs = tmp / "objs"
+    objs.mkdir()
+    for name in ["balsa_block", "eraser", "flashlight", "spool", "stapler"]:
+        for ext in ["obj", "toml"]:
+            shutil.copy(ROOT / "objects" / f"{name}.{ext}", objs / f"{name}.{ext}")
+    task = tmp / "five-objects.json"
+    subprocess.run([_binary(), "task", "new", "--id", "five-objects", "--objects", str(objs), "--seed", "3", "--out", str(task),
+                    "--epochs", "1", "--interactions", "24"], check=True, cwd=ROOT, capture_output=True)
+    run = tmp / "suite-run"
+    subprocess.run([_binary(), "bench", "--task-file", str(task), "--learner", "ie_id3", "--learner", "random", "--out", str(run)],
+                   check=True, cwd=ROOT, capture_output=True)
+    return run
 
 
 @pytest.fixture(scope="module")
@@ -113,6 +132,26 @@ def test_a_leaderboard_sorts_by_a_column(site, browser):
     _shot(page, "leaderboard.png")
     index, _ = _open(browser, (site / "index.html").as_uri())
     _shot(index, "index.png")
+
+
+def test_an_object_page_opens_from_the_index_with_its_view_and_table(site, browser):
+    index, errors = _open(browser, (site / "index.html").as_uri())
+    thumbs = index.locator("ul.thumbs img")
+    assert thumbs.count() == 5, "the five objects' thumbnails"
+    assert index.evaluate("[...document.querySelectorAll('ul.thumbs img')].every(i => i.complete && i.naturalWidth > 0)")
+    learners = json.loads((site.parent / "suite-run" / "summary.json").read_text())["learners"]
+    name = sorted(set(learners["random"]["objects"]) & set(learners["ie_id3"]["objects"]))[0]  # one both learners met
+    index.click(f"ul.thumbs a:has-text('{name}')")
+    index.wait_for_load_state("load")
+    assert index.url.endswith(f"/{name}.html"), index.url
+    assert index.title().startswith(f"{name} in five-objects")
+    view = index.locator("main figure img")
+    assert view.count() == 1 and view.evaluate("i => i.complete && i.naturalWidth > 0"), "the object's view is drawn"
+    learners = index.eval_on_selector_all("table.sortable tbody tr td:first-child", "t => t.map(c => c.textContent)")
+    assert sorted(learners) == ["ie_id3", "random"], learners
+    assert "Difficulty:" in index.content()
+    assert errors == []
+    _shot(index, "object.png")
 
 
 def test_axe_finds_no_serious_violation(site, browser):

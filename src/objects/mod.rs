@@ -35,7 +35,7 @@ pub use scale::{check_factor as check_scale, Scale, MAX_SCALE};
 pub use settle::{settle, settle_at, SettleReport};
 pub use sidecar::{Sidecar, VhacdParams, DEFAULT_DENSITY_KG_PER_M3, DEFAULT_FRICTION};
 pub use source::{ObjectDims, ObjectSource, RandomBoxes, TableObject};
-pub use task_suite::{SplitRule, SuiteSource, TaskObject, TaskSuite};
+pub use task_suite::{hash_task_objects, SplitRule, SuiteSource, TaskObject, TaskSuite};
 
 mod add;
 mod catalog;

@@ -25,6 +25,7 @@ mod robot;
 mod scan;
 mod shape;
 mod shards;
+mod site;
 mod suites;
 mod task_files;
 mod trial;

@@ -6,7 +6,7 @@ use crate::util::{graspbench, temp_dir, text};
 use std::path::Path;
 
 /// Five of the paper's objects (mesh and sidecar) copied into `dir`.
-fn five_meshes(dir: &Path) {
+pub(crate) fn five_meshes(dir: &Path) {
     std::fs::create_dir_all(dir).unwrap();
     let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("objects");
     for name in ["balsa_block", "eraser", "flashlight", "spool", "stapler"] {

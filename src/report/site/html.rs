@@ -124,6 +124,10 @@ pre{overflow-x:auto;max-width:100%;font-size:.8rem}\n\
 figure{margin:1rem 0}\n\
 figcaption{color:var(--mute);font-size:.9rem}\n\
 .viewer{width:100%;height:32rem;border:1px solid var(--line)}\n\
+.thumbs{list-style:none;padding:0;display:flex;flex-wrap:wrap;gap:.5rem}\n\
+.thumbs li{width:5.5rem;text-align:center;font-size:.75rem}\n\
+.thumbs a{display:block;overflow-wrap:anywhere}\n\
+.thumbs img{display:block;margin:0 auto;border:1px solid var(--line)}\n\
 footer{color:var(--mute);font-size:.85rem;border-top:1px solid var(--line);margin-top:3rem}\n";
 
 /// The one script: a button in every header of a `sortable` table sorts its rows by that

@@ -1,11 +1,13 @@
 //! The site's front page: the tasks (description, definition hash, ceiling, objects, the
-//! best learner) and the study runs.
+//! best learner), a suite task's objects as thumbnails, and the study runs.
 
 use super::html::{cell, link_cell, num_cell, page, para, table};
 use super::model::{objects_phrase, SiteRuns};
+use super::objects::ObjectSet;
 
-/// The index page. `replays`: per replay folder, its name, its index page and its trials.
-pub(crate) fn page_of(site: &SiteRuns, replays: &[(String, String, usize)]) -> String {
+/// The index page. `objects`: per task (in the site's order), its objects where it is a suite
+/// task; `replays`: per replay folder, its name, its index page and its trials.
+pub(crate) fn page_of(site: &SiteRuns, objects: &[Option<ObjectSet>], replays: &[(String, String, usize)]) -> String {
     let mut body = para(
         "graspbench benchmarks learners of grasping (IE-ID3 and its baselines, or any program speaking its protocol) \
          on versioned tasks in rapier3d physics. Each task below links to its leaderboard; each learner there to its scores.",
@@ -36,6 +38,12 @@ pub(crate) fn page_of(site: &SiteRuns, replays: &[(String, String, usize)]) -> S
         &["task", "description", "hash", "ceiling (clairvoyant)", "objects", "best learner (mean hit rate)", "learners"],
         &rows,
     ));
+    for (t, set) in site.tasks.iter().zip(objects) {
+        let Some(set) = set else { continue };
+        body.push_str(&format!("<h2>Objects of {}</h2>\n", super::esc(&t.task.id)));
+        body.push_str(&para("Each links to its page: its mesh, its split, its difficulty and who grasps it."));
+        body.push_str(&super::objects::thumbnails(t, set));
+    }
     if !site.studies.is_empty() {
         body.push_str("<h2>Study runs</h2>\n");
         let rows: Vec<Vec<String>> = site

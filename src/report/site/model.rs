@@ -2,9 +2,11 @@
 //! leaderboard per task definition, with each run's task and (where present) trials; and
 //! study runs (`paper sim`, `paper lab` …) with their figures.
 
+use super::trials::{read_run_trials, LearnerTrials};
 use crate::error::{Error, Result};
 use crate::experiment::{BenchSummary, Task};
-use crate::report::{leaderboard, Leaderboard};
+use crate::report::{leaderboard, Leaderboard, LeaderboardRow};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Every run given to the site.
@@ -27,6 +29,8 @@ pub struct TaskRuns {
     pub runs: Vec<PathBuf>,
     /// Each run's summary, in the same order.
     pub summaries: Vec<BenchSummary>,
+    /// Each run's `trials.csv` read per learner, in the same order (`None`: the run kept none).
+    pub trials: Vec<Option<BTreeMap<String, LearnerTrials>>>,
 }
 
 /// A study run folder: its study's name, its report and figures.
@@ -51,6 +55,12 @@ impl TaskRuns {
     /// The summary holding `learner`'s results for `run`, if any.
     pub fn summary_of(&self, run: &Path) -> Option<&BenchSummary> {
         self.runs.iter().position(|r| r == run).map(|i| &self.summaries[i])
+    }
+
+    /// The attempts of `row`'s learner in its run's `trials.csv`, where the run kept one.
+    pub fn trials_of(&self, row: &LeaderboardRow) -> Option<&LearnerTrials> {
+        let i = self.runs.iter().position(|r| *r == row.run)?;
+        self.trials[i].as_ref()?.get(&row.learner)
     }
 }
 
@@ -101,7 +111,8 @@ fn task_runs(runs: Vec<PathBuf>) -> Result<TaskRuns> {
         });
     }
     let summaries = runs.iter().map(|r| crate::report::leaderboard::read_summary(r)).collect::<Result<_>>()?;
-    Ok(TaskRuns { task, board, runs, summaries })
+    let trials = runs.iter().map(|r| read_run_trials(&r.join("trials.csv"))).collect::<Result<_>>()?;
+    Ok(TaskRuns { task, board, runs, summaries, trials })
 }
 
 fn study_run(dir: &Path) -> Result<StudyRun> {
@@ -128,8 +139,16 @@ fn study_run(dir: &Path) -> Result<StudyRun> {
 }
 
 /// The task's objects in words, read from its definition's `objects` field (a list of names,
-/// or the ranges of random boxes).
+/// the ranges of random boxes, or a suite's size and splits).
 pub(crate) fn objects_phrase(task: &Task) -> String {
+    if let Some(suite) = task.suite() {
+        let [train, similar, novel] = crate::objects::suite::Split::ALL.map(|s| suite.split(s).count());
+        return format!(
+            "{} objects of the suite {} ({train} train, {similar} test_similar, {novel} test_novel)",
+            suite.objects.len(),
+            suite.folder
+        );
+    }
     let study = serde_json::to_value(&task.study).unwrap_or_default();
     match study.get("objects") {
         Some(serde_json::Value::Array(names)) => {
