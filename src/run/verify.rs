@@ -7,7 +7,7 @@
 use super::bundle::{manifest_learners, BinaryId, Bundle, LearnerIdentity};
 use super::jobs::Jobs;
 use crate::error::{Error, Result};
-use crate::experiment::{BenchSummary, Task};
+use crate::experiment::{BenchSummary, Task, TaskStudy};
 use std::collections::BTreeMap;
 
 /// How to verify.
@@ -67,7 +67,7 @@ pub fn verify(bundle: &Bundle, options: &VerifyOptions) -> Result<Verdict> {
             return refuse("summary.json", format!("it scores {} epochs, the task's are {}", summary.epochs, task.epochs()));
         }
         summary.check_scores().or_else(|reason| refuse("summary.json", reason))?;
-        let rows = trial_rows(bundle.file("trials.csv").unwrap_or_default())?;
+        let rows = trial_rows(bundle.file("trials.csv").unwrap_or_default(), &JobKey::of(&task))?;
         check_rows_cover(&rows, &summary)?;
         let picks = sample(&bundle.hash(), &bundle.learners, &summary, options.epochs_per_learner);
         rerun(&task, &bundle.learners, &picks, &rows, &summary)?;
@@ -136,8 +136,13 @@ fn check_task(task: &Task, summary: &BenchSummary) -> std::result::Result<(), Re
             format!("task {} hash {} is not the bundle's task.json ({} hash {})", summary.task, summary.task_hash, task.id, task.hash()),
         );
     }
+    // `--epochs` counts a laboratory task's runs per object, a simulation task's epochs.
+    let epochs = match &task.study {
+        TaskStudy::Lab { study, .. } => study.runs,
+        TaskStudy::Sim { .. } => task.epochs(),
+    };
     let shipped = match Task::find(&task.id) {
-        Ok(t) => t.with_epochs(task.epochs()).with_seed(task.seed()).with_interactions(task.interactions()),
+        Ok(t) => t.with_epochs(epochs).with_seed(task.seed()).with_interactions(task.interactions()),
         Err(why) => return refuse("task.json", why),
     };
     if shipped.hash() != task.hash() {
@@ -186,7 +191,51 @@ struct Rows {
     by_job: BTreeMap<(String, u32), Vec<csv::StringRecord>>,
 }
 
-fn trial_rows(text: &str) -> std::result::Result<Rows, Refusal> {
+/// How a row of a task's `trials.csv` names its job (learner, epoch).
+enum JobKey {
+    /// A simulation task's log: the learner and the epoch are its first two fields.
+    Sim,
+    /// A laboratory task's log: the learner is the `condition`, the epoch is
+    /// `object index × runs + run` (object-major, as the benchmark's jobs).
+    Lab {
+        /// The task's objects, in order.
+        objects: Vec<String>,
+        /// Runs per object.
+        runs: u32,
+    },
+}
+
+impl JobKey {
+    /// The key of `task`'s logs.
+    fn of(task: &Task) -> JobKey {
+        match &task.study {
+            TaskStudy::Sim { .. } => JobKey::Sim,
+            TaskStudy::Lab { objects, study, .. } => JobKey::Lab { objects: objects.clone(), runs: study.runs as u32 },
+        }
+    }
+
+    /// The (learner, epoch) of `record` under `header`, or why it has none.
+    fn job(&self, header: &csv::StringRecord, record: &csv::StringRecord) -> std::result::Result<(String, u32), String> {
+        let column = |name: &str| header.iter().position(|h| h == name).and_then(|c| record.get(c));
+        match self {
+            JobKey::Sim => match (record.get(0), record.get(1).map(str::parse::<u32>)) {
+                (Some(learner), Some(Ok(epoch))) => Ok((learner.to_string(), epoch)),
+                _ => Err("no learner and epoch in its first two fields".into()),
+            },
+            JobKey::Lab { objects, runs } => {
+                let (Some(learner), Some(object), Some(Ok(run))) =
+                    (column("condition"), column("object"), column("run").map(str::parse::<u32>))
+                else {
+                    return Err("no condition, object and run fields".into());
+                };
+                let index = objects.iter().position(|o| o == object).ok_or_else(|| format!("object `{object}` is not the task's"))?;
+                Ok((learner.to_string(), index as u32 * runs + run))
+            }
+        }
+    }
+}
+
+fn trial_rows(text: &str, key: &JobKey) -> std::result::Result<Rows, Refusal> {
     let mut reader = csv::Reader::from_reader(text.as_bytes());
     let header = match reader.headers() {
         Ok(h) => h.clone(),
@@ -199,10 +248,10 @@ fn trial_rows(text: &str) -> std::result::Result<Rows, Refusal> {
             Ok(r) => r,
             Err(e) => return bad(e.to_string()),
         };
-        let (Some(learner), Some(Ok(epoch))) = (record.get(0), record.get(1).map(str::parse::<u32>)) else {
-            return bad("no learner and epoch in its first two fields".into());
-        };
-        by_job.entry((learner.to_string(), epoch)).or_default().push(record);
+        match key.job(&header, &record) {
+            Ok(job) => by_job.entry(job).or_default().push(record),
+            Err(why) => return bad(why),
+        }
     }
     Ok(Rows { header, by_job })
 }
@@ -257,32 +306,42 @@ fn rerun(
         Err(e) => return refuse("task.json", format!("cannot be run here: {e}")),
     };
     let dir = tempfile::tempdir().map_err(|e| Refusal { part: "verifier".into(), reason: e.to_string() })?;
-    for (l, key, e) in picks {
+    let key = JobKey::of(task);
+    for (l, learner, e) in picks {
         let job = l * task.epochs() + *e as usize;
         let fresh = match plan.run(job, &|| {}) {
-            Ok(super::bench::JobOut::Sim(r)) => *r,
-            Ok(_) => return refuse("task.json", "verify re-runs simulation tasks only"),
-            Err(err) => return refuse(&format!("learner {key}"), format!("epoch {e} did not re-run: {err}")),
+            Ok(out) => out,
+            Err(err) => return refuse(&format!("learner {learner}"), format!("epoch {e} did not re-run: {err}")),
         };
-        let hit = fresh.hit.iter().sum::<f64>() / fresh.hit.len().max(1) as f64;
         let path = dir.path().join("trials.csv");
-        let oracle = task.grader();
-        crate::report::write_trials_csv(
-            &path,
-            std::slice::from_ref(&fresh),
-            &crate::learn::logged_names(&oracle.percept_fields()),
-            &oracle.action_space().names,
-        )
-        .map_err(|err| Refusal { part: "verifier".into(), reason: err.to_string() })?;
+        let hit = write_rerun(task, &fresh, &path).map_err(|err| Refusal { part: "verifier".into(), reason: err.to_string() })?;
         let text = std::fs::read_to_string(&path).unwrap_or_default();
-        let again = trial_rows(&text)?;
-        compare_rows(rows, &again, key, *e)?;
-        let claimed = summary.learners.get(key).and_then(|s| s.per_epoch_hit_rate.get(*e as usize).copied().flatten());
+        let again = trial_rows(&text, &key)?;
+        compare_rows(rows, &again, learner, *e)?;
+        let claimed = summary.learners.get(learner).and_then(|s| s.per_epoch_hit_rate.get(*e as usize).copied().flatten());
         if claimed.map(f64::to_bits) != Some(hit.to_bits()) {
-            return refuse("summary.json", format!("learner `{key}` epoch {e}: hit rate {claimed:?} in the summary, {hit} re-run"));
+            return refuse("summary.json", format!("learner `{learner}` epoch {e}: hit rate {claimed:?} in the summary, {hit} re-run"));
         }
     }
     Ok(())
+}
+
+/// Writes a re-run job's trials at `path` as the benchmark writes them and returns its hit
+/// rate as the summary scores it (a simulation epoch's mean hit; a laboratory run's share of
+/// successful trials).
+fn write_rerun(task: &Task, out: &super::bench::JobOut, path: &std::path::Path) -> Result<f64> {
+    match out {
+        super::bench::JobOut::Sim(fresh) => {
+            let oracle = task.grader();
+            let names = crate::learn::logged_names(&oracle.percept_fields());
+            crate::report::write_trials_csv(path, std::slice::from_ref(&**fresh), &names, &oracle.action_space().names)?;
+            Ok(fresh.hit.iter().sum::<f64>() / fresh.hit.len().max(1) as f64)
+        }
+        super::bench::JobOut::Lab(trials) => {
+            crate::report::write_lab_trials_csv(path, trials)?;
+            Ok(trials.iter().filter(|t| t.success).count() as f64 / trials.len().max(1) as f64)
+        }
+    }
 }
 
 fn compare_rows(bundle: &Rows, fresh: &Rows, key: &str, e: u32) -> std::result::Result<(), Refusal> {

@@ -12,38 +12,28 @@ use std::sync::OnceLock;
 /// clean, and the verifier that build is (so the test does not depend on whether this
 /// checkout has uncommitted changes: `verify` compares the two identities it is given).
 fn honest() -> (Bundle, BinaryId) {
-    static RUN: OnceLock<Bundle> = OnceLock::new();
-    let bundle = RUN
-        .get_or_init(|| {
-            let out = temp_dir("verify-run");
-            let o = graspbench(&[
-                "bench",
-                "--task",
-                "sim-kinematic-v1",
-                "--epochs",
-                "2",
-                "--interactions",
-                "30",
-                "--learner",
-                "ie_id3",
-                "--learner",
-                "random",
-                "--out",
-                out.to_str().unwrap(),
-            ]);
-            assert!(o.status.success(), "{:?}", text(&o));
-            let mut bundle = pack(&out).unwrap();
-            edit_json(&mut bundle, "manifest.json", |m| m["dirty"] = Value::Bool(false));
-            bundle
-        })
-        .clone();
-    let manifest: Value = serde_json::from_str(&bundle.files["manifest.json"]).unwrap();
-    let verifier = BinaryId {
-        crate_version: manifest["crate_version"].as_str().unwrap().to_string(),
-        commit: manifest["commit"].as_str().map(String::from),
-        dirty: Some(false),
-    };
-    (bundle, verifier)
+    static RUN: OnceLock<(Bundle, BinaryId)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let out = temp_dir("verify-run");
+        let o = graspbench(&[
+            "bench",
+            "--task",
+            "sim-kinematic-v1",
+            "--epochs",
+            "2",
+            "--interactions",
+            "30",
+            "--learner",
+            "ie_id3",
+            "--learner",
+            "random",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{:?}", text(&o));
+        packed_clean(&out)
+    })
+    .clone()
 }
 
 fn edit_json(bundle: &mut Bundle, name: &str, edit: impl FnOnce(&mut Value)) {
@@ -178,4 +168,99 @@ fn submit_and_verify_through_the_binary_refuse_a_forged_build_with_exit_status_o
     let read = Bundle::read(&out).unwrap();
     assert_eq!(read.learners[0].key, "random");
     assert_eq!(read.files.len(), 4);
+}
+
+/// The run at `out` packed, its build declared clean, with the verifier that build is.
+fn packed_clean(out: &std::path::Path) -> (Bundle, BinaryId) {
+    let mut bundle = pack(out).unwrap();
+    edit_json(&mut bundle, "manifest.json", |m| m["dirty"] = Value::Bool(false));
+    let manifest: Value = serde_json::from_str(&bundle.files["manifest.json"]).unwrap();
+    let verifier = BinaryId {
+        crate_version: manifest["crate_version"].as_str().unwrap().to_string(),
+        commit: manifest["commit"].as_str().map(String::from),
+        dirty: Some(false),
+    };
+    (bundle, verifier)
+}
+
+#[test]
+fn a_laboratory_bundle_is_verified_by_re_running_a_sample_of_its_runs() {
+    let out = temp_dir("verify-lab");
+    let o = graspbench(&[
+        "bench",
+        "--task",
+        "lab-v1",
+        "--epochs",
+        "1",
+        "--interactions",
+        "2",
+        "--learner",
+        "random",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let (bundle, verifier) = packed_clean(&out);
+    let options = VerifyOptions { epochs_per_learner: 2, verifier: verifier.clone() };
+    let accepted = verify(&bundle, &options).unwrap().unwrap_or_else(|r| panic!("refused: {r}"));
+    assert_eq!(accepted.rerun.len(), 2, "two of the six runs (one per object) re-ran: {:?}", accepted.rerun);
+
+    // A trial of a re-run object edited (its success flipped) is caught by the re-run.
+    let task: graspbench::experiment::Task = serde_json::from_str(&bundle.files["task.json"]).unwrap();
+    let graspbench::experiment::TaskStudy::Lab { objects, .. } = &task.study else { panic!("a laboratory task") };
+    let object = &objects[accepted.rerun[0].1 as usize];
+    let mut forged = bundle.clone();
+    let csv = forged.files["trials.csv"].clone();
+    let mut lines: Vec<String> = csv.lines().map(String::from).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let (c_object, c_success) = (header.iter().position(|h| *h == "object").unwrap(), header.iter().position(|h| *h == "success").unwrap());
+    let row = lines.iter().position(|l| l.split(',').nth(c_object) == Some(object.as_str())).unwrap();
+    let mut fields: Vec<String> = lines[row].split(',').map(String::from).collect();
+    fields[c_success] = if fields[c_success] == "true" { "false".into() } else { "true".into() };
+    lines[row] = fields.join(",");
+    forged.files.insert("trials.csv".into(), lines.join("\n") + "\n");
+    let r = verify(&forged, &options).unwrap().expect_err("an edited laboratory trial is refused");
+    assert_eq!(r.part, "trials.csv", "{r}");
+    assert!(r.reason.contains("re-run gives") && r.reason.contains("`random`"), "{r}");
+}
+
+#[test]
+fn an_exec_learners_script_is_hashed_into_the_bundle_and_a_changed_script_is_refused_by_name() {
+    let dir = temp_dir("verify-exec");
+    let script = dir.join("learner.py");
+    std::fs::copy(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/learners/trivial.py"), &script).unwrap();
+    let spec = format!("exec:python3 {}", script.display());
+    let out = dir.join("run");
+    let args = [
+        "bench",
+        "--task",
+        "sim-kinematic-v1",
+        "--epochs",
+        "1",
+        "--interactions",
+        "10",
+        "--learner",
+        &spec,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = graspbench(&args);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let (bundle, verifier) = packed_clean(&out);
+    let script_name = script.display().to_string();
+    let hash = blake3::hash(&std::fs::read(&script).unwrap()).to_hex().to_string();
+    assert_eq!(bundle.learners[0].files.get(&script_name), Some(&hash), "the script's blake3 is in the bundle: {:?}", bundle.learners);
+    let options = VerifyOptions { epochs_per_learner: 1, verifier };
+    verify(&bundle, &options).unwrap().unwrap_or_else(|r| panic!("refused: {r}"));
+
+    // The bundle's identity covers the script: a different script is a different bundle.
+    let mut other = bundle.clone();
+    other.learners[0].files.insert(script_name.clone(), "0".repeat(64));
+    assert_ne!(other.hash(), bundle.hash());
+
+    // The script changed after submission: verification fails naming the file.
+    std::fs::write(&script, std::fs::read_to_string(&script).unwrap() + "# changed\n").unwrap();
+    let r = verify(&bundle, &options).unwrap().expect_err("a changed learner script is refused");
+    assert_eq!(r.part, format!("learner {}", bundle.learners[0].key), "{r}");
+    assert!(r.reason.contains(&script_name) && r.reason.contains("not the one submitted"), "{r}");
 }
