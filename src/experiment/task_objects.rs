@@ -78,8 +78,8 @@ fn suite_task(t: &SuiteTask, protocol: &TaskProtocol) -> Task {
     Task {
         id: t.id.into(),
         description: format!(
-            "{}; split {train} train, {similar} test_similar and {novel} test_novel; graded by the rapier trial on the validated \
-             physics of scenes/lab-v2.toml (arm, true perception) under the v2 rules, {SUITE_TASK_EPOCHS} epochs × {SUITE_TASK_INTERACTIONS} \
+            "{} ({train} train, {similar} test_similar, {novel} test_novel) graded by the rapier trial on the validated physics of \
+             scenes/lab-v2.toml (arm, true perception) under the v2 rules, {SUITE_TASK_EPOCHS} epochs × {SUITE_TASK_INTERACTIONS} \
              interactions",
             t.what
         ),
