@@ -33,7 +33,7 @@ def test_the_interface_of_the_issue():
     # The kinematic oracle: the extent across the fingers at theta = 0 is w.
     assert info["closing_extent_mm"] == pytest.approx(info["true_dims_mm"][1])
     assert info["finger_forces_n"] is None
-    assert graspbench.tasks() == ["sim-kinematic-v1", "sim-kinematic-v2", "sim-physics-v1", "sim-physics-v2", "lab-v1", "lab-shape-v1", "sim-kinematic-range-v1", "sim-kinematic-preshape-v1", "objects-procedural-v2", "objects-pybullet-v2"]
+    assert graspbench.tasks() == ["sim-kinematic-v1", "sim-kinematic-v2", "sim-physics-v1", "sim-physics-v2", "lab-v1", "lab-shape-v1", "sim-kinematic-range-v1", "sim-kinematic-preshape-v1", "objects-procedural-v2", "objects-pybullet-v2", "objects-procedural-range-v2", "sim-physics-preshape-v2"]
 
 
 def test_the_laboratory_task_is_benchmarked_not_stepped():
@@ -257,8 +257,8 @@ def test_actions_of_another_shape_and_unknown_keywords_are_refused():
 
 
 def test_tasks_say_which_the_environment_serves():
-    assert graspbench.tasks() == ["sim-kinematic-v1", "sim-kinematic-v2", "sim-physics-v1", "sim-physics-v2", "lab-v1", "lab-shape-v1", "sim-kinematic-range-v1", "sim-kinematic-preshape-v1", "objects-procedural-v2", "objects-pybullet-v2"]
-    assert graspbench.tasks(environment=True) == ["sim-kinematic-v1", "sim-kinematic-v2", "sim-physics-v1", "sim-physics-v2", "sim-kinematic-range-v1", "sim-kinematic-preshape-v1", "objects-procedural-v2", "objects-pybullet-v2"]
+    assert graspbench.tasks() == ["sim-kinematic-v1", "sim-kinematic-v2", "sim-physics-v1", "sim-physics-v2", "lab-v1", "lab-shape-v1", "sim-kinematic-range-v1", "sim-kinematic-preshape-v1", "objects-procedural-v2", "objects-pybullet-v2", "objects-procedural-range-v2", "sim-physics-preshape-v2"]
+    assert graspbench.tasks(environment=True) == ["sim-kinematic-v1", "sim-kinematic-v2", "sim-physics-v1", "sim-physics-v2", "sim-kinematic-range-v1", "sim-kinematic-preshape-v1", "objects-procedural-v2", "objects-pybullet-v2", "objects-procedural-range-v2", "sim-physics-preshape-v2"]
     with pytest.raises(ValueError, match=r"task 'lab-v1' is a benchmark task for graspbench.bench.*serves sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1, sim-physics-v2, sim-kinematic-range-v1"):
         gymnasium.make("graspbench/Grasp-v0", task="lab-v1")
 

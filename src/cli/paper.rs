@@ -321,7 +321,7 @@ impl SimArgs {
     fn oracle_spec(&self, scene: &SceneSpec) -> OracleSpec {
         match self.oracle {
             OracleChoice::Kinematic => OracleSpec::Kinematic(KinematicOracle::from_scene(scene, self.reading)),
-            OracleChoice::Physics => OracleSpec::Physics { scene: Box::new(scene.clone()), mount: self.mount, perception: self.perception },
+            OracleChoice::Physics => OracleSpec::physics_at(scene.clone(), self.mount, self.perception),
         }
     }
 

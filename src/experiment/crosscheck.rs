@@ -120,7 +120,7 @@ impl CrossCheckTrials {
     /// `per_band` trials in each of `bands`, in scene `spec` with `mount`, from master seed `seed`.
     pub fn new(spec: &SceneSpec, mount: Mount, per_band: usize, bands: &[[f64; 2]], seed: u64) -> Self {
         CrossCheckTrials {
-            physics: PhysicsOracle { spec: spec.clone(), mount, perception: Perception::Truth },
+            physics: PhysicsOracle::new(spec.clone(), mount, Perception::Truth),
             kinematic: KinematicOracle::from_scene(spec, OracleReading::default()),
             seeds: SeedStream::new(seed),
             bands: bands.iter().flat_map(|&b| std::iter::repeat_n(b, per_band)).collect(),

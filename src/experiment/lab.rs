@@ -221,7 +221,7 @@ impl LabStudy {
         spec.object.place_jitter_m = self.place_jitter_m;
         spec.object.place_jitter_yaw_deg = self.place_jitter_yaw_deg;
         spec.action_space.phi_deg[1] = spec.action_space.phi_deg[1].min(self.phi_max_deg);
-        PhysicsOracle { spec, mount: self.mount, perception: self.perception }
+        PhysicsOracle::new(spec, self.mount, self.perception)
     }
 
     /// The oracle of the shape condition: `oracle` with the scanner's shape attributes in

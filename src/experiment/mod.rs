@@ -50,6 +50,7 @@ mod task;
 mod task_file;
 mod task_levels;
 mod task_objects;
+mod task_physics_levels;
 mod task_rules;
 mod task_scenes;
 

@@ -7,6 +7,7 @@ use crate::learn::{LearnerParams, LearnerSpec};
 use crate::objects::{ObjectSource, RandomBoxes};
 use crate::oracle::{GraspOracle, KinematicOracle, OracleReading, OracleSpec, Perception};
 use crate::scene::{Mount, SceneSpec};
+use crate::shape::{ActionLevel, PerceptLevel};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -85,6 +86,13 @@ struct PhysicsRecord {
     scene: Box<SceneSpec>,
     mount: Mount,
     perception: Perception,
+    /// The percept level (left out at the default, so the records written before the
+    /// levels read and write as they were).
+    #[serde(default, skip_serializing_if = "PerceptLevel::is_extents")]
+    percept: PerceptLevel,
+    /// The action level (left out at the default).
+    #[serde(default, skip_serializing_if = "ActionLevel::is_approach")]
+    action: ActionLevel,
     /// What it grasps, for a reader (a run on other objects than the study's own says so).
     objects: String,
 }
@@ -93,9 +101,9 @@ impl From<SimStudy> for SimStudyRecord {
     fn from(s: SimStudy) -> Self {
         let (oracle, physics) = match s.oracle {
             OracleSpec::Kinematic(k) => (k, None),
-            OracleSpec::Physics { scene, mount, perception } => (
+            OracleSpec::Physics { scene, mount, perception, percept, action } => (
                 KinematicOracle::from_scene(&scene, OracleReading::default()),
-                Some(PhysicsRecord { scene, mount, perception, objects: RANDOM_BOXES_LABEL.into() }),
+                Some(PhysicsRecord { scene, mount, perception, percept, action, objects: RANDOM_BOXES_LABEL.into() }),
             ),
         };
         SimStudyRecord {
@@ -118,7 +126,9 @@ impl From<SimStudyRecord> for SimStudy {
     fn from(r: SimStudyRecord) -> Self {
         let oracle = match r.physics {
             None => OracleSpec::Kinematic(r.oracle),
-            Some(p) => OracleSpec::Physics { scene: p.scene, mount: p.mount, perception: p.perception },
+            Some(p) => {
+                OracleSpec::Physics { scene: p.scene, mount: p.mount, perception: p.perception, percept: p.percept, action: p.action }
+            }
         };
         SimStudy {
             seed: r.seed,

@@ -104,7 +104,7 @@ impl Task {
             seed: sim.seed,
             learner_params: sim.learner_params,
         };
-        let physics = OracleSpec::Physics { scene: Box::new(truth_scene()), mount: Mount::Arm, perception: Perception::Truth };
+        let physics = OracleSpec::physics_at(truth_scene(), Mount::Arm, Perception::Truth);
         let lab = |id: &str, description: &str, scene: SceneSpec| Task {
             id: id.into(),
             description: description.into(),
@@ -151,7 +151,7 @@ impl Task {
                     .into(),
                 checkpoints: vec![50, 100, 200],
                 study: sim_study(
-                    OracleSpec::Physics { scene: Box::new(truth_scene_v2()), mount: Mount::Arm, perception: Perception::Truth },
+                    OracleSpec::physics_at(truth_scene_v2(), Mount::Arm, Perception::Truth),
                     TaskProtocol { interactions: 200, classification_window: 150, ..protocol.clone() },
                     12,
                 ),
@@ -166,6 +166,8 @@ impl Task {
         ];
         all.extend(levels);
         all.extend(super::task_objects::suite_tasks(&protocol));
+        let physics_levels = super::task_physics_levels::physics_level_tasks(&all);
+        all.extend(physics_levels);
         all
     }
 
@@ -373,7 +375,8 @@ mod tests {
         assert_eq!(
             Task::find("nope").unwrap_err(),
             "unknown task 'nope'; the tasks are: sim-kinematic-v1, sim-kinematic-v2, sim-physics-v1, sim-physics-v2, lab-v1, lab-shape-v1, \
-             sim-kinematic-range-v1, sim-kinematic-preshape-v1, objects-procedural-v2, objects-pybullet-v2"
+             sim-kinematic-range-v1, sim-kinematic-preshape-v1, objects-procedural-v2, objects-pybullet-v2, objects-procedural-range-v2, \
+             sim-physics-preshape-v2"
         );
     }
 

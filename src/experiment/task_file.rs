@@ -55,7 +55,7 @@ impl Task {
         let suite = TaskSuite::from_folder(&spec.objects, task_dir, spec.split, spec.seed, train_objects)?;
         let counts = crate::objects::suite::Split::ALL.map(|s| suite.split(s).count());
         let study = TaskStudy::Sim {
-            oracle: OracleSpec::Physics { scene: Box::new(SceneSpec::embedded()), mount: Mount::Arm, perception: spec.perception },
+            oracle: OracleSpec::physics_at(SceneSpec::embedded(), Mount::Arm, spec.perception),
             objects: TaskObjects::Suite(suite),
             protocol,
             epochs: spec.epochs,

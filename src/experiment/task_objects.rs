@@ -85,7 +85,7 @@ fn suite_task(t: &SuiteTask, protocol: &TaskProtocol) -> Task {
         ),
         checkpoints: vec![50, 100, SUITE_TASK_INTERACTIONS],
         study: TaskStudy::Sim {
-            oracle: OracleSpec::Physics { scene: Box::new(truth_scene_v2()), mount: Mount::Arm, perception: Perception::Truth },
+            oracle: OracleSpec::physics_at(truth_scene_v2(), Mount::Arm, Perception::Truth),
             objects: TaskObjects::Suite(suite),
             protocol,
             epochs: SUITE_TASK_EPOCHS,

@@ -36,7 +36,11 @@ const LAB_V2_SCENE: &str = include_str!("../../scenes/lab-v2.toml");
 /// The scene of a truth-perception v2 physics task: lab-v2 with the v1 scanner (never used:
 /// such a task does not scan), as [`truth_scene`] is for v1.
 pub(super) fn truth_scene_v2() -> SceneSpec {
-    let scene = SceneSpec::parse(LAB_V2_SCENE, std::path::Path::new("scenes/lab-v2.toml"))
-        .expect("invariant: the embedded scenes/lab-v2.toml parses (the task tests load it)");
-    SceneSpec { scanner: ScannerSpec::v1(), ..scene }
+    SceneSpec { scanner: ScannerSpec::v1(), ..lab_v2_scene() }
+}
+
+/// `scenes/lab-v2.toml` as it is, its own scanner included: the scene of a v2 task that scans.
+pub(super) fn lab_v2_scene() -> SceneSpec {
+    SceneSpec::parse(LAB_V2_SCENE, std::path::Path::new("scenes/lab-v2.toml"))
+        .expect("invariant: the embedded scenes/lab-v2.toml parses (the task tests load it)")
 }

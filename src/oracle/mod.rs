@@ -10,6 +10,7 @@ pub use spec::OracleSpec;
 mod clearance;
 mod kinematic;
 mod physics;
+mod physics_levels;
 mod replaying;
 mod spec;
 

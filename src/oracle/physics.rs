@@ -4,7 +4,9 @@
 //! a fitted superquadric (and, with `[scanner] attributes = "extents_and_shape"`, the
 //! superquadric's ε1, ε2 and a concavity measure); with the scan, the approach also aims with
 //! the perceived centre and w axis (section 3.1's object-centred action frame), so perception
-//! errors turn into grasp errors as they do on a real robot.
+//! errors turn into grasp errors as they do on a real robot. At richer levels (issue 34) the
+//! percept is a superquadric, a range image or points (`physics_levels.rs`) and the action
+//! adds a grasp point and a preshape ([`PreparedTrial::grasp_action`]).
 
 use super::{Attempt, GraspOracle, Sight};
 use crate::learn::{Action, ActionSpace, Percept, SuccessRule};
@@ -13,7 +15,7 @@ use crate::scan::{no_percept_reason, perceive};
 use crate::scene::Mount;
 use crate::scene::{ObjectGeometry, PerceptAttributes, Placement, Primitive, SceneSpec};
 use crate::seed::ExpRng;
-use crate::shape::ActionFrame;
+use crate::shape::{ActionFrame, ActionLevel, PerceptLevel};
 use crate::trial::{PreparedTrial, Replay, TrialOutcome, TrialReport};
 use rand::Rng;
 use rand_distr::StandardNormal;
@@ -40,6 +42,11 @@ pub struct PhysicsOracle {
     pub mount: Mount,
     /// What the learner perceives.
     pub perception: Perception,
+    /// What the learner is shown of it (`physics_levels.rs`); at the default `extents`, the
+    /// percept this module's docs describe.
+    pub percept: PerceptLevel,
+    /// What the learner chooses: the approach, a grasp point, a preshape.
+    pub action: ActionLevel,
 }
 
 /// What one scan made of the object.
@@ -61,6 +68,11 @@ pub struct ScanPercept {
 }
 
 impl PhysicsOracle {
+    /// The oracle at the paper's levels (the extents, the approach).
+    pub fn new(spec: SceneSpec, mount: Mount, perception: Perception) -> Self {
+        PhysicsOracle { spec, mount, perception, percept: PerceptLevel::Extents, action: ActionLevel::Approach }
+    }
+
     /// Where the object goes on the pad for one attempt: the scene's yaw and jitter, drawn
     /// from `rng` (a person putting the object back).
     pub fn placement(&self, rng: &mut ExpRng) -> Placement {
@@ -82,10 +94,11 @@ impl PhysicsOracle {
         let scene = prepared.scene();
         let seen = perceive(scene, &self.spec, rng).map_err(|e| format!("the scan failed: {e}"))?;
         let attributes = self.spec.scanner.attributes;
+        let surface_z = scene.foam_top_z;
         if let Some(p) = seen.percept() {
             let points = seen.points.subsampled.len();
             return Ok(ScanPercept {
-                values: p.values(attributes),
+                values: self.level_values(&seen, &p.frame, surface_z).unwrap_or_else(|| p.values(attributes)),
                 superquadric_hwl_mm: Some(p.superquadric_hwl_mm),
                 frame: p.frame,
                 fitted: true,
@@ -102,6 +115,7 @@ impl PhysicsOracle {
             no_percept_reason(&geometry.name(), geometry.extents(), self.spec.scanner.resolution_m, seen.points.eroded.len(), &error)
         };
         let (values, frame) = seen.fallback_percept(attributes).ok_or_else(reason)?;
+        let values = self.level_values(&seen, &frame, surface_z).unwrap_or(values);
         Ok(ScanPercept { values, superquadric_hwl_mm: None, frame, fitted: false, points: seen.points.eroded.len() })
     }
 
@@ -119,7 +133,7 @@ impl PhysicsOracle {
         let geometry = geometry_of(object);
         let prepared = PreparedTrial::new(&self.spec, geometry.as_ref(), &sight.placement);
         let frame = sight.frame.unwrap_or_else(|| prepared.true_frame());
-        let report = prepared.grasp(action.0[0], action.0[1], &frame, self.mount, replay);
+        let report = prepared.grasp_action(&self.action.read(action), &frame, self.mount, replay);
         match sight.true_frame {
             Some(seen) if seen != report.settled_frame => TrialReport {
                 outcome: TrialOutcome::PhysicsInvalid { reason: "the re-placed object did not settle where it was scanned".into() },
@@ -131,7 +145,7 @@ impl PhysicsOracle {
 }
 
 /// The shape to grasp: the object's own, or a box of its extents.
-fn geometry_of(object: &TableObject) -> Arc<dyn ObjectGeometry> {
+pub(super) fn geometry_of(object: &TableObject) -> Arc<dyn ObjectGeometry> {
     match &object.geometry {
         Some(g) => g.clone(),
         None => {
@@ -144,22 +158,33 @@ fn geometry_of(object: &TableObject) -> Arc<dyn ObjectGeometry> {
 impl GraspOracle for PhysicsOracle {
     /// The paper's h, w, l; with scan perception, whatever the scanner's `attributes` add
     /// (true perception knows no shape exponents, so it keeps the three).
+    /// At another level than `extents`, that level's values (`physics_levels.rs`).
     fn percept_names(&self) -> Vec<String> {
-        match self.perception {
-            Perception::Truth => PerceptAttributes::Extents.names(),
-            Perception::Scan => self.spec.scanner.attributes.names(),
+        match (self.percept, self.perception) {
+            (PerceptLevel::Extents, Perception::Truth) => PerceptAttributes::Extents.names(),
+            (PerceptLevel::Extents, Perception::Scan) => self.spec.scanner.attributes.names(),
+            (level, _) => crate::learn::flat_names(&level.fields()),
         }
     }
 
+    fn percept_fields(&self) -> Vec<crate::learn::Field> {
+        match self.percept {
+            PerceptLevel::Extents => crate::learn::scalar_fields(&self.percept_names()),
+            level => level.fields(),
+        }
+    }
+
+    /// The scene's ranges of θ and φ, and the level's other parameters.
     fn action_space(&self) -> ActionSpace {
         let a = &self.spec.action_space;
-        ActionSpace::new(&[("theta_deg", a.theta_deg[0], a.theta_deg[1]), ("phi_deg", a.phi_deg[0], a.phi_deg[1])])
+        self.action.space(a.theta_deg, a.phi_deg)
     }
 
     fn perceive(&self, object: &TableObject, rng: &mut ExpRng) -> Sight {
         let placement = self.placement(rng);
         let d = object.dims;
         match self.perception {
+            Perception::Truth if !self.percept.is_extents() => self.true_level_sight(object, placement, rng),
             Perception::Truth => Sight { placement, ..Sight::of_percept(Percept(vec![d.h_mm, d.w_mm, d.l_mm])) },
             Perception::Scan => {
                 let geometry = geometry_of(object);

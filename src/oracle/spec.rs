@@ -4,6 +4,7 @@
 
 use super::{GraspOracle, KinematicOracle, Perception, PhysicsOracle};
 use crate::scene::{Mount, SceneSpec};
+use crate::shape::{ActionLevel, PerceptLevel};
 use serde::{Deserialize, Serialize};
 
 /// Which oracle grades a study's grasps, with everything it needs.
@@ -20,17 +21,27 @@ pub enum OracleSpec {
         mount: Mount,
         /// What the learner perceives.
         perception: Perception,
+        /// What the learner is shown (left out of the JSON at the default, so the hashes of
+        /// the tasks defined before the levels stay).
+        #[serde(default, skip_serializing_if = "PerceptLevel::is_extents")]
+        percept: PerceptLevel,
+        /// What the learner chooses (left out of the JSON at the default).
+        #[serde(default, skip_serializing_if = "ActionLevel::is_approach")]
+        action: ActionLevel,
     },
 }
 
 impl OracleSpec {
+    /// The rapier trial in `scene` at the paper's levels (the extents, the approach).
+    pub fn physics_at(scene: SceneSpec, mount: Mount, perception: Perception) -> Self {
+        OracleSpec::Physics { scene: Box::new(scene), mount, perception, percept: PerceptLevel::Extents, action: ActionLevel::Approach }
+    }
+
     /// The oracle this spec describes.
     pub fn build(&self) -> Box<dyn GraspOracle> {
         match self {
             OracleSpec::Kinematic(k) => Box::new(*k),
-            OracleSpec::Physics { scene, mount, perception } => {
-                Box::new(PhysicsOracle { spec: (**scene).clone(), mount: *mount, perception: *perception })
-            }
+            OracleSpec::Physics { .. } => Box::new(self.physics().expect("invariant: a physics spec builds a physics oracle")),
         }
     }
 
@@ -38,8 +49,8 @@ impl OracleSpec {
     /// physics trial to record).
     pub fn physics(&self) -> Option<PhysicsOracle> {
         match self {
-            OracleSpec::Physics { scene, mount, perception } => {
-                Some(PhysicsOracle { spec: (**scene).clone(), mount: *mount, perception: *perception })
+            OracleSpec::Physics { scene, mount, perception, percept, action } => {
+                Some(PhysicsOracle { spec: (**scene).clone(), mount: *mount, perception: *perception, percept: *percept, action: *action })
             }
             OracleSpec::Kinematic(_) => None,
         }
@@ -62,10 +73,10 @@ mod tests {
     fn specs_build_the_oracle_they_name_and_round_trip_as_json() {
         let kinematic = OracleSpec::Kinematic(KinematicOracle::default());
         assert_eq!(kinematic.build().percept_names(), KinematicOracle::default().percept_names());
-        let physics = OracleSpec::Physics { scene: Box::new(SceneSpec::embedded()), mount: Mount::Free, perception: Perception::Truth };
+        let physics = OracleSpec::physics_at(SceneSpec::embedded(), Mount::Free, Perception::Truth);
         assert_eq!(
             physics.build().action_space(),
-            PhysicsOracle { spec: SceneSpec::embedded(), mount: Mount::Free, perception: Perception::Truth }.action_space()
+            PhysicsOracle::new(SceneSpec::embedded(), Mount::Free, Perception::Truth).action_space()
         );
         for spec in [kinematic, physics] {
             let json = serde_json::to_string(&spec).unwrap();

@@ -171,7 +171,7 @@ fn measure_all(
     m: &SuiteMeasurement,
     progress: &(dyn Fn() + Sync),
 ) -> Result<(Vec<Measured>, Vec<Rejected>)> {
-    let oracle = PhysicsOracle { spec: m.scene.clone(), mount: m.mount, perception: Perception::Truth };
+    let oracle = PhysicsOracle::new(m.scene.clone(), m.mount, Perception::Truth);
     let seeds = SeedStream::new(m.seed);
     let load = LoadOptions::default();
     let measured: Vec<std::result::Result<Measured, Rejected>> = thread_pool(m.threads)?.install(|| {

@@ -152,6 +152,14 @@ pub struct GraspAction {
     pub grip_force_n: Option<f64>,
 }
 
+impl GraspAction {
+    /// The paper's action: approach (θ, φ) in degrees at the centre, the gripper as the scene
+    /// has it.
+    pub fn approach(theta_deg: f64, phi_deg: f64) -> Self {
+        GraspAction { theta_deg, phi_deg, offset_mm: 0.0, opening_mm: None, grip_force_n: None }
+    }
+}
+
 impl ActionLevel {
     /// Whether it is the default (left out of a definition's JSON, so old hashes stay).
     pub fn is_approach(&self) -> bool {

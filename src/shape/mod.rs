@@ -20,6 +20,7 @@ pub use frame::{approach_axis, approach_rotation, closing_axis, wrap_deg, yaw_of
 pub use levels::{cell_centre_mm, cell_of_mm, ActionLevel, GraspAction, PerceptLevel, GRID_CELLS, GRID_PITCH_MM, POINT_COUNT};
 pub use outline::convex_hull_2d;
 pub use percept::{axis_angle, CanonicalForm};
+pub use scan_levels::{object_centred_mm, point_values, range_image_values};
 pub use superquadric::{Axis, Superquadric};
 pub use superquadric_cost::{A_BOUNDS, EPS_BOUNDS};
 pub use superquadric_fit::{fit_superquadric, FitOptions, SuperquadricFit, AT_BOUND, FAMILY_PENALTY, RESTING_EPS_BOUNDS, START_TIE};
@@ -31,6 +32,7 @@ mod frame;
 mod levels;
 mod outline;
 mod percept;
+mod scan_levels;
 mod superquadric;
 mod superquadric_cost;
 mod superquadric_fit;

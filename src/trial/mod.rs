@@ -20,12 +20,13 @@ mod judge;
 mod lift;
 mod outcome;
 mod phases;
+mod preshape;
 mod replay;
 
 use crate::math::Iso;
 use crate::scene::spec::SceneSpec;
 use crate::scene::{at_rest, ArmRig, Carrier, CarrierStop, FreeGripper, Gripper, Mount, ObjectGeometry, Placement, Scene};
-use crate::shape::{approach_rotation, ActionFrame};
+use crate::shape::{approach_rotation, ActionFrame, GraspAction};
 use health::body_health;
 use nalgebra::{Translation3, Vector3};
 use outcome::{report, Measured};
@@ -81,13 +82,23 @@ impl<'a> PreparedTrial<'a> {
     /// closes, lifts and checks. `replay`, when given, receives the trial's meshes and its
     /// state every few steps ([`Replay`]).
     pub fn grasp(self, theta_deg: f64, phi_deg: f64, frame: &ActionFrame, mount: Mount, replay: Option<&mut Replay>) -> TrialReport {
+        self.grasp_action(&GraspAction::approach(theta_deg, phi_deg), frame, mount, replay)
+    }
+
+    /// [`grasp`](Self::grasp) with an action of any level: the approach aims at the grasp
+    /// point `action.offset_mm` along `frame`'s l axis, and a preshape opens the fingers to
+    /// its opening before the close and holds its grip force (`preshape.rs`). The paper's
+    /// action ([`GraspAction::approach`]) runs the very trial [`grasp`](Self::grasp) always did.
+    pub fn grasp_action(self, action: &GraspAction, frame: &ActionFrame, mount: Mount, replay: Option<&mut Replay>) -> TrialReport {
         let started = Instant::now();
         let PreparedTrial { spec, mut scene, steps, settle_wall_s, invalid } = self;
+        let preshaped = preshape::preshaped_scene(spec, action);
+        let spec = preshaped.as_ref().unwrap_or(spec);
         let t = &spec.trial;
-        // The grasp frame: finger tips `grasp_depth_m` past the aimed centroid along the approach.
-        let rotation = approach_rotation(frame.w_yaw_rad, theta_deg, phi_deg);
+        // The grasp frame: finger tips `grasp_depth_m` past the aimed point along the approach.
+        let rotation = approach_rotation(frame.w_yaw_rad, action.theta_deg, action.phi_deg);
         let approach = rotation * Vector3::z();
-        let centroid = Vector3::from(frame.centroid_m);
+        let centroid = preshape::aim_point(frame, action);
         let grasp = Iso::from_parts(Translation3::from(centroid + approach * t.grasp_depth_m), rotation);
         let pregrasp = Iso::from_parts(Translation3::from(grasp.translation.vector - approach * t.standoff_m), rotation);
         let mut carrier: Box<dyn Carrier> = match mount {

@@ -16,6 +16,7 @@ mod own_study;
 mod paper_sim;
 mod perception;
 mod physics_check;
+mod physics_levels;
 mod physics_v2;
 mod properties;
 mod references;

@@ -133,11 +133,11 @@ fn physics_sim_reference(name: &str, command: &str, reduced: usize) {
     let full: SimStudy = serde_json::from_value(config.clone()).unwrap();
     let physics = &config["physics"];
     assert_eq!(physics["objects"], "random boxes of section 3.4", "the reference grasps random boxes");
-    let oracle = PhysicsOracle {
-        spec: serde_json::from_value::<SceneSpec>(physics["scene"].clone()).unwrap(),
-        mount: serde_json::from_value::<Mount>(physics["mount"].clone()).unwrap(),
-        perception: serde_json::from_value::<Perception>(physics["perception"].clone()).unwrap(),
-    };
+    let oracle = PhysicsOracle::new(
+        serde_json::from_value::<SceneSpec>(physics["scene"].clone()).unwrap(),
+        serde_json::from_value::<Mount>(physics["mount"].clone()).unwrap(),
+        serde_json::from_value::<Perception>(physics["perception"].clone()).unwrap(),
+    );
     let k = if full_size() { full.interactions } else { reduced };
     let study = SimStudy { interactions: k, classification_window: full.classification_window.min(k), ..full.clone() };
     let rerun = serde_json::to_value(summarize(&study, &study.run_on(&oracle, &full.objects, &|| {}).unwrap())).unwrap();

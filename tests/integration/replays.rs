@@ -125,7 +125,7 @@ fn lab_replays_are_the_first_matching_trials_and_change_nothing() {
 #[test]
 fn physics_sim_replays_are_the_first_rows_of_each_epoch_and_change_nothing() {
     let dir = temp_dir("replays-sim");
-    let physics = OracleSpec::Physics { scene: Box::new(SceneSpec::embedded()), mount: Mount::Free, perception: Perception::Truth };
+    let physics = OracleSpec::physics_at(SceneSpec::embedded(), Mount::Free, Perception::Truth);
     let study = SimStudy { epochs: 2, interactions: 2, classification_window: 2, oracle: physics, ..SimStudy::default() };
     let options = |out: &str, replays| SimRunOptions {
         out: dir.join(out),

@@ -110,7 +110,7 @@ fn kinematic_sim_shards_merge_into_the_unsharded_run() {
 #[test]
 fn physics_sim_shards_merge_into_the_unsharded_run() {
     let dir = temp_dir("shards-sim-physics");
-    let physics = OracleSpec::Physics { scene: Box::new(SceneSpec::embedded()), mount: Mount::Free, perception: Perception::Truth };
+    let physics = OracleSpec::physics_at(SceneSpec::embedded(), Mount::Free, Perception::Truth);
     let study = SimStudy { epochs: 1, interactions: 3, classification_window: 3, oracle: physics, ..SimStudy::default() };
     let whole = run_sim(&study, &sim_options(dir.join("whole"), 2, false), &|| {}).unwrap().path;
     // Three jobs: seven shards leave four of them empty, which merge all the same.
@@ -330,7 +330,7 @@ fn a_study_is_written_in_the_manifest_layout_whatever_its_oracle() {
     let json = serde_json::to_value(&kinematic).unwrap();
     assert_eq!(json["oracle"]["span_mm"], 70.0);
     assert!(json.get("physics").is_none());
-    let physics = OracleSpec::Physics { scene: Box::new(SceneSpec::embedded()), mount: Mount::Arm, perception: Perception::Scan };
+    let physics = OracleSpec::physics_at(SceneSpec::embedded(), Mount::Arm, Perception::Scan);
     let study = SimStudy { oracle: physics, ..small_sim() };
     let json = serde_json::to_value(&study).unwrap();
     assert_eq!(json["oracle"], serde_json::to_value(&kinematic).unwrap()["oracle"]);

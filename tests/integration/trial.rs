@@ -123,7 +123,7 @@ fn the_protocol_loop_runs_on_the_physics_oracle() {
     use graspbench::objects::RandomBoxes;
     use graspbench::oracle::{GraspOracle, KinematicOracle, Perception, PhysicsOracle};
     let study = SimStudy { interactions: 6, classification_window: 6, ..SimStudy::default() }.protocol();
-    let physics = PhysicsOracle { spec: lab(), mount: Mount::Free, perception: Perception::Truth };
+    let physics = PhysicsOracle::new(lab(), Mount::Free, Perception::Truth);
     let boxes = RandomBoxes::default();
     let ie_id3 = LearnerSpec::parse("ie_id3").unwrap();
     let on_physics = run_epoch(&study, &ie_id3, 0, &physics, &boxes).unwrap();
@@ -169,7 +169,7 @@ fn an_object_the_scanner_cannot_see_is_a_perception_failure_never_the_truth() {
             TableObject::shaped("bead", Arc::new(Primitive::parse("sphere:2").unwrap()))
         }
     }
-    let oracle = PhysicsOracle { spec: lab(), mount: Mount::Free, perception: Perception::Scan };
+    let oracle = PhysicsOracle::new(lab(), Mount::Free, Perception::Scan);
     let mut rng = SeedStream::new(1).stream(0, Purpose::Oracle);
     let sight = oracle.perceive(&Bead.next_object(&mut rng), &mut rng);
     let why = sight.failure.clone().expect("a 2 mm bead is not seen");
