@@ -54,7 +54,7 @@ impl PhysicsOracle {
         let seen = perceive(scene, &noise_free(&self.spec), rng).map_err(|e| format!("the noise-free scan failed: {e}"));
         let values = seen.and_then(|seen| {
             let eroded = seen.points.eroded.len();
-            let values = (eroded >= MIN_POINTS).then(|| self.level_values(&seen, &prepared.true_frame(), scene.foam_top_z)).flatten();
+            let values = if eroded >= MIN_POINTS { self.level_values(&seen, &prepared.true_frame(), scene.foam_top_z) } else { None };
             values.ok_or_else(|| {
                 let error = crate::error::Error::InvalidParam {
                     name: "scan".into(),

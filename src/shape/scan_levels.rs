@@ -88,7 +88,7 @@ mod tests {
             }
         }
         let valid = image[cells..].iter().filter(|&&v| v == 1.0).count();
-        assert!(valid >= 14 * 26 && valid <= 16 * 28, "{valid}");
+        assert!((14 * 26..=16 * 28).contains(&valid), "{valid}");
         assert_eq!(image.len(), 2 * cells);
     }
 

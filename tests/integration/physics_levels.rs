@@ -134,7 +134,9 @@ fn the_physics_level_tasks_run_the_same_on_one_thread_as_on_two() {
     let one = tiny_study("objects-procedural-range-v2", 1);
     assert!(one.iter().all(|e| e.records.len() >= 3), "{one:?}");
     assert!(one.iter().flat_map(|e| &e.records).all(|r| r.action.0.len() == 3));
-    assert_eq!(one, tiny_study("objects-procedural-range-v2", 2));
+    // Debug prints every float exactly (shortest round trip), and NaN (the physics oracle's
+    // closing extent) as itself, which `==` would not.
+    assert_eq!(format!("{one:?}"), format!("{:?}", tiny_study("objects-procedural-range-v2", 2)));
     let dir = crate::util::temp_dir("physics-levels");
     let task = "sim-physics-preshape-v2";
     let csv = tiny_bench(&dir, task, "1");
