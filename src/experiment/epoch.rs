@@ -113,6 +113,10 @@ pub struct TrialRecord {
     pub yaw_error_deg: Option<f64>,
     /// Whether the superquadric fit succeeded (perception by scan only).
     pub fitted: Option<bool>,
+    /// The grasp's quality in [0, 1] ([`crate::oracle::Attempt::quality`]; absent from
+    /// records written before it existed: 0).
+    #[serde(default)]
+    pub quality: f64,
 }
 
 /// Everything one epoch of one learner produced (serialisable, so a run can checkpoint it).
@@ -257,6 +261,7 @@ pub fn run_epoch_with(
                 centroid_error_mm,
                 yaw_error_deg,
                 fitted: sight.fitted,
+                quality: attempt.quality,
             }
         };
         out.objects.push(current.object().name.clone());
@@ -299,7 +304,7 @@ pub fn run_epoch_with(
             let attempt = oracle.attempt_at(next_index(&out), current.object(), &sight, &action, &mut rng.oracle);
             let success = attempt.outcome.is_success();
             if role.learns() {
-                learner.observe(percept, &action, attempt.outcome).map_err(fail)?;
+                learner.observe_graded(percept, &action, attempt.outcome, attempt.quality).map_err(fail)?;
             }
             if role.counts_for_run() {
                 current.counted(success);

@@ -55,6 +55,7 @@ impl GraspOracle for Scripted {
             mode: if success { "Success" } else { "Failure" },
             closing_extent_mm: 0.0,
             wall_ms: 0.0,
+            quality: f64::from(u8::from(success)),
             detail: None,
         }
     }

@@ -9,6 +9,7 @@ use super::clairvoyant::Clairvoyant;
 use super::context::LearnerContext;
 use super::id3::Id3Params;
 use super::ie_id3::{IeId3, IeId3Params};
+use super::ie_regtree::{IeRegTree, IeRegTreeParams};
 use super::kernel_beta::{KernelBeta, KernelBetaParams};
 use super::knn_ci::{KnnCi, KnnCiParams};
 use super::Learner;
@@ -211,6 +212,30 @@ pub(super) const BUILTINS: &[BuiltinInfo] = &[
             };
             let fields = if ctx.percept_fields.is_empty() { super::scalar_fields(ctx.percept_names) } else { ctx.percept_fields.to_vec() };
             Ok(Box::new(KnnCi::new(params, &fields, ctx.space)))
+        },
+    },
+    BuiltinInfo {
+        name: "ie_regtree",
+        label: "IE regression tree",
+        doc: "Interval Estimation of the mean grasp quality over a CART regression tree of the joint perception–action space (section 4.3; 0/1 where a task grades only success); reads every percept level",
+        keys: &[
+            KeyInfo { name: "alpha", doc: "interval-estimation α of the Student-t bound (default 0.125, as IE-ID3)", range: Range::Open01 },
+            KeyInfo { name: "split_alpha", doc: "significance of a split's F test (default 0.05)", range: Range::Open01 },
+            KeyInfo { name: "min_leaf", doc: "fewest exemplars in a child of a split (default 3)", range: Range::Count(1, 10_000) },
+            KeyInfo { name: "max_depth", doc: "deepest a leaf may lie (default 12)", range: Range::Count(1, 64) },
+            KeyInfo { name: "prior_sd", doc: "prior pseudo-deviation added to each leaf's variance (default 0.5)", range: Range::Positive },
+        ],
+        build: |v, ctx| {
+            let d = IeRegTreeParams::default();
+            let params = IeRegTreeParams {
+                alpha: v.or("alpha", d.alpha),
+                split_alpha: v.or("split_alpha", d.split_alpha),
+                min_leaf: v.or("min_leaf", d.min_leaf as f64) as usize,
+                max_depth: v.or("max_depth", d.max_depth as f64) as usize,
+                prior_sd: v.or("prior_sd", d.prior_sd),
+            };
+            let fields = if ctx.percept_fields.is_empty() { super::scalar_fields(ctx.percept_names) } else { ctx.percept_fields.to_vec() };
+            Ok(Box::new(IeRegTree::new(params, &fields)))
         },
     },
     BuiltinInfo {

@@ -123,6 +123,9 @@ impl Learner for Checked {
     fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome) -> Result<(), LearnerError> {
         self.inner.observe(percept, action, outcome)
     }
+    fn observe_graded(&mut self, percept: &Percept, action: &Action, outcome: Outcome, quality: f64) -> Result<(), LearnerError> {
+        self.inner.observe_graded(percept, action, outcome, quality)
+    }
     fn predict(&mut self, percept: &Percept, action: &Action) -> Result<f64, LearnerError> {
         let p = self.inner.predict(percept, action)?;
         check_probability(p).map_err(|reason| LearnerError::call("predict", reason))?;

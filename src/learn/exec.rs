@@ -335,6 +335,20 @@ fn answer_propensity(answer: &Map<String, Value>) -> Result<Option<f64>, String>
     }
 }
 
+impl ExecLearner {
+    /// Sends `observe` (with `quality` where given) and reads its empty answer.
+    fn send_observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome, quality: Option<f64>) -> Result<(), LearnerError> {
+        let mut message =
+            json!({"op": "observe", "percept": self.percept_json(percept), "action": action.0, "success": outcome_json(outcome)});
+        if let Some(q) = quality {
+            message["quality"] = json!(q);
+        }
+        self.request("observe", &message)?;
+        self.observed += 1;
+        Ok(())
+    }
+}
+
 fn outcome_json(outcome: Outcome) -> bool {
     outcome.is_success()
 }
@@ -354,10 +368,14 @@ impl Learner for ExecLearner {
     }
 
     fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome) -> Result<(), LearnerError> {
-        let message = json!({"op": "observe", "percept": self.percept_json(percept), "action": action.0, "success": outcome_json(outcome)});
-        self.request("observe", &message)?;
-        self.observed += 1;
-        Ok(())
+        self.send_observe(percept, action, outcome, None)
+    }
+
+    /// Protocol 2 adds the grasp's `quality` to `observe`; a version-1 learner gets the
+    /// message it always got.
+    fn observe_graded(&mut self, percept: &Percept, action: &Action, outcome: Outcome, quality: f64) -> Result<(), LearnerError> {
+        let quality = (self.version >= 2).then_some(quality);
+        self.send_observe(percept, action, outcome, quality)
     }
 
     fn predict(&mut self, percept: &Percept, action: &Action) -> Result<f64, LearnerError> {

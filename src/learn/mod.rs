@@ -2,7 +2,7 @@
 //!
 //! A learner sees a percept `P` (named real attributes, e.g. the object's h, w, l), chooses
 //! an action `A` inside an [`ActionSpace`] (e.g. approach angles θ, φ), and is told the
-//! binary [`Outcome`]. Every learner implements [`Learner`]; protocols only call its
+//! binary [`Outcome`] and the grasp's graded quality ([`Learner::observe_graded`]). Every learner implements [`Learner`]; protocols only call its
 //! methods and never ask which kind it is. Learners are chosen by a [`LearnerSpec`]: a
 //! built-in name with parameters (`ie_id3:alpha=0.05`), a child process speaking the
 //! JSON-lines protocol (`exec:CMD ARGS…`, see [`exec`]), or a library user's own factory
@@ -37,6 +37,7 @@ pub mod exec;
 mod fields;
 pub mod id3;
 pub mod ie_id3;
+pub mod ie_regtree;
 pub mod interval;
 pub mod kernel_beta;
 pub mod knn_ci;
@@ -263,6 +264,15 @@ pub trait Learner: Send {
 
     /// Records the outcome of an attempt (for the roles that learn).
     fn observe(&mut self, percept: &Percept, action: &Action, outcome: Outcome) -> Result<(), LearnerError>;
+
+    /// Records the outcome of an attempt with its graded quality in [0, 1] (the physics
+    /// trial's load ramp; the outcome as 0 or 1 where the oracle grades nothing finer). The
+    /// protocol calls this one; a learner that learns from the quality overrides it, every
+    /// other learner keeps this default, which forwards to [`observe`](Learner::observe).
+    fn observe_graded(&mut self, percept: &Percept, action: &Action, outcome: Outcome, quality: f64) -> Result<(), LearnerError> {
+        let _ = quality;
+        self.observe(percept, action, outcome)
+    }
 
     /// The learner's estimate of the probability that `action` succeeds on `percept`.
     fn predict(&mut self, percept: &Percept, action: &Action) -> Result<f64, LearnerError>;

@@ -278,7 +278,7 @@ mod tests {
     fn bad_specs_name_the_spec_and_the_key() {
         assert_eq!(
             err("tree"),
-            "learner spec 'tree': unknown learner 'tree'; the built-ins are ie_id3, open_loop, random, thompson_tree, ucb_grid, kernel_beta, knn_ci, clairvoyant, or exec:CMD ARGS…"
+            "learner spec 'tree': unknown learner 'tree'; the built-ins are ie_id3, open_loop, random, thompson_tree, ucb_grid, kernel_beta, knn_ci, ie_regtree, clairvoyant, or exec:CMD ARGS…"
         );
         assert_eq!(err("random:alpha=0.1"), "learner spec 'random:alpha=0.1': unknown key 'alpha' for random; it takes none");
         assert_eq!(err("ie_id3:alpha=x"), "learner spec 'ie_id3:alpha=x': key alpha: 'x' is not a number");

@@ -151,6 +151,19 @@ impl KinematicOracle {
         }
     }
 
+    /// The quality of a successful `action`: on a preshape level the Coulomb hold margin
+    /// `1 − F_hold / F`, the share of the chosen grip force F left over once the object's
+    /// weight is held (the physics trial's load ramp measures the same share of a grip's
+    /// friction; the model's friction is exact, so this is what the ramp would find on a
+    /// centred grasp); 1 at the levels without a grip force, whose model grades no finer than
+    /// success.
+    pub fn hold_margin(&self, action: &Action) -> f64 {
+        match (self.action.read(action).grip_force_n, self.hold_force_n) {
+            (Some(force), Some(hold)) if force > 0.0 => (1.0 - hold / force).clamp(0.0, 1.0),
+            _ => 1.0,
+        }
+    }
+
     /// The object's extent along the closing axis, mm.
     pub fn closing_extent_mm(&self, object: &ObjectDims, theta_deg: f64, phi_deg: f64) -> f64 {
         let c = self.reading.closing_axis(theta_deg, phi_deg);
@@ -193,7 +206,8 @@ impl GraspOracle for KinematicOracle {
 
     fn attempt(&self, object: &TableObject, _sight: &Sight, action: &Action, _rng: &mut ExpRng) -> Attempt {
         let (success, mode, extent) = self.judge(&object.dims, action);
-        Attempt { outcome: Outcome::from_success(success), mode, closing_extent_mm: extent, wall_ms: 0.0, detail: None }
+        let quality = if success { self.hold_margin(action) } else { 0.0 };
+        Attempt { outcome: Outcome::from_success(success), mode, closing_extent_mm: extent, wall_ms: 0.0, quality, detail: None }
     }
 
     /// The rule as a function of the percept: the extents (or the shape level's semi-axes)
@@ -265,6 +279,10 @@ mod tests {
         assert_eq!(judge(&[0.0, 0.0, 43.0, 60.0, hold + 1.0]), "EmptyClose", "past the end (42.5 mm)");
         assert_eq!(judge(&[0.0, 0.0, 0.0, 49.0, hold + 1.0]), "TooWide", "opened narrower than w");
         assert_eq!(judge(&[0.0, 0.0, 0.0, 60.0, hold * 0.5]), "Slipped");
+        // The quality is the hold margin: a grip of twice the hold force has half to spare.
+        let margin = o.hold_margin(&Action(vec![0.0, 0.0, 10.0, 60.0, 2.0 * hold]));
+        assert!((margin - 0.5).abs() < 1e-12, "{margin}");
+        assert_eq!(KinematicOracle::default().hold_margin(&Action(vec![0.0, 0.0])), 1.0);
         // θ = 90 closes along l: a shifted point pushes a finger into the object.
         let wide = KinematicOracle { span_mm: 100.0, ..KinematicOracle::default() }.with_levels(
             &scene,

@@ -34,6 +34,11 @@ pub struct Attempt {
     pub closing_extent_mm: f64,
     /// Wall time of the attempt, ms (0 for the kinematic oracle).
     pub wall_ms: f64,
+    /// The grasp's quality in [0, 1]: the physics trial's load ramp (`trial/load_ramp.rs`),
+    /// the kinematic model's Coulomb hold margin on a preshape task, the outcome as 0 or 1
+    /// where an oracle grades nothing finer; 0 for a failure.
+    #[serde(default)]
+    pub quality: f64,
     /// Everything the physics trial measured (finger forces, lift, slip, where the object
     /// settled), for callers that show one trial in detail (the Python environment's `info`);
     /// `None` for oracles without a trial and for attempts never made.
@@ -44,7 +49,14 @@ pub struct Attempt {
 impl Attempt {
     /// The attempt that was never made because the object was not perceived.
     pub fn perception_failed() -> Self {
-        Attempt { outcome: Outcome::Failure, mode: PERCEPTION_FAILED, closing_extent_mm: f64::NAN, wall_ms: 0.0, detail: None }
+        Attempt {
+            outcome: Outcome::Failure,
+            mode: PERCEPTION_FAILED,
+            closing_extent_mm: f64::NAN,
+            wall_ms: 0.0,
+            quality: 0.0,
+            detail: None,
+        }
     }
 
     /// The attempt a physics trial made, its report kept as the detail.
@@ -54,6 +66,7 @@ impl Attempt {
             mode: report.outcome.name(),
             closing_extent_mm: f64::NAN,
             wall_ms: report.wall_ms,
+            quality: report.quality,
             detail: Some(Arc::new(report)),
         }
     }

@@ -123,6 +123,7 @@ impl PhysicsOracle {
         match sight.true_frame {
             Some(seen) if seen != report.settled_frame => TrialReport {
                 outcome: TrialOutcome::PhysicsInvalid { reason: "the re-placed object did not settle where it was scanned".into() },
+                quality: 0.0,
                 ..report
             },
             _ => report,

@@ -183,8 +183,9 @@ impl<C: Serialize> Manifest<C> {
 /// Writes every attempt of every epoch to `path` as CSV. Columns: `learner, epoch,
 /// interaction, object, role`, the true extents (`true_h_mm, true_w_mm, true_l_mm`), the
 /// percept (`percept_names`), the action (`action_names`), `predicted_p, success,
-/// closing_extent_mm, propensity` (the last empty where the learner does not know it; it is
-/// last so readers of older logs keep working). Reals are written with six decimals at most,
+/// closing_extent_mm, propensity` (empty where the learner does not know it), `object_name,
+/// mode` and `quality` (the grasp's quality in [0, 1]); each column added later was added
+/// last, so readers of older logs keep working. Reals are written with six decimals at most,
 /// the propensity (a density that can be small) with seven significant digits.
 ///
 /// The file is [`trials_header`] followed by each epoch's [`trial_rows`]: a run that writes
@@ -203,7 +204,7 @@ pub fn trials_header(percept_names: &[String], action_names: &[String]) -> Resul
     let mut header: Vec<&str> = vec!["learner", "epoch", "interaction", "object", "role", "true_h_mm", "true_w_mm", "true_l_mm"];
     header.extend(percept_names.iter().map(String::as_str));
     header.extend(action_names.iter().map(String::as_str));
-    header.extend(["predicted_p", "success", "closing_extent_mm", "propensity", "object_name", "mode"]);
+    header.extend(["predicted_p", "success", "closing_extent_mm", "propensity", "object_name", "mode", "quality"]);
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(&header).map_err(csv_error)?;
     w.into_inner().map_err(|e| csv_error(e.into_error()))
@@ -249,7 +250,7 @@ fn write_rows(out: &mut dyn std::io::Write, records: &[TrialRecord]) -> csv::Res
         fields.extend([r.dims.h_mm, r.dims.w_mm, r.dims.l_mm].iter().chain(&r.percept.0).chain(&r.action.0).map(|&v| decimal(v, 6)));
         fields.extend([decimal(r.predicted, 6), u8::from(r.success).to_string(), decimal(r.closing_extent_mm, 6)]);
         fields.push(r.propensity.map_or_else(String::new, |p| format!("{p:.6e}")));
-        fields.extend([r.object_name.to_string(), r.mode.to_string()]);
+        fields.extend([r.object_name.to_string(), r.mode.to_string(), decimal(r.quality, 6)]);
         w.write_record(&fields)?;
     }
     w.flush()?;

@@ -119,14 +119,17 @@ impl GripAnchor {
 
 /// The load the pads carry over the last step: the force in the pads' plane and the torque
 /// about the closing axis through `at` (the anchor) that move the object as it moved, from its
-/// change of velocity (`before`, m/s), gravity and its contacts with everything but the pads.
+/// change of velocity (`before`, m/s), gravity, the force applied to it and its contacts with
+/// everything but the pads.
 /// (rapier's joint impulses are the last substep's, which leaves out the first substep's
 /// catch-up with an accelerating palm.)
 fn grip_load(world: &PhysicsWorld, grip: &Grip, before: Vector3<f64>, at: Vector3<f64>) -> (f64, f64) {
     let o = &world.bodies[grip.object.0];
     let dt = f64::from(world.integration_parameters.dt);
     let mass = f64::from(o.mass());
-    let mut force = mass * ((from_vector(o.linvel()) - before) / dt - from_vector(world.gravity));
+    // A force applied to the body (the load ramp's pull, `load_ramp.rs`; none before it) is
+    // load the pads need not carry.
+    let mut force = mass * ((from_vector(o.linvel()) - before) / dt - from_vector(world.gravity)) - from_vector(o.user_force());
     for pair in world.narrow_phase.contact_pairs_with(grip.object.1) {
         if grip.gripper.finger_colliders.iter().any(|&c| c == pair.collider1 || c == pair.collider2) {
             continue;

@@ -10,6 +10,7 @@
 //! (`outcome.rs`).
 
 pub use lift::LiftProfile;
+pub use load_ramp::{coulomb_break_m_s2, quality_of, ramp_steps, ramp_top_m_s2, DEFAULT_SLIP_M, RAMP_S};
 pub use outcome::{snake_case, OutcomeFilter, TrialOutcome, TrialReport};
 pub use replay::{MeshRole, Replay, ReplayContact, ReplayFrame, ReplayMesh};
 
@@ -18,6 +19,7 @@ mod glide;
 mod health;
 mod judge;
 mod lift;
+mod load_ramp;
 mod outcome;
 mod phases;
 mod replay;

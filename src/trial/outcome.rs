@@ -166,6 +166,9 @@ pub struct TrialReport {
     /// How far the object turned relative to the gripper from the end of the close to the
     /// check, degrees (a torque about the closing axis overcoming the pads' torsional friction).
     pub turned_in_grasp_deg: f64,
+    /// The grasp's quality in [0, 1]: the load ramp's breaking acceleration after the check
+    /// over the grip's Coulomb prediction (`trial/load_ramp.rs`); 0 for a failed grasp.
+    pub quality: f64,
     /// Whether the guarded approach stopped early.
     pub approach_stopped_early: bool,
     /// How far the object's centre moved before the fingers closed (pushed by the arm or the
@@ -255,6 +258,7 @@ pub(super) fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialRepo
         slip_m: m.slips.total_m,
         lift_slip_m: m.slips.lift_m,
         turned_in_grasp_deg: m.slips.turned_deg,
+        quality: 0.0,
         approach_stopped_early: m.stopped,
         pushed_m: m.push.distance_m,
         pushed_yaw_deg: wrap_deg(m.push.yaw_deg),

@@ -96,7 +96,7 @@ impl Run<'_> {
 
     /// One step with the gripper sent to `pose`: a glide if one is under way and the move
     /// keeps its clearance, a physics step otherwise.
-    fn step_to(&mut self, pose: Iso) -> Result<(), Stop> {
+    pub(super) fn step_to(&mut self, pose: Iso) -> Result<(), Stop> {
         if self.glide_waits {
             self.start_glide();
         }
@@ -489,6 +489,8 @@ impl Run<'_> {
         let slips = Slips { lift_m: lift_slip_m, total_m: slip_m, turned_deg: turned_in_grasp };
         let outcome = self.judge(Judged { forces, lift_m, slips, stopped, touched, settled_height_m });
         let settled = ActionFrame::of_pose(settled);
-        Ok(report(self, outcome, Measured { settled, forces, lift_m, slips, stopped, touched, push, turned, jaw_drift_m_s }))
+        let mut report = report(self, outcome, Measured { settled, forces, lift_m, slips, stopped, touched, push, turned, jaw_drift_m_s });
+        report.quality = self.quality_after(&report.outcome);
+        Ok(report)
     }
 }
