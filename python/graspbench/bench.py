@@ -60,7 +60,9 @@ def bench(task: str, learners: dict, epochs: int | None = None, seed: int | None
             ``epoch``, ``task``, ``percept_names``, ``action_names``, ``action_low``,
             ``action_high``) that returns an object with ``select(percept, role)``,
             ``observe(percept, action, success)``, ``predict(percept, action)`` and
-            ``exploit(percept)``, and optionally ``schedule`` (a list of ``"learn"``,
+            ``exploit(percept)``, and optionally ``observe_graded(percept, action, success,
+            quality)`` (called instead of ``observe`` when present, with the grasp's quality in
+            [0, 1]), ``schedule`` (a list of ``"learn"``,
             ``"explore"``, ``"test"``; default ``["learn"]``), ``name`` and ``end()``.
             Results are keyed by the name (a spec string under its own text keeps it). A
             class without one of the four methods is refused before the run starts; an

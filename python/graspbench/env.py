@@ -121,8 +121,11 @@ class GraspEnv(gymnasium.Env):
     ``info["percept"]`` holds the number fields only. The
     step's info has ``mode`` (``"Success"`` or the failure mode), ``finger_forces_n``,
     ``lift_m``, ``slip_m`` (physics tasks; ``None`` on the kinematic one), ``true_dims_mm``,
-    ``perceived_dims_mm``, ``closing_extent_mm`` (kinematic task), the placement, the
-    object's name and index and whether it was retired.
+    ``perceived_dims_mm``, ``closing_extent_mm`` (kinematic task), ``quality`` (the grasp's
+    graded outcome in [0, 1]: on a physics task the load ramp's breaking acceleration after the
+    check over the grip's Coulomb prediction, on a kinematic preshape task the Coulomb hold
+    margin, elsewhere the outcome as 0 or 1; 0 for a failure), the placement, the object's
+    name and index and whether it was retired. The reward stays the binary outcome.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}

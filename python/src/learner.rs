@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 /// A learner implemented by a Python object with `select(percept, role)`,
 /// `exploit(percept)`, `predict(percept, action)`, `observe(percept, action, success)` and
-/// optionally `schedule` (a list of roles, or a method returning one), `name` and `end()`.
+/// optionally `observe_graded(percept, action, success, quality)`, `schedule` (a list of roles, or a method returning one), `name` and `end()`.
 struct PyLearner {
     object: Py<PyAny>,
     name: String,
@@ -132,6 +132,22 @@ impl Learner for PyLearner {
         Python::attach(|py| {
             let args = (percept.0.clone(), action.0.clone(), outcome.is_success());
             self.object.bind(py).call_method1("observe", args).map(drop).map_err(|e| raised("observe", e))
+        })?;
+        self.observed += 1;
+        Ok(())
+    }
+    /// An object with an `observe_graded(percept, action, success, quality)` method gets the
+    /// grasp's quality there; any other its `observe`.
+    fn observe_graded(&mut self, percept: &Percept, action: &Action, outcome: Outcome, quality: f64) -> Result<(), LearnerError> {
+        Python::attach(|py| {
+            let object = self.object.bind(py);
+            let (p, a, success) = (percept.0.clone(), action.0.clone(), outcome.is_success());
+            let called = if object.hasattr("observe_graded").unwrap_or(false) {
+                object.call_method1("observe_graded", (p, a, success, quality)).map_err(|e| raised("observe_graded", e))
+            } else {
+                object.call_method1("observe", (p, a, success)).map_err(|e| raised("observe", e))
+            };
+            called.map(drop)
         })?;
         self.observed += 1;
         Ok(())

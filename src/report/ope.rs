@@ -190,12 +190,13 @@ fn checked_propensity(path: &Path, t: &LoggedTrial) -> Result<f64> {
     }
 }
 
-/// Trains `spec` on `train` (in log order), then draws its greedy action on each of `trials`.
+/// Trains `spec` on `train` (in log order, each trial with its logged quality), then draws its greedy action on each of `trials`.
 fn target_actions(spec: &LearnerSpec, ctx: &LearnerContext, train: &[LoggedTrial], trials: &[LoggedTrial]) -> Result<Vec<Vec<f64>>> {
     let fail = |cause: LearnerError| Error::Learner { learner: spec.key().to_string(), epoch: 0, cause: Box::new(cause) };
     let mut learner = spec.build(ctx).map_err(fail)?;
     for t in train {
-        learner.observe(&Percept(t.percept.clone()), &Action(t.action.clone()), Outcome::from_success(t.success)).map_err(fail)?;
+        let (percept, action) = (Percept(t.percept.clone()), Action(t.action.clone()));
+        learner.observe_graded(&percept, &action, Outcome::from_success(t.success), t.quality).map_err(fail)?;
     }
     let seeds = SeedStream::new(ctx.seed);
     let mut actions = Vec::with_capacity(trials.len());

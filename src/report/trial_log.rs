@@ -26,6 +26,9 @@ pub struct LoggedTrial {
     pub success: bool,
     /// The density with which the logging policy drew the action, where it was logged.
     pub propensity: Option<f64>,
+    /// The grasp's quality in [0, 1] (the `quality` column); a log written before the column
+    /// existed, or an empty cell, gives the outcome as 0 or 1.
+    pub quality: f64,
 }
 
 /// The rows of `path` (a simulation run's `trials.csv`) with the percept columns `percepts`
@@ -44,6 +47,7 @@ pub fn read_trial_log(path: &Path, percepts: &[String], actions: &[String]) -> R
     let percept_at: Vec<usize> = percepts.iter().map(|n| column(n)).collect::<Result<_>>()?;
     let action_at: Vec<usize> = actions.iter().map(|n| column(n)).collect::<Result<_>>()?;
     let truth_at: Vec<usize> = ["true_h_mm", "true_w_mm", "true_l_mm"].iter().map(|n| column(n)).collect::<Result<_>>()?;
+    let quality = header.iter().position(|h| h == "quality");
     let mut rows = Vec::new();
     for (i, record) in reader.records().enumerate() {
         let line = i + 2;
@@ -73,6 +77,10 @@ pub fn read_trial_log(path: &Path, percepts: &[String], actions: &[String]) -> R
             action: action_at.iter().map(|&a| real(a)).collect::<Result<_>>()?,
             success: success_value,
             propensity: if cell(propensity).is_empty() { None } else { Some(real(propensity)?) },
+            quality: match quality.filter(|&q| !cell(q).is_empty()) {
+                Some(q) => real(q)?,
+                None => f64::from(u8::from(success_value)),
+            },
         });
     }
     Ok(rows)
@@ -81,4 +89,31 @@ pub fn read_trial_log(path: &Path, percepts: &[String], actions: &[String]) -> R
 /// A data error at `path`.
 pub(crate) fn data(path: &Path, row: Option<usize>, column: Option<&str>, reason: String) -> Error {
     Error::Data { path: PathBuf::from(path), row, column: column.map(String::from), reason }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn log(text: &str) -> Result<Vec<LoggedTrial>> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trials.csv");
+        std::fs::write(&path, text).unwrap();
+        read_trial_log(&path, &["w_mm".into()], &["theta_deg".into()])
+    }
+
+    const HEAD: &str = "learner,epoch,role,true_h_mm,true_w_mm,true_l_mm,w_mm,theta_deg,success,propensity";
+
+    #[test]
+    fn the_quality_column_is_read_and_an_old_log_gets_the_outcome() {
+        let rows = log(&format!(
+            "{HEAD},object_name,mode,quality\nie,0,learn,1,2,3,2,10,1,0.5,box,Success,0.75\nie,0,learn,1,2,3,2,80,0,,box,TooWide,0\n"
+        ))
+        .unwrap();
+        assert_eq!(rows.iter().map(|r| r.quality).collect::<Vec<_>>(), [0.75, 0.0]);
+        let old = log(&format!("{HEAD}\nie,0,learn,1,2,3,2,10,1,0.5\nie,1,learn,1,2,3,2,80,0,\n")).unwrap();
+        assert_eq!(old.iter().map(|r| r.quality).collect::<Vec<_>>(), [1.0, 0.0]);
+        let bad = log(&format!("{HEAD},quality\nie,0,learn,1,2,3,2,10,1,0.5,lots\n")).unwrap_err().to_string();
+        assert!(bad.contains("line 2") && bad.contains("quality") && bad.contains("'lots'"), "{bad}");
+    }
 }

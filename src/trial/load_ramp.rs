@@ -72,10 +72,11 @@ pub fn ramp_steps(held_dt_s: f64) -> usize {
 }
 
 impl Run<'_> {
-    /// The grasp's quality after its verdict: 0 for a failure, the load ramp's otherwise.
-    pub(super) fn quality_after(&mut self, outcome: &TrialOutcome) -> f64 {
+    /// The grasp's quality after its verdict and the ramp's physics steps: 0 (and none) for a
+    /// failure, the load ramp's otherwise.
+    pub(super) fn quality_after(&mut self, outcome: &TrialOutcome) -> (f64, usize) {
         if !outcome.is_success() {
-            return 0.0;
+            return (0.0, 0);
         }
         let recorder = self.recorder.take();
         let phase = std::mem::replace(&mut self.phase, "load");
@@ -85,26 +86,28 @@ impl Run<'_> {
         quality
     }
 
-    /// Runs the ramp (module docs) and returns the quality.
-    fn load_ramp(&mut self) -> f64 {
+    /// Runs the ramp (module docs) and returns the quality and the physics steps it took.
+    /// Not inlined, so that a profile shows its inclusive cost (docs/PERFORMANCE.md).
+    #[inline(never)]
+    fn load_ramp(&mut self) -> (f64, usize) {
         let g = f64::from(self.scene.world.gravity.length());
         let mass = f64::from(self.scene.world.bodies[self.scene.object.0].mass());
         let top = ramp_top_m_s2(coulomb_break_m_s2(self.pad_mu(), self.spec.gripper.grip_force_n, mass, g), g);
         let threshold = if self.spec.physics.held_max_slip_m > 0.0 { self.spec.physics.held_max_slip_m } else { DEFAULT_SLIP_M };
         let start = self.object_centre_in_gripper();
         let steps = ramp_steps(self.dt_s);
-        let mut broke_at = top;
+        let (mut broke_at, mut taken) = (top, steps);
         for k in 1..=steps {
             let a = top * k as f64 / steps as f64;
             self.pull_object(mass * a);
             let stepped = self.step_to(self.pose).is_ok();
             if !stepped || self.slip_since(&start) > threshold {
-                broke_at = a;
+                (broke_at, taken) = (a, k);
                 break;
             }
         }
         self.pull_object(0.0);
-        quality_of(broke_at, top)
+        (quality_of(broke_at, top), taken)
     }
 
     /// Sets the extra downward force on the object, N (replacing the last one).

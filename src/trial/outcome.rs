@@ -169,6 +169,9 @@ pub struct TrialReport {
     /// The grasp's quality in [0, 1]: the load ramp's breaking acceleration after the check
     /// over the grip's Coulomb prediction (`trial/load_ramp.rs`); 0 for a failed grasp.
     pub quality: f64,
+    /// Physics steps of the load ramp (not in `steps`, `sim_s` or `force_trace`, which end at
+    /// the check; 0 for a failure).
+    pub quality_steps: usize,
     /// Whether the guarded approach stopped early.
     pub approach_stopped_early: bool,
     /// How far the object's centre moved before the fingers closed (pushed by the arm or the
@@ -259,6 +262,7 @@ pub(super) fn report(run: &Run, outcome: TrialOutcome, m: Measured) -> TrialRepo
         lift_slip_m: m.slips.lift_m,
         turned_in_grasp_deg: m.slips.turned_deg,
         quality: 0.0,
+        quality_steps: 0,
         approach_stopped_early: m.stopped,
         pushed_m: m.push.distance_m,
         pushed_yaw_deg: wrap_deg(m.push.yaw_deg),

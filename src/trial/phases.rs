@@ -490,7 +490,7 @@ impl Run<'_> {
         let outcome = self.judge(Judged { forces, lift_m, slips, stopped, touched, settled_height_m });
         let settled = ActionFrame::of_pose(settled);
         let mut report = report(self, outcome, Measured { settled, forces, lift_m, slips, stopped, touched, push, turned, jaw_drift_m_s });
-        report.quality = self.quality_after(&report.outcome);
+        (report.quality, report.quality_steps) = self.quality_after(&report.outcome);
         Ok(report)
     }
 }

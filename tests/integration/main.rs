@@ -18,6 +18,7 @@ mod perception;
 mod physics_check;
 mod physics_v2;
 mod properties;
+mod quality;
 mod references;
 mod replays;
 mod results;
