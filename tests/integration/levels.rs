@@ -13,8 +13,8 @@ fn fixture(name: &str) -> String {
     format!("exec:python3 {}/tests/fixtures/learners/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The study of task `id` cut to `interactions` interactions.
-fn study(id: &str, interactions: usize) -> SimStudy {
+/// The study of task `id` cut to `interactions` interactions (also the quality tests').
+pub(crate) fn study(id: &str, interactions: usize) -> SimStudy {
     let s = Task::find(id).unwrap().sim_study().unwrap();
     SimStudy { interactions, classification_window: interactions, ..s }
 }

@@ -2,8 +2,8 @@
 //! model's hold margin, the quality in the records and in protocol 2's `observe`, and
 //! `ie_regtree` on every percept level.
 
-use graspbench::bench::Task;
-use graspbench::experiment::{run_epoch, SimStudy};
+use crate::levels::study;
+use graspbench::experiment::run_epoch;
 use graspbench::learn::{Action, LearnerSpec};
 use graspbench::objects::{resolve_object, LoadOptions};
 use graspbench::oracle::KinematicOracle;
@@ -13,12 +13,6 @@ use graspbench::trial::run_trial;
 
 fn fixture(args: &str) -> String {
     format!("exec:python3 {}/tests/fixtures/learners/quality_check.py {args}", env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The study of task `id` cut to `interactions` interactions.
-fn study(id: &str, interactions: usize) -> SimStudy {
-    let s = Task::find(id).unwrap().sim_study().unwrap();
-    SimStudy { interactions, classification_window: interactions, ..s }
 }
 
 #[test]
