@@ -19,6 +19,7 @@ mod physics_check;
 mod physics_levels;
 mod physics_v2;
 mod properties;
+mod quality;
 mod references;
 mod replays;
 mod results;
