@@ -53,8 +53,9 @@ def test_it_runs_on_the_range_image_task_and_reproduces(tmp_path):
     cnn = _example()
     runs = []
     for name in ("a", "b"):
-        summary = graspbench.bench("sim-kinematic-range-v1", {"cnn_range": cnn.CnnThompson}, epochs=1,
-                                   out=tmp_path / name, threads=1)
+        with pytest.warns(UserWarning, match="not the shipped definition"):
+            summary = graspbench.bench("sim-kinematic-range-v1", {"cnn_range": cnn.CnnThompson}, epochs=1,
+                                       out=tmp_path / name, threads=1)
         score = summary["learners"]["cnn_range"]
         assert score["failed_epochs"] == 0
         runs.append((tmp_path / name / "trials.csv").read_bytes())
