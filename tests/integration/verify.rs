@@ -219,7 +219,10 @@ fn a_laboratory_bundle_is_verified_by_re_running_a_sample_of_its_runs() {
     fields[c_success] = if fields[c_success] == "true" { "false".into() } else { "true".into() };
     lines[row] = fields.join(",");
     forged.files.insert("trials.csv".into(), lines.join("\n") + "\n");
-    let r = verify(&forged, &options).unwrap().expect_err("an edited laboratory trial is refused");
+    // The sample follows the bundle's hash, which the edit moves: re-run all six runs, so the
+    // edited one is among them whatever the sample would have been.
+    let every_run = VerifyOptions { epochs_per_learner: 6, verifier };
+    let r = verify(&forged, &every_run).unwrap().expect_err("an edited laboratory trial is refused");
     assert_eq!(r.part, "trials.csv", "{r}");
     assert!(r.reason.contains("re-run gives") && r.reason.contains("`random`"), "{r}");
 }

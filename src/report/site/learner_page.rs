@@ -14,16 +14,6 @@ use crate::objects::suite::Split;
 use crate::report::{hit_rate_cell, LeaderboardRow};
 use std::fmt::Write as _;
 
-/// The page's file stem of a row: its learner made a file name.
-pub(crate) fn stem(r: &LeaderboardRow) -> String {
-    super::slug(&r.learner)
-}
-
-/// The page's path inside the site: `learners/<task stem>/<learner>.html`.
-pub(crate) fn path(t: &TaskRuns, r: &LeaderboardRow) -> String {
-    format!("learners/{}/{}.html", t.stem(), stem(r))
-}
-
 /// Writes `learners/<task stem>/<learner>.html`; `objects`: the task's, where it is a suite
 /// task (the per-object table links to their pages).
 pub(crate) fn write(w: &mut SiteWriter, t: &TaskRuns, objects: Option<&ObjectSet>, r: &LeaderboardRow) -> Result<()> {
@@ -59,7 +49,7 @@ pub(crate) fn write(w: &mut SiteWriter, t: &TaskRuns, objects: Option<&ObjectSet
     }
     let crumbs = [("tasks", "../../index.html".to_string()), (t.task.id.as_str(), format!("../../tasks/{}.html", t.stem()))];
     let title = format!("{} on {}", r.learner, t.task.id);
-    w.page(&path(t, r), &page(&title, "../../", &crumbs, &body))
+    w.page(&t.learner_page(r), &page(&title, "../../", &crumbs, &body))
 }
 
 /// Cumulative successes, the per-epoch curve and the failed epochs.

@@ -52,6 +52,12 @@ impl TaskRuns {
         format!("{}-{}", super::slug(&self.task.id), &self.board.task_hash[..self.board.task_hash.len().min(12)])
     }
 
+    /// The path inside the site of `row`'s learner page: `learners/<task stem>/<learner>.html`
+    /// (the task page, the object pages and the learner page itself link to it).
+    pub fn learner_page(&self, row: &LeaderboardRow) -> String {
+        format!("learners/{}/{}.html", self.stem(), super::slug(&row.learner))
+    }
+
     /// The summary holding `learner`'s results for `run`, if any.
     pub fn summary_of(&self, run: &Path) -> Option<&BenchSummary> {
         self.runs.iter().position(|r| r == run).map(|i| &self.summaries[i])

@@ -236,7 +236,7 @@ fn object_page(t: &TaskRuns, set: &ObjectSet, o: &SiteObject) -> String {
         .map(|g| {
             let rate = g.successes / g.count.max(1) as f64;
             vec![
-                super::html::link_cell(&g.row.learner, &format!("../../{}", super::learner_page::path(t, g.row))),
+                super::html::link_cell(&g.row.learner, &format!("../../{}", t.learner_page(g.row))),
                 num_cell(&format!("{rate:.3}"), Some(rate)),
                 num_cell(&g.count.to_string(), Some(g.count as f64)),
                 super::html::cell(g.modes.as_deref().unwrap_or("— (the run kept no trials.csv)")),

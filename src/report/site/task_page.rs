@@ -84,7 +84,7 @@ fn ranking_row(t: &TaskRuns, i: usize, r: &LeaderboardRow) -> Vec<String> {
     let iqm = if r.failed() { "—".to_string() } else { format!("{:.3} [{:.3}, {:.3}]", a.iqm, a.iqm_ci95[0], a.iqm_ci95[1]) };
     vec![
         num_cell(&(i + 1).to_string(), Some((i + 1) as f64)),
-        link_cell(&r.learner, &format!("../{}", super::learner_page::path(t, r))),
+        link_cell(&r.learner, &format!("../{}", t.learner_page(r))),
         num_cell(&hit_rate_cell(r.mean_hit_rate, r.hit_rate_ci95, r.failed_epochs, r.epochs), (!r.failed()).then_some(r.mean_hit_rate)),
         num_cell(&normalized, r.normalized_score),
         num_cell(&versus, d),
