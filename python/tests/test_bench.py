@@ -166,5 +166,6 @@ def test_the_factory_gets_the_hello_fields(out):
     assert isinstance(nonce, int) and 0 <= nonce < 2**53
     assert seen == [{
         "seed": 4, "epoch": 0, "task": "sim-kinematic-v1", "percept_names": ["h_mm", "w_mm", "l_mm"],
+        "percept_fields": [("h_mm", [], "mm"), ("w_mm", [], "mm"), ("l_mm", [], "mm")],
         "action_names": ["theta_deg", "phi_deg"], "action_low": [0.0, 0.0], "action_high": [90.0, 90.0],
     }]
